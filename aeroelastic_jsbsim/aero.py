@@ -1,0 +1,193 @@
+"""Aerodynamic approximation: GAF interpolation in k and the first-order fit (METHOD.md Section 2).
+
+At a frequency omega the tabulated GAF Q(k) are replaced by the first-order approximation
+of the paper's Eq. 5,
+
+    F = alpha e + beta e_dot,   alpha = Re Q(k),   beta = Im Q(k) / omega,   k = omega b / U,
+
+exact for harmonic motion at omega. As omega -> 0, beta -> (b/U) dIm Q/dk at k = 0; the
+limit is taken from the data through the low-k expansion
+
+    Re Q(k) ~ R0 + R2 k^2,     Im Q(k) ~ I1 k + I3 k^3,
+
+fitted exactly through the two smallest tabulated k (METHOD.md Section 2: never divide by a
+zero frequency). The same expansion is used below the smallest tabulated k, so that the
+approximation is continuous down to omega = 0. Above the largest tabulated k the table is
+extrapolated linearly from its last two points, as Nastran does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .modal import ModalModel
+
+INTERPOLATION_METHODS = ("linear", "smooth")
+
+
+@dataclass(frozen=True)
+class LowK:
+    """Low-k expansion coefficients of a GAF table (arrays shaped like one Q(k))."""
+
+    R0: np.ndarray
+    R2: np.ndarray
+    I1: np.ndarray
+    I3: np.ndarray
+
+
+class GafTable:
+    """Interpolation of a tabulated complex array over reduced frequency.
+
+    Parameters
+    ----------
+    k : (nk,) increasing reduced frequencies.
+    table : (nk, ...) complex values (motion, control or gust GAF).
+    method : "linear" (Nastran's default, FLUTTER IMETH=L) or "smooth" (cubic spline in k,
+        not-a-knot, on the real and imaginary parts).
+    name : used in error messages.
+    """
+
+    def __init__(self, k: np.ndarray, table: np.ndarray, method: str = "linear", name: str = "gaf"):
+        if method not in INTERPOLATION_METHODS:
+            raise ValueError(f"interpolation method must be one of {INTERPOLATION_METHODS}, got {method!r}")
+        self.k = np.asarray(k, float)
+        self.table = np.asarray(table, complex)
+        self.method = method
+        self.name = name
+        self.shape = self.table.shape[1:]
+        self._spline = (
+            CubicSpline(self.k, self.table, axis=0) if method == "smooth" and self.k.size > 2 else None
+        )
+        self.lowk = _low_k_fit(self.k, self.table)
+
+    def __call__(self, kr) -> np.ndarray:
+        """Q at reduced frequency ``kr`` (scalar or 1-D array); shape ``kr.shape + table shape``."""
+        kr = np.asarray(kr, float)
+        scalar = kr.ndim == 0
+        kv = np.atleast_1d(kr)
+        out = np.empty(kv.shape + self.shape, complex)
+        k, t = self.k, self.table
+        low = kv < k[0]
+        high = kv > k[-1]
+        mid = ~(low | high)
+        if np.any(mid):
+            if self._spline is not None:
+                out[mid] = self._spline(kv[mid])
+            else:
+                j = np.clip(np.searchsorted(k, kv[mid], side="right"), 1, k.size - 1)
+                w = ((kv[mid] - k[j - 1]) / (k[j] - k[j - 1])).reshape((-1,) + (1,) * len(self.shape))
+                out[mid] = (1 - w) * t[j - 1] + w * t[j]
+        if np.any(high):
+            w = ((kv[high] - k[-2]) / (k[-1] - k[-2])).reshape((-1,) + (1,) * len(self.shape))
+            out[high] = (1 - w) * t[-2] + w * t[-1]
+        if np.any(low):
+            c = self.lowk
+            kl = kv[low].reshape((-1,) + (1,) * len(self.shape))
+            out[low] = (c.R0 + c.R2 * kl**2) + 1j * (c.I1 * kl + c.I3 * kl**3)
+        return out[0] if scalar else out
+
+
+def _low_k_fit(k: np.ndarray, table: np.ndarray) -> LowK:
+    """Exact fit of Re Q = R0 + R2 k^2 and Im Q = I1 k + I3 k^3 through the two smallest k.
+
+    A table that starts at k = 0 uses k[0] for R0 and the next point for the rest.
+    """
+    if k[0] == 0.0:
+        k1, k2 = k[1], k[2] if k.size > 2 else k[1]
+        q0, q1 = table[0], table[1]
+        R0 = q0.real
+        R2 = (q1.real - R0) / k1**2
+        I1 = q1.imag / k1
+        I3 = np.zeros_like(I1)
+        if k.size > 2:
+            q2 = table[2]
+            I1, I3 = _solve_odd(k1, k2, q1.imag, q2.imag)
+        return LowK(R0, R2, I1, I3)
+    k1, k2 = k[0], k[1]
+    q1, q2 = table[0], table[1]
+    R2 = (q2.real - q1.real) / (k2**2 - k1**2)
+    R0 = q1.real - R2 * k1**2
+    I1, I3 = _solve_odd(k1, k2, q1.imag, q2.imag)
+    return LowK(R0, R2, I1, I3)
+
+
+def _solve_odd(k1, k2, y1, y2):
+    """Solve y = I1 k + I3 k^3 through (k1, y1) and (k2, y2)."""
+    det = k1 * k2**3 - k2 * k1**3
+    I1 = (y1 * k2**3 - y2 * k1**3) / det
+    I3 = (k1 * y2 - k2 * y1) / det
+    return I1, I3
+
+
+@dataclass(frozen=True)
+class FirstOrder:
+    """First-order aerodynamic approximation at one frequency (METHOD.md Section 2, Eq. 5).
+
+    ``alpha`` multiplies displacements, ``beta`` rates (units: per unit dynamic pressure;
+    beta in seconds). ``alpha_c``, ``beta_c`` are the control columns, ``alpha_g``, ``beta_g``
+    the gust columns (gust input wg/U). ``q_lowk`` is the motion GAF's low-k expansion, which
+    body axes use for their omega -> 0 limits. ``omega`` in rad/s, ``k`` reduced frequency.
+    """
+
+    omega: float
+    k: float
+    alpha: np.ndarray
+    beta: np.ndarray
+    alpha_c: np.ndarray
+    beta_c: np.ndarray
+    alpha_g: np.ndarray
+    beta_g: np.ndarray
+    q: np.ndarray
+    lowk: LowK
+
+
+class Aerodynamics:
+    """The model's GAF tables with one interpolation method, evaluated at (omega, U).
+
+    Parameters
+    ----------
+    model : ModalModel
+    method : "linear" or "smooth" interpolation in k.
+    """
+
+    def __init__(self, model: ModalModel, method: str = "linear"):
+        self.model = model
+        self.method = method
+        self.b = float(model.ref_length)
+        self.motion = GafTable(model.k, model.gaf, method, "gaf")
+        self.control = GafTable(model.k, model.control_gaf, method, "control_gaf")
+        self.gust = GafTable(model.k, model.gust_gaf, method, "gust_gaf")
+
+    def first_order(self, omega: float, velocity: float) -> FirstOrder:
+        """alpha, beta at circular frequency ``omega`` (rad/s, >= 0) and airspeed ``velocity``.
+
+        For omega = 0 the k -> 0 limit is used: alpha = R0, beta = (b/U) I1.
+        """
+        if velocity <= 0:
+            raise ValueError(f"velocity must be positive, got {velocity}")
+        omega = abs(float(omega))
+        kr = omega * self.b / velocity
+        tables = (self.motion, self.control, self.gust)
+        out = []
+        for tab in tables:
+            if kr == 0.0:
+                a = tab.lowk.R0
+                bt = tab.lowk.I1 * (self.b / velocity)
+                q = a + 0j
+            else:
+                q = tab(kr)
+                a = q.real
+                bt = q.imag / omega
+            out.append((a, bt, q))
+        (a, bt, q), (ac, bc, _), (ag, bg, _) = out
+        return FirstOrder(omega, kr, a, bt, ac, bc, ag, bg, q, self.motion.lowk)
+
+    def first_order_batch(self, omegas: np.ndarray, velocity: float):
+        """Motion alpha, beta for many frequencies at once: arrays (n, N, N). omegas > 0."""
+        omegas = np.asarray(omegas, float)
+        kr = omegas * self.b / velocity
+        q = self.motion(kr)
+        return q.real, q.imag / omegas[:, None, None]

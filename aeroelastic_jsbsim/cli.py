@@ -1,0 +1,241 @@
+"""Command-line interface: ``aeroelastic-jsbsim <command> ...``.
+
+Commands
+--------
+demo            p-k and p-transform roots of a built-in example model, as a table
+flutter MODEL   p-k flutter sweep over velocities at one density
+rom MODEL       p-transform reduced-order model at one flight condition
+import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06)
+
+Exit status 0 on success, 2 on bad input (one line on stderr, no traceback).
+Units are the model's own (SI: m/s, kg/m^3; US: ft/s, slug/ft^3).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from . import __version__
+from .flutter import ConvergenceError
+from .modal import ModelError
+
+
+class UsageError(Exception):
+    """Bad command-line input."""
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def _root_entry(lam: complex) -> dict:
+    mag = abs(lam)
+    return {
+        "eigenvalue": [float(lam.real), float(lam.imag)],
+        "frequency_hz": float(abs(lam.imag) / (2 * np.pi)),
+        "damping_ratio": float(-lam.real / mag) if mag > 0 else 1.0,
+    }
+
+
+def _load(path: str):
+    from .modal import load_model
+
+    return load_model(path)
+
+
+# --------------------------------------------------------------------------- commands
+def cmd_flutter(args) -> int:
+    from .flutter import pk_sweep
+
+    model = _load(args.model)
+    res = pk_sweep(model, args.density, args.velocities, interpolation=args.interpolation)
+    if args.json:
+        out = {
+            "velocities": [float(v) for v in res.velocities],
+            "density": float(args.density),
+            "modes": [
+                {
+                    "index": i + 1,
+                    "label": model.mode_labels[i],
+                    "frequency_hz": [float(x) for x in res.frequency_hz[:, i]],
+                    "damping_g": [_finite(x) for x in res.damping_g[:, i]],
+                    "damping_ratio": [float(x) for x in res.damping_ratio[:, i]],
+                }
+                for i in range(model.n_modes)
+            ],
+            "crossings": [
+                {"mode": c.mode, "velocity": c.velocity, "frequency_hz": c.frequency_hz, "kind": c.kind}
+                for c in res.crossings
+            ],
+        }
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    print(f"p-k flutter solution of {args.model} (Mach {model.mach:g}, density {args.density:g})")
+    for i in range(model.n_modes):
+        print(f"\nmode {i + 1} ({model.mode_labels[i]})")
+        print(f"{'velocity':>12} {'freq_hz':>10} {'damping_g':>11} {'zeta':>9}")
+        for a, v in enumerate(res.velocities):
+            print(
+                f"{v:12.4f} {res.frequency_hz[a, i]:10.4f} {res.damping_g[a, i]:11.5f} "
+                f"{res.damping_ratio[a, i]:9.5f}"
+            )
+    print("\ncrossings:" if res.crossings else "\nno flutter or divergence crossing in the range")
+    for c in res.crossings:
+        print(f"  mode {c.mode}: {c.kind} at velocity {c.velocity:.4f}, {c.frequency_hz:.4f} Hz")
+    return 0
+
+
+def cmd_rom(args) -> int:
+    from .ptransform import build_rom, converged_roots
+
+    model = _load(args.model)
+    rom = build_rom(model, args.density, args.velocity, axes=args.axes, interpolation=args.interpolation)
+    # The p-k roots at the same condition, by the flutter solver's own iteration.
+    pk, _, _ = converged_roots(
+        model, args.density, args.velocity, axes=args.axes, interpolation=args.interpolation
+    )
+    pk_roots = sorted((r.eigenvalue for r in pk), key=lambda z: (z.imag, z.real))
+    if args.output:
+        rom.save(args.output)
+    if args.json:
+        out = {
+            "axes": rom.axes,
+            "n_states": rom.n_states,
+            "states": list(rom.state_names),
+            "inputs": list(rom.input_names),
+            "outputs": list(rom.output_names),
+            "roots": [_root_entry(complex(r)) for r in rom.roots],
+            "pk_roots": [[float(z.real), float(z.imag)] for z in pk_roots],
+            "max_root_error": rom.root_error(),
+            "max_offdiagonal_coupling": rom.max_offdiagonal_coupling,
+        }
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    print(
+        f"p-transform ROM of {args.model}: {rom.axes} axes, velocity {args.velocity:g}, "
+        f"density {args.density:g}, {rom.n_states} states (no aerodynamic lag states)"
+    )
+    _print_roots(rom)
+    if args.output:
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _print_roots(rom) -> None:
+    print(f"{'root':>4} {'freq_hz':>10} {'zeta':>9} {'real':>12} {'imag':>12}  coupling")
+    for i, (r, c) in enumerate(zip(rom.roots, rom.offdiagonal_coupling, strict=True)):
+        e = _root_entry(complex(r))
+        print(
+            f"{i + 1:4d} {e['frequency_hz']:10.4f} {e['damping_ratio']:9.4f} "
+            f"{r.real:12.5f} {r.imag:12.5f}  {c:.2e}"
+        )
+    print(f"max |eig(A) - root| / |root| = {rom.root_error():.2e}")
+
+
+def cmd_demo(args) -> int:
+    from .examples import strip_aircraft
+    from .flutter import pk_sweep
+    from .ptransform import build_rom
+
+    model = strip_aircraft("symmetric")
+    velocity = args.velocity
+    density = args.density
+    print(f"built-in example: {model.source}, {model.n_modes} modes ({', '.join(model.mode_labels)})")
+    res = pk_sweep(model, density, [velocity])
+    print(f"\np-k roots in mean-flight-path axes at U = {velocity:g} m/s, rho = {density:g} kg/m^3")
+    print(f"{'mode':>12} {'freq_hz':>10} {'zeta':>9} {'damping_g':>10}")
+    for i, lab in enumerate(model.mode_labels):
+        print(
+            f"{lab:>12} {res.frequency_hz[0, i]:10.4f} {res.damping_ratio[0, i]:9.4f} "
+            f"{res.damping_g[0, i]:10.5f}"
+        )
+    for axes in ("mfp", "body"):
+        rom = build_rom(model, density, velocity, axes=axes)
+        print(f"\np-transform ROM, {axes} axes: {rom.n_states} states {', '.join(rom.state_names)}")
+        _print_roots(rom)
+    return 0
+
+
+def cmd_import_nastran(args) -> int:
+    from .nastran import import_nastran
+
+    if not args.op2 and not args.f06:
+        raise UsageError("import-nastran needs --op2 or --f06 for the generalized mass and stiffness")
+    model = import_nastran(args.bdf, args.op4, args.mach, op2_path=args.op2, f06_path=args.f06)
+    model.save(args.output)
+    print(
+        f"wrote {args.output}: {model.n_modes} modes, {model.k.size} reduced frequencies "
+        f"({model.k[0]:g} to {model.k[-1]:g}), Mach {model.mach:g}, b = {model.ref_length:g}"
+    )
+    return 0
+
+
+# --------------------------------------------------------------------------- parser
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, status 2, no usage dump
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="aeroelastic-jsbsim", description=__doc__.split("\n\n")[0])
+    p.add_argument("--version", action="version", version=f"aeroelastic-jsbsim {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    d = sub.add_parser("demo", help="p-k and p-transform roots of the built-in example")
+    d.add_argument("--velocity", type=float, default=60.0, help="true airspeed, m/s (default 60)")
+    d.add_argument("--density", type=float, default=1.225, help="air density, kg/m^3 (default 1.225)")
+    d.set_defaults(func=cmd_demo)
+
+    f = sub.add_parser("flutter", help="p-k flutter sweep")
+    f.add_argument("model", help="model file (.npz)")
+    f.add_argument("--density", type=float, required=True, help="air density (model units)")
+    f.add_argument("--velocities", type=float, nargs="+", required=True, help="true airspeeds, increasing")
+    f.add_argument("--interpolation", choices=("linear", "smooth"), default="linear")
+    f.add_argument("--json", action="store_true", help="write one JSON object to stdout")
+    f.set_defaults(func=cmd_flutter)
+
+    r = sub.add_parser("rom", help="p-transform reduced-order model")
+    r.add_argument("model", help="model file (.npz)")
+    r.add_argument("--density", type=float, required=True)
+    r.add_argument("--velocity", type=float, required=True)
+    r.add_argument("--axes", choices=("mfp", "body"), default="mfp")
+    r.add_argument("--interpolation", choices=("linear", "smooth"), default="linear")
+    r.add_argument("--json", action="store_true")
+    r.add_argument("-o", "--output", help="write the ROM matrices to this .npz file")
+    r.set_defaults(func=cmd_rom)
+
+    n = sub.add_parser("import-nastran", help="model file from a Nastran SOL 145 run")
+    n.add_argument("bdf", help="the input deck (.bdf/.dat), for MKAERO1 and AERO")
+    n.add_argument("--op4", required=True, help="formatted OUTPUT4 file holding QHH")
+    n.add_argument("--op2", help="OP2 results with the real eigenvalue table (LAMA)")
+    n.add_argument("--f06", help="f06 with the REAL EIGENVALUES table")
+    n.add_argument("--mach", type=float, required=True)
+    n.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
+    n.set_defaults(func=cmd_import_nastran)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return args.func(args)
+    except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, KeyError):
+            msg = str(exc.args[0]) if exc.args else msg
+        print(f"aeroelastic-jsbsim: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("aeroelastic-jsbsim: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,528 @@
+"""p-k flutter solution in mean-flight-path axes (METHOD.md Sections 3-4, the paper's Eq. 6-8).
+
+The MFP first-order system at a fit frequency omega (METHOD.md Section 3),
+
+    eta = (e_dot, e),
+    A_bar(omega) = [[-mu^-1 (gamma - qbar beta), -mu^-1 (kappa - qbar alpha)], [I, 0]],
+
+has p-k roots where the eigenvalue's imaginary part equals omega. Each root is found by
+fixed-point iteration on omega (accelerated by secant steps), picking at every step the
+eigenvalue whose eigenvector correlates best (MAC) with the root being followed. Roots are
+followed from velocity to velocity by MAC too, never by sort order.
+
+This is the same equation as Nastran's PK method,
+[M (V/b)^2 p^2 + (B - rho b V Q_I/(2k)) (V/b) p + (K - q Q_R)] u = 0 with p = s b / V:
+dividing by (V/b)^2 gives M s^2 + (B - qbar Q_I/omega) s + (K - qbar Q_R) = 0.
+
+Damping is reported two ways: Nastran's g = 2 Re(lambda) / Im(lambda) (positive unstable)
+and the damping ratio zeta = -Re(lambda) / |lambda| (positive stable). For a real root
+Nastran prints g = 2 b Re(lambda) / (V ln 2) with frequency 0; so does this module.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .aero import Aerodynamics
+from .modal import ModalModel
+
+SystemFunction = Callable[[np.ndarray], np.ndarray]
+"""omegas (m,) -> stacked real state matrices (m, n, n)."""
+
+REAL_ROOT_TOL = 1e-9
+"""A root is real when |Im lambda| <= REAL_ROOT_TOL * max(1, |lambda|) (rad/s)."""
+
+
+class ConvergenceError(RuntimeError):
+    """A root did not converge; the message names the mode and the flight condition."""
+
+
+# --------------------------------------------------------------------------- MFP system
+def mfp_state_matrices(
+    model: ModalModel, aero: Aerodynamics, density: float, velocity: float, omegas: np.ndarray
+) -> np.ndarray:
+    """A_bar(omega) of METHOD.md Section 3 for each omega in ``omegas``: shape (m, 2N, 2N).
+
+    ``omegas`` in rad/s (>= 0; 0 takes the k -> 0 limit). Units are the model's own.
+    """
+    omegas = np.atleast_1d(np.asarray(omegas, float))
+    n = model.n_modes
+    qbar = 0.5 * density * velocity**2
+    alpha, beta = _alpha_beta(aero, omegas, velocity)
+    minv = np.linalg.inv(model.mass)
+    A = np.zeros((omegas.size, 2 * n, 2 * n))
+    A[:, :n, :n] = -minv @ (model.damping - qbar * beta)
+    A[:, :n, n:] = -minv @ (model.stiffness - qbar * alpha)
+    A[:, n:, :n] = np.eye(n)
+    return A
+
+
+def mfp_input_matrix(
+    model: ModalModel, aero: Aerodynamics, density: float, velocity: float, omega: float
+) -> np.ndarray:
+    """B_bar(omega) of METHOD.md Section 3: shape (2N, 3 nc + 2 ng).
+
+    Input order: (dc, dc_dot, dc_ddot) for every control, then (wg/U, wg_dot/U) for every
+    gust; see :func:`input_names`.
+    """
+    fo = aero.first_order(omega, velocity)
+    qbar = 0.5 * density * velocity**2
+    force = input_forces(model, fo, qbar)
+    n = model.n_modes
+    B = np.zeros((2 * n, force.shape[1]))
+    B[:n] = np.linalg.solve(model.mass, force)
+    return B
+
+
+def input_forces(model: ModalModel, fo, qbar: float) -> np.ndarray:
+    """Generalized force columns of the inputs (METHOD.md Section 3): (N, 3 nc + 2 ng)."""
+    nc, ng = model.n_controls, model.n_gusts
+    cols = [qbar * fo.alpha_c, qbar * fo.beta_c, -model.control_mass, qbar * fo.alpha_g, qbar * fo.beta_g]
+    force = np.concatenate([c.reshape(model.n_modes, -1) for c in cols], axis=1)
+    # Reorder controls to (dc, dc_dot, dc_ddot) per surface and gusts to (wg, wg_dot) per gust.
+    order = [j + i * nc for j in range(nc) for i in range(3)]
+    order += [3 * nc + j + i * ng for j in range(ng) for i in range(2)]
+    return force[:, order]
+
+
+def input_names(model: ModalModel) -> list[str]:
+    """Names of the input vector delta (METHOD.md Section 3), in the order of the B columns."""
+    names = []
+    for c in model.control_names:
+        names += [c, f"{c}_rate", f"{c}_accel"]
+    for g in model.gust_names:
+        names += [f"gust_{g}", f"gust_{g}_rate"]
+    return names
+
+
+def _alpha_beta(aero: Aerodynamics, omegas: np.ndarray, velocity: float):
+    """Motion alpha, beta for every omega; omega = 0 takes the low-k limit."""
+    n = aero.model.n_modes
+    alpha = np.empty((omegas.size, n, n))
+    beta = np.empty((omegas.size, n, n))
+    pos = omegas > 0
+    if np.any(pos):
+        alpha[pos], beta[pos] = aero.first_order_batch(omegas[pos], velocity)
+    if np.any(~pos):
+        lk = aero.motion.lowk
+        alpha[~pos] = lk.R0
+        beta[~pos] = lk.I1 * (aero.b / velocity)
+    return alpha, beta
+
+
+# --------------------------------------------------------------------------- roots
+@dataclass
+class Root:
+    """One converged root of a frequency-dependent system (the paper's Eq. 8).
+
+    ``eigenvalue`` (rad/s) has Im >= 0; ``vector`` its right eigenvector (complex, unit
+    norm, largest component real); ``omega`` the fit frequency at which it was converged
+    (rad/s, equal to Im eigenvalue, or the real-root frequency); ``iterations``.
+    """
+
+    eigenvalue: complex
+    vector: np.ndarray
+    omega: float
+    iterations: int = 0
+    is_real: bool = False
+
+    @property
+    def frequency_hz(self) -> float:
+        return 0.0 if self.is_real else self.eigenvalue.imag / (2 * np.pi)
+
+    @property
+    def damping_ratio(self) -> float:
+        mag = abs(self.eigenvalue)
+        return 1.0 if mag == 0 else -self.eigenvalue.real / mag
+
+
+def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) between columns of a and vector b."""
+    a = np.asarray(a)
+    num = np.abs(np.conj(a).T @ b) ** 2
+    den = np.sum(np.abs(a) ** 2, axis=0) * np.vdot(b, b).real
+    return num / np.where(den > 0, den, 1.0)
+
+
+def _normalise(v: np.ndarray) -> np.ndarray:
+    v = v / np.linalg.norm(v)
+    i = int(np.argmax(np.abs(v)))
+    return v * (abs(v[i]) / v[i])
+
+
+def _is_real(lam: complex) -> bool:
+    return abs(lam.imag) <= REAL_ROOT_TOL * max(1.0, abs(lam))
+
+
+def _select(w: np.ndarray, V: np.ndarray, ref_vec: np.ndarray, ref_lam: complex, exclude=()) -> int:
+    """Index of the eigenvalue (Im >= 0) that continues the root with ``ref_vec``.
+
+    Primary criterion: MAC with the reference vector. Among candidates within 0.02 of the
+    best MAC, the eigenvalue nearest the reference eigenvalue wins.
+    """
+    cand = np.flatnonzero(w.imag >= -REAL_ROOT_TOL * np.maximum(1.0, np.abs(w)))
+    if exclude:
+        keep = [j for j in cand if all(abs(w[j] - e) > 1e-7 * max(1.0, abs(e)) for e in exclude)]
+        cand = np.array(keep if keep else cand, int)
+    m = mac(V[:, cand], ref_vec)
+    close = cand[m >= m.max() - 0.02]
+    return int(close[np.argmin(np.abs(w[close] - ref_lam))])
+
+
+def converge_roots(
+    sysfun: SystemFunction,
+    guesses: Sequence[tuple[float, complex, np.ndarray]],
+    omega_real: float = 0.0,
+    tol: float = 1e-11,
+    max_iter: int = 200,
+    describe: Callable[[int], str] = lambda i: f"root {i + 1}",
+    exclude: Sequence[Sequence[complex]] | None = None,
+) -> list[Root]:
+    """Converge each root so that its fit frequency equals |Im eigenvalue| (METHOD.md Sec. 4).
+
+    Parameters
+    ----------
+    sysfun : omegas (m,) -> A(omega) stacked (m, n, n); evaluated for all unconverged roots
+        at once.
+    guesses : per root, (starting omega in rad/s, reference eigenvalue, reference state
+        vector) -- the in-vacuo values or the root at the previous flight condition.
+    omega_real : fit frequency of real roots and the floor of every fit frequency (rad/s);
+        0 takes the k -> 0 limit of the data.
+    tol : convergence tolerance on the fit frequency, relative (absolute below 1 rad/s).
+    describe : names root i in error messages (mode and flight condition).
+
+    Returns
+    -------
+    list of :class:`Root`, one per guess.
+
+    Raises
+    ------
+    ConvergenceError naming the root when it does not converge in ``max_iter`` steps.
+    """
+    m = len(guesses)
+    omega = np.array([max(g[0], omega_real) for g in guesses], float)
+    ref_lam = [complex(g[1]) for g in guesses]
+    ref_vec = [np.asarray(g[2]) for g in guesses]
+    exclude = exclude or [()] * m
+    prev = np.full(m, np.nan)
+    prev_g = np.full(m, np.nan)
+    done = np.zeros(m, bool)
+    out: list[Root | None] = [None] * m
+    history = [[] for _ in range(m)]
+    for it in range(1, max_iter + 1):
+        act = np.flatnonzero(~done)
+        if act.size == 0:
+            break
+        mats = sysfun(omega[act])
+        w_all, V_all = np.linalg.eig(mats)
+        for row, i in enumerate(act):
+            w, V = w_all[row], V_all[row]
+            j = _select(w, V, ref_vec[i], ref_lam[i], exclude[i])
+            lam = complex(w[j])
+            real = _is_real(lam)
+            target = omega_real if real else max(abs(lam.imag), omega_real)
+            history[i].append(target)
+            g = target - omega[i]  # residual of the fixed point omega = Im lambda(omega)
+            scale = max(abs(omega[i]), 1.0)
+            if abs(g) <= tol * scale:
+                out[i] = Root(lam, _normalise(V[:, j]), float(omega[i]), it, real)
+                done[i] = True
+                continue
+            new = target
+            # Secant acceleration of the fixed-point map once two residuals exist.
+            if np.isfinite(prev[i]) and not real:
+                dg = g - prev_g[i]
+                dw = omega[i] - prev[i]
+                if dg != 0 and dw != 0:
+                    slope = dg / dw
+                    if slope < -0.05:  # fixed-point map contracting or oscillating: Newton-secant is safe
+                        cand = omega[i] - g / slope
+                        if cand > 0 and abs(cand - omega[i]) <= 5 * abs(g):
+                            new = cand
+            prev[i], prev_g[i] = omega[i], g
+            ref_lam[i] = lam
+            omega[i] = max(new, omega_real)
+    for i in np.flatnonzero(~done):
+        tail = ", ".join(f"{h:.6g}" for h in history[i][-4:])
+        raise ConvergenceError(
+            f"{describe(i)}: p-k iteration did not converge in {max_iter} steps "
+            f"(last fit frequencies {tail} rad/s)"
+        )
+    return out  # type: ignore[return-value]
+
+
+def fill_real_roots(
+    sysfun: SystemFunction,
+    roots: list[Root],
+    n_states: int,
+    omega_real: float,
+    what: str,
+    tol: float = 1e-11,
+) -> list[Root]:
+    """Complete a root set so it fills the state dimension exactly, each root once.
+
+    Complex roots count two states, real roots one. Duplicated roots (two guesses that
+    converged to the same eigenvalue) are dropped. The missing states are taken first from
+    the real eigenvalues of A(omega_real) not already in the set (real roots are converged
+    by definition at the real-root frequency), then by converging the unclaimed complex
+    eigenvalues of A(omega_real), lowest first. Raises ValueError naming ``what`` when the
+    count cannot be matched.
+    """
+    unique: list[Root] = []
+    for r in roots:
+        if not any(_same(r, u) for u in unique):
+            unique.append(r)
+
+    def used():
+        return sum(1 if r.is_real else 2 for r in unique)
+
+    if used() > n_states:
+        raise ValueError(
+            f"{what}: the converged roots fill {used()} states, more than the {n_states} there are"
+        )
+    if used() == n_states:
+        return unique
+    A0 = sysfun(np.array([omega_real]))[0]
+    w, V = np.linalg.eig(A0)
+    taken = [r.eigenvalue for r in unique if r.is_real]
+    extra = []
+    for j in np.argsort(w.real):
+        lam = complex(w[j])
+        if not _is_real(lam):
+            continue
+        # a real eigenvalue already claimed by a tracked real root is not added twice
+        k = next((t for t in taken if abs(t - lam) <= 1e-8 * max(1.0, abs(lam))), None)
+        if k is not None:
+            taken.remove(k)
+            continue
+        extra.append(
+            Root(complex(lam.real, 0.0), _normalise(V[:, j].real.astype(complex)), omega_real, 0, True)
+        )
+    need = n_states - used()
+    if len(extra) > need:
+        raise ValueError(
+            f"{what}: {used()} states come from converged roots and {len(extra)} unclaimed real "
+            f"roots exist at the real-root frequency, more than the {need} missing"
+        )
+    unique += extra
+    # still short: converge the unclaimed oscillatory eigenvalues of A(omega_real)
+    cands = [j for j in np.argsort(np.abs(w)) if w[j].imag > 0 and not _is_real(complex(w[j]))]
+    for j in cands:
+        if used() >= n_states:
+            break
+        lam = complex(w[j])
+        if any(not r.is_real and abs(r.eigenvalue - lam) <= 1e-3 * max(1.0, abs(lam)) for r in unique):
+            continue
+        try:
+            (r,) = converge_roots(sysfun, [(lam.imag, lam, V[:, j])], omega_real, tol)
+        except ConvergenceError:
+            continue
+        if not r.is_real and not any(_same(r, u) for u in unique):
+            unique.append(r)
+    if used() != n_states:
+        raise ValueError(
+            f"{what}: the converged roots fill {used()} of the {n_states} states; "
+            "the root set cannot be completed"
+        )
+    return unique
+
+
+def _same(a: Root, b: Root) -> bool:
+    if a.is_real != b.is_real:
+        return False
+    if abs(a.eigenvalue - b.eigenvalue) > 1e-7 * max(1.0, abs(a.eigenvalue)):
+        return False
+    if a.is_real:
+        # distinct eigenvectors of a repeated real root are distinct roots
+        return mac(a.vector[:, None], b.vector)[0] > 0.999
+    return True
+
+
+# --------------------------------------------------------------------------- p-k sweep
+@dataclass(frozen=True)
+class Crossing:
+    """A zero crossing of damping: ``kind`` 'flutter' (oscillatory) or 'divergence' (real)."""
+
+    mode: int  # 1-based
+    velocity: float
+    frequency_hz: float
+    kind: str
+
+
+@dataclass
+class FlutterResult:
+    """p-k results: arrays shaped (n_velocities, n_modes), modes in model order."""
+
+    velocities: np.ndarray
+    density: float
+    roots: np.ndarray  # complex eigenvalues (rad/s), Im >= 0
+    frequency_hz: np.ndarray
+    damping_g: np.ndarray
+    damping_ratio: np.ndarray
+    k: np.ndarray
+    vectors: list = field(repr=False, default_factory=list)  # per velocity, (2N, N) eigenvectors
+    crossings: list[Crossing] = field(default_factory=list)
+    labels: tuple[str, ...] = ()
+
+
+def damping_g(lam: complex, is_real: bool, b: float, velocity: float) -> float:
+    """Nastran's printed damping g: 2 Re/Im, or 2 b Re / (V ln 2) for a real root."""
+    if is_real:
+        return 2.0 * b * lam.real / (velocity * np.log(2.0))
+    return 2.0 * lam.real / lam.imag
+
+
+def in_vacuo_guesses(model: ModalModel) -> list[tuple[float, complex, np.ndarray]]:
+    """(omega, eigenvalue, state vector) of each mode without aerodynamics, MFP state order."""
+    import scipy.linalg
+
+    n = model.n_modes
+    w2, phi = scipy.linalg.eigh(model.stiffness, model.mass)
+    w = np.sqrt(np.clip(w2, 0, None))
+    # assign each eigenvector to the mode it is most made of (modal models are often diagonal)
+    order = np.full(n, -1)
+    weight = np.abs(phi) ** 2
+    free = np.ones(n, bool)
+    for j in np.argsort(w):
+        i = int(np.argmax(np.where(free, weight[:, j], -1)))
+        order[i], free[i] = j, False
+    out = []
+    for i in range(n):
+        j = order[i]
+        vec = np.concatenate([1j * w[j] * phi[:, j], phi[:, j]]).astype(complex)
+        out.append((float(w[j]), complex(0.0, w[j]), vec))
+    return out
+
+
+def pk_sweep(
+    model: ModalModel,
+    density: float,
+    velocities: Sequence[float],
+    interpolation: str = "linear",
+    tol: float = 1e-11,
+) -> FlutterResult:
+    """p-k flutter solution over ``velocities`` at one ``density`` (METHOD.md Sections 3-4).
+
+    Parameters
+    ----------
+    model : ModalModel (units are the model's own: SI velocities in m/s, density kg/m^3).
+    density : air density.
+    velocities : true airspeeds, increasing.
+    interpolation : "linear" in k (Nastran's default) or "smooth".
+
+    Returns
+    -------
+    FlutterResult, with flutter and divergence crossings found and interpolated linearly
+    in damping between velocities.
+    """
+    v = np.asarray(velocities, float)
+    if v.ndim != 1 or v.size == 0 or np.any(v <= 0) or np.any(~np.isfinite(v)):
+        raise ValueError("velocities must be a non-empty list of positive, finite speeds")
+    if np.any(np.diff(v) <= 0):
+        raise ValueError("velocities must be strictly increasing")
+    if not (density > 0 and np.isfinite(density)):
+        raise ValueError(f"density must be positive and finite, got {density}")
+    aero = Aerodynamics(model, interpolation)
+    n = model.n_modes
+    guesses = in_vacuo_guesses(model)
+    nv = v.size
+    roots = np.zeros((nv, n), complex)
+    real = np.zeros((nv, n), bool)
+    omegas = np.zeros((nv, n))
+    vectors = []
+    for iv, vel in enumerate(v):
+        omega_real = _real_root_omega(model, vel)
+
+        def sysfun(om, vel=vel):
+            return mfp_state_matrices(model, aero, density, vel, om)
+
+        res = converge_roots(
+            sysfun,
+            guesses,
+            omega_real,
+            tol,
+            describe=lambda i, vel=vel: f"mode {i + 1} ({model.mode_labels[i]}) at velocity {vel:g}",
+        )
+        res = _resolve_duplicates(sysfun, res, guesses, omega_real, tol, vel, model)
+        for i, r in enumerate(res):
+            roots[iv, i] = r.eigenvalue
+            real[iv, i] = r.is_real
+            omegas[iv, i] = r.omega
+        vectors.append(np.stack([r.vector for r in res], axis=1))
+        guesses = [(r.omega, r.eigenvalue, r.vector) for r in res]
+    b = model.ref_length
+    g = np.array([[damping_g(roots[a, i], real[a, i], b, v[a]) for i in range(n)] for a in range(nv)])
+    freq = np.where(real, 0.0, roots.imag / (2 * np.pi))
+    mag = np.abs(roots)
+    zeta = np.where(mag > 0, -roots.real / np.where(mag > 0, mag, 1), 1.0)
+    kred = np.where(real, 0.0, roots.imag * b / v[:, None])
+    result = FlutterResult(v, density, roots, freq, g, zeta, kred, vectors, labels=model.mode_labels)
+    result.crossings = find_crossings(result, real)
+    return result
+
+
+def _real_root_omega(model: ModalModel, velocity: float) -> float:
+    return 0.0 if model.real_root_k is None else model.real_root_k * velocity / model.ref_length
+
+
+def _resolve_duplicates(sysfun, res, guesses, omega_real, tol, vel, model):
+    """Two modes that converged to the same root: the one that correlates worse with its
+    reference is converged again with that root excluded."""
+    for _ in range(model.n_modes):
+        clash = None
+        for i in range(len(res)):
+            for j in range(i):
+                if _same(res[i], res[j]) and not res[i].is_real:
+                    clash = (j, i)
+                    break
+            if clash:
+                break
+        if clash is None:
+            return res
+        a, b_ = clash
+        ma = mac(res[a].vector[:, None], guesses[a][2])[0]
+        mb = mac(res[b_].vector[:, None], guesses[b_][2])[0]
+        loser = b_ if mb <= ma else a
+        excl = [[] for _ in guesses]
+        excl[loser] = [res[loser].eigenvalue]
+        again = converge_roots(
+            sysfun,
+            [guesses[loser]],
+            omega_real,
+            tol,
+            describe=lambda i, j=loser: f"mode {j + 1} ({model.mode_labels[j]}) at velocity {vel:g}",
+            exclude=[excl[loser]],
+        )
+        if _same(again[0], res[loser]):
+            return res  # cannot separate them: leave as is
+        res[loser] = again[0]
+    return res
+
+
+G_NOISE = 1e-7
+"""Damping values with |g| below this are numerical noise, not a sign (e.g. the in-plane
+modes of a planar doublet-lattice model, whose g is about 1e-15 at every speed)."""
+
+
+def find_crossings(result: FlutterResult, real: np.ndarray) -> list[Crossing]:
+    """Velocities where a mode's damping g goes from stable (< -G_NOISE) to unstable (> G_NOISE)."""
+    out = []
+    v, g, f = result.velocities, result.damping_g, result.frequency_hz
+    for i in range(g.shape[1]):
+        last_stable = None
+        for a in range(v.size):
+            if g[a, i] < -G_NOISE:
+                last_stable = a
+            elif g[a, i] > G_NOISE and last_stable is not None:
+                a0 = last_stable
+                # interpolate between the last stable point and the first unstable one
+                t = -g[a0, i] / (g[a, i] - g[a0, i])
+                vel = v[a0] + t * (v[a] - v[a0])
+                kind = "divergence" if (real[a, i] or real[a0, i]) else "flutter"
+                fr = 0.0 if kind == "divergence" else f[a0, i] + t * (f[a, i] - f[a0, i])
+                out.append(Crossing(i + 1, float(vel), float(fr), kind))
+                last_stable = None
+    return out

@@ -1,0 +1,103 @@
+"""Quasi-steady part and dynamic increments of the reduced-order model (METHOD.md Section 7).
+
+Partition the state z = (z_R, z_D) into rigid-body states R and elastic states D, and the
+inputs delta into static ones S (control deflections dc, gust angles wg/U) and dynamic ones
+Y (dc_dot, dc_ddot, wg_dot/U). Static residualization of the elastic states (z_D_dot = 0):
+
+    A_AE = - A_RD A_DD^-1 A_DR,     B_AE = - A_RD A_DD^-1 B_DS
+
+(the paper's Eq. 26 is printed without the minus sign; setting z_D_dot = A_DR z_R + A_DD z_D
++ B_DS d_S = 0 gives z_D = -A_DD^-1 (A_DR z_R + B_DS d_S), and substituting into the R rows
+gives the minus), and
+
+    A_QS = A_RR + A_AE,   B_QS = B_RS + B_AE                              (Eq. 25)
+    Delta_G_A = A - pad(A_RR) - pad(A_AE),   Delta_G_B = B - pad(B_RS) - pad(B_AE)   (Eq. 29)
+
+where pad places an R-by-R (R-by-S) block in the R rows and R (S) columns of a zero matrix.
+With the elastic states at their quasi-static values and no dynamic inputs, the R rows of
+Delta_G_A z + Delta_G_B delta vanish: the nonlinear simulation's trim and steady manoeuvres
+are kept (it already holds the quasi-static flexibility).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .ptransform import ReducedOrderModel
+
+
+@dataclass(frozen=True)
+class Increments:
+    """Quasi-steady matrices and dynamic increments of a ROM (METHOD.md Section 7).
+
+    Index arrays: ``r_idx``/``d_idx`` into the states (rigid, elastic), ``s_idx``/``y_idx``
+    into the inputs (static, dynamic). ``state_names``/``input_names`` as in the ROM.
+    """
+
+    A_QS: np.ndarray
+    B_QS: np.ndarray
+    A_AE: np.ndarray
+    B_AE: np.ndarray
+    dGA: np.ndarray
+    dGB: np.ndarray
+    r_idx: np.ndarray
+    d_idx: np.ndarray
+    s_idx: np.ndarray
+    y_idx: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+
+    def quasi_static_elastic(
+        self, A: np.ndarray, B: np.ndarray, z_R: np.ndarray, d_S: np.ndarray
+    ) -> np.ndarray:
+        """z_D = -A_DD^-1 (A_DR z_R + B_DS d_S): the elastic states in static equilibrium."""
+        r, d, s = self.r_idx, self.d_idx, self.s_idx
+        rhs = A[np.ix_(d, r)] @ z_R + B[np.ix_(d, s)] @ d_S
+        return -np.linalg.solve(A[np.ix_(d, d)], rhs)
+
+
+def static_inputs(input_names) -> np.ndarray:
+    """Indices of the static inputs: control deflections and gust angles (not rates/accels)."""
+    return np.array([i for i, n in enumerate(input_names) if not n.endswith(("_rate", "_accel"))], int)
+
+
+def dynamic_increments(rom: ReducedOrderModel) -> Increments:
+    """Delta_G_A, Delta_G_B and the quasi-steady part of a body-axis ROM (METHOD.md Sec. 7)."""
+    A, B = rom.A, rom.B
+    r = np.asarray(rom.rigid_states, int)
+    d = np.asarray(rom.elastic_states, int)
+    if r.size == 0:
+        raise ValueError("the ROM has no rigid-body states: build it in body axes from a free-free model")
+    s = static_inputs(rom.input_names)
+    y = np.setdiff1d(np.arange(B.shape[1]), s)
+    A_RD, A_DD, A_DR = A[np.ix_(r, d)], A[np.ix_(d, d)], A[np.ix_(d, r)]
+    B_DS = B[np.ix_(d, s)]
+    if d.size:
+        X = np.linalg.solve(A_DD, np.hstack([A_DR, B_DS]))
+        A_AE = -A_RD @ X[:, : r.size]
+        B_AE = -A_RD @ X[:, r.size :]
+    else:
+        A_AE = np.zeros((r.size, r.size))
+        B_AE = np.zeros((r.size, s.size))
+    A_RR = A[np.ix_(r, r)]
+    B_RS = B[np.ix_(r, s)]
+    dGA = A.copy()
+    dGA[np.ix_(r, r)] -= A_RR + A_AE
+    dGB = B.copy()
+    dGB[np.ix_(r, s)] -= B_RS + B_AE
+    return Increments(
+        A_QS=A_RR + A_AE,
+        B_QS=B_RS + B_AE,
+        A_AE=A_AE,
+        B_AE=B_AE,
+        dGA=dGA,
+        dGB=dGB,
+        r_idx=r,
+        d_idx=d,
+        s_idx=s,
+        y_idx=y,
+        state_names=rom.state_names,
+        input_names=rom.input_names,
+    )

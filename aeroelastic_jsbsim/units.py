@@ -1,0 +1,165 @@
+"""Units and axes: every conversion between the paper's axes and JSBSim's lives here.
+
+METHOD.md Section 9. The paper's body and mean-flight-path (MFP) axes are X aft,
+Y starboard, Z up; JSBSim's body axes are x forward, y right, z down. Between the two,
+u, w, p, r, phi (and x, z components of any vector) change sign; v, q, theta (and y
+components) do not. JSBSim's structural frame (x aft, y right, z up, inches) has the
+paper's X, Y, Z directions.
+
+JSBSim works in ft, slug, lbf, rad, s. Model files declare ``units`` 'SI' (m, kg, N) or
+'US' (ft, slug, lbf).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FT_PER_M = 1.0 / 0.3048
+M_PER_FT = 0.3048
+IN_PER_FT = 12.0
+KG_PER_SLUG = 14.593902937206364
+N_PER_LBF = 4.4482216152605
+KGM3_PER_SLUGFT3 = KG_PER_SLUG / M_PER_FT**3
+PA_PER_PSF = N_PER_LBF / M_PER_FT**2
+G0_FTPS2 = 32.174048556430446
+G0_MPS2 = 9.80665
+KT_PER_FPS = 3600.0 / 6076.115485564304
+FPS_PER_KT = 1.0 / KT_PER_FPS
+
+# Sign of each component when going from the paper's axes (X aft, Y right, Z up) to
+# JSBSim's body axes (x fwd, y right, z down): a rotation of pi about Y.
+PAPER_TO_JSBSIM = np.diag([-1.0, 1.0, -1.0])
+"""Direction cosine matrix from paper axes to JSBSim body axes (its own inverse)."""
+
+_SIGN = {
+    "u": -1.0,
+    "v": 1.0,
+    "w": -1.0,
+    "p": -1.0,
+    "q": 1.0,
+    "r": -1.0,
+    "phi": -1.0,
+    "theta": 1.0,
+    "psi": -1.0,
+}
+
+
+def paper_to_jsbsim_vector(vec: np.ndarray) -> np.ndarray:
+    """Components of a vector (force, moment, velocity, rate, acceleration: any axial or
+    polar vector) given in paper axes, in JSBSim body axes. Last axis has length 3."""
+    return np.asarray(vec) @ PAPER_TO_JSBSIM.T
+
+
+jsbsim_to_paper_vector = paper_to_jsbsim_vector
+"""The inverse of :func:`paper_to_jsbsim_vector` (the map is an involution)."""
+
+
+def sign_paper_to_jsbsim(name: str) -> float:
+    """Sign factor of a body-axis state (u v w p q r phi theta psi) from paper to JSBSim."""
+    return _SIGN[name]
+
+
+def stability_to_body(alpha_rad: float, beta_rad: float = 0.0) -> np.ndarray:
+    """DCM from stability/wind axes aligned with the trim flight path to body axes.
+
+    Both frames in JSBSim's orientation (x forward, z down). A vector with components
+    ``v_s`` in the flight-path frame has components ``T @ v_s`` in body axes, where the
+    body x axis is pitched up by alpha (and yawed by -beta) from the flight path.
+    """
+    ca, sa = np.cos(alpha_rad), np.sin(alpha_rad)
+    cb, sb = np.cos(beta_rad), np.sin(beta_rad)
+    # wind -> body: T_bw = R_y(alpha)^T-ish composition as in Stevens & Lewis, Eq. 2.3-2.
+    return np.array(
+        [
+            [ca * cb, -ca * sb, -sa],
+            [sb, cb, 0.0],
+            [sa * cb, -sa * sb, ca],
+        ]
+    )
+
+
+def si_to_us_length(x_m):
+    return np.asarray(x_m) * FT_PER_M
+
+
+def us_to_si_length(x_ft):
+    return np.asarray(x_ft) * M_PER_FT
+
+
+# ---------------------------------------------------------------------------------------
+# JSBSim boundary (METHOD.md Section 9): stability-axis rotation and paper signs together.
+# ---------------------------------------------------------------------------------------
+
+SEC_PER_FRAME_120HZ = 1.0 / 120.0
+"""JSBSim's default frame time (s)."""
+
+RAD_PER_DEG = np.pi / 180.0
+DEG_PER_RAD = 180.0 / np.pi
+
+
+def jsbsim_body_to_paper_stability(
+    vec_body: np.ndarray, alpha0_rad: float, beta0_rad: float = 0.0
+) -> np.ndarray:
+    """Components in the paper's trim-flight-path axes (X aft, Y right, Z up) of a vector
+    given in JSBSim body axes (x fwd, y right, z down), the body being at the trim angle of
+    attack ``alpha0_rad`` (and sideslip ``beta0_rad``) to the flight path.
+
+    ``P @ T_bs.T @ v_b`` with ``T_bs = stability_to_body(alpha0, beta0)`` and ``P =
+    PAPER_TO_JSBSIM``. Works on the last axis (shape (..., 3)). Units are unchanged.
+    """
+    m = PAPER_TO_JSBSIM @ stability_to_body(alpha0_rad, beta0_rad).T
+    return np.asarray(vec_body) @ m.T
+
+
+def paper_stability_to_jsbsim_body(
+    vec_paper: np.ndarray, alpha0_rad: float, beta0_rad: float = 0.0
+) -> np.ndarray:
+    """Inverse of :func:`jsbsim_body_to_paper_stability` (``T_bs @ P @ v_p``)."""
+    m = stability_to_body(alpha0_rad, beta0_rad) @ PAPER_TO_JSBSIM
+    return np.asarray(vec_paper) @ m.T
+
+
+def body_to_paper_stability_matrix(alpha0_rad: float, beta0_rad: float = 0.0) -> np.ndarray:
+    """The 3x3 matrix of :func:`jsbsim_body_to_paper_stability` (orthogonal, det +1)."""
+    return PAPER_TO_JSBSIM @ stability_to_body(alpha0_rad, beta0_rad).T
+
+
+def inertia_jsbsim_to_paper(j_body_slug_ft2: np.ndarray) -> np.ndarray:
+    """Inertia matrix in paper axes from JSBSim's body-axis inertia matrix ``J``.
+
+    JSBSim's ``J`` (``fdm.get_mass_balance().get_J()``) is the matrix of ``M = J w_dot``:
+    diagonal Ixx, Iyy, Izz and off-diagonal elements ``-integral(x z dm)`` etc. (the
+    property ``inertia/ixz-slugs_ft2`` returns that element: +19109 slug ft^2 for the
+    stock 737 at its default loading). ``J_paper = P J P``: the xz element keeps its
+    sign, the xy and yz elements change sign. Same units (slug ft^2 in, slug ft^2 out).
+    """
+    return PAPER_TO_JSBSIM @ np.asarray(j_body_slug_ft2) @ PAPER_TO_JSBSIM
+
+
+inertia_paper_to_jsbsim = inertia_jsbsim_to_paper
+"""Inverse of :func:`inertia_jsbsim_to_paper` (the same map: P is an involution)."""
+
+
+def structural_to_body_arm_ft(point_in: np.ndarray, cg_in: np.ndarray) -> np.ndarray:
+    """Lever arm (ft, JSBSim body axes) from the CG to a point, both given in JSBSim's
+    structural frame (inches, x aft, y right, z up): ``(-(dx), dy, -(dz)) / 12``, as
+    JSBSim's ``FGMassBalance::StructuralToBody``."""
+    d = (np.asarray(point_in, dtype=float) - np.asarray(cg_in, dtype=float)) / IN_PER_FT
+    return d @ PAPER_TO_JSBSIM.T
+
+
+def structural_to_paper_arm_ft(point_in: np.ndarray, cg_in: np.ndarray) -> np.ndarray:
+    """Lever arm (ft) from the CG to a point in the paper's body axes (X aft, Y right,
+    Z up): the structural directions, in feet."""
+    return (np.asarray(point_in, dtype=float) - np.asarray(cg_in, dtype=float)) / IN_PER_FT
+
+
+def velocity_scale_to_model(units: str) -> float:
+    """Factor turning ft/s (JSBSim) into the model's velocity unit: 1 for 'US', 0.3048 for
+    'SI'. Accelerations of the model are divided by it on the way back."""
+    key = units.upper()
+    if key == "US":
+        return 1.0
+    if key == "SI":
+        return M_PER_FT
+    raise ValueError(f"unknown unit system {units!r}: expected 'US' or 'SI'")

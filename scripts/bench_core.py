@@ -1,0 +1,63 @@
+"""Benchmark: p-transform ROM build and a 30-velocity p-k sweep of a 26-mode, 15-k model.
+
+Usage: python scripts/bench_core.py [--json] [--repeat N]
+
+The model is the built-in free-free strip aircraft with all six rigid-body modes and 20
+elastic modes, tabulated at 15 reduced frequencies. Prints the median of N repeats of each
+step. Times are of this machine at this moment: compare ratios measured in one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+
+from aeroelastic_jsbsim.examples import strip_aircraft
+from aeroelastic_jsbsim.flutter import pk_sweep
+from aeroelastic_jsbsim.ptransform import build_rom
+
+
+def _median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--repeat", type=int, default=5)
+    args = p.parse_args(argv)
+    model = strip_aircraft("full", n_elastic=10, n_k=15)  # 10 symmetric + 10 antisymmetric
+    assert model.n_modes == 26 and model.k.size == 15
+    rho, v = 1.225, 60.0
+    velocities = np.linspace(20.0, 80.0, 30)
+    build_rom(model, rho, v, axes="body")  # warm-up
+    t_mfp = _median_time(lambda: build_rom(model, rho, v, axes="mfp"), args.repeat)
+    t_body = _median_time(lambda: build_rom(model, rho, v, axes="body"), args.repeat)
+    t_sweep = _median_time(lambda: pk_sweep(model, rho, velocities), max(1, args.repeat // 2))
+    out = {
+        "n_modes": model.n_modes,
+        "n_k": int(model.k.size),
+        "rom_build_mfp_s": t_mfp,
+        "rom_build_body_s": t_body,
+        "pk_sweep_30_velocities_s": t_sweep,
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"model: {model.n_modes} modes, {model.k.size} reduced frequencies")
+        print(f"ROM build, MFP axes:   {t_mfp * 1e3:8.1f} ms (median of {args.repeat})")
+        print(f"ROM build, body axes:  {t_body * 1e3:8.1f} ms")
+        print(f"p-k sweep, 30 speeds:  {t_sweep:8.3f} s")
+
+
+if __name__ == "__main__":
+    main()

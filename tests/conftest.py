@@ -1,0 +1,36 @@
+"""Shared fixtures: the bah_plane Nastran case (tests/data/bah_plane, from pyNastran, BSD-3)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DATA = Path(__file__).parent / "data"
+BAH = DATA / "bah_plane"
+BAH_VELOCITIES = np.linspace(30.0, 450.0, 30)  # FLFACT 6: 30. THRU 450. 30
+
+
+@pytest.fixture(scope="session")
+def bah_model():
+    from aeroelastic_jsbsim.nastran import import_nastran
+
+    return import_nastran(
+        BAH / "bah_plane_qhh.bdf", BAH / "bah_plane_qhh.op4", 0.2, f06_path=BAH / "bah_plane_qhh.f06"
+    )
+
+
+@pytest.fixture(scope="session")
+def bah_nastran_table():
+    """Nastran's FLUTTER SUMMARY at Mach 0.2: {(point, velocity): (frequency_hz, damping_g)}."""
+    out = {}
+    with open(BAH / "flutter_summary_f06.csv") as fh:
+        for row in csv.DictReader(fh):
+            if float(row["mach"]) == 0.2:
+                out[(int(row["point"]), float(row["velocity"]))] = (
+                    float(row["frequency"]),
+                    float(row["damping"]),
+                )
+    return out
