@@ -232,6 +232,12 @@ def converge_roots(
                 done[i] = True
                 continue
             new = target
+            h = history[i]
+            if len(h) >= 4 and abs(h[-1] - h[-3]) <= 1e-6 * scale and abs(h[-1] - h[-2]) > 1e-3 * scale:
+                # A 2-cycle between two roots that each correlate best with the reference at the
+                # other's frequency: follow the current root's own eigenvector from here on.
+                ref_vec[i] = V[:, j]
+                h.clear()
             # Secant acceleration of the fixed-point map once two residuals exist.
             if np.isfinite(prev[i]) and not real:
                 dg = g - prev_g[i]

@@ -248,12 +248,17 @@ def converged_roots(
     aero = Aerodynamics(model, interpolation)
     system = (_mfp_system if axes == "mfp" else _body_system)(model, aero, density, velocity)
     om_r = real_root_omega(model, velocity)
+    if guesses is None:
+        # Elastic modes start from their in-vacuo roots; the low-frequency (rigid-body) roots
+        # are found from the real-root system by fill_real_roots below.
+        wmax = max(g[0] for g in system.guesses)
+        guesses = [g for g in system.guesses if g[0] > 1e-4 * wmax]
     roots = converge_roots(
         system.A,
-        guesses or system.guesses,
+        guesses,
         om_r,
         tol,
-        describe=lambda i: f"mode {i + 1} ({model.mode_labels[i]}) at velocity {velocity:g}, {axes} axes",
+        describe=lambda i: f"root {i + 1} at velocity {velocity:g}, {axes} axes",
     )
     where = f"{model.source}: {axes}-axis roots at velocity {velocity:g}"
     roots = fill_real_roots(system.A, roots, system.n_states, om_r, where)

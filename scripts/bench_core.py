@@ -2,7 +2,7 @@
 
 Usage: python scripts/bench_core.py [--json] [--repeat N]
 
-The model is the built-in free-free strip aircraft with all six rigid-body modes and 20
+The model is the built-in free-free strip aircraft with its symmetric rigid-body modes and 23
 elastic modes, tabulated at 15 reduced frequencies. Prints the median of N repeats of each
 step. Times are of this machine at this moment: compare ratios measured in one run.
 """
@@ -35,7 +35,7 @@ def main(argv=None):
     p.add_argument("--json", action="store_true")
     p.add_argument("--repeat", type=int, default=5)
     args = p.parse_args(argv)
-    model = strip_aircraft("full", n_elastic=10, n_k=15)  # 10 symmetric + 10 antisymmetric
+    model = strip_aircraft("symmetric", n_elastic=23, n_k=15)
     assert model.n_modes == 26 and model.k.size == 15
     rho, v = 1.225, 60.0
     velocities = np.linspace(20.0, 80.0, 30)

@@ -1,0 +1,1093 @@
+"""JSBSim side of the coupling: augmented aircraft, a thin FGFDMExec wrapper, increment coupling.
+
+Design note: how the ROM's dynamic increments are coupled (METHOD.md Sections 7-9)
+===================================================================================
+
+JSBSim is G_NL of the paper's Eq. 1. The ROM supplies the dynamic increment
+``dz/dt += dGA z + dGB delta`` in the paper's trim-flight-path axes (X aft, Y right, Z up),
+in the model's units. Each JSBSim frame (dt = 1/120 s by default):
+
+1. **Perturbations from trim, read from JSBSim** (:class:`JSBSimLink`, bound property
+   nodes): body velocities u, v, w (ft/s, relative to the ground: ``velocities/u-fps``),
+   rates p, q, r, Euler angles phi, theta minus their values stored at trim (:class:`TrimPoint`).
+   Vectors are rotated from body axes to the trim flight path by alpha0 (beta0) and given the
+   paper's signs in one 3x3 matrix, :func:`units.body_to_paper_stability_matrix`
+   (``P T_bs^T``). Angles: theta keeps its sign, phi changes sign; they are *not* rotated
+   (their columns in dGA carry no aerodynamics, METHOD Sec. 5; :class:`IncrementCoupler`
+   reports the size of those columns so that this stays checked).
+   Inputs: surface deflections (rad, JSBSim property times a sign, minus trim), gust
+   angles ``w_g / U0`` from the wind in body axes, ``velocities/u-fps - velocities/u-aero-fps``
+   etc., rotated and signed like a velocity (paper Z up: an upward gust is positive).
+2. **R rows -> force and moment**: the rows u, v, w, p, q, r of the increment are
+   acceleration increments. ``Delta F_b = m T_bs P (du, dv, dw)dot`` (lbf) and
+   ``Delta M_b = J_b T_bs P (dp, dq, dr)dot`` (lbf ft), m and J_b from JSBSim
+   (``inertia/mass-slugs``, ``get_mass_balance().get_J()``), applied through one BODY-frame
+   external force at the CG and one BODY-frame external moment (:func:`build_augmented_aircraft`).
+   The rows phi, theta (kinematics) are not applied (they should be zero).
+3. **D rows -> elastic states**, advanced once per frame by the exact discretisation of
+   ``x_D' = A_DD x_D + A_DR z_R + B_D delta`` with first-order-hold inputs
+   (:func:`foh_discretisation`: one matrix exponential at the frame dt, computed once).
+   Input derivatives ('<control>_rate', '<control>_accel', 'gust_<name>_rate') are removed
+   from the D-row dynamics exactly by the change of variable
+   ``x_D = eta + (b1 + A b2) delta + b2 delta_dot`` (then ``eta' = A eta + (b0 + A b1 + A^2 b2) delta``),
+   so no numerically differentiated signal drives the elastic states; derivatives (backward
+   differences) enter only the reconstruction of x_D and the R rows.
+4. **Timing**: JSBSim's ``run()`` first integrates the state with the derivatives of the
+   previous frame, then evaluates all forces (external ones included, with the property
+   values as they are at that moment) at the new state. A force written after reading the
+   state at t_k therefore acts on the derivatives at t_{k+1} (verified: the velocity changes
+   only after the second ``run()``). A naive coupling thus lags one frame (60 deg of phase at
+   20 Hz, 120 Hz frames). :class:`IncrementCoupler` removes it with a predictor-corrector:
+   before ``run()`` it predicts z_R(t_{k+1}) = z_R + dt z_R' (JSBSim's own accelerations) and
+   the inputs (linear extrapolation), advances the elastic states to t_{k+1} with them, and
+   writes the increment for t_{k+1}; after ``run()`` it recomputes x_D(t_{k+1}) with the true
+   z_R(t_{k+1}) and inputs (the FOH step is then exact for the true piecewise-linear inputs).
+   ``predict=False`` gives the lagged scheme, for comparison.
+5. **The alpha-dot lag**: JSBSim's aerodynamics use ``aero/alphadot-rad_sec`` from the
+   previous frame's wdot, so a force increment reaches the 737's Cm_alphadot term one frame
+   later (verified: alphadot changes only after the second ``run()``). That term is part of
+   G_NL; whether the ROM's increment already contains an alpha-dot moment is for the ROM.
+
+Units: JSBSim works in ft, slug, lbf, rad, s; every conversion is in :mod:`units`.
+Verified on JSBSim 1.3.3 (tests/test_jsbsim_link.py pins each item): external-reaction
+properties ``external_reactions/NAME/{x,y,z,magnitude,location-[xyz]-in}`` and
+``.../{l,m,n,magnitude-lbsft}``, force = magnitude * (x, y, z) not normalised at run time;
+only the first ``<external_reactions>`` block is read; ``accelerations/{u,v,w}dot-ft_sec2``
+and ``{p,q,r}dot-rad_sec2`` are body-axis derivatives (``{u,v,w}idot`` are inertial-frame
+components), so an injected force changes them by exactly F/m and J^-1 M on the same frame.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import re
+import shutil
+import sys
+import tempfile
+import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import scipy.linalg
+
+from . import units
+
+try:  # jsbsim is a hard dependency of the package, but keep import errors readable.
+    import jsbsim
+except ImportError as exc:  # pragma: no cover
+    raise ImportError("aeroelastic_jsbsim.jsbsim_link needs the 'jsbsim' package (>= 1.3.3)") from exc
+
+FORCE_NAME = "aeroelastic_force"
+MOMENT_NAME = "aeroelastic_moment"
+PUBLISH_ROOT = "aeroelastic"
+
+_NETWORK_OUTPUT_TYPES = {"SOCKET", "FLIGHTGEAR", "QTJSBSIM", "UDP", "TCP"}
+
+
+class JSBSimLinkError(RuntimeError):
+    """A JSBSim model, property or run problem, with a one-line message."""
+
+
+class TrimError(JSBSimLinkError):
+    """JSBSim's trim did not converge."""
+
+
+# ---------------------------------------------------------------------------------------
+# 1. The augmented aircraft
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class AugmentedAircraft:
+    """A patched copy of one JSBSim aircraft definition in a scratch folder.
+
+    ``aircraft_path`` is what ``FGFDMExec.set_aircraft_path`` takes (a folder holding
+    ``<model_name>/<model_name>.xml``); every other entry of the original aircraft folder
+    (init files, Systems/, Engines/ ...) is linked there (symlink; copied only where the
+    platform refuses symlinks). Engines and systems still come from the JSBSim root.
+    """
+
+    model_name: str
+    aircraft_path: Path
+    xml_path: Path
+    source_xml: Path
+    root_dir: Path
+    force_name: str = FORCE_NAME
+    moment_name: str = MOMENT_NAME
+    removed: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+    _tmp: tempfile.TemporaryDirectory | None = field(default=None, repr=False)
+
+    def cleanup(self) -> None:
+        """Delete the scratch folder (if this object created it)."""
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+
+def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
+    el = ET.SubElement(parent, tag, attrib)
+    if text is not None:
+        el.text = text
+    return el
+
+
+def _triplet(parent: ET.Element, tag: str, xyz: Sequence[float], **attrib: str) -> ET.Element:
+    el = _sub(parent, tag, **attrib)
+    for k, v in zip("xyz", xyz, strict=True):
+        _sub(el, k, f" {float(v)!r} ")
+    return el
+
+
+def augment_aircraft_tree(
+    root: ET.Element,
+    force_name: str = FORCE_NAME,
+    moment_name: str = MOMENT_NAME,
+    location_in: Sequence[float] | None = None,
+    published_properties: Iterable[str] = (),
+) -> tuple[list[str], list[str]]:
+    """Patch a parsed ``<fdm_config>`` in place; pure XML, no JSBSim.
+
+    - strips every top-level ``<input>`` (JSBSim's telnet/socket inputs) and every
+      ``<output>`` of a network type or with a ``port`` (a second instance would fail to bind);
+    - adds to the *first* ``<external_reactions>`` (created if absent: JSBSim reads only the
+      first) a BODY-frame ``<force name=force_name>`` at ``location_in`` (structural frame,
+      inches; default: the ``<mass_balance>`` CG, moved to the actual CG at run time) with
+      direction (1, 0, 0), and a BODY-frame ``<moment name=moment_name>`` with direction
+      (1, 0, 0). Their magnitudes default to 0: the stock aircraft's behaviour is unchanged;
+    - declares ``aeroelastic/<name>`` for each of ``published_properties`` (``<property
+      value="0">`` in that block): JSBSim resolves ``<output>`` properties and script
+      conditions when it loads them, so a property created later is not logged.
+
+    Returns (removed element descriptions, notes).
+    """
+    if root.tag != "fdm_config":
+        raise JSBSimLinkError(f"not a JSBSim aircraft definition (root element <{root.tag}>)")
+    removed: list[str] = []
+    notes: list[str] = []
+    for el in list(root):
+        if el.tag == "input":
+            removed.append(f"<input port={el.get('port', '?')} type={el.get('type', 'SOCKET')}>")
+            root.remove(el)
+        elif el.tag == "output":
+            kind = (el.get("type") or "").upper()
+            if kind in _NETWORK_OUTPUT_TYPES or el.get("port") is not None:
+                removed.append(f"<output name={el.get('name', '?')} type={kind or '?'}>")
+                root.remove(el)
+    blocks = root.findall("external_reactions")
+    if blocks:
+        er = blocks[0]
+        if len(blocks) > 1:
+            notes.append(f"{len(blocks) - 1} further <external_reactions> block(s) left: JSBSim ignores them")
+        for el in er:
+            if el.get("name") in (force_name, moment_name):
+                raise JSBSimLinkError(f"aircraft already has an external reaction named {el.get('name')!r}")
+        notes.append("merged into the existing <external_reactions>")
+    else:
+        er = _sub(root, "external_reactions")
+    if location_in is None:
+        cg = root.find("mass_balance/location[@name='CG']")
+        if cg is None:
+            location_in = (0.0, 0.0, 0.0)
+            notes.append("no <mass_balance> CG: force location (0, 0, 0) in until moved at run time")
+        else:
+            unit = (cg.get("unit") or "IN").upper()
+            scale = {"IN": 1.0, "FT": units.IN_PER_FT, "M": units.IN_PER_FT * units.FT_PER_M}[unit]
+            location_in = tuple(float(cg.findtext(k, "0")) * scale for k in "xyz")
+    for name in published_properties:
+        _sub(er, "property", f"{PUBLISH_ROOT}/{name}", value="0")
+    force = _sub(er, "force", name=force_name, frame="BODY")
+    _triplet(force, "location", location_in, unit="IN")
+    _triplet(force, "direction", (1.0, 0.0, 0.0))
+    moment = _sub(er, "moment", name=moment_name, frame="BODY")
+    _triplet(moment, "direction", (1.0, 0.0, 0.0))
+    return removed, notes
+
+
+def build_augmented_aircraft(
+    model_name: str = "737",
+    root_dir: str | os.PathLike | None = None,
+    source_aircraft_dir: str | os.PathLike | None = None,
+    scratch_dir: str | os.PathLike | None = None,
+    force_name: str = FORCE_NAME,
+    moment_name: str = MOMENT_NAME,
+    published_properties: Iterable[str] = (),
+) -> AugmentedAircraft:
+    """Write the augmented aircraft ``model_name`` into a scratch folder.
+
+    ``source_aircraft_dir`` is the folder holding ``<model_name>/<model_name>.xml``
+    (default: JSBSim's installed ``aircraft/``). ``scratch_dir``: where to write (default a
+    new temporary folder, deleted by :meth:`AugmentedAircraft.cleanup`). The model keeps its
+    name, so scripts with ``<use aircraft="737">`` load the augmented one.
+    ``published_properties``: names to declare under ``aeroelastic/`` (see
+    :func:`augment_aircraft_tree`).
+    """
+    root = Path(root_dir or jsbsim.get_default_root_dir()).resolve()
+    src_parent = Path(source_aircraft_dir).resolve() if source_aircraft_dir else root / "aircraft"
+    src_dir = src_parent / model_name
+    src_xml = src_dir / f"{model_name}.xml"
+    if not src_xml.is_file():
+        raise JSBSimLinkError(f"no JSBSim aircraft {model_name!r}: {src_xml} does not exist")
+    tmp = None
+    if scratch_dir is None:
+        tmp = tempfile.TemporaryDirectory(prefix="aeroelastic-jsbsim-")
+        base = Path(tmp.name)
+    else:
+        base = Path(scratch_dir).resolve()
+    dst_dir = base / "aircraft" / model_name
+    dst_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        tree = ET.parse(src_xml)
+    except ET.ParseError as exc:
+        raise JSBSimLinkError(f"cannot parse {src_xml}: {exc}") from exc
+    removed, notes = augment_aircraft_tree(
+        tree.getroot(), force_name, moment_name, published_properties=published_properties
+    )
+    for entry in src_dir.iterdir():
+        if entry.name == src_xml.name:
+            continue
+        target = dst_dir / entry.name
+        if target.exists() or target.is_symlink():
+            continue
+        try:
+            target.symlink_to(entry, target_is_directory=entry.is_dir())
+        except OSError:
+            if entry.is_dir():
+                shutil.copytree(entry, target)
+            else:
+                shutil.copy2(entry, target)
+    xml_path = dst_dir / src_xml.name
+    tree.write(xml_path, xml_declaration=True, encoding="utf-8")
+    return AugmentedAircraft(
+        model_name=model_name,
+        aircraft_path=base / "aircraft",
+        xml_path=xml_path,
+        source_xml=src_xml,
+        root_dir=root,
+        force_name=force_name,
+        moment_name=moment_name,
+        removed=tuple(removed),
+        notes=tuple(notes),
+        _tmp=tmp,
+    )
+
+
+def script_aircraft_name(script_path: str | os.PathLike) -> str:
+    """The aircraft name of a JSBSim script's ``<use aircraft="...">``."""
+    try:
+        use = ET.parse(script_path).getroot().find("use")
+    except (ET.ParseError, OSError) as exc:
+        raise JSBSimLinkError(f"cannot read JSBSim script {script_path}: {exc}") from exc
+    if use is None or not use.get("aircraft"):
+        raise JSBSimLinkError(f"JSBSim script {script_path} has no <use aircraft=...>")
+    return use.get("aircraft")
+
+
+# ---------------------------------------------------------------------------------------
+# 2. The FGFDMExec wrapper
+# ---------------------------------------------------------------------------------------
+
+TRIM_MODES = {
+    "longitudinal": jsbsim.TrimMode.LONGITUDINAL,
+    "level": jsbsim.TrimMode.FULL,
+    "full": jsbsim.TrimMode.FULL,
+    "ground": jsbsim.TrimMode.GROUND,
+    "pullup": jsbsim.TrimMode.PULLUP,
+    "pull-up": jsbsim.TrimMode.PULLUP,
+    "turn": jsbsim.TrimMode.TURN,
+}
+"""Trim mode names -> ``jsbsim.TrimMode`` (LONGITUDINAL=0, FULL=1, GROUND=2, PULLUP=3, TURN=5)."""
+
+BODY_STATE_PROPERTIES = (
+    "velocities/u-fps",
+    "velocities/v-fps",
+    "velocities/w-fps",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "aero/alpha-rad",
+    "aero/beta-rad",
+)
+BODY_ACCEL_PROPERTIES = (
+    "accelerations/udot-ft_sec2",
+    "accelerations/vdot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+    "velocities/phidot-rad_sec",
+    "velocities/thetadot-rad_sec",
+)
+"""Body-axis derivatives: ``{u,v,w}dot`` are d/dt in the body frame of the ground-relative
+velocity in body axes (ft/s^2), ``{p,q,r}dot`` likewise (rad/s^2); then Euler angle rates."""
+WIND_BODY_PROPERTIES = (
+    ("velocities/u-fps", "velocities/u-aero-fps"),
+    ("velocities/v-fps", "velocities/v-aero-fps"),
+    ("velocities/w-fps", "velocities/w-aero-fps"),
+)
+DEFAULT_SURFACES = {
+    "elevator": "fcs/elevator-pos-rad",
+    "left_aileron": "fcs/left-aileron-pos-rad",
+    "right_aileron": "fcs/right-aileron-pos-rad",
+    "rudder": "fcs/rudder-pos-rad",
+}
+
+
+@dataclass(frozen=True)
+class BodyState:
+    """JSBSim body-axis state (x fwd, y right, z down). Velocities relative to the ground."""
+
+    u_fps: float
+    v_fps: float
+    w_fps: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+    phi_rad: float
+    theta_rad: float
+    psi_rad: float
+    alpha_rad: float
+    beta_rad: float
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Mass (slug), body-axis inertia matrix J (slug ft^2, JSBSim's ``M = J w_dot`` matrix)
+    and CG (structural frame, inches)."""
+
+    mass_slug: float
+    inertia_slug_ft2: np.ndarray
+    cg_in: np.ndarray
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """What the trim found. Angles rad; throttles and trim commands normalised (-1..1/0..1)."""
+
+    mode: str
+    altitude_ft: float
+    kcas: float
+    mach: float
+    vtrue_fps: float
+    qbar_psf: float
+    alpha_rad: float
+    beta_rad: float
+    theta_rad: float
+    phi_rad: float
+    elevator_rad: float
+    pitch_trim_norm: float
+    aileron_cmd_norm: float
+    rudder_cmd_norm: float
+    throttle_norm: tuple[float, ...]
+    nz_g: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+
+
+@contextlib.contextmanager
+def _silenced_stdout(enabled: bool = True):
+    """Redirect the process's file descriptor 1 to /dev/null (JSBSim's trim writes with cout
+    whatever the debug level)."""
+    if not enabled:
+        yield
+        return
+    libc = None
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        fd = 1
+    saved = os.dup(fd)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), fd)
+            try:
+                yield
+            finally:
+                if libc is not None:
+                    libc.fflush(None)
+                os.dup2(saved, fd)
+    finally:
+        os.close(saved)
+
+
+class JSBSimLink:
+    """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
+
+    Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
+    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``quiet``
+    (no JSBSim banner or trim chatter), ``output_dir`` (JSBSim's output path; default the
+    current folder: JSBSim's own default is its installed data root).
+
+    ``load_model`` is False when the caller loads a script instead (:meth:`load_script`).
+    """
+
+    def __init__(
+        self,
+        aircraft: AugmentedAircraft | str = "737",
+        dt_s: float = units.SEC_PER_FRAME_120HZ,
+        quiet: bool = True,
+        output_dir: str | os.PathLike | None = None,
+        load_model: bool = True,
+    ):
+        self._owns_aircraft = isinstance(aircraft, str)
+        self.aircraft = build_augmented_aircraft(aircraft) if isinstance(aircraft, str) else aircraft
+        self.quiet = quiet
+        previous = os.environ.get("JSBSIM_DEBUG")
+        if quiet:
+            os.environ["JSBSIM_DEBUG"] = "0"
+        try:
+            self.fdm = jsbsim.FGFDMExec(str(self.aircraft.root_dir))
+        finally:
+            if quiet:
+                if previous is None:
+                    os.environ.pop("JSBSIM_DEBUG", None)
+                else:
+                    os.environ["JSBSIM_DEBUG"] = previous
+        if quiet:
+            self.fdm.set_debug_level(0)
+        self.fdm.set_aircraft_path(str(self.aircraft.aircraft_path))
+        self.fdm.set_output_path(str(Path(output_dir or os.getcwd()).resolve()))
+        self._pm = self.fdm.get_property_manager()
+        self._nodes: dict[str, object] = {}
+        self.dt_s = float(dt_s)
+        self.frames_since_cg_update = 0
+        self.cg_update_interval_frames = 120
+        if load_model:
+            with _silenced_stdout(quiet):
+                ok = self.fdm.load_model(self.aircraft.model_name)
+            if not ok:
+                raise JSBSimLinkError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
+            self.fdm.set_dt(self.dt_s)
+            self._bind()
+
+    # -- setup ---------------------------------------------------------------------------
+    def load_script(self, script_path: str | os.PathLike, dt_s: float = 0.0) -> None:
+        """Load a JSBSim script (its aircraft must be this one's model name)."""
+        name = script_aircraft_name(script_path)
+        if name != self.aircraft.model_name:
+            raise JSBSimLinkError(f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}")
+        with _silenced_stdout(self.quiet):
+            ok = self.fdm.load_script(str(Path(script_path).resolve()), dt_s)
+        if not ok:
+            raise JSBSimLinkError(f"JSBSim could not load script {script_path}")
+        self.dt_s = self.fdm.get_delta_t()
+        self._bind()
+
+    def _bind(self) -> None:
+        base_f = f"external_reactions/{self.aircraft.force_name}"
+        base_m = f"external_reactions/{self.aircraft.moment_name}"
+        self._force_nodes = [self.node(f"{base_f}/{k}") for k in "xyz"]
+        self._moment_nodes = [self.node(f"{base_m}/{k}") for k in "lmn"]
+        self._loc_nodes = [self.node(f"{base_f}/location-{k}-in") for k in "xyz"]
+        self._cg_nodes = [self.node(f"inertia/cg-{k}-in") for k in "xyz"]
+        self.node(f"{base_f}/magnitude").set_double_value(1.0)
+        self.node(f"{base_m}/magnitude-lbsft").set_double_value(1.0)
+        self._state_nodes = [self.node(n) for n in BODY_STATE_PROPERTIES]
+        self._accel_nodes = [self.node(n) for n in BODY_ACCEL_PROPERTIES]
+        self._wind_nodes = [(self.node(a), self.node(b)) for a, b in WIND_BODY_PROPERTIES]
+        self.set_external_force_lbf((0.0, 0.0, 0.0))
+        self.set_external_moment_lbft((0.0, 0.0, 0.0))
+
+    def close(self) -> None:
+        """Drop the JSBSim instance and the scratch aircraft folder if this link built it."""
+        self._nodes.clear()
+        self.fdm = None
+        if self._owns_aircraft:
+            self.aircraft.cleanup()
+
+    # -- properties ----------------------------------------------------------------------
+    def node(self, name: str, create: bool = False):
+        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error."""
+        n = self._nodes.get(name)
+        if n is None:
+            n = self._pm.get_node(name, create)
+            if n is None:
+                raise JSBSimLinkError(f"unknown JSBSim property {name!r}")
+            self._nodes[name] = n
+        return n
+
+    def get(self, name: str) -> float:
+        """Value of a property through its bound node."""
+        return self.node(name).get_double_value()
+
+    def set(self, name: str, value: float) -> None:
+        """Write a property through its bound node (it must exist)."""
+        self.node(name).set_double_value(float(value))
+
+    def publish(self, name: str, value: float) -> None:
+        """Write ``aeroelastic/<name>`` (created on first use), e.g. ``publish('eta-1', x)``
+        or ``publish('pilot/nz', n)``: visible to JSBSim outputs and script conditions."""
+        self.node(f"{PUBLISH_ROOT}/{name}", create=True).set_double_value(float(value))
+
+    def declare(self, names: Iterable[str]) -> None:
+        """Create ``aeroelastic/<name>`` nodes now (value 0): call before :meth:`load_script`
+        or ``set_output_directive`` so that JSBSim's outputs and events can use them."""
+        for n in names:
+            self.node(f"{PUBLISH_ROOT}/{n}", create=True)
+
+    def publisher(self, names: Iterable[str]) -> Publisher:
+        """Bound writers for many ``aeroelastic/<name>`` properties at once."""
+        return Publisher([self.node(f"{PUBLISH_ROOT}/{n}", create=True) for n in names])
+
+    # -- initial conditions and trim -----------------------------------------------------
+    def set_initial_conditions(
+        self,
+        altitude_ft: float,
+        mach: float | None = None,
+        kcas: float | None = None,
+        bank_deg: float = 0.0,
+        gamma_deg: float = 0.0,
+        heading_deg: float = 0.0,
+        load_factor: float | None = None,
+        engines_running: bool = True,
+        latitude_deg: float | None = None,
+        longitude_deg: float | None = None,
+    ) -> None:
+        """Set JSBSim's ``ic/`` properties and run the initial condition. Exactly one of
+        ``mach``, ``kcas``. ``load_factor`` sets ``ic/targetNlf`` (pull-up trim)."""
+        if (mach is None) == (kcas is None):
+            raise JSBSimLinkError("give exactly one of mach, kcas")
+        f = self.fdm
+        f["ic/h-sl-ft"] = float(altitude_ft)
+        if mach is not None:
+            f["ic/mach"] = float(mach)
+        else:
+            f["ic/vc-kts"] = float(kcas)
+        f["ic/gamma-deg"] = float(gamma_deg)
+        f["ic/phi-deg"] = float(bank_deg)
+        f["ic/psi-true-deg"] = float(heading_deg)
+        f["ic/beta-deg"] = 0.0
+        if latitude_deg is not None:
+            f["ic/lat-geod-deg"] = float(latitude_deg)
+        if longitude_deg is not None:
+            f["ic/long-gc-deg"] = float(longitude_deg)
+        if load_factor is not None:
+            f["ic/targetNlf"] = float(load_factor)
+        with _silenced_stdout(self.quiet):
+            if not f.run_ic():
+                raise JSBSimLinkError("JSBSim's run_ic failed")
+        if engines_running:
+            f.get_propulsion().init_running(-1)
+        self.update_force_location()
+
+    def trim(self, mode: str = "level") -> TrimResult:
+        """JSBSim's own trim (``FGFDMExec.do_trim``). Modes: 'level'/'full' (all axes),
+        'longitudinal', 'turn' (coordinated turn at the bank of the initial condition),
+        'pullup' (``load_factor`` of the initial condition), 'ground'. Raises
+        :class:`TrimError` on failure. The external force and moment are left as they are
+        (trim sees them)."""
+        key = mode.lower()
+        if key not in TRIM_MODES:
+            raise JSBSimLinkError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
+        try:
+            with _silenced_stdout(self.quiet):
+                self.fdm.do_trim(int(TRIM_MODES[key]))
+        except jsbsim.TrimFailureError as exc:
+            raise TrimError(
+                f"JSBSim trim ({key}) failed at h = {self.fdm['ic/h-sl-ft']:.0f} ft, "
+                f"vc = {self.fdm['ic/vc-kts']:.1f} kt: {exc}"
+            ) from exc
+        self.update_force_location()
+        return self.trim_result(key)
+
+    def trim_result(self, mode: str = "") -> TrimResult:
+        """The current state described as a trim point."""
+        f = self.fdm
+        n_eng = f.get_propulsion().get_num_engines()
+        return TrimResult(
+            mode=mode,
+            altitude_ft=f["position/h-sl-ft"],
+            kcas=f["velocities/vc-kts"],
+            mach=f["velocities/mach"],
+            vtrue_fps=f["velocities/vt-fps"],
+            qbar_psf=f["aero/qbar-psf"],
+            alpha_rad=f["aero/alpha-rad"],
+            beta_rad=f["aero/beta-rad"],
+            theta_rad=f["attitude/theta-rad"],
+            phi_rad=f["attitude/phi-rad"],
+            elevator_rad=f["fcs/elevator-pos-rad"] if self._pm.hasNode("fcs/elevator-pos-rad") else np.nan,
+            pitch_trim_norm=f["fcs/pitch-trim-cmd-norm"],
+            aileron_cmd_norm=f["fcs/aileron-cmd-norm"],
+            rudder_cmd_norm=f["fcs/rudder-cmd-norm"],
+            throttle_norm=tuple(f[f"fcs/throttle-cmd-norm[{i}]"] for i in range(n_eng)),
+            nz_g=f["accelerations/Nz"],
+            p_rad_s=f["velocities/p-rad_sec"],
+            q_rad_s=f["velocities/q-rad_sec"],
+            r_rad_s=f["velocities/r-rad_sec"],
+        )
+
+    # -- reading -------------------------------------------------------------------------
+    def body_state(self) -> BodyState:
+        """Body-axis state (JSBSim axes, ft/s, rad/s, rad)."""
+        return BodyState(*(n.get_double_value() for n in self._state_nodes))
+
+    def body_state_array(self) -> np.ndarray:
+        """(u, v, w, p, q, r, phi, theta, psi, alpha, beta) as an array (fast path)."""
+        return np.array([n.get_double_value() for n in self._state_nodes])
+
+    def body_accelerations(self) -> np.ndarray:
+        """(udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]),
+        body axes, as computed at the end of the last frame."""
+        return np.array([n.get_double_value() for n in self._accel_nodes])
+
+    def mass_properties(self) -> MassProperties:
+        """Current mass, inertia matrix and CG."""
+        with warnings.catch_warnings():  # get_J returns an np.matrix
+            warnings.simplefilter("ignore", PendingDeprecationWarning)
+            j = np.asarray(self.fdm.get_mass_balance().get_J(), dtype=float)
+        return MassProperties(
+            mass_slug=self.fdm["inertia/mass-slugs"],
+            inertia_slug_ft2=np.array(j),
+            cg_in=np.array([n.get_double_value() for n in self._cg_nodes]),
+        )
+
+    def surface_positions_rad(self, surfaces: Mapping[str, str] | None = None) -> dict[str, float]:
+        """Surface positions (rad) by name; default the 737's elevator, ailerons, rudder."""
+        return {k: self.get(p) for k, p in (surfaces or DEFAULT_SURFACES).items()}
+
+    def wind_body_fps(self) -> np.ndarray:
+        """Air-mass velocity in JSBSim body axes (ft/s): ``u-fps - u-aero-fps`` etc. (steady
+        wind plus gusts and turbulence). A downward gust has a positive z component."""
+        return np.array([a.get_double_value() - b.get_double_value() for a, b in self._wind_nodes])
+
+    # -- writing -------------------------------------------------------------------------
+    def set_external_force_lbf(self, force_body_lbf: Sequence[float]) -> None:
+        """Body-axis force (JSBSim axes, lbf) applied at the CG from the next frame on."""
+        for n, v in zip(self._force_nodes, force_body_lbf, strict=True):
+            n.set_double_value(float(v))
+
+    def set_external_moment_lbft(self, moment_body_lbft: Sequence[float]) -> None:
+        """Body-axis moment (JSBSim axes, lbf ft) from the next frame on."""
+        for n, v in zip(self._moment_nodes, moment_body_lbft, strict=True):
+            n.set_double_value(float(v))
+
+    def set_external_wrench(self, force_moment_body: Sequence[float]) -> None:
+        """(Fx, Fy, Fz [lbf], L, M, N [lbf ft]) in JSBSim body axes, at the CG."""
+        f = self._force_nodes
+        m = self._moment_nodes
+        f[0].set_double_value(force_moment_body[0])
+        f[1].set_double_value(force_moment_body[1])
+        f[2].set_double_value(force_moment_body[2])
+        m[0].set_double_value(force_moment_body[3])
+        m[1].set_double_value(force_moment_body[4])
+        m[2].set_double_value(force_moment_body[5])
+
+    def update_force_location(self) -> None:
+        """Move the force's point of application to the current CG (no moment arm)."""
+        for loc, cg in zip(self._loc_nodes, self._cg_nodes, strict=True):
+            loc.set_double_value(cg.get_double_value())
+        self.frames_since_cg_update = 0
+
+    def step(self, frames: int = 1) -> bool:
+        """Run ``frames`` JSBSim frames; False when JSBSim asks to stop (script end)."""
+        ok = True
+        run = self.fdm.run
+        for _ in range(frames):
+            ok = run()
+            self.frames_since_cg_update += 1
+            if self.frames_since_cg_update >= self.cg_update_interval_frames:
+                self.update_force_location()
+            if not ok:
+                break
+        return ok
+
+    @property
+    def sim_time_s(self) -> float:
+        return self.fdm.get_sim_time()
+
+
+class Publisher:
+    """Writes a vector of values to pre-bound property nodes (no lookups per frame)."""
+
+    def __init__(self, nodes: list):
+        self._nodes = nodes
+
+    def __call__(self, values: Iterable[float]) -> None:
+        for n, v in zip(self._nodes, values, strict=True):
+            n.set_double_value(float(v))
+
+
+# ---------------------------------------------------------------------------------------
+# 3. Coupling of the ROM's dynamic increments
+# ---------------------------------------------------------------------------------------
+
+RIGID_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
+_VECTOR_SLOTS = {"u": 0, "v": 1, "w": 2, "p": 3, "q": 4, "r": 5}
+
+
+class IncrementSystemLike(Protocol):
+    """What ``increments.dynamic_increments(rom)`` returns (the lead's interface)."""
+
+    dGA: np.ndarray
+    dGB: np.ndarray
+    r_idx: np.ndarray
+    d_idx: np.ndarray
+    state_names: Sequence[str]
+    input_names: Sequence[str]
+
+
+@dataclass
+class SyntheticIncrements:
+    """A hand-made increment system with the same attributes (tests, examples)."""
+
+    dGA: np.ndarray
+    dGB: np.ndarray
+    r_idx: np.ndarray
+    d_idx: np.ndarray
+    state_names: list[str]
+    input_names: list[str]
+
+
+@dataclass(frozen=True)
+class InputChannel:
+    """One physical input signal and the columns of dGB that take it and its derivatives."""
+
+    name: str  # control name, or 'gust_<name>'
+    kind: str  # 'control' or 'gust'
+    col: int | None  # column of the signal itself
+    col_rate: int | None
+    col_accel: int | None
+
+
+def parse_input_names(input_names: Sequence[str]) -> list[InputChannel]:
+    """Group '<c>', '<c>_rate', '<c>_accel', 'gust_<g>', 'gust_<g>_rate' columns by signal."""
+    cols: dict[str, dict[str, int]] = {}
+    order: list[str] = []
+    for j, name in enumerate(input_names):
+        m = re.fullmatch(r"(.+?)(_rate|_accel)?", name)
+        base, suffix = m.group(1), (m.group(2) or "")[1:] or "value"
+        if base not in cols:
+            cols[base] = {}
+            order.append(base)
+        if suffix in cols[base]:
+            raise ValueError(f"input {name!r} appears twice")
+        cols[base][suffix] = j
+    return [
+        InputChannel(
+            name=b,
+            kind="gust" if b.startswith("gust_") else "control",
+            col=cols[b].get("value"),
+            col_rate=cols[b].get("rate"),
+            col_accel=cols[b].get("accel"),
+        )
+        for b in order
+    ]
+
+
+def foh_discretisation(
+    a: np.ndarray, b: np.ndarray, dt_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact discretisation of ``x' = A x + B u`` for u linear between samples (first-order hold).
+
+    Returns (Phi, G0, G1) with ``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]``, from one
+    matrix exponential of ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``.
+    """
+    n, m = b.shape
+    big = np.zeros((n + 2 * m, n + 2 * m))
+    big[:n, :n] = a * dt_s
+    big[:n, n : n + m] = b * dt_s
+    big[n : n + m, n + m :] = np.eye(m)
+    e = scipy.linalg.expm(big)
+    phi, gam1, gam2 = e[:n, :n], e[:n, n : n + m], e[:n, n + m :]
+    return phi, gam1 - gam2, gam2
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    """The trim values the perturbations are taken from (JSBSim axes and units)."""
+
+    body_state: np.ndarray  # (u, v, w, p, q, r, phi, theta, psi, alpha, beta)
+    wind_body_fps: np.ndarray
+    surfaces_rad: dict[str, float]
+    vtrue_fps: float
+    mass_slug: float
+    inertia_slug_ft2: np.ndarray
+
+    @property
+    def alpha0_rad(self) -> float:
+        return float(self.body_state[9])
+
+    @property
+    def beta0_rad(self) -> float:
+        return float(self.body_state[10])
+
+
+@dataclass(frozen=True)
+class ControlSpec:
+    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense."""
+
+    prop: str
+    sign: float = 1.0
+
+
+class IncrementCoupler:
+    """Frame-by-frame coupling of an increment system to JSBSim-like measurements.
+
+    Pure numpy: it takes perturbation measurements in JSBSim axes and units and returns the
+    body-axis force (lbf) and moment (lbf ft) to apply; :func:`couple_to_link` wires it to a
+    :class:`JSBSimLink`. Frame protocol (see the module's design note, item 4)::
+
+        wrench = coupler.start(meas0)             # at trim
+        loop: link.set_external_wrench(wrench); link.step(); wrench = coupler.update(meas)
+
+    ``meas`` is a :class:`Measurement`. ``model_units`` 'US' or 'SI' (velocities in the
+    model's unit; the increment's acceleration rows are converted back to ft/s^2).
+    """
+
+    def __init__(
+        self,
+        system: IncrementSystemLike,
+        dt_s: float,
+        trim: TrimPoint,
+        model_units: str = "US",
+        gust_axes: Mapping[str, str] | None = None,
+        predict: bool = True,
+    ):
+        self.dt_s = float(dt_s)
+        self.predict = predict
+        names = list(system.state_names)
+        r_idx = np.asarray(system.r_idx, dtype=int)
+        d_idx = np.asarray(system.d_idx, dtype=int)
+        ga = np.asarray(system.dGA, dtype=float)
+        gb = np.asarray(system.dGB, dtype=float)
+        n, m = gb.shape
+        if ga.shape != (n, n):
+            raise ValueError(f"dGA is {ga.shape}, dGB {gb.shape}")
+        self.rigid_names = [names[i] for i in r_idx]
+        unknown = [s for s in self.rigid_names if s not in RIGID_NAMES]
+        if unknown:
+            raise ValueError(f"rigid states {unknown} not among {RIGID_NAMES}")
+        self.elastic_names = [names[i] for i in d_idx]
+        self.channels = parse_input_names(system.input_names)
+        self.input_names = list(system.input_names)
+        lv = units.velocity_scale_to_model(model_units)
+        self.trim = trim
+
+        # Measurement (13: du dv dw dp dq dr dphi dtheta in JSBSim axes) -> z_R (model).
+        c = units.body_to_paper_stability_matrix(trim.alpha0_rad, trim.beta0_rad)
+        meas_to_paper = np.zeros((8, 8))
+        meas_to_paper[0:3, 0:3] = c * lv
+        meas_to_paper[3:6, 3:6] = c
+        meas_to_paper[6, 6] = units.sign_paper_to_jsbsim("phi")
+        meas_to_paper[7, 7] = units.sign_paper_to_jsbsim("theta")
+        sel = np.array([RIGID_NAMES.index(s) for s in self.rigid_names], dtype=int)
+        self.S = meas_to_paper[sel]  # (nR, 8)
+
+        # Inputs: static signals s (controls, gust angles); the columns of their derivatives.
+        axes = dict(gust_axes or {})
+        self.gust_axes = {ch.name: axes.get(ch.name, "w") for ch in self.channels if ch.kind == "gust"}
+        ns = len(self.channels)
+
+        def cols(attr):
+            out = np.zeros((n, ns))
+            for k, ch in enumerate(self.channels):
+                j = getattr(ch, attr)
+                if j is not None:
+                    out[:, k] = gb[:, j]
+            return out
+
+        b0, b1, b2 = cols("col"), cols("col_rate"), cols("col_accel")
+
+        # D rows: eta' = A eta + A_DR z_R + (b0 + A b1 + A^2 b2) s ; x_D = eta + E1 s + E2 s_dot.
+        a_dd = ga[np.ix_(d_idx, d_idx)]
+        a_dr = ga[np.ix_(d_idx, r_idx)]
+        b0d, b1d, b2d = b0[d_idx], b1[d_idx], b2[d_idx]
+        self.E2 = b2d
+        self.E1 = b1d + a_dd @ b2d
+        b_eff = np.hstack([a_dr, b0d + a_dd @ self.E1])
+        self.Phi, self.G0, self.G1 = foh_discretisation(a_dd, b_eff, self.dt_s)
+        self.A_DD = a_dd
+        self.B_eff = b_eff
+
+        # R rows: accelerations (paper axes, model units) -> JSBSim body force/moment.
+        rows = {s: i for s, i in zip(self.rigid_names, r_idx, strict=True)}
+        self.out_rows = np.zeros((6, n))
+        self.out_b = np.zeros((6, ns, 3))
+        for s, slot in _VECTOR_SLOTS.items():
+            if s in rows:
+                self.out_rows[slot] = ga[rows[s]]
+                self.out_b[slot, :, 0] = b0[rows[s]]
+                self.out_b[slot, :, 1] = b1[rows[s]]
+                self.out_b[slot, :, 2] = b2[rows[s]]
+        t_bp = units.stability_to_body(trim.alpha0_rad, trim.beta0_rad) @ units.PAPER_TO_JSBSIM
+        self.K = np.zeros((6, 6))
+        self.K[0:3, 0:3] = trim.mass_slug * t_bp / lv
+        self.K[3:6, 3:6] = np.asarray(trim.inertia_slug_ft2) @ t_bp
+        # Combined output maps: wrench = W_R z_R + W_D x_D + W_s [s, s_dot, s_ddot].
+        self.W_R = self.K @ self.out_rows[:, r_idx]
+        self.W_D = self.K @ self.out_rows[:, d_idx]
+        self.W_s = np.concatenate([self.K @ self.out_b[:, :, i] for i in range(3)], axis=1)
+
+        kin = [rows[s] for s in ("phi", "theta") if s in rows]
+        ang_cols = [r_idx[i] for i, s in enumerate(self.rigid_names) if s in ("phi", "theta")]
+        self.kinematic_row_norm = float(np.abs(ga[kin]).max()) if kin else 0.0
+        self.angle_column_norm = float(np.abs(ga[:, ang_cols]).max()) if ang_cols else 0.0
+
+        self.n_d = len(d_idx)
+        self.n_s = ns
+        self._eta = np.zeros(self.n_d)
+        self.x_d = np.zeros(self.n_d)
+        self._v_prev = np.zeros(self.B_eff.shape[1])
+        self._s_hist = [np.zeros(ns), np.zeros(ns), np.zeros(ns)]  # s_k, s_{k-1}, s_{k-2}
+        self._z_prev = np.zeros(len(r_idx))
+        self._zdot_prev = np.zeros(len(r_idx))
+        self.frames = 0
+
+    # -- measurements --------------------------------------------------------------------
+    def rigid_perturbation(self, body_state: np.ndarray) -> np.ndarray:
+        """z_R (model axes/units) from a body_state_array (JSBSim axes), minus trim."""
+        d = np.asarray(body_state[:8], dtype=float) - self.trim.body_state[:8]
+        return self.S @ d
+
+    def rigid_rates(self, body_accel: np.ndarray) -> np.ndarray:
+        """dz_R/dt from :meth:`JSBSimLink.body_accelerations` (same transformation; the
+        trim's steady derivatives are not subtracted: near zero in steady flight)."""
+        return self.S @ np.asarray(body_accel, dtype=float)
+
+    def static_inputs(self, surfaces_rad: Mapping[str, float], controls: Mapping[str, ControlSpec],
+                      wind_body_fps: np.ndarray) -> np.ndarray:
+        """The signals s (rad, rad): control deflections (sign times JSBSim position minus
+        trim) and gust angles w_g / U0 (paper axes: 'w' positive up, 'v' positive right)."""
+        out = np.zeros(self.n_s)
+        c = units.body_to_paper_stability_matrix(self.trim.alpha0_rad, self.trim.beta0_rad)
+        wind_p = c @ (np.asarray(wind_body_fps) - self.trim.wind_body_fps)
+        for k, ch in enumerate(self.channels):
+            if ch.kind == "control":
+                spec = controls[ch.name]
+                out[k] = spec.sign * (surfaces_rad[spec.prop] - self.trim.surfaces_rad[spec.prop])
+            else:
+                axis = self.gust_axes[ch.name]
+                out[k] = wind_p["uvw".index(axis)] / self.trim.vtrue_fps
+        return out
+
+    # -- the frame map -------------------------------------------------------------------
+    def _derivs(self, s_new, s_k, s_km1):
+        sd = (s_new - s_k) / self.dt_s
+        sdd = (s_new - 2.0 * s_k + s_km1) / self.dt_s**2
+        return sd, sdd
+
+    def _wrench(self, z_r, x_d, s, sd, sdd) -> np.ndarray:
+        return self.W_R @ z_r + self.W_D @ x_d + self.W_s @ np.concatenate([s, sd, sdd])
+
+    def start(self, z_r: np.ndarray | None = None, s: np.ndarray | None = None) -> np.ndarray:
+        """Initialise at trim (z_R = 0, s = 0, elastic states 0 unless given); returns the
+        first wrench (zero at trim)."""
+        z_r = np.zeros(len(self.rigid_names)) if z_r is None else np.asarray(z_r, float)
+        s = np.zeros(self.n_s) if s is None else np.asarray(s, float)
+        self._s_hist = [s.copy(), s.copy(), s.copy()]
+        self._v_prev = np.concatenate([z_r, s])
+        self._z_prev = z_r
+        self._zdot_prev = np.zeros_like(z_r)
+        self._eta = self.x_d - self.E1 @ s
+        self.frames = 0
+        return self._wrench(z_r, self.x_d, s, np.zeros(self.n_s), np.zeros(self.n_s))
+
+    def update(self, z_r: np.ndarray, z_r_dot: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """One frame: measurements at t_k (after ``run()``) -> the wrench for the next frame.
+
+        Corrector: eta(t_k) from eta(t_{k-1}) with the true inputs at both ends (exact FOH);
+        x_D(t_k) reconstructed. Predictor (``predict=True``): z_R, s extrapolated to t_{k+1},
+        eta advanced to t_{k+1}, the wrench evaluated there (what JSBSim's derivatives at
+        t_{k+1} should see). ``predict=False``: the wrench at t_k (one frame late).
+        Returns (Fx, Fy, Fz [lbf], L, M, N [lbf ft]) in JSBSim body axes.
+        """
+        s_k1, s_k2 = self._s_hist[0], self._s_hist[1]
+        v = np.concatenate([z_r, s])
+        self._eta = self.Phi @ self._eta + self.G0 @ self._v_prev + self.G1 @ v
+        sd, sdd = self._derivs(s, s_k1, s_k2)
+        self.x_d = self._eta + self.E1 @ s + self.E2 @ sd
+        self._s_hist = [s, s_k1, s_k2]
+        self._v_prev = v
+        self.frames += 1
+        if not self.predict:
+            return self._wrench(z_r, self.x_d, s, sd, sdd)
+        z_hat = z_r + self.dt_s * z_r_dot
+        s_hat = 2.0 * s - s_k1
+        v_hat = np.concatenate([z_hat, s_hat])
+        eta_hat = self.Phi @ self._eta + self.G0 @ v + self.G1 @ v_hat
+        sd_hat, sdd_hat = self._derivs(s_hat, s, s_k1)
+        x_hat = eta_hat + self.E1 @ s_hat + self.E2 @ sd_hat
+        return self._wrench(z_hat, x_hat, s_hat, sd_hat, sdd_hat)
+
+    def discrete_elastic_roots(self) -> np.ndarray:
+        """Continuous-time roots the elastic-state map reproduces at this dt: log(eig Phi)/dt."""
+        return np.log(np.linalg.eigvals(self.Phi).astype(complex)) / self.dt_s
+
+
+def trim_point(link: JSBSimLink, surfaces: Iterable[str] = ()) -> TrimPoint:
+    """Record the current (trimmed) JSBSim state as the perturbation reference."""
+    mp = link.mass_properties()
+    return TrimPoint(
+        body_state=link.body_state_array(),
+        wind_body_fps=link.wind_body_fps(),
+        surfaces_rad={p: link.get(p) for p in surfaces},
+        vtrue_fps=link.get("velocities/vt-fps"),
+        mass_slug=mp.mass_slug,
+        inertia_slug_ft2=mp.inertia_slug_ft2,
+    )
+
+
+class CoupledRun:
+    """A :class:`JSBSimLink` with an :class:`IncrementCoupler` attached (sketch of the loop).
+
+    ``controls`` maps ROM control names to :class:`ControlSpec`. ``rigid=True`` runs
+    JSBSim alone (no force written) while still integrating the elastic states, for
+    side-by-side runs. Each :meth:`step` publishes the elastic states as
+    ``aeroelastic/<elastic name>``.
+    """
+
+    def __init__(
+        self,
+        link: JSBSimLink,
+        system: IncrementSystemLike,
+        controls: Mapping[str, ControlSpec] | None = None,
+        model_units: str = "US",
+        gust_axes: Mapping[str, str] | None = None,
+        predict: bool = True,
+        rigid: bool = False,
+    ):
+        self.link = link
+        self.controls = dict(controls or {})
+        self.surface_props = sorted({c.prop for c in self.controls.values()})
+        self.trim = trim_point(link, self.surface_props)
+        self.coupler = IncrementCoupler(system, link.dt_s, self.trim, model_units, gust_axes, predict)
+        chans = self.coupler.channels
+        missing = [ch.name for ch in chans if ch.kind == "control" and ch.name not in self.controls]
+        if missing:
+            raise JSBSimLinkError(f"no JSBSim property given for ROM control input(s) {missing}")
+        self._surface_nodes = [(p, link.node(p)) for p in self.surface_props]
+        self.rigid = rigid
+        self.publish = link.publisher(self.coupler.elastic_names)
+        self.wrench = self.coupler.start()
+        if not rigid:
+            link.set_external_wrench(self.wrench)
+
+    def _inputs(self) -> np.ndarray:
+        surf = {p: n.get_double_value() for p, n in self._surface_nodes}
+        return self.coupler.static_inputs(surf, self.controls, self.link.wind_body_fps())
+
+    def step(self) -> bool:
+        """One JSBSim frame plus the coupling; False when JSBSim stops."""
+        ok = self.link.step()
+        link = self.link
+        c = self.coupler
+        z = c.rigid_perturbation(link.body_state_array())
+        zd = c.rigid_rates(link.body_accelerations())
+        self.wrench = c.update(z, zd, self._inputs())
+        if not self.rigid:
+            link.set_external_wrench(self.wrench)
+        self.publish(c.x_d)
+        return ok
