@@ -32,7 +32,7 @@ from .theodorsen import section_gaf, section_gust_gaf
 
 @dataclass(frozen=True)
 class TypicalSection:
-    """Parameters of the Hodges & Pierce typical section (Sec. 5.6, p-k example).
+    """Parameters of the Hodges & Pierce typical section (Ch. 5, the p-k flutter example).
 
     Non-dimensional data from Hodges & Pierce: ``a`` (elastic axis, semi-chords aft of
     mid-chord), ``x_theta`` (mass centre aft of the elastic axis, semi-chords), ``mu`` =
@@ -117,9 +117,9 @@ def typical_section(
     """The Theodorsen typical section of Hodges & Pierce Ch. 5 as a :class:`ModalModel`.
 
     Modes: ``plunge`` (h of the elastic axis, positive DOWN, m) and ``pitch`` (theta about
-    the elastic axis, positive nose up, rad), as in Hodges & Pierce Eq. 5.1:
+    the elastic axis, positive nose up, rad), as in Hodges & Pierce Ch. 5:
     ``m (h_dd + b x_theta theta_dd) + k_h h = -L``, ``m b x_theta h_dd + I_P theta_dd +
-    k_theta theta = M``, with Theodorsen's L and M (Eq. 5.303-5.304), here divided by qbar.
+    k_theta theta = M``, with Theodorsen's L and M (:func:`~.theodorsen.section_gaf`).
 
     Parameters
     ----------
@@ -526,6 +526,13 @@ def strip_aircraft(
     params: StripAircraftParams = StripAircraftParams(),
 ) -> ModalModel:
     """Free-free strip-theory test aircraft (METHOD.md Sections 1 and 5).
+
+    Default aircraft (:class:`StripAircraftParams`): 5496 kg, span 17 m, wing chord 1.8 m
+    (b = 0.9 m), CG 7.285 m behind the nose, strip-theory neutral point 0.456 m behind the CG
+    (static margin 25 % chord); elastic modes (4 per class) symmetric 2.53, 6.80, 7.89,
+    14.69 Hz, antisymmetric 5.45, 6.78, 8.71, 10.35 Hz. A plain p-k sweep at rho = 1.225
+    finds symmetric flutter between 200 and 220 m/s (about 5.7 Hz) and antisymmetric
+    flutter between 240 and 260 m/s (about 7.1 Hz).
 
     Structure: 3-D Euler-Bernoulli beams (fuselage along X; straight wing along Y on its
     elastic axis) with lumped masses (fuselage, wing sections aft of the elastic axis,

@@ -15,9 +15,10 @@ Their generalized forces are ``-L`` (L = lift, positive up), ``M_alpha`` (moment
 reference axis, nose up) and ``M_beta`` (hinge moment, trailing edge down), per unit span.
 
 References: T. Theodorsen, NACA Report 496 (1935); D. H. Hodges and G. A. Pierce,
-*Introduction to Structural Dynamics and Aeroelasticity*, 2nd ed., Ch. 5 (Eqs. 5.303-5.304
-for L and M); R. L. Bisplinghoff, H. Ashley and R. L. Halfman, *Aeroelasticity* (1955),
-Sec. 5-6 (the flap terms and T1..T14); W. R. Sears (1941) for the gust response.
+*Introduction to Structural Dynamics and Aeroelasticity*, 2nd ed., Ch. 5 (L and M);
+R. L. Bisplinghoff, H. Ashley and R. L. Halfman, *Aeroelasticity* (1955), Ch. 5 (the flap
+terms and T1..T14); W. R. Sears (1941) for the gust response. tests/test_theodorsen.py
+checks all of it against an independent frequency-domain discrete-vortex solution.
 """
 
 from __future__ import annotations
@@ -58,8 +59,8 @@ def sears_function(k):
 class FlapFunctions:
     """Theodorsen's flap functions T1..T14 for hinge ``c`` and reference axis ``a``.
 
-    Theodorsen (1935), Eq. list of NACA Report 496; Bisplinghoff, Ashley & Halfman Table 5-2.
-    T6 = T2 and T9, T13, T14 depend on ``a``.
+    Theodorsen (1935), NACA Report 496; Bisplinghoff, Ashley & Halfman Ch. 5.
+    T6 = T2; T9, T13 and T14 depend on ``a``.
     """
 
     c: float
@@ -132,8 +133,8 @@ def section_gaf(k, b: float = 1.0, a: float = 0.0, c: float | None = None) -> np
 
     Notes
     -----
-    Implements Theodorsen's L, M_alpha, M_beta (NACA Rep. 496; Hodges & Pierce Eqs.
-    5.303-5.304; BAH Eq. 5-314), evaluated with U = 1, rho = 1 (qbar = 1/2), so omega = k / b.
+    Implements Theodorsen's L, M_alpha, M_beta (NACA Rep. 496; Hodges & Pierce Ch. 5 for L
+    and M_alpha), evaluated with U = 1, rho = 1 (qbar = 1/2), so omega = k / b.
     """
     k = np.atleast_1d(np.asarray(k, float))
     ck = theodorsen_function(k)
