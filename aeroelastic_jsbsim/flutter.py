@@ -106,11 +106,22 @@ def _alpha_beta(aero: Aerodynamics, omegas: np.ndarray, velocity: float):
     pos = omegas > 0
     if np.any(pos):
         alpha[pos], beta[pos] = aero.first_order_batch(omegas[pos], velocity)
+    lk = aero.motion.lowk
     if np.any(~pos):
-        lk = aero.motion.lowk
         alpha[~pos] = lk.R0
         beta[~pos] = lk.I1 * (aero.b / velocity)
+    # A steady translation or roll displacement of the whole aircraft makes no aerodynamic
+    # force: the k = 0 residual of those columns is numerical noise (of the order 1e-8 of the
+    # table), but multiplied by qbar it would turn their zero roots into spurious slow
+    # oscillations. It is removed at every frequency, as in body axes (METHOD.md Sec. 5).
+    cols = [i for i in (aero.model.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
+    if cols:
+        alpha[:, :, cols] -= lk.R0[:, cols]
     return alpha, beta
+
+
+ZERO_STEADY_FORCE = ("f", "g", "h", "phi")
+"""Rigid-body coordinates whose steady displacement makes no aerodynamic force."""
 
 
 # --------------------------------------------------------------------------- roots
@@ -260,6 +271,18 @@ def converge_roots(
     return out  # type: ignore[return-value]
 
 
+REAL_GROUP_TOL = 1e-6
+"""Eigenvalues of the real-root system with |Im| <= REAL_GROUP_TOL * max(1, |lambda|) belong to
+its real group. Defective clusters (a rigid mode with no aerodynamic force, such as fore-aft f
+in mean-flight-path axes, moves as f0 + u t) come out of an eigen-solver as real eigenvalues or
+pairs with Im ~ sqrt(machine epsilon): they stay in the group."""
+
+
+def real_group_mask(w: np.ndarray) -> np.ndarray:
+    """Which eigenvalues belong to the real group (see :data:`REAL_GROUP_TOL`)."""
+    return np.abs(w.imag) <= REAL_GROUP_TOL * np.maximum(1.0, np.abs(w))
+
+
 def fill_real_roots(
     sysfun: SystemFunction,
     roots: list[Root],
@@ -270,57 +293,35 @@ def fill_real_roots(
 ) -> list[Root]:
     """Complete a root set so it fills the state dimension exactly, each root once.
 
-    Complex roots count two states, real roots one. Duplicated roots (two guesses that
-    converged to the same eigenvalue) are dropped. The missing states are taken first from
-    the real eigenvalues of A(omega_real) not already in the set (real roots are converged
-    by definition at the real-root frequency), then by converging the unclaimed complex
-    eigenvalues of A(omega_real), lowest first. Raises ValueError naming ``what`` when the
-    count cannot be matched.
+    The oscillatory roots (Im > 0) count two states each; duplicates (two guesses that
+    converged to the same eigenvalue) are dropped. The remaining states are the real group
+    of the real-root system A(omega_real): its real eigenvalues, converged by definition at
+    the real-root frequency, with repeated and defective ones kept together (the p-transform
+    takes their invariant subspace as one block). When the real group is smaller than the
+    states left, the unclaimed oscillatory eigenvalues of A(omega_real) are converged too,
+    lowest first. Returned real roots carry ``vector=None`` when they come from the group.
+    Raises ValueError naming ``what`` when the count cannot be matched.
     """
     unique: list[Root] = []
     for r in roots:
+        if r.is_real:
+            continue
         if not any(_same(r, u) for u in unique):
             unique.append(r)
-
-    def used():
-        return sum(1 if r.is_real else 2 for r in unique)
-
-    if used() > n_states:
-        raise ValueError(
-            f"{what}: the converged roots fill {used()} states, more than the {n_states} there are"
-        )
-    if used() == n_states:
-        return unique
     A0 = sysfun(np.array([omega_real]))[0]
     w, V = np.linalg.eig(A0)
-    taken = [r.eigenvalue for r in unique if r.is_real]
-    extra = []
-    for j in np.argsort(w.real):
-        lam = complex(w[j])
-        if not _is_real(lam):
-            continue
-        # a real eigenvalue already claimed by a tracked real root is not added twice
-        k = next((t for t in taken if abs(t - lam) <= 1e-8 * max(1.0, abs(lam))), None)
-        if k is not None:
-            taken.remove(k)
-            continue
-        extra.append(
-            Root(complex(lam.real, 0.0), _normalise(V[:, j].real.astype(complex)), omega_real, 0, True)
-        )
-    need = n_states - used()
-    if len(extra) > need:
-        raise ValueError(
-            f"{what}: {used()} states come from converged roots and {len(extra)} unclaimed real "
-            f"roots exist at the real-root frequency, more than the {need} missing"
-        )
-    unique += extra
-    # still short: converge the unclaimed oscillatory eigenvalues of A(omega_real)
-    cands = [j for j in np.argsort(np.abs(w)) if w[j].imag > 0 and not _is_real(complex(w[j]))]
+    group = real_group_mask(w)
+    n_real = int(np.sum(group))
+
+    def missing():
+        return n_states - 2 * len(unique) - n_real
+
+    cands = [j for j in np.argsort(np.abs(w)) if w[j].imag > 0 and not group[j]]
     for j in cands:
-        if used() >= n_states:
+        if missing() <= 0:
             break
         lam = complex(w[j])
-        if any(not r.is_real and abs(r.eigenvalue - lam) <= 1e-3 * max(1.0, abs(lam)) for r in unique):
+        if any(abs(r.eigenvalue - lam) <= 1e-3 * max(1.0, abs(lam)) for r in unique):
             continue
         try:
             (r,) = converge_roots(sysfun, [(lam.imag, lam, V[:, j])], omega_real, tol)
@@ -328,12 +329,13 @@ def fill_real_roots(
             continue
         if not r.is_real and not any(_same(r, u) for u in unique):
             unique.append(r)
-    if used() != n_states:
+    if missing() != 0:
         raise ValueError(
-            f"{what}: the converged roots fill {used()} of the {n_states} states; "
-            "the root set cannot be completed"
+            f"{what}: {2 * len(unique)} states come from oscillatory roots and {n_real} from the real "
+            f"roots at the real-root frequency, but there are {n_states} states"
         )
-    return unique
+    reals = [Root(complex(x.real, 0.0), None, omega_real, 0, True) for x in np.sort(w[group].real)]
+    return reals + unique
 
 
 def _same(a: Root, b: Root) -> bool:

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 
 from .aero import Aerodynamics
 from .body_axes import BodyAxisSystem
@@ -292,54 +293,44 @@ def build_rom(
     """
     roots, system, _ = converged_roots(model, density, velocity, axes, interpolation, guesses, tol)
     ns = system.n_states
-    # Order: real roots first (rigid-body-like, low frequency), then pairs by frequency.
-    roots = sorted(roots, key=lambda r: (not r.is_real, r.eigenvalue.imag, r.eigenvalue.real))
-    omegas = np.array([r.omega for r in roots])
-    uniq, inv = np.unique(omegas, return_inverse=True)
-    mats = system.A(uniq)
-    w_all, V_all = np.linalg.eig(mats)
+    # Order: the real group first (rigid-body-like, low frequency), then pairs by frequency.
+    reals = [r for r in roots if r.is_real]
+    pairs = sorted((r for r in roots if not r.is_real), key=lambda r: (r.eigenvalue.imag, r.eigenvalue.real))
+    n_real = len(reals)
+    om_r = reals[0].omega if reals else real_root_omega(model, velocity)
     T = np.zeros((ns, ns))
     Ahat = np.zeros((ns, ns))
     Bhat = np.zeros((ns, len(input_names(model))))
-    blocks = [1 if r.is_real else 2 for r in roots]
+    real_eigs = np.zeros(0, complex)
+    if n_real:
+        Q1, T11, rows = _real_group(system.A(np.array([om_r]))[0], n_real, model.source)
+        T[:, :n_real] = Q1
+        Ahat[:n_real, :n_real] = T11
+        Bhat[:n_real] = rows @ system.B(om_r)
+        real_eigs = np.sort_complex(np.linalg.eigvals(T11))
+    roots = [Root(complex(e.real, 0.0), None, om_r, 0, True) for e in real_eigs] + pairs
+    omegas = np.array([r.omega for r in roots])
+    uniq, inv = np.unique(omegas, return_inverse=True)
+    mats = system.A(uniq)
+    blocks = [1] * n_real + [2] * len(pairs)
     starts = np.concatenate([[0], np.cumsum(blocks)[:-1]]).astype(int)
-    for u in range(uniq.size):
-        basis, pairs, reals, chains = _real_basis(mats[u], w_all[u], V_all[u])
-        left = np.linalg.inv(basis)
-        Bu = system.B(float(uniq[u]))
-        members = [n for n in range(len(roots)) if inv[n] == u]
-        free_real = list(reals)  # (eigen index, basis column), in cluster order
-        for n in members:
-            r, c = roots[n], starts[n]
-            if r.is_real:
-                cand = [
-                    t
-                    for t in free_real
-                    if abs(w_all[u][t[0]].real - r.eigenvalue.real) <= 1e-7 * max(1.0, abs(r.eigenvalue))
-                ]
-                if not cand:
-                    raise ValueError(
-                        f"{model.source}: real root {r.eigenvalue.real:.6g} not found at its fit frequency"
-                    )
-                t = cand[0]
-                free_real.remove(t)
-                T[:, c] = basis[:, t[1]]
-                Ahat[c, c] = r.eigenvalue.real
-                rows = left[t[1]][None, :]
-                r._column = t[1]
-            else:
-                j = _match(w_all[u], V_all[u], r)
-                cols = pairs[j]
-                T[:, c : c + 2] = basis[:, cols]
-                sg, om = w_all[u][j].real, w_all[u][j].imag
-                Ahat[c : c + 2, c : c + 2] = [[sg, om], [-om, sg]]
-                rows = left[cols]
-            Bhat[c : c + blocks[n]] = rows @ Bu
-        # Jordan chains of defective real roots: A x2 = lam x2 + x1
-        col_of = {roots[n]._column: starts[n] for n in members if roots[n].is_real}
-        for c1, c2 in chains:
-            if c1 in col_of and c2 in col_of:
-                Ahat[col_of[c1], col_of[c2]] = 1.0
+    cache = {}
+    for n in range(n_real, len(roots)):
+        r, c, u = roots[n], starts[n], inv[n]
+        if u not in cache:
+            w, vl, vr = scipy.linalg.eig(mats[u], left=True, right=True)
+            cache[u] = (w, vl, vr, system.B(float(uniq[u])))
+        w, vl, vr, Bu = cache[u]
+        j = _match(w, vr, r)
+        v = vr[:, j]
+        i = int(np.argmax(np.abs(v)))
+        v = v * (abs(v[i]) / v[i]) / np.linalg.norm(v)
+        row = vl[:, j].conj()
+        row = row / (row @ v)  # the row of V^-1 that belongs to v
+        T[:, c], T[:, c + 1] = v.real, v.imag
+        sg, om = w[j].real, w[j].imag
+        Ahat[c : c + 2, c : c + 2] = [[sg, om], [-om, sg]]
+        Bhat[c : c + 2] = np.vstack([2 * row.real, -2 * row.imag]) @ Bu
     col = int(sum(blocks))
     if col != ns:
         raise ValueError(f"{model.source}: roots fill {col} of {ns} states")
@@ -392,69 +383,33 @@ def build_rom(
     )
 
 
-def _real_basis(A: np.ndarray, w: np.ndarray, V: np.ndarray):
-    """A real basis of eigenvectors of A: (basis, pairs, reals, chains).
+def _real_group(A: np.ndarray, m: int, source: str):
+    """Invariant subspace of the m most nearly real eigenvalues of A: (Q1, T11, rows).
 
-    ``pairs[j]`` = the two basis columns (Phi_R, Phi_I) of eigenvalue j (Im > 0);
-    ``reals`` = list of (eigen index, basis column) of the real eigenvalues; ``chains`` =
-    (column of x1, column of x2) for defective real eigenvalues, where the eigen-solver's
-    repeated vector is replaced by a generalized eigenvector x2, (A - lam I) x2 = x1 (a rigid
-    mode with no aerodynamic force, such as fore-aft f in mean-flight-path axes, moves as
-    f0 + u t: a Jordan block, not two eigenvectors).
+    Ordered real Schur form A = Q [[T11, T12], [0, T22]] Q^T with the real group leading;
+    X solving T11 X - X T22 = -T12 block-diagonalises it, so the group's columns of T_bar are
+    Q1 = Q[:, :m], its rows of T_bar^-1 are [I, -X] Q^T and its block is T11. Repeated and
+    defective real roots need no special case.
     """
     n = A.shape[0]
-    basis = np.zeros((n, n))
-    pairs, reals, chains = {}, [], []
-    col = 0
-    real_idx = []
-    for j in np.argsort(w.real):
-        lam = complex(w[j])
-        if abs(lam.imag) <= REAL_ROOT_TOL * max(1.0, abs(lam)):
-            real_idx.append(j)
-        elif lam.imag > 0:
-            v = V[:, j]
-            basis[:, col], basis[:, col + 1] = v.real, v.imag
-            pairs[j] = [col, col + 1]
-            col += 2
-    # cluster repeated real eigenvalues and repair defective ones
-    done = set()
-    for j in real_idx:
-        if j in done:
-            continue
-        lam = w[j].real
-        cl = [t for t in real_idx if t not in done and abs(w[t].real - lam) <= 1e-7 * max(1.0, abs(lam))]
-        done.update(cl)
-        if len(cl) == 1:
-            v = np.real(V[:, cl[0]])
-            basis[:, col] = v / np.linalg.norm(v)
-            reals.append((cl[0], col))
-            col += 1
-            continue
-        # A repeated real eigenvalue: its eigenvectors are the null space of A - lam I
-        # (the eigen-solver's vectors are unreliable there). Fewer null vectors than the
-        # multiplicity means a defective eigenvalue: complete it with generalized vectors.
-        M = A - lam * np.eye(n)
-        _, s_, vt = np.linalg.svd(M)
-        g = int(np.sum(s_ <= 1e-12 * max(s_[0], 1.0)))
-        g = min(len(cl), max(g, 1))
-        null = vt[n - g :].T
-        k = 0
-        for v in null.T:
-            basis[:, col] = v
-            reals.append((cl[k], col))
-            k += 1
-            col += 1
-            if k < len(cl) and len(cl) - g > len([c for c in chains if c[0] >= col - k]):
-                x = np.linalg.lstsq(M, v, rcond=None)[0]
-                x -= null @ (null.T @ x)
-                basis[:, col] = x
-                reals.append((cl[k], col))
-                chains.append((col - 1, col))
-                k += 1
-                col += 1
-    if col != n:
-        raise ValueError(f"eigenvector basis has {col} of {n} columns")
-    return basis, pairs, reals, chains
+    w = np.linalg.eigvals(A)
+    order = np.argsort(np.abs(w.imag) / np.maximum(1.0, np.abs(w)))
+    cut = np.abs(w.imag[order[m - 1]]) / max(1.0, abs(w[order[m - 1]]))
+    nxt = np.abs(w.imag[order[m]]) / max(1.0, abs(w[order[m]])) if m < n else np.inf
+    thresh = max(100 * cut, 1e-6)
+    if thresh >= nxt:
+        thresh = np.sqrt(max(cut, 1e-300) * nxt)
+
+    def select(re, im):
+        return np.abs(im) / np.maximum(1.0, np.hypot(re, im)) <= thresh
+
+    Tm, Q, sdim = scipy.linalg.schur(A, output="real", sort=select)
+    if sdim != m:
+        raise ValueError(f"{source}: the real-root group has {sdim} eigenvalues, {m} expected")
+    T11, T12, T22 = Tm[:m, :m], Tm[:m, m:], Tm[m:, m:]
+    X = scipy.linalg.solve_sylvester(T11, -T22, -T12) if m < n else np.zeros((m, 0))
+    rows = np.hstack([np.eye(m), -X]) @ Q.T
+    return Q[:, :m], T11, rows
 
 
 def _match(w: np.ndarray, V: np.ndarray, r: Root) -> int:
