@@ -191,8 +191,15 @@ def converge_roots(
     max_iter: int = 200,
     describe: Callable[[int], str] = lambda i: f"root {i + 1}",
     exclude: Sequence[Sequence[complex]] | None = None,
+    local: bool = True,
 ) -> list[Root]:
     """Converge each root so that its fit frequency equals |Im eigenvalue| (METHOD.md Sec. 4).
+
+    With ``local`` (the default) each step refines the root's own eigenpair by Rayleigh
+    quotient iteration from the previous step's (a few linear solves instead of a full
+    eigen-solution); a root whose converged eigenvector no longer correlates with its guess
+    (MAC < ``LOCAL_MAC_MIN``) is converged again with full eigen-solutions, where every step
+    picks the eigenvalue by MAC with the guess.
 
     Parameters
     ----------
@@ -217,29 +224,50 @@ def converge_roots(
     omega = np.array([max(g[0], omega_real) for g in guesses], float)
     ref_lam = [complex(g[1]) for g in guesses]
     ref_vec = [np.asarray(g[2]) for g in guesses]
+    ref_vec0 = list(ref_vec)
     exclude = exclude or [()] * m
+    if any(exclude):
+        local = False
     prev = np.full(m, np.nan)
     prev_g = np.full(m, np.nan)
     done = np.zeros(m, bool)
     out: list[Root | None] = [None] * m
     history = [[] for _ in range(m)]
+    cur = [v.astype(complex) for v in ref_vec]
+    use_local = np.full(m, bool(local))
     for it in range(1, max_iter + 1):
         act = np.flatnonzero(~done)
         if act.size == 0:
             break
         mats = sysfun(omega[act])
-        w_all, V_all = np.linalg.eig(mats)
+        loc = use_local[act]
+        if np.any(loc):
+            lam0 = np.array([ref_lam[i] for i in act[loc]])
+            lam_loc, vec_loc = _rayleigh(mats[loc], lam0, np.stack([cur[i] for i in act[loc]]), steps=3)
+            # a step that lands far from where the root was is not trusted: full solutions
+            jump = ~np.isfinite(lam_loc) | (np.abs(lam_loc - lam0) > 0.25 * np.maximum(1.0, np.abs(lam0)))
+            if np.any(jump):
+                use_local[act[loc][jump]] = False
+                loc = use_local[act]
+        if np.any(~loc):
+            w_all, V_all = np.linalg.eig(mats[~loc])
+        pos_loc = np.cumsum(loc) - 1
+        pos_full = np.cumsum(~loc) - 1
         for row, i in enumerate(act):
-            w, V = w_all[row], V_all[row]
-            j = _select(w, V, ref_vec[i], ref_lam[i], exclude[i])
-            lam = complex(w[j])
+            if loc[row]:
+                lam, vec = complex(lam_loc[pos_loc[row]]), vec_loc[pos_loc[row]]
+            else:
+                w, V = w_all[pos_full[row]], V_all[pos_full[row]]
+                j = _select(w, V, ref_vec[i], ref_lam[i], exclude[i])
+                lam, vec = complex(w[j]), V[:, j]
+            cur[i] = vec
             real = _is_real(lam)
             target = omega_real if real else max(abs(lam.imag), omega_real)
             history[i].append(target)
             g = target - omega[i]  # residual of the fixed point omega = Im lambda(omega)
             scale = max(abs(omega[i]), 1.0)
             if abs(g) <= tol * scale:
-                out[i] = Root(lam, _normalise(V[:, j]), float(omega[i]), it, real)
+                out[i] = Root(lam, _normalise(vec), float(omega[i]), it, real)
                 done[i] = True
                 continue
             new = target
@@ -247,7 +275,7 @@ def converge_roots(
             if len(h) >= 4 and abs(h[-1] - h[-3]) <= 1e-6 * scale and abs(h[-1] - h[-2]) > 1e-3 * scale:
                 # A 2-cycle between two roots that each correlate best with the reference at the
                 # other's frequency: follow the current root's own eigenvector from here on.
-                ref_vec[i] = V[:, j]
+                ref_vec[i] = vec
                 h.clear()
             # Secant acceleration of the fixed-point map once two residuals exist.
             if np.isfinite(prev[i]) and not real:
@@ -262,6 +290,25 @@ def converge_roots(
             prev[i], prev_g[i] = omega[i], g
             ref_lam[i] = lam
             omega[i] = max(new, omega_real)
+    if local:
+        # Roots that wandered off their guess (or did not converge) are done again the safe way.
+        redo = [
+            i for i in range(m) if not done[i] or mac(out[i].vector[:, None], ref_vec0[i])[0] < LOCAL_MAC_MIN
+        ]
+        if redo:
+            again = converge_roots(
+                sysfun,
+                [guesses[i] for i in redo],
+                omega_real,
+                tol,
+                max_iter,
+                lambda j: describe(redo[j]),
+                [exclude[i] for i in redo],
+                local=False,
+            )
+            for i, r in zip(redo, again, strict=True):
+                out[i] = r
+        return out  # type: ignore[return-value]
     for i in np.flatnonzero(~done):
         tail = ", ".join(f"{h:.6g}" for h in history[i][-4:])
         raise ConvergenceError(
@@ -269,6 +316,40 @@ def converge_roots(
             f"(last fit frequencies {tail} rad/s)"
         )
     return out  # type: ignore[return-value]
+
+
+LOCAL_MAC_MIN = 0.5
+"""A locally refined root whose eigenvector correlates less than this with its guess is
+converged again with full eigen-solutions."""
+
+
+def _rayleigh(mats: np.ndarray, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
+    """Rayleigh quotient iteration, batched: the eigenpair of each matrix nearest (lam0, x0).
+
+    y = (A - lam I)^-1 x, lam <- lam + (x^H x) / (x^H y), x <- y / |y|: quadratic
+    convergence; the shift is nudged off an exact eigenvalue so the solve stays regular.
+    """
+    n = mats.shape[-1]
+    d = np.arange(n)
+    M = mats.astype(complex)
+    diag = M[:, d, d].copy()
+    x = x0 / np.linalg.norm(x0, axis=1, keepdims=True)
+    lam = lam0.astype(complex).copy()
+    for _ in range(steps):
+        shift = lam * (1 + 1e-13) + 1e-13
+        M[:, d, d] = diag - shift[:, None]
+        y = np.linalg.solve(M, x[:, :, None])[:, :, 0]
+        xy = np.einsum("ij,ij->i", x.conj(), y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = shift + 1.0 / xy
+        x = y / np.linalg.norm(y, axis=1, keepdims=True)
+        step = np.abs(new - lam)
+        lam = new
+        if np.all(step <= 1e-14 * np.maximum(1.0, np.abs(lam))):
+            break
+    # real matrices: a real eigenvalue comes out with round-off imaginary part
+    lam = np.where(np.abs(lam.imag) <= 1e-12 * np.maximum(1.0, np.abs(lam)), lam.real + 0j, lam)
+    return lam, x
 
 
 REAL_GROUP_TOL = 1e-6

@@ -29,6 +29,7 @@ from .body_axes import BodyAxisSystem
 from .flutter import (
     REAL_ROOT_TOL,
     Root,
+    _rayleigh,
     converge_roots,
     fill_real_roots,
     in_vacuo_guesses,
@@ -314,23 +315,23 @@ def build_rom(
     mats = system.A(uniq)
     blocks = [1] * n_real + [2] * len(pairs)
     starts = np.concatenate([[0], np.cumsum(blocks)[:-1]]).astype(int)
-    cache = {}
-    for n in range(n_real, len(roots)):
-        r, c, u = roots[n], starts[n], inv[n]
-        if u not in cache:
-            w, vl, vr = scipy.linalg.eig(mats[u], left=True, right=True)
-            cache[u] = (w, vl, vr, system.B(float(uniq[u])))
-        w, vl, vr, Bu = cache[u]
-        j = _match(w, vr, r)
-        v = vr[:, j]
-        i = int(np.argmax(np.abs(v)))
-        v = v * (abs(v[i]) / v[i]) / np.linalg.norm(v)
-        row = vl[:, j].conj()
-        row = row / (row @ v)  # the row of V^-1 that belongs to v
-        T[:, c], T[:, c + 1] = v.real, v.imag
-        sg, om = w[j].real, w[j].imag
-        Ahat[c : c + 2, c : c + 2] = [[sg, om], [-om, sg]]
-        Bhat[c : c + 2] = np.vstack([2 * row.real, -2 * row.imag]) @ Bu
+    if pairs:
+        idx = np.arange(n_real, len(roots))
+        mp = mats[inv[idx]]
+        lam = np.array([r.eigenvalue for r in pairs])
+        v = np.stack([r.vector for r in pairs])
+        # refine the right pair at exactly this matrix, then the left one (rows of V^-1)
+        lam, v = _rayleigh(mp, lam, v, steps=3)
+        _, y = _rayleigh(np.conj(np.swapaxes(mp, 1, 2)), lam.conj(), v.conj(), steps=4)
+        rows = y.conj() / np.einsum("ij,ij->i", y.conj(), v)[:, None]
+        Bs = {u: system.B(float(uniq[u])) for u in np.unique(inv[idx])}
+        for q, n in enumerate(idx):
+            c = starts[n]
+            T[:, c], T[:, c + 1] = v[q].real, v[q].imag
+            sg, om = lam[q].real, lam[q].imag
+            Ahat[c : c + 2, c : c + 2] = [[sg, om], [-om, sg]]
+            Bhat[c : c + 2] = np.vstack([2 * rows[q].real, -2 * rows[q].imag]) @ Bs[inv[n]]
+            roots[n] = Root(complex(lam[q]), v[q], roots[n].omega, roots[n].iterations, False)
     col = int(sum(blocks))
     if col != ns:
         raise ValueError(f"{model.source}: roots fill {col} of {ns} states")
@@ -430,22 +431,19 @@ def _coupling(T, Tinv, mats, inv, blocks, roots) -> np.ndarray:
     The rows of block n of T_hat^-1 A_bar(omega_n) T_hat hold the block itself and the
     coupling C_nm to every other block m, which the p-transform neglects. The size of the
     coupling is measured scale-free (independent of how the eigenvectors are normalised) by
-    max over m of sqrt(|C_nm| |C_mn|) / |lambda_n - lambda_m|: first-order perturbation
-    theory moves root n by about that ratio squared times |lambda_n - lambda_m|. Blocks
-    converged at the same fit frequency are uncoupled exactly and are skipped.
+    max over m of sqrt(|C_nm| |C_mn|) / |lambda_n - lambda_m| (Frobenius norms): first-order
+    perturbation theory moves root n by about that ratio squared times |lambda_n - lambda_m|.
+    Blocks converged at the same fit frequency are uncoupled exactly and are skipped.
     """
-    starts = np.concatenate([[0], np.cumsum(blocks)[:-1]])
+    blocks = np.asarray(blocks)
+    starts = np.concatenate([[0], np.cumsum(blocks)[:-1]]).astype(int)
     full = np.vstack([Tinv[c : c + s] @ mats[u] @ T for c, s, u in zip(starts, blocks, inv, strict=True)])
-    out = np.zeros(len(blocks))
-    for n, (cn, sn) in enumerate(zip(starts, blocks, strict=True)):
-        worst = 0.0
-        for m, (cm, sm) in enumerate(zip(starts, blocks, strict=True)):
-            if m == n or inv[m] == inv[n]:
-                continue
-            cnm = np.linalg.norm(full[cn : cn + sn, cm : cm + sm], 2)
-            cmn = np.linalg.norm(full[cm : cm + sm, cn : cn + sn], 2)
-            gap = abs(roots[n] - roots[m])
-            if gap > 0:
-                worst = max(worst, np.sqrt(cnm * cmn) / gap)
-        out[n] = worst
-    return out
+    sq = np.add.reduceat(np.add.reduceat(full**2, starts, axis=0), starts, axis=1)
+    norms = np.sqrt(sq)
+    prod = np.sqrt(norms * norms.T)
+    lam = np.asarray(roots)
+    gap = np.abs(lam[:, None] - lam[None, :])
+    inv = np.asarray(inv)
+    skip = (inv[:, None] == inv[None, :]) | (gap == 0)
+    ratio = np.where(skip, 0.0, prod / np.where(gap > 0, gap, 1.0))
+    return ratio.max(axis=1) if ratio.size else np.zeros(0)
