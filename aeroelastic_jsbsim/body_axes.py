@@ -225,6 +225,29 @@ class BodyAxisSystem:
         A[:, lay.disp_pos, rp[dm]] = 1.0
         return A
 
+    def quadratic_form(self):
+        """The same system as (lambda^2 M_b - lambda C_b + K~) x = 0 on the rates x (model
+        order), with K~ the stiffness of the displaced coordinates (angles, elastic) in their
+        rate columns, since their displacement is x / lambda."""
+        from .flutter import QuadraticForm
+
+        lay = self.layout
+        dm = lay.disp_modes
+
+        def matrices(omegas):
+            M, C, K = self._second_order(omegas)
+            Kt = np.zeros_like(K)
+            Kt[:, :, dm] = K[:, :, dm]
+            return M, -C, Kt
+
+        def from_q(x, lam):
+            z = np.zeros((x.shape[0], self.n_states), complex)
+            z[:, lay.rate_pos] = x
+            z[:, lay.disp_pos] = x[:, dm] / lam[:, None]
+            return z
+
+        return QuadraticForm(matrices, lambda z: z[:, lay.rate_pos], from_q)
+
     def input_matrix(self, omega: float) -> np.ndarray:
         """B~(omega): (n_states, n_inputs), inputs as flutter.input_names."""
         M, _, _ = self._second_order(np.array([omega]))

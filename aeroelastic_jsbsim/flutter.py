@@ -60,6 +60,41 @@ def mfp_state_matrices(
     return A
 
 
+@dataclass(frozen=True)
+class QuadraticForm:
+    """A first-order system z_dot = A(omega) z written as (lambda^2 M + lambda C + K) x = 0.
+
+    ``matrices(omegas)`` -> (M, C, K) stacked (m, n, n); ``to_q(z)`` maps state vectors
+    (rows) to x, ``from_q(x, lam)`` back to state vectors.
+    """
+
+    matrices: Callable[[np.ndarray], tuple]
+    to_q: Callable[[np.ndarray], np.ndarray]
+    from_q: Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def mfp_qep(model: ModalModel, aero: Aerodynamics, density: float, velocity: float) -> QuadraticForm:
+    """The quadratic eigenproblem equivalent to A_bar(omega) (METHOD.md Section 3):
+    M = mu, C = gamma - qbar beta, K = kappa - qbar alpha, x = e (z = (lambda e, e)). Half the
+    size of A_bar, so its eigenpairs are cheaper to refine."""
+    qbar = 0.5 * density * velocity**2
+    n = model.n_modes
+
+    def matrices(omegas):
+        alpha, beta = _alpha_beta(aero, np.atleast_1d(np.asarray(omegas, float)), velocity)
+        return (
+            np.broadcast_to(model.mass, alpha.shape),
+            model.damping - qbar * beta,
+            model.stiffness - qbar * alpha,
+        )
+
+    return QuadraticForm(
+        matrices,
+        lambda z: z[:, n:],
+        lambda x, lam: np.concatenate([lam[:, None] * x, x], axis=1),
+    )
+
+
 def mfp_input_matrix(
     model: ModalModel, aero: Aerodynamics, density: float, velocity: float, omega: float
 ) -> np.ndarray:
@@ -192,6 +227,7 @@ def converge_roots(
     describe: Callable[[int], str] = lambda i: f"root {i + 1}",
     exclude: Sequence[Sequence[complex]] | None = None,
     local: bool = True,
+    qep: QuadraticForm | None = None,
 ) -> list[Root]:
     """Converge each root so that its fit frequency equals |Im eigenvalue| (METHOD.md Sec. 4).
 
@@ -199,7 +235,8 @@ def converge_roots(
     quotient iteration from the previous step's (a few linear solves instead of a full
     eigen-solution); a root whose converged eigenvector no longer correlates with its guess
     (MAC < ``LOCAL_MAC_MIN``) is converged again with full eigen-solutions, where every step
-    picks the eigenvalue by MAC with the guess.
+    picks the eigenvalue by MAC with the guess. ``qep``, when given, is the same system as a
+    quadratic eigenproblem of half the size, used for the local refinement.
 
     Parameters
     ----------
@@ -239,17 +276,25 @@ def converge_roots(
         act = np.flatnonzero(~done)
         if act.size == 0:
             break
-        mats = sysfun(omega[act])
         loc = use_local[act]
+        mats = sysfun(omega[act]) if (qep is None or not np.all(loc)) else None
         if np.any(loc):
             lam0 = np.array([ref_lam[i] for i in act[loc]])
-            lam_loc, vec_loc = _rayleigh(mats[loc], lam0, np.stack([cur[i] for i in act[loc]]), steps=3)
+            x0 = np.stack([cur[i] for i in act[loc]])
+            if qep is None:
+                lam_loc, vec_loc = _rayleigh(mats[loc], lam0, x0, steps=3)
+            else:
+                lam_loc, xq = _rayleigh_qep(*qep.matrices(omega[act[loc]]), lam0, qep.to_q(x0), steps=3)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    vec_loc = qep.from_q(xq, lam_loc)
             # a step that lands far from where the root was is not trusted: full solutions
             jump = ~np.isfinite(lam_loc) | (np.abs(lam_loc - lam0) > 0.25 * np.maximum(1.0, np.abs(lam0)))
             if np.any(jump):
                 use_local[act[loc][jump]] = False
                 loc = use_local[act]
         if np.any(~loc):
+            if mats is None:
+                mats = sysfun(omega[act])
             w_all, V_all = np.linalg.eig(mats[~loc])
         pos_loc = np.cumsum(loc) - 1
         pos_full = np.cumsum(~loc) - 1
@@ -316,6 +361,32 @@ def converge_roots(
             f"(last fit frequencies {tail} rad/s)"
         )
     return out  # type: ignore[return-value]
+
+
+def _rayleigh_qep(M, C, K, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
+    """Newton / nonlinear Rayleigh iteration for (lambda^2 M + lambda C + K) x = 0, batched.
+
+    y = P(lam)^-1 P'(lam) x, lam <- lam - (x^H x) / (x^H y), x <- y / |y| (Ruhe's inverse
+    iteration for nonlinear eigenproblems; quadratic convergence). x is the displacement
+    part of the first-order state vector (lambda x, x).
+    """
+    x = x0 / np.linalg.norm(x0, axis=1, keepdims=True)
+    lam = lam0.astype(complex).copy()
+    for _ in range(steps):
+        sh = (lam * (1 + 1e-13) + 1e-13)[:, None, None]
+        P = sh * sh * M + sh * C + K
+        dP = 2 * sh * M + C
+        y = np.linalg.solve(P, (dP @ x[:, :, None]))[:, :, 0]
+        xy = np.einsum("ij,ij->i", x.conj(), y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = sh[:, 0, 0] - 1.0 / xy
+        x = y / np.linalg.norm(y, axis=1, keepdims=True)
+        step = np.abs(new - lam)
+        lam = new
+        if np.all(step <= 1e-14 * np.maximum(1.0, np.abs(lam))):
+            break
+    lam = np.where(np.abs(lam.imag) <= 1e-12 * np.maximum(1.0, np.abs(lam)), lam.real + 0j, lam)
+    return lam, x
 
 
 LOCAL_MAC_MIN = 0.5
@@ -534,6 +605,7 @@ def pk_sweep(
             omega_real,
             tol,
             describe=lambda i, vel=vel: f"mode {i + 1} ({model.mode_labels[i]}) at velocity {vel:g}",
+            qep=mfp_qep(model, aero, density, vel),
         )
         res = _resolve_duplicates(sysfun, res, guesses, omega_real, tol, vel, model)
         for i, r in enumerate(res):
@@ -542,6 +614,19 @@ def pk_sweep(
             omegas[iv, i] = r.omega
         vectors.append(np.stack([r.vector for r in res], axis=1))
         guesses = [(r.omega, r.eigenvalue, r.vector) for r in res]
+        if iv + 1 < nv and iv > 0:
+            # start the next speed from the roots extrapolated linearly in speed
+            t = (v[iv + 1] - vel) / (vel - v[iv - 1])
+            guesses = [
+                (
+                    max(r.omega + t * (r.omega - omegas[iv - 1, i]), 0.0),
+                    r.eigenvalue + t * (r.eigenvalue - roots[iv - 1, i]),
+                    r.vector,
+                )
+                if not (r.is_real or real[iv - 1, i])
+                else (r.omega, r.eigenvalue, r.vector)
+                for i, r in enumerate(res)
+            ]
     b = model.ref_length
     g = np.array([[damping_g(roots[a, i], real[a, i], b, v[a]) for i in range(n)] for a in range(nv)])
     freq = np.where(real, 0.0, roots.imag / (2 * np.pi))

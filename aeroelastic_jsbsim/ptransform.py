@@ -36,6 +36,7 @@ from .flutter import (
     input_names,
     mac,
     mfp_input_matrix,
+    mfp_qep,
     mfp_state_matrices,
 )
 from .modal import ModalModel
@@ -163,6 +164,7 @@ class _System:
     state_names: tuple[str, ...]
     A: callable
     B: callable
+    qep: object
     guesses: list
     accel_S: np.ndarray  # e_ddot = S z_dot + K z
     accel_K: np.ndarray
@@ -184,6 +186,7 @@ def _mfp_system(model, aero, density, velocity) -> _System:
         names,
         lambda om: mfp_state_matrices(model, aero, density, velocity, om),
         lambda om: mfp_input_matrix(model, aero, density, velocity, om),
+        mfp_qep(model, aero, density, velocity),
         in_vacuo_guesses(model),
         S,
         np.zeros((n, 2 * n)),
@@ -217,6 +220,7 @@ def _body_system(model, aero, density, velocity) -> _System:
         lay.state_names,
         bs.state_matrices,
         bs.input_matrix,
+        bs.quadratic_form(),
         guesses,
         S,
         K,
@@ -261,6 +265,7 @@ def converged_roots(
         om_r,
         tol,
         describe=lambda i: f"root {i + 1} at velocity {velocity:g}, {axes} axes",
+        qep=system.qep,
     )
     where = f"{model.source}: {axes}-axis roots at velocity {velocity:g}"
     roots = fill_real_roots(system.A, roots, system.n_states, om_r, where)
