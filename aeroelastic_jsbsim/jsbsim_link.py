@@ -858,6 +858,7 @@ class IncrementCoupler:
     ):
         self.dt_s = float(dt_s)
         self.predict = predict
+        self.model_units = model_units
         names = list(system.state_names)
         r_idx = np.asarray(system.r_idx, dtype=int)
         d_idx = np.asarray(system.d_idx, dtype=int)
@@ -957,8 +958,12 @@ class IncrementCoupler:
         trim's steady derivatives are not subtracted: near zero in steady flight)."""
         return self.S @ np.asarray(body_accel, dtype=float)
 
-    def static_inputs(self, surfaces_rad: Mapping[str, float], controls: Mapping[str, ControlSpec],
-                      wind_body_fps: np.ndarray) -> np.ndarray:
+    def static_inputs(
+        self,
+        surfaces_rad: Mapping[str, float],
+        controls: Mapping[str, ControlSpec],
+        wind_body_fps: np.ndarray,
+    ) -> np.ndarray:
         """The signals s (rad, rad): control deflections (sign times JSBSim position minus
         trim) and gust angles w_g / U0 (paper axes: 'w' positive up, 'v' positive right)."""
         out = np.zeros(self.n_s)
@@ -1091,3 +1096,158 @@ class CoupledRun:
             link.set_external_wrench(self.wrench)
         self.publish(c.x_d)
         return ok
+
+
+# ---------------------------------------------------------------------------------------
+# 4. The fused frame map (the production loop: one matrix product per frame)
+# ---------------------------------------------------------------------------------------
+
+
+class FusedCoupler:
+    """The predictor-corrector of :class:`IncrementCoupler` as one affine map per frame.
+
+    Everything the coupler does in a frame is linear in the raw JSBSim readings and its own
+    history, so it is folded into a single matrix ``F`` acting on
+    ``vec = [eta_{k-1}, z_{k-1}, s_{k-1}, s_{k-2} | raw_k | 1]`` where ``raw_k`` are the bound
+    properties read after JSBSim's ``run()`` (``raw_props``: u v w p q r phi theta, the
+    control surface positions, then u/v/w-aero when gusts are coupled) and the trim offsets
+    sit in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
+    wrench_{k+1}]`` (the next history and the force/moment to write). The prediction of the
+    rigid state uses the linear extrapolation ``z_hat = 2 z_k - z_{k-1}`` instead of
+    ``z_k + dt z_k'`` (same order, and no acceleration reads). The published quantities
+    (elastic displacements x_D(t_k), the elastic station accelerations ``Phi_s eps_ddot``)
+    are a second matrix ``P`` on the same vector, evaluated only when asked
+    (:meth:`published`). METHOD.md Sections 7-9; the module's design note, items 3-4.
+
+    Units: raw readings in JSBSim units (ft/s, rad/s, rad); wrench lbf, lbf ft (JSBSim body
+    axes); station accelerations ft/s^2 in JSBSim body axes (x fwd, y right, z down).
+    """
+
+    def __init__(
+        self,
+        coupler: IncrementCoupler,
+        controls: Mapping[str, ControlSpec],
+        gust_coupled: bool = True,
+        accel_rows: tuple[np.ndarray, np.ndarray] | None = None,
+        accel_cols_b: np.ndarray | None = None,
+        station_modes_el: np.ndarray | None = None,
+        disp_sel: Sequence[int] | None = None,
+        station_arms_ft: np.ndarray | None = None,
+    ):
+        c = coupler
+        dt = c.dt_s
+        trim = c.trim
+        nd, nr, ns = c.n_d, len(c.rigid_names), c.n_s
+        surf_props = sorted({controls[ch.name].prop for ch in c.channels if ch.kind == "control"})
+        raw = list(BODY_STATE_PROPERTIES[:8]) + surf_props
+        if gust_coupled:
+            raw += [b for _, b in WIND_BODY_PROPERTIES]
+        stations = station_arms_ft is not None and station_modes_el is not None
+        if stations:
+            raw += [f"forces/fb{k}-total-lbs" for k in "xyz"] + [
+                f"accelerations/{k}dot-rad_sec2" for k in "pqr"
+            ]
+        self.raw_props = raw
+        nraw = len(raw)
+        na = nd + nr + 2 * ns
+        nv = na + nraw + 1
+        self.n_aug, self.n_raw, self.n_vec = na, nraw, nv
+        o_eta, o_z, o_s1, o_s2, o_raw, o_one = 0, nd, nd + nr, nd + nr + ns, na, na + nraw
+
+        def sel(offset, size):
+            m = np.zeros((size, nv))
+            m[np.arange(size), offset + np.arange(size)] = 1.0
+            return m
+
+        eta_prev, z_prev = sel(o_eta, nd), sel(o_z, nr)
+        s_prev, s_prev2 = sel(o_s1, ns), sel(o_s2, ns)
+        # z_k = S (raw[:8] - trim[:8])
+        z = np.zeros((nr, nv))
+        z[:, o_raw : o_raw + 8] = c.S
+        z[:, o_one] = -c.S @ trim.body_state[:8]
+        # s_k: controls sign * (pos - trim); gusts: (C (uvw - uvw_aero - wind0))_axis / V0
+        s = np.zeros((ns, nv))
+        cmat = units.body_to_paper_stability_matrix(trim.alpha0_rad, trim.beta0_rad)
+        for k, ch in enumerate(c.channels):
+            if ch.kind == "control":
+                spec = controls[ch.name]
+                j = o_raw + raw.index(spec.prop)
+                s[k, j] = spec.sign
+                s[k, o_one] = -spec.sign * trim.surfaces_rad[spec.prop]
+            elif gust_coupled:
+                row = cmat["uvw".index(c.gust_axes[ch.name])] / trim.vtrue_fps
+                for a in range(3):
+                    s[k, o_raw + a] += row[a]
+                    s[k, o_raw + 8 + len(surf_props) + a] -= row[a]
+                s[k, o_one] = -row @ trim.wind_body_fps
+        v_prev = np.vstack([z_prev, s_prev])
+        v = np.vstack([z, s])
+        eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
+        sd = (s - s_prev) / dt
+        sdd = (s - 2.0 * s_prev + s_prev2) / dt**2
+        x_d = eta + c.E1 @ s + c.E2 @ sd
+        z_hat = 2.0 * z - z_prev
+        s_hat = 2.0 * s - s_prev
+        v_hat = np.vstack([z_hat, s_hat])
+        eta_hat = c.Phi @ eta + c.G0 @ v + c.G1 @ v_hat
+        sd_hat = (s_hat - s) / dt
+        sdd_hat = (s_hat - 2.0 * s + s_prev) / dt**2
+        x_hat = eta_hat + c.E1 @ s_hat + c.E2 @ sd_hat
+        wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
+        self.F = np.ascontiguousarray(np.vstack([eta, z, s, s_prev, wrench]))
+        self.n_out = na + 6
+        # Published: elastic displacements q(t_k) = x_D[disp_sel], then per station the
+        # specific force (ax, ay, az: JSBSim body axes, ft/s^2) and nz = -az / g0. Rigid
+        # part: F_total / m + w_dot x r + w x (w x r), the last linearised about the trim
+        # rates w0 (exact in level flight; in a 30 deg turn |w0| = 0.03 rad/s and the
+        # neglected term is below 1e-6 g). Elastic part: Phi_s eps_ddot rotated to body axes.
+        sel_d = np.arange(nd) if disp_sel is None else np.asarray(disp_sel, int)
+        q_rows = x_d[sel_d]
+        self.n_stations = 0
+        p_el = [q_rows]
+        p_rig = [np.zeros_like(q_rows)]
+        if stations:
+            a_r, a_d = accel_rows
+            eps_dd = a_r @ z + a_d @ x_d + accel_cols_b @ np.vstack([s, sd, sdd])
+            lv = units.velocity_scale_to_model(coupler.model_units)
+            t_bp = units.stability_to_body(trim.alpha0_rad, trim.beta0_rad) @ units.PAPER_TO_JSBSIM
+            o_f = o_raw + nraw - 6
+            w0 = np.asarray(trim.body_state[3:6], float)
+            for phi_s, arm in zip(station_modes_el, np.asarray(station_arms_ft, float), strict=True):
+                el = t_bp @ (phi_s @ eps_dd) / lv  # (3, nv)
+                rig = np.zeros((3, nv))
+                rig[:, o_f : o_f + 3] = np.eye(3) / trim.mass_slug
+                rig[:, o_f + 3 : o_f + 6] = -_skew(arm)  # w_dot x r = -r x w_dot
+                jac = (w0 @ arm) * np.eye(3) + np.outer(w0, arm) - 2.0 * np.outer(arm, w0)
+                rig[:, o_raw + 3 : o_raw + 6] += jac
+                rig[:, o_one] += np.cross(w0, np.cross(w0, arm)) - jac @ w0
+                p_el += [el, -el[2:3] / units.G0_FTPS2]
+                p_rig += [rig, -rig[2:3] / units.G0_FTPS2]
+            self.n_stations = len(station_modes_el)
+        # reorder station blocks to (ax, ay, az, nz) per station: already in that order
+        self.P_rigid = np.ascontiguousarray(np.vstack(p_rig))
+        self.P = np.ascontiguousarray(np.vstack(p_el) + self.P_rigid)
+        self.n_elastic = nd
+        self.vec = np.zeros(nv)
+        self.vec[o_one] = 1.0
+        self.o_raw = o_raw
+
+    def start(self) -> None:
+        """History at trim: eta = 0, z = 0, s = 0 (the readings at trim give z = s = 0)."""
+        self.vec[:] = 0.0
+        self.vec[-1] = 1.0
+
+    def frame(self, raw: Sequence[float], publish: bool = False):
+        """One frame: the readings after ``run()`` -> the wrench for the next ``run()``
+        (and, with ``publish``, the published vector at t_k, see :attr:`P`)."""
+        vec = self.vec
+        vec[self.o_raw : self.o_raw + self.n_raw] = raw
+        pub = self.P @ vec if publish else None
+        out = self.F @ vec
+        vec[: self.n_aug] = out[: self.n_aug]
+        return out[self.n_aug :], pub
+
+
+def _skew(a: Sequence[float]) -> np.ndarray:
+    """Cross-product matrix: _skew(a) @ b = a x b."""
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])

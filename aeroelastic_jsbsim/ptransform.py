@@ -326,8 +326,8 @@ def build_rom(
         lam = np.array([r.eigenvalue for r in pairs])
         v = np.stack([r.vector for r in pairs])
         # refine the right pair at exactly this matrix, then the left one (rows of V^-1)
-        lam, v = _rayleigh(mp, lam, v, steps=3)
-        _, y = _rayleigh(np.conj(np.swapaxes(mp, 1, 2)), lam.conj(), v.conj(), steps=4)
+        lam, v = _rayleigh(mp, lam, v, steps=1)
+        _, y = _rayleigh(np.conj(np.swapaxes(mp, 1, 2)), lam.conj(), v.conj(), steps=3)
         rows = y.conj() / np.einsum("ij,ij->i", y.conj(), v)[:, None]
         Bs = {u: system.B(float(uniq[u])) for u in np.unique(inv[idx])}
         for q, n in enumerate(idx):
