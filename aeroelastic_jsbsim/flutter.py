@@ -277,6 +277,7 @@ def converge_roots(
         if act.size == 0:
             break
         loc = use_local[act]
+        loc0 = loc.copy()  # rows that were refined locally (lam_loc, vec_loc follow this order)
         mats = sysfun(omega[act]) if (qep is None or not np.all(loc)) else None
         if np.any(loc):
             lam0 = np.array([ref_lam[i] for i in act[loc]])
@@ -296,7 +297,7 @@ def converge_roots(
             if mats is None:
                 mats = sysfun(omega[act])
             w_all, V_all = np.linalg.eig(mats[~loc])
-        pos_loc = np.cumsum(loc) - 1
+        pos_loc = np.cumsum(loc0) - 1
         pos_full = np.cumsum(~loc) - 1
         for row, i in enumerate(act):
             if loc[row]:
