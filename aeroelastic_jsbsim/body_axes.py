@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .aero import Aerodynamics
-from .flutter import input_forces
+from .flutter import input_forces_batch
 from .modal import RIGID_LABELS, ModalModel
 
 RATE_NAME = {"f": "u", "g": "v", "h": "w", "phi": "p", "theta": "q", "psi": "r"}
@@ -248,14 +248,15 @@ class BodyAxisSystem:
 
         return QuadraticForm(matrices, lambda z: z[:, lay.rate_pos], from_q)
 
-    def input_matrix(self, omega: float) -> np.ndarray:
-        """B~(omega): (n_states, n_inputs), inputs as flutter.input_names."""
-        M, _, _ = self._second_order(np.array([omega]))
-        fo = self.aero.first_order(omega, self.velocity)
-        force = input_forces(self.model, fo, self.qbar)
-        B = np.zeros((self.n_states, force.shape[1]))
-        B[self.layout.rate_pos] = np.linalg.solve(M[0], force)
-        return B
+    def input_matrix(self, omega) -> np.ndarray:
+        """B~(omega): (n_states, n_inputs), inputs as flutter.input_names; (m, n_states,
+        n_inputs) for an array of m frequencies."""
+        om = np.atleast_1d(np.asarray(omega, float))
+        M, _, _ = self._second_order(om)
+        force = input_forces_batch(self.model, self.aero, om, self.velocity, self.qbar)
+        B = np.zeros((om.size, self.n_states, force.shape[2]))
+        B[:, self.layout.rate_pos] = np.linalg.solve(M, force)
+        return B if np.ndim(omega) else B[0]
 
     def acceleration_map(self):
         """(S, K): generalized accelerations e_ddot (model order) = S z_dot + K z.

@@ -96,20 +96,48 @@ def mfp_qep(model: ModalModel, aero: Aerodynamics, density: float, velocity: flo
 
 
 def mfp_input_matrix(
-    model: ModalModel, aero: Aerodynamics, density: float, velocity: float, omega: float
+    model: ModalModel, aero: Aerodynamics, density: float, velocity: float, omega
 ) -> np.ndarray:
-    """B_bar(omega) of METHOD.md Section 3: shape (2N, 3 nc + 2 ng).
+    """B_bar(omega) of METHOD.md Section 3: shape (2N, 3 nc + 2 ng), or (m, 2N, 3 nc + 2 ng)
+    for an array of m frequencies.
 
     Input order: (dc, dc_dot, dc_ddot) for every control, then (wg/U, wg_dot/U) for every
     gust; see :func:`input_names`.
     """
-    fo = aero.first_order(omega, velocity)
+    om = np.atleast_1d(np.asarray(omega, float))
     qbar = 0.5 * density * velocity**2
-    force = input_forces(model, fo, qbar)
+    force = input_forces_batch(model, aero, om, velocity, qbar)
     n = model.n_modes
-    B = np.zeros((2 * n, force.shape[1]))
-    B[:n] = np.linalg.solve(model.mass, force)
-    return B
+    B = np.zeros((om.size, 2 * n, force.shape[2]))
+    B[:, :n] = np.linalg.solve(model.mass, force)
+    return B if np.ndim(omega) else B[0]
+
+
+def input_forces_batch(
+    model: ModalModel, aero: Aerodynamics, omegas: np.ndarray, velocity: float, qbar: float
+):
+    """Generalized force columns of the inputs (METHOD.md Section 3) at each omega:
+    (m, N, 3 nc + 2 ng), columns ordered as :func:`input_names`:
+    qbar (alpha_c dc + beta_c dc_dot) - mu_c dc_ddot + qbar (alpha_g wg/U + beta_g wg_dot/U)."""
+    n, nc, ng = model.n_modes, model.n_controls, model.n_gusts
+    m = omegas.size
+    out = np.zeros((m, n, 3 * nc + 2 * ng))
+    pos = omegas > 0
+    kr = omegas * aero.b / velocity
+    for tab, base, width, step in ((aero.control, 0, nc, 3), (aero.gust, 3 * nc, ng, 2)):
+        if width == 0:
+            continue
+        a = np.empty((m, n, width))
+        bt = np.empty((m, n, width))
+        if np.any(pos):
+            q = tab(kr[pos])
+            a[pos], bt[pos] = q.real, q.imag / omegas[pos][:, None, None]
+        a[~pos], bt[~pos] = tab.lowk.R0, tab.lowk.I1 * (aero.b / velocity)
+        out[:, :, base : base + step * width : step] = qbar * a
+        out[:, :, base + 1 : base + step * width : step] = qbar * bt
+    if nc:
+        out[:, :, 2 : 3 * nc : 3] = -model.control_mass
+    return out
 
 
 def input_forces(model: ModalModel, fo, qbar: float) -> np.ndarray:

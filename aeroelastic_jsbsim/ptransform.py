@@ -329,7 +329,8 @@ def build_rom(
         lam, v = _rayleigh(mp, lam, v, steps=1)
         _, y = _rayleigh(np.conj(np.swapaxes(mp, 1, 2)), lam.conj(), v.conj(), steps=3)
         rows = y.conj() / np.einsum("ij,ij->i", y.conj(), v)[:, None]
-        Bs = {u: system.B(float(uniq[u])) for u in np.unique(inv[idx])}
+        us = np.unique(inv[idx])
+        Bs = dict(zip(us, system.B(uniq[us]), strict=True))
         for q, n in enumerate(idx):
             c = starts[n]
             T[:, c], T[:, c + 1] = v[q].real, v[q].imag

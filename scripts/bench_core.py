@@ -4,7 +4,8 @@ Usage: python scripts/bench_core.py [--json] [--repeat N]
 
 The model is the built-in free-free strip aircraft with its symmetric rigid-body modes and 23
 elastic modes, tabulated at 15 reduced frequencies. Prints the median of N repeats of each
-step. Times are of this machine at this moment: compare ratios measured in one run.
+step, as CPU time of this process (run it with one BLAS thread, e.g. OMP_NUM_THREADS=1, for
+one-core figures). Times are of this machine at this moment: compare ratios measured in one run.
 """
 
 from __future__ import annotations
@@ -22,11 +23,12 @@ from aeroelastic_jsbsim.ptransform import build_rom
 
 
 def _median_time(fn, repeat):
+    """Median CPU time of this process (less sensitive to other jobs than wall time)."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return statistics.median(times)
 
 
