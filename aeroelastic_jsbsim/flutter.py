@@ -403,8 +403,10 @@ def _rayleigh_qep(M, C, K, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
     lam = lam0.astype(complex).copy()
     for _ in range(steps):
         sh = (lam * (1 + 1e-13) + 1e-13)[:, None, None]
-        P = sh * sh * M + sh * C + K
-        dP = 2 * sh * M + C
+        if M is None:  # linear problem: P = lam C + K
+            P, dP = sh * C + K, np.broadcast_to(C, K.shape)
+        else:
+            P, dP = sh * sh * M + sh * C + K, 2 * sh * M + C
         y = np.linalg.solve(P, (dP @ x[:, :, None]))[:, :, 0]
         xy = np.einsum("ij,ij->i", x.conj(), y)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -426,30 +428,11 @@ converged again with full eigen-solutions."""
 def _rayleigh(mats: np.ndarray, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
     """Rayleigh quotient iteration, batched: the eigenpair of each matrix nearest (lam0, x0).
 
-    y = (A - lam I)^-1 x, lam <- lam + (x^H x) / (x^H y), x <- y / |y|: quadratic
-    convergence; the shift is nudged off an exact eigenvalue so the solve stays regular.
+    The linear case P(lam) = A - lam I of :func:`_rayleigh_qep`: y = (A - lam I)^-1 x,
+    lam <- lam + (x^H x) / (x^H y), x <- y / |y|.
     """
     n = mats.shape[-1]
-    d = np.arange(n)
-    M = mats.astype(complex)
-    diag = M[:, d, d].copy()
-    x = x0 / np.linalg.norm(x0, axis=1, keepdims=True)
-    lam = lam0.astype(complex).copy()
-    for _ in range(steps):
-        shift = lam * (1 + 1e-13) + 1e-13
-        M[:, d, d] = diag - shift[:, None]
-        y = np.linalg.solve(M, x[:, :, None])[:, :, 0]
-        xy = np.einsum("ij,ij->i", x.conj(), y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            new = shift + 1.0 / xy
-        x = y / np.linalg.norm(y, axis=1, keepdims=True)
-        step = np.abs(new - lam)
-        lam = new
-        if np.all(step <= 1e-14 * np.maximum(1.0, np.abs(lam))):
-            break
-    # real matrices: a real eigenvalue comes out with round-off imaginary part
-    lam = np.where(np.abs(lam.imag) <= 1e-12 * np.maximum(1.0, np.abs(lam)), lam.real + 0j, lam)
-    return lam, x
+    return _rayleigh_qep(None, -np.eye(n)[None], mats, lam0, x0, steps)
 
 
 REAL_GROUP_TOL = 1e-6
