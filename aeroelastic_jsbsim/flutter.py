@@ -231,16 +231,23 @@ def _is_real(lam: complex) -> bool:
     return abs(lam.imag) <= REAL_ROOT_TOL * max(1.0, abs(lam))
 
 
-def _select(w: np.ndarray, V: np.ndarray, ref_vec: np.ndarray, ref_lam: complex, exclude=()) -> int:
+def _select(
+    w: np.ndarray, V: np.ndarray, ref_vec: np.ndarray, ref_lam: complex, exclude=(), nearest: bool = False
+) -> int:
     """Index of the eigenvalue (Im >= 0) that continues the root with ``ref_vec``.
 
     Primary criterion: MAC with the reference vector. Among candidates within 0.02 of the
-    best MAC, the eigenvalue nearest the reference eigenvalue wins.
+    best MAC, the eigenvalue nearest the reference eigenvalue wins. With ``nearest`` the
+    eigenvalue nearest ``ref_lam`` wins outright (continuity along one branch, used when two
+    close modes trade places from step to step).
     """
     cand = np.flatnonzero(w.imag >= -REAL_ROOT_TOL * np.maximum(1.0, np.abs(w)))
     if exclude:
-        keep = [j for j in cand if all(abs(w[j] - e) > 1e-7 * max(1.0, abs(e)) for e in exclude)]
+        # an excluded root is excluded along its branch: eigenvalues barely move with omega
+        keep = [j for j in cand if all(abs(w[j] - e) > 2e-3 * max(1.0, abs(e)) for e in exclude)]
         cand = np.array(keep if keep else cand, int)
+    if nearest:
+        return int(cand[np.argmin(np.abs(w[cand] - ref_lam))])
     m = mac(V[:, cand], ref_vec)
     close = cand[m >= m.max() - 0.02]
     return int(close[np.argmin(np.abs(w[close] - ref_lam))])
@@ -300,6 +307,7 @@ def converge_roots(
     history = [[] for _ in range(m)]
     cur = [v.astype(complex) for v in ref_vec]
     use_local = np.full(m, bool(local))
+    nearest = np.zeros(m, bool)
     for it in range(1, max_iter + 1):
         act = np.flatnonzero(~done)
         if act.size == 0:
@@ -332,7 +340,7 @@ def converge_roots(
                 lam, vec = complex(lam_loc[pos_loc[row]]), vec_loc[pos_loc[row]]
             else:
                 w, V = w_all[pos_full[row]], V_all[pos_full[row]]
-                j = _select(w, V, ref_vec[i], ref_lam[i], exclude[i])
+                j = _select(w, V, ref_vec[i], ref_lam[i], exclude[i], nearest[i])
                 lam, vec = complex(w[j]), V[:, j]
             cur[i] = vec
             real = _is_real(lam)
@@ -351,6 +359,10 @@ def converge_roots(
                 # other's frequency: follow the current root's own eigenvector from here on.
                 ref_vec[i] = vec
                 h.clear()
+            elif len(h) == 15 and not nearest[i]:
+                # Still cycling (close modes trading places): follow one branch by continuity.
+                nearest[i] = True
+                use_local[i] = False
             # Secant acceleration of the fixed-point map once two residuals exist.
             if np.isfinite(prev[i]) and not real:
                 dg = g - prev_g[i]
@@ -605,10 +617,11 @@ def pk_sweep(
     real = np.zeros((nv, n), bool)
     omegas = np.zeros((nv, n))
     vectors = []
-    for iv, vel in enumerate(v):
+
+    def solve_at(vel, guesses):
         omega_real = _real_root_omega(model, vel)
 
-        def sysfun(om, vel=vel):
+        def sysfun(om):
             return mfp_state_matrices(model, aero, density, vel, om)
 
         res = converge_roots(
@@ -616,10 +629,22 @@ def pk_sweep(
             guesses,
             omega_real,
             tol,
-            describe=lambda i, vel=vel: f"mode {i + 1} ({model.mode_labels[i]}) at velocity {vel:g}",
+            describe=lambda i: f"mode {i + 1} ({model.mode_labels[i]}) at velocity {vel:g}",
             qep=mfp_qep(model, aero, density, vel),
         )
-        res = _resolve_duplicates(sysfun, res, guesses, omega_real, tol, vel, model)
+        return _resolve_duplicates(sysfun, res, guesses, omega_real, tol, vel, model)
+
+    for iv, vel in enumerate(v):
+        try:
+            res = solve_at(vel, guesses)
+        except ConvergenceError:
+            if iv > 0:
+                raise
+            # Far from the in-vacuo roots (a sweep that starts at high speed, close modes that
+            # trade places): reach the first speed by continuation from a low one.
+            for ramp in np.geomspace(vel / 16, vel, 9)[:-1]:
+                guesses = [(r.omega, r.eigenvalue, r.vector) for r in solve_at(ramp, guesses)]
+            res = solve_at(vel, guesses)
         for i, r in enumerate(res):
             roots[iv, i] = r.eigenvalue
             real[iv, i] = r.is_real
