@@ -6,6 +6,9 @@ demo            p-k and p-transform roots of a built-in example model, as a tabl
 flutter MODEL   p-k flutter sweep over velocities at one density
 rom MODEL       p-transform reduced-order model at one flight condition
 import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06)
+maneuver DIR    trimmed flexible-aircraft manoeuvre in JSBSim (CSV, PNG rigid vs flexible, batch)
+linearize DIR   coupled trim-point linearization against the ROM roots (--json)
+run SCRIPT      a JSBSim XML script with the flexible model attached
 
 Exit status 0 on success, 2 on bad input (one line on stderr, no traceback).
 Units are the model's own (SI: m/s, kg/m^3; US: ft/s, slug/ft^3).
@@ -21,6 +24,7 @@ import numpy as np
 
 from . import __version__
 from .flutter import ConvergenceError
+from .jsbsim_link import JSBSimLinkError
 from .modal import ModelError
 
 
@@ -176,6 +180,158 @@ def cmd_import_nastran(args) -> int:
     return 0
 
 
+def _trim_kw(args) -> dict:
+    if args.mach is not None and args.kcas is not None:
+        raise UsageError("give --mach or --kcas, not both")
+    mach = args.mach if args.mach is not None or args.kcas is not None else 0.65
+    return {"altitude_ft": args.altitude_ft, "mach": mach, "kcas": args.kcas, "bank_deg": args.bank_deg}
+
+
+def _case_from_args(args, rigid: bool, csv):
+    from .simulation import FIG3_INPUT, ManeuverCase, parse_input
+
+    inputs = [parse_input(t) for t in args.input] if args.input else [FIG3_INPUT]
+    return ManeuverCase(
+        aircraft_dir=args.aircraft_dir, **_trim_kw(args), load_factor=args.load_factor, inputs=inputs,
+        duration_s=args.duration_s, rigid=rigid, gust_fps=args.gust_fps, gust_length_ft=args.gust_length_ft,
+        gust_start_s=args.gust_start_s, turbulence_severity=args.turbulence, turbulence_seed=args.seed,
+        csv=csv, output_dir=args.jsbsim_output_dir,
+    )
+
+
+def _progress(done: int, total: int) -> None:
+    n = 30 * done // max(total, 1)
+    sys.stderr.write(f"\r[{'#' * n}{'.' * (30 - n)}] {done}/{total}")
+    sys.stderr.flush()
+    if done == total:
+        sys.stderr.write("\n")
+
+
+def _batch(args) -> int:
+    import os
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from pathlib import Path
+
+    from .simulation import ManeuverCase, parse_input, run_maneuver
+
+    try:
+        spec = json.loads(Path(args.batch).read_text())
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"{args.batch}: not JSON: {exc}") from exc
+    cases = spec["cases"] if isinstance(spec, dict) else spec
+    out = Path(args.output or "maneuvers")
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for k, c in enumerate(cases):
+        c = dict(c)
+        name = c.pop("name", f"case{k + 1:03d}")
+        inputs = [parse_input(t) for t in c.pop("input", [])] or None
+        kw = {"aircraft_dir": args.aircraft_dir, **c, "csv": str(out / f"{name}.csv")}
+        if inputs:
+            kw["inputs"] = inputs
+        jobs.append(ManeuverCase(**kw))
+    failed = 0
+    with ProcessPoolExecutor(max_workers=min(args.jobs or os.cpu_count() or 1, len(jobs))) as ex:
+        futs = {ex.submit(run_maneuver, j): j for j in jobs}
+        for n, fut in enumerate(as_completed(futs), 1):
+            try:
+                fut.result()
+            except Exception as exc:  # one failing case does not stop the batch
+                failed += 1
+                print(f"\n{futs[fut].csv}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}",
+                      file=sys.stderr)
+            _progress(n, len(jobs))
+    print(f"{len(jobs) - failed} of {len(jobs)} cases written to {out}")
+    return 0 if failed == 0 else 1
+
+
+def cmd_maneuver(args) -> int:
+    from .simulation import plot_comparison, run_maneuver
+
+    if args.batch:
+        return _batch(args)
+    main = run_maneuver(_case_from_args(args, args.rigid, args.output))
+    tr = main["trim"]
+    print(
+        f"trim ({tr.mode}): h {tr.altitude_ft:.0f} ft, Mach {tr.mach:.3f}, {tr.kcas:.1f} KCAS, "
+        f"alpha {np.degrees(tr.alpha_rad):.3f} deg, elevator {np.degrees(tr.elevator_rad):.3f} deg, "
+        f"throttle {tr.throttle_norm[0]:.4f}; ROM: {'; '.join(main['notes'])}"
+    )
+    if args.plot:
+        other_csv = None
+        if args.output:
+            stem = args.output[:-4] if args.output.endswith(".csv") else args.output
+            other_csv = f"{stem}.{'flexible' if args.rigid else 'rigid'}.csv"
+        other = run_maneuver(_case_from_args(args, not args.rigid, other_csv))
+        flex, rig = (other, main) if args.rigid else (main, other)
+        plot_comparison(flex, rig, args.plot)
+        print(f"wrote {args.plot}" + (f" and {other_csv}" if other_csv else ""))
+    if args.output:
+        print(f"wrote {args.output}")
+    h = main["history"]
+    cols = main["columns"]
+    for c in ("nz_cg_g", "nz_pilot_g", "q_deg_s"):
+        if c in cols:
+            j = cols.index(c)
+            print(f"{c}: min {h[:, j].min():.4f}, max {h[:, j].max():.4f}")
+    return 0
+
+
+def cmd_linearize(args) -> int:
+    from .simulation import FlexibleSimulation, linearize_coupled, load_aircraft_dir
+
+    sim = FlexibleSimulation(load_aircraft_dir(args.aircraft_dir), output_dir=args.jsbsim_output_dir)
+    try:
+        sim.trim(**_trim_kw(args))
+        out = linearize_coupled(sim)
+    finally:
+        sim.close()
+    if args.json:
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
+    t = out["trim"]
+    print(
+        f"coupled linearization at h {t['altitude_ft']:.0f} ft, Mach {t['mach']:.3f}, "
+        f"bank {t['bank_deg']:.1f} deg"
+    )
+    print(f"{'ROM Hz':>9} {'zeta':>8} {'coupled Hz':>11} {'zeta':>8} {'df/f':>9} {'dzeta':>9}")
+    for m in out["elastic_matches"]:
+        zr, zc = complex(*m["rom"]), complex(*m["coupled"])
+        print(f"{abs(zr) / 2 / np.pi:9.4f} {-zr.real / abs(zr):8.4f} {abs(zc) / 2 / np.pi:11.4f} "
+              f"{-zc.real / abs(zc):8.4f} {m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}")
+    print(f"max frequency error {out['max_frequency_error']:.2e}, max damping ratio error "
+          f"{out['max_damping_ratio_error']:.2e}")
+    return 0
+
+
+def cmd_run(args) -> int:
+    from .simulation import run_script
+
+    out = run_script(args.script, args.aircraft_dir, rigid=args.rigid, csv=args.output,
+                     output_dir=args.jsbsim_output_dir)
+    if args.json:
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        kind = "rigid" if args.rigid else "flexible"
+        print(f"ran {args.script} ({kind}) to t = {out['end_time_s']:.2f} s; "
+              f"coupling attached at {out['attached_at_s']} s; h {out['altitude_ft']:.3f} ft, "
+              f"theta {out['theta_deg']:.5f} deg, phi {out['phi_deg']:.5f} deg")
+        if args.output:
+            print(f"wrote {args.output}")
+    return 0
+
+
+def _add_trim_args(p) -> None:
+    p.add_argument("aircraft_dir", help="aircraft folder (e.g. aircraft/flex737)")
+    p.add_argument("--altitude-ft", type=float, default=20000.0, help="trim altitude, ft (default 20000)")
+    p.add_argument("--mach", type=float, default=None, help="trim Mach number (default 0.65)")
+    p.add_argument("--kcas", type=float, default=None, help="trim KCAS, kt (instead of --mach)")
+    p.add_argument("--bank-deg", type=float, default=0.0, help="bank, deg (0: level; else a turn)")
+    p.add_argument("--jsbsim-output-dir", default=None, help="JSBSim's output folder (default: current)")
+
+
 # --------------------------------------------------------------------------- parser
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, status 2, no usage dump
@@ -218,6 +374,41 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("--mach", type=float, required=True)
     n.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
     n.set_defaults(func=cmd_import_nastran)
+
+    m = sub.add_parser("maneuver", help="flexible-aircraft manoeuvre in JSBSim (default: the paper's Fig. 3)")
+    _add_trim_args(m)
+    m.add_argument("--load-factor", type=float, default=None, help="pull-up trim at this load factor (g)")
+    m.add_argument("--input", action="append", default=[],
+                   help="CHANNEL-KIND[:key=value,...], e.g. elevator-doublet:amplitude_deg=2,start_s=2.5,"
+                   "period_s=5 (channels elevator aileron rudder; kinds step pulse doublet sweep; "
+                   "repeatable; "
+                   "default: the Fig. 3 elevator doublet)")
+    m.add_argument("--duration-s", type=float, default=15.0)
+    m.add_argument("--rigid", action="store_true", help="JSBSim alone (increments off)")
+    m.add_argument("--gust-fps", type=float, default=0.0, help="1-cosine gust amplitude, ft/s (upward)")
+    m.add_argument("--gust-length-ft", type=float, default=350.0, help="gust gradient length H, ft")
+    m.add_argument("--gust-start-s", type=float, default=1.0)
+    m.add_argument("--turbulence", type=int, default=0, help="Milspec turbulence severity 1-7 (0 off)")
+    m.add_argument("--seed", type=int, default=1, help="turbulence random seed")
+    m.add_argument("-o", "--output", help="CSV time history (batch: output folder)")
+    m.add_argument("--plot", help="PNG of rigid against flexible (runs both; needs matplotlib)")
+    m.add_argument("--batch", help="JSON list of cases (ManeuverCase fields, 'name', 'input' list)")
+    m.add_argument("--jobs", type=int, default=None, help="batch worker processes (default: all cores)")
+    m.set_defaults(func=cmd_maneuver)
+
+    li = sub.add_parser("linearize", help="coupled trim-point linearization against the ROM")
+    _add_trim_args(li)
+    li.add_argument("--json", action="store_true")
+    li.set_defaults(func=cmd_linearize)
+
+    ru = sub.add_parser("run", help="run a JSBSim script with the flexible model attached")
+    ru.add_argument("script", help="JSBSim script (.xml)")
+    ru.add_argument("--aircraft-dir", default="aircraft/flex737")
+    ru.add_argument("--rigid", action="store_true")
+    ru.add_argument("-o", "--output", help="CSV time history")
+    ru.add_argument("--json", action="store_true")
+    ru.add_argument("--jsbsim-output-dir", default=None, help="JSBSim's output folder (default: current)")
+    ru.set_defaults(func=cmd_run)
     return p
 
 
@@ -226,7 +417,7 @@ def main(argv=None) -> int:
     try:
         args = parser.parse_args(argv)
         return args.func(args)
-    except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError) as exc:
+    except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError, JSBSimLinkError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if isinstance(exc, KeyError):
             msg = str(exc.args[0]) if exc.args else msg

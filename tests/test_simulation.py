@@ -1,0 +1,144 @@
+"""Flexible flex737 in JSBSim: loading, trim preserved, station loads, linearization, CSV safety.
+
+Physical expectations (not values the code produced before): the increments vanish at trim
+(METHOD.md Sec. 7) so trim and hands-off flight equal the rigid aircraft's; the specific
+force at the CG in level flight is JSBSim's own Nz; elastic roots of the coupled
+linearization equal the ROM's (the increments carry the ROM's elastic dynamics).
+"""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aeroelastic_jsbsim.cli import main
+from aeroelastic_jsbsim.simulation import (
+    AircraftConfigError,
+    CsvLog,
+    FlexibleSimulation,
+    InputSignal,
+    jsbsim_fd_rigid,
+    jsbsim_linear_rigid,
+    linearize_coupled,
+    load_aircraft_dir,
+    parse_input,
+)
+
+AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
+pytestmark = pytest.mark.skipif(not (AC / "flex737.toml").is_file(), reason="flex737 not built")
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_aircraft_dir(AC)
+
+
+def _sim(cfg, tmp_path, **kw):
+    trim = {k: kw.pop(k) for k in ("bank_deg",) if k in kw}
+    sim = FlexibleSimulation(cfg, output_dir=tmp_path, **kw)
+    res = sim.trim(20000.0, mach=0.65, **trim)
+    return sim, res
+
+
+def test_aircraft_folder_errors(tmp_path):
+    with pytest.raises(AircraftConfigError, match="does not exist"):
+        load_aircraft_dir(tmp_path / "nope")
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    shutil.copy(AC / "flex737.toml", bad)
+    with pytest.raises(AircraftConfigError, match="not found"):
+        load_aircraft_dir(bad)
+    assert main(["maneuver", str(bad)]) == 2
+
+
+def test_inputs():
+    d = InputSignal("elevator", "doublet", 2.0, start_s=1.0, period_s=4.0, ramp_s=0.0)
+    t = np.arange(0.0, 8.0, 1e-3)
+    v = np.array([d.value_deg(x) for x in t])
+    assert v.max() == 2.0 and v.min() == -2.0 and abs(v.sum() * 1e-3) < 1e-2  # zero mean doublet
+    assert d.value_deg(0.5) == 0.0 and d.value_deg(2.0) == 2.0 and d.value_deg(4.0) == -2.0
+    s = parse_input("aileron-step:amplitude_deg=-1,start_s=0.5")
+    assert (s.channel, s.kind, s.amplitude_deg, s.start_s) == ("aileron", "step", -1.0, 0.5)
+    with pytest.raises(ValueError):
+        parse_input("canard-doublet")
+
+
+def test_csv_partial_never_looks_complete(tmp_path):
+    log = CsvLog(tmp_path / "a.csv", ["time_s", "x_ft"])
+    log.row([0.0, 1.0])
+    log.fail("diverged")
+    assert not (tmp_path / "a.csv").exists()
+    assert (tmp_path / "a.csv.partial").read_text().endswith("# FAILED: diverged\n")
+    log = CsvLog(tmp_path / "b.csv", ["time_s"])
+    log.row([0.0])
+    assert log.finish().read_text() == "time_s\n0\n"
+
+
+def test_trim_preserved_and_hands_off(cfg, tmp_path):
+    """Same trim with and without the flexible model; 60 s hands-off within 1 ft, 0.01 deg."""
+    rig, r0 = _sim(cfg, tmp_path, rigid=True, publish_every=0)
+    flx, r1 = _sim(cfg, tmp_path, publish_every=0)
+    for k in ("alpha_rad", "elevator_rad", "throttle_norm", "pitch_trim_norm"):
+        assert getattr(r0, k) == getattr(r1, k)
+    for _ in range(60 * 120):
+        rig.step()
+        flx.step()
+    dh = abs(rig.link.get("position/h-sl-ft") - flx.link.get("position/h-sl-ft"))
+    dth = abs(rig.link.get("attitude/theta-deg") - flx.link.get("attitude/theta-deg"))
+    print(f"\n60 s hands-off: |dh| = {dh:.2e} ft, |dtheta| = {dth:.2e} deg")
+    assert dh < 1.0 and dth < 0.01
+    rig.close()
+    flx.close()
+
+
+def test_station_load_factor_at_trim(cfg, tmp_path):
+    """Level flight: n_z at the CG station equals JSBSim's Nz (specific force / g)."""
+    sim, _ = _sim(cfg, tmp_path)
+    i = list(cfg.stations_in).index("cg")
+    assert sim.station_nz[i] == pytest.approx(sim.link.get("accelerations/Nz"), abs=1e-6)
+    assert sim.link.get("aeroelastic/cg/nz-g") == pytest.approx(sim.station_nz[i])
+    sim.close()
+
+
+def test_linearization_level_and_turn(cfg, tmp_path):
+    """Elastic roots of the coupled linearization within 1 % / 0.01 of the ROM's; the
+    finite-difference rigid part equals JSBSim's FGLinearization in level flight."""
+    sim, _ = _sim(cfg, tmp_path)
+    _, a8_lin = jsbsim_linear_rigid(sim)
+    a8_fd = jsbsim_fd_rigid(sim)
+    e_lin = np.sort_complex(np.linalg.eigvals(a8_lin))
+    e_fd = np.sort_complex(np.linalg.eigvals(a8_fd))
+    np.testing.assert_allclose(e_fd, e_lin, atol=1e-4)
+    for bank in (0.0, 30.0):
+        s2, _ = _sim(cfg, tmp_path, bank_deg=bank)
+        out = linearize_coupled(s2)
+        print(
+            f"\nbank {bank}: max df/f {out['max_frequency_error']:.2e}, "
+            f"dzeta {out['max_damping_ratio_error']:.2e}"
+        )
+        assert len(out["elastic_matches"]) == 20
+        assert out["max_frequency_error"] < 0.01 and out["max_damping_ratio_error"] < 0.01
+        s2.close()
+    sim.close()
+
+
+def test_maneuver_cli(tmp_path):
+    csv = tmp_path / "m.csv"
+    rc = main(
+        [
+            "maneuver",
+            str(AC),
+            "--duration-s",
+            "4",
+            "--input",
+            "elevator-pulse:amplitude_deg=1,start_s=1",
+            "-o",
+            str(csv),
+            "--jsbsim-output-dir",
+            str(tmp_path),
+        ]
+    )
+    assert rc == 0 and csv.is_file() and not (tmp_path / "m.csv.partial").exists()
+    head = csv.read_text().splitlines()[0].split(",")
+    assert head[0] == "time_s" and "nz_pilot_g" in head
