@@ -140,17 +140,6 @@ def input_forces_batch(
     return out
 
 
-def input_forces(model: ModalModel, fo, qbar: float) -> np.ndarray:
-    """Generalized force columns of the inputs (METHOD.md Section 3): (N, 3 nc + 2 ng)."""
-    nc, ng = model.n_controls, model.n_gusts
-    cols = [qbar * fo.alpha_c, qbar * fo.beta_c, -model.control_mass, qbar * fo.alpha_g, qbar * fo.beta_g]
-    force = np.concatenate([c.reshape(model.n_modes, -1) for c in cols], axis=1)
-    # Reorder controls to (dc, dc_dot, dc_ddot) per surface and gusts to (wg, wg_dot) per gust.
-    order = [j + i * nc for j in range(nc) for i in range(3)]
-    order += [3 * nc + j + i * ng for j in range(ng) for i in range(2)]
-    return force[:, order]
-
-
 def input_names(model: ModalModel) -> list[str]:
     """Names of the input vector delta (METHOD.md Section 3), in the order of the B columns."""
     names = []
