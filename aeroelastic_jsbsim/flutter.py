@@ -32,6 +32,10 @@ from .modal import ModalModel
 SystemFunction = Callable[[np.ndarray], np.ndarray]
 """omegas (m,) -> stacked real state matrices (m, n, n)."""
 
+ZERO_ROOT = 1e-9
+"""|lambda| (rad/s) below which a root is a zero root (a free rigid-body motion): its damping
+ratio is reported as 0 (neutral), not as the +-1 of a real root whose sign is round-off."""
+
 REAL_ROOT_TOL = 1e-9
 """A root is real when |Im lambda| <= REAL_ROOT_TOL * max(1, |lambda|) (rad/s)."""
 
@@ -199,7 +203,7 @@ class Root:
     @property
     def damping_ratio(self) -> float:
         mag = abs(self.eigenvalue)
-        return 1.0 if mag == 0 else -self.eigenvalue.real / mag
+        return 0.0 if mag <= ZERO_ROOT else -self.eigenvalue.real / mag
 
 
 def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -464,7 +468,8 @@ def fill_real_roots(
     the real-root frequency, with repeated and defective ones kept together (the p-transform
     takes their invariant subspace as one block). When the real group is smaller than the
     states left, the unclaimed oscillatory eigenvalues of A(omega_real) are converged too,
-    lowest first. Returned real roots carry ``vector=None`` when they come from the group.
+    lowest first. The real roots' vectors are the eigen-solver's (unreliable inside a
+    defective cluster: the p-transform takes the cluster's invariant subspace instead).
     Raises ValueError naming ``what`` when the count cannot be matched.
     """
     unique: list[Root] = []
@@ -499,7 +504,11 @@ def fill_real_roots(
             f"{what}: {2 * len(unique)} states come from oscillatory roots and {n_real} from the real "
             f"roots at the real-root frequency, but there are {n_states} states"
         )
-    reals = [Root(complex(x.real, 0.0), None, omega_real, 0, True) for x in np.sort(w[group].real)]
+    order = np.flatnonzero(group)[np.argsort(w[group].real)]
+    reals = [
+        Root(complex(w[j].real, 0.0), _normalise(V[:, j].real.astype(complex)), omega_real, 0, True)
+        for j in order
+    ]
     return reals + unique
 
 
@@ -544,6 +553,8 @@ class FlutterResult:
 def damping_g(lam: complex, is_real: bool, b: float, velocity: float) -> float:
     """Nastran's printed damping g: 2 Re/Im, or 2 b Re / (V ln 2) for a real root."""
     if is_real:
+        if abs(lam) <= ZERO_ROOT:
+            return 0.0
         return 2.0 * b * lam.real / (velocity * np.log(2.0))
     return 2.0 * lam.real / lam.imag
 
@@ -634,6 +645,8 @@ def pk_sweep(
             for ramp in np.geomspace(vel / 16, vel, 9)[:-1]:
                 guesses = [(r.omega, r.eigenvalue, r.vector) for r in solve_at(ramp, guesses)]
             res = solve_at(vel, guesses)
+        if iv == 0 and model.rigid_indices.size:
+            res = _rigid_mode_roots(model, aero, density, vel, res, tol)
         for i, r in enumerate(res):
             roots[iv, i] = r.eigenvalue
             real[iv, i] = r.is_real
@@ -657,11 +670,49 @@ def pk_sweep(
     g = np.array([[damping_g(roots[a, i], real[a, i], b, v[a]) for i in range(n)] for a in range(nv)])
     freq = np.where(real, 0.0, roots.imag / (2 * np.pi))
     mag = np.abs(roots)
-    zeta = np.where(mag > 0, -roots.real / np.where(mag > 0, mag, 1), 1.0)
+    zeta = np.where(mag > ZERO_ROOT, -roots.real / np.where(mag > ZERO_ROOT, mag, 1), 0.0)
     kred = np.where(real, 0.0, roots.imag * b / v[:, None])
     result = FlutterResult(v, density, roots, freq, g, zeta, kred, vectors, labels=model.mode_labels)
     result.crossings = find_crossings(result, real)
     return result
+
+
+def _rigid_mode_roots(model, aero, density, vel, res, tol):
+    """Give each labelled rigid-body mode its own low-frequency root (short period, Dutch roll,
+    roll subsidence, zero roots) instead of the zero root its in-vacuo guess falls on.
+
+    The elastic modes' roots are kept; the rest of the root set is completed as for the
+    p-transform (:func:`fill_real_roots`) and assigned to the rigid modes one to one,
+    oscillatory roots first, by the share of each root's eigenvector in the mode's rate and
+    displacement (Hungarian assignment).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    n = model.n_modes
+    rig = model.rigid_indices
+    el = model.elastic_indices
+    omega_real = _real_root_omega(model, vel)
+
+    def sysfun(om):
+        return mfp_state_matrices(model, aero, density, vel, om)
+
+    try:
+        full = fill_real_roots(sysfun, [res[i] for i in el], 2 * n, omega_real, "rigid-body roots", tol)
+    except ValueError:
+        return res  # keep the tracked roots when the set cannot be completed
+    cands = [r for r in full if not any(r is res[i] for i in el) and r.vector is not None]
+    if len(cands) < rig.size:
+        return res
+    score = np.zeros((rig.size, len(cands)))
+    for c, r in enumerate(cands):
+        share = np.abs(r.vector[:n]) ** 2 + np.abs(r.vector[n:]) ** 2
+        share = share / max(share.sum(), np.finfo(float).tiny)
+        score[:, c] = share[rig] + (0.0 if r.is_real else 1.0)
+    rows, cols = linear_sum_assignment(-score)
+    out = list(res)
+    for a, c in zip(rows, cols, strict=True):
+        out[rig[a]] = cands[c]
+    return out
 
 
 def _real_root_omega(model: ModalModel, velocity: float) -> float:
