@@ -111,3 +111,20 @@ def test_bad_sweep_arguments(bah_model):
         pk_sweep(bah_model, RHO, [100.0, 50.0])
     with pytest.raises(ValueError, match="density"):
         pk_sweep(bah_model, -1.0, [100.0])
+
+
+def test_rigid_modes_follow_their_own_low_frequency_roots():
+    """On a free-free model the theta mode carries the short period, not a zero root, and
+    every p-k root is a root of the complete set (the ROM's eigenvalues)."""
+    from aeroelastic_jsbsim.examples import strip_aircraft
+    from aeroelastic_jsbsim.ptransform import build_rom
+
+    model = strip_aircraft("symmetric")
+    res = pk_sweep(model, 1.225, [50.0, 60.0])
+    it = model.index_of("theta")
+    sp = res.roots[:, it]
+    assert np.all(sp.imag > 0.5) and np.all(-sp.real / np.abs(sp) > 0.2)  # oscillatory, well damped
+    rom = build_rom(model, 1.225, 60.0, axes="mfp")
+    eig = rom.eigenvalues()
+    for lam in res.roots[1]:
+        assert np.min(np.abs(eig - lam)) <= 1e-8 * max(1.0, abs(lam))
