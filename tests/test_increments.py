@@ -2,17 +2,25 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from aeroelastic_jsbsim.examples import strip_aircraft
 from aeroelastic_jsbsim.increments import dynamic_increments
+from aeroelastic_jsbsim.modal import load_model
 from aeroelastic_jsbsim.ptransform import build_rom
 
+FLEX737 = Path(__file__).resolve().parent.parent / "aircraft" / "flex737" / "flex737_M060.npz"
 
-@pytest.fixture(scope="module", params=["symmetric", "antisymmetric", "full"])
+
+@pytest.fixture(scope="module", params=["symmetric", "antisymmetric", "full", "flex737"])
 def rom_inc(request):
-    rom = build_rom(strip_aircraft(request.param), 1.225, 60.0, axes="body")
+    if request.param == "flex737":  # Mach 0.6 at 20,000 ft, US units
+        rom = build_rom(load_model(FLEX737), 0.0012673, 0.6 * 1036.9, axes="body")
+    else:
+        rom = build_rom(strip_aircraft(request.param), 1.225, 60.0, axes="body")
     return rom, dynamic_increments(rom)
 
 
