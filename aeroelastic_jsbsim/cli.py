@@ -23,7 +23,7 @@ import sys
 import numpy as np
 
 from . import __version__
-from .flutter import ConvergenceError
+from .flutter import ZERO_ROOT, ConvergenceError
 from .jsbsim_link import JSBSimLinkError
 from .modal import ModelError
 
@@ -41,7 +41,7 @@ def _root_entry(lam: complex) -> dict:
     return {
         "eigenvalue": [float(lam.real), float(lam.imag)],
         "frequency_hz": float(abs(lam.imag) / (2 * np.pi)),
-        "damping_ratio": float(-lam.real / mag) if mag > 0 else 1.0,
+        "damping_ratio": float(-lam.real / mag) if mag > ZERO_ROOT else 0.0,
     }
 
 
@@ -195,7 +195,7 @@ def _case_from_args(args, rigid: bool, csv):
         aircraft_dir=args.aircraft_dir, **_trim_kw(args), load_factor=args.load_factor, inputs=inputs,
         duration_s=args.duration_s, rigid=rigid, gust_fps=args.gust_fps, gust_length_ft=args.gust_length_ft,
         gust_start_s=args.gust_start_s, turbulence_severity=args.turbulence, turbulence_seed=args.seed,
-        csv=csv, output_dir=args.jsbsim_output_dir,
+        csv=csv, output_dir=args.jsbsim_output_dir, divergence_bound=args.divergence_bound,
     )
 
 
@@ -278,12 +278,13 @@ def cmd_maneuver(args) -> int:
 
 
 def cmd_linearize(args) -> int:
-    from .simulation import FlexibleSimulation, linearize_coupled, load_aircraft_dir
+    from .simulation import FlexibleSimulation, integration_fidelity, linearize_coupled, load_aircraft_dir
 
     sim = FlexibleSimulation(load_aircraft_dir(args.aircraft_dir), output_dir=args.jsbsim_output_dir)
     try:
         sim.trim(**_trim_kw(args))
         out = linearize_coupled(sim)
+        out["integration_fidelity"] = integration_fidelity(sim)
     finally:
         sim.close()
     if args.json:
@@ -302,6 +303,15 @@ def cmd_linearize(args) -> int:
               f"{-zc.real / abs(zc):8.4f} {m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}")
     print(f"max frequency error {out['max_frequency_error']:.2e}, max damping ratio error "
           f"{out['max_damping_ratio_error']:.2e}")
+    fid = out["integration_fidelity"]
+    print(f"integration fidelity at {fid['frame_rate_hz']:.0f} Hz frames ({fid['method']}):")
+    print(f"{'ROM Hz':>9} {'zeta':>8} {'sim Hz':>11} {'zeta':>8} {'df/f':>9} {'dzeta':>9}")
+    for m in fid["modes"]:
+        print(f"{m['rom_frequency_hz']:9.4f} {m['rom_damping_ratio']:8.4f} "
+              f"{m['simulated_frequency_hz']:11.4f} {m['simulated_damping_ratio']:8.4f} "
+              f"{m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}")
+    print(f"max frequency error {fid['max_frequency_error']:.2e}, max damping ratio error "
+          f"{fid['max_damping_ratio_error']:.2e}")
     return 0
 
 
@@ -390,6 +400,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--gust-start-s", type=float, default=1.0)
     m.add_argument("--turbulence", type=int, default=0, help="Milspec turbulence severity 1-7 (0 off)")
     m.add_argument("--seed", type=int, default=1, help="turbulence random seed")
+    m.add_argument("--divergence-bound", type=float, default=50.0,
+                   help="stop when an elastic displacement exceeds this (model units, ft; default 50)")
     m.add_argument("-o", "--output", help="CSV time history (batch: output folder)")
     m.add_argument("--plot", help="PNG of rigid against flexible (runs both; needs matplotlib)")
     m.add_argument("--batch", help="JSON list of cases (ManeuverCase fields, 'name', 'input' list)")
@@ -417,6 +429,11 @@ def main(argv=None) -> int:
     try:
         args = parser.parse_args(argv)
         return args.func(args)
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError, JSBSimLinkError) as exc:
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if isinstance(exc, KeyError):

@@ -1231,6 +1231,24 @@ class FusedCoupler:
         self.vec = np.zeros(nv)
         self.vec[o_one] = 1.0
         self.o_raw = o_raw
+        self.live_raw = self._live_raw()
+
+    def _live_raw(self) -> np.ndarray:
+        """Which raw readings can change the wrench or the published vector (bool, per raw
+        property): the columns reached from the wrench rows of F and the rows of P, closed
+        over the history rows that feed them. A reading whose column is exactly zero there
+        (flex737: phi, theta, whose dGA columns are zero, METHOD Sec. 5) only reaches its own
+        history row, never an output, and need not be read each frame."""
+        na = self.n_aug
+        f_nz = self.F != 0.0
+        cols = (self.P != 0.0).any(axis=0) | f_nz[na:].any(axis=0)
+        while True:
+            rows = np.flatnonzero(cols[:na])
+            new = cols | f_nz[rows].any(axis=0)
+            if (new == cols).all():
+                break
+            cols = new
+        return cols[self.o_raw : self.o_raw + self.n_raw].copy()
 
     def start(self) -> None:
         """History at trim: eta = 0, z = 0, s = 0 (the readings at trim give z = s = 0)."""

@@ -23,6 +23,30 @@ frame, bound property reads and writes). Published properties (JSBSim units and 
 axes x fwd, y right, z down: rigid part F_total/m + w_dot x r + w x (w x r) from JSBSim,
 plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/nz-g``
 (= -accel_z / g0: +1 in level flight).
+
+Integration fidelity (issue 4): :func:`integration_fidelity` identifies the elastic roots the
+coupled loop itself produces at its frame rate (ERA of its free response inside JSBSim,
+log(mu)/dt). flex737, 20000 ft, Mach 0.65, 120 Hz: five lowest modes within df/f 7.7e-4 and
+dzeta 1.0e-3 of the ROM (30 deg turn: 7.4e-4, 1.1e-3). The symmetric modes (2.84, 5.95 Hz)
+agree to 1e-4; the anti-symmetric ones move by ~1e-3 in damping because the 737's yaw damper
+(rudder = 0.35 r, JSBSim FCS) moves the rudder and so drives the ROM's rudder increments,
+which the fixed-surface linearization check does not include (a linear model with that
+feedback through dGB reproduces the direction and most of the size); not a discretisation
+error (60 / 240 Hz frames give the same order).
+
+Open questions, quantified (flex737, level flight at 20000 ft, Mach 0.65):
+(a) alpha-dot: JSBSim's Cm_alphadot (737: -16 per rad of alphadot c/2V, dM/d(alphadot) =
+    -6.06e5 lbf ft s) sees the injected w-force through the previous frame's wdot. The
+    increment (dGA R rows: A_RD and -A_AE columns, no z_dot columns) carries no alpha-dot
+    moment of the rigid heave acceleration, so this is not double counting: it is G_NL's own
+    reaction to the actual rigid motion (Eq. 1 with G_NL(z_R, z_R_dot)). JSBSim's run_ic
+    computes alphadot from the current wdot, so the finite-difference A8 of the linearization
+    contains it for JSBSim's own wdot; adding it for the increment's wdot changes the five
+    lowest elastic roots by < 2e-5 in frequency and < 1e-5 in damping ratio.
+(b) phi/theta are sign-converted, not rotated by alpha0 (1.6 deg): their columns of dGA
+    are exactly zero and the kinematic rows below 1e-14 (``IncrementCoupler.angle_column_norm``,
+    ``kinematic_row_norm``), so the rotation cannot change the increments; the frame loop does
+    not even read them (``FusedCoupler.live_raw``).
 """
 
 from __future__ import annotations
@@ -284,7 +308,7 @@ class FlexibleSimulation:
         publish_every: int = 1,
         mach_policy: str = "interpolate",
         divergence_bound: float = 50.0,
-        evaluate_every: int = 12,
+        evaluate_every: int = 60,
         script: str | os.PathLike | None = None,
     ):
         from .modal import load_model
@@ -416,15 +440,18 @@ class FlexibleSimulation:
         fc.start()
         getters = [link.node(p).get_double_value for p in fc.raw_props]
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
-        self._getters, self._getters_pub = getters[:n_fast], getters[n_fast:]
+        self._getters_all = getters
+        self._getters_pub = getters[n_fast:]
         self._o_fast = (fc.o_raw, fc.o_raw + n_fast, fc.o_raw + fc.n_raw)
+        # per-frame reads: only the readings that can reach an output (FusedCoupler.live_raw)
+        self._fast_slots = [j for j in range(n_fast) if fc.live_raw[j]]
         self._wsetters = [n.set_double_value for n in link._force_nodes + link._moment_nodes]
         self._pub_setters = [
             link.node(f"aeroelastic/{n}").set_double_value
             for n in published_names(self.config, self.elastic_labels)
         ]
         # double buffer: F @ vec_a is written into the head of vec_b (its wrench rows land in
-        # vec_b's raw slots, overwritten by the next frame's readings)
+        # vec_b's raw slots u..r, overwritten by the next frame's readings)
         self._vecs = [fc.vec, fc.vec.copy()]
         self._raw_views = [v[fc.o_raw : fc.o_raw + fc.n_raw] for v in self._vecs]
         self._out_views = [v[: fc.n_out] for v in self._vecs]
@@ -432,7 +459,7 @@ class FlexibleSimulation:
         self._buf = 0
         self._run = link.fdm.run
         self._P = fc.P_rigid if self.rigid else fc.P
-        self._F = fc.F
+        self._F = np.asfortranarray(fc.F)  # column-major: numpy's gemv is ~25 % faster here
         self._cmd_nodes = {
             k: link.node(CHANNEL_COMMANDS[k]) for k in self.config.controls if k in CHANNEL_COMMANDS
         }
@@ -442,7 +469,55 @@ class FlexibleSimulation:
         self.coupled = True
         link.set_external_wrench(np.zeros(6))
         self._raw_views[0][:] = [g() for g in getters]
+        self._vecs[1][:] = self._vecs[0]  # readings not refreshed per frame keep their trim values
+        self._frames = [self._make_frame(0), self._make_frame(1)]
+        self._next_check = self._frame + 1
         self._evaluate(self._vecs[0], write=self.publish_every > 0)
+
+    def _make_frame(self, a: int) -> Callable[[], bool]:
+        """The whole coupled frame for buffer ``a`` (what :meth:`step` calls): inputs,
+        ``run()``, the live readings into vec_a, one ``np.dot(F, vec_a, out=head of vec_b)``,
+        the six wrench writes, the frame count and, when due, :meth:`_check`. Everything the
+        frame touches is bound in advance (bound node methods, views): no per-frame
+        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
+        readings are taken on the evaluation frames)."""
+        b = a if self.rigid else 1 - a
+        sim, run, dot, F = self, self._run, np.dot, self._F
+        va, ob = self._vecs[a], self._out_views[b]
+        r, w = memoryview(self._raw_views[a]), memoryview(self._w_views[b])
+        reads = [(j, self._getters_all[j]) for j in self._fast_slots]
+        writes = list(enumerate(self._wsetters))
+
+        if self.rigid:
+
+            def frame() -> bool:
+                if sim.inputs:
+                    sim._apply_inputs()
+                ok = run()
+                sim._buf = b
+                n = sim._frame = sim._frame + 1
+                if n >= sim._next_check:
+                    sim._check(va)
+                return ok
+
+            return frame
+
+        def frame() -> bool:
+            if sim.inputs:
+                sim._apply_inputs()
+            ok = run()
+            for j, get in reads:
+                r[j] = get()
+            dot(F, va, ob)
+            for i, put in writes:
+                put(w[i])
+            sim._buf = b
+            n = sim._frame = sim._frame + 1
+            if n >= sim._next_check:
+                sim._check(va)
+            return ok
+
+        return frame
 
     @property
     def q(self) -> np.ndarray:
@@ -465,9 +540,10 @@ class FlexibleSimulation:
         ``aeroelastic/`` properties when ``write``."""
         pub = self._P @ vec
         self.published = pub
-        if not np.isfinite(pub).all():
+        if not math.isfinite(float(pub.sum())):  # a NaN or inf anywhere makes the sum non-finite
             raise SimulationDiverged(f"NaN in the coupled state at t = {self.time_s:.3f} s")
-        if np.abs(pub[: self.n_q]).max() > self.divergence_bound:
+        q = pub[: self.n_q].tolist()
+        if max(max(q), -min(q)) > self.divergence_bound:
             raise SimulationDiverged(
                 f"elastic response beyond the bound {self.divergence_bound:g} at t = {self.time_s:.3f} s"
             )
@@ -491,35 +567,37 @@ class FlexibleSimulation:
             self._cmd_nodes[ch].set_double_value(self._cmd_trim[ch] + d / self.command_gain[ch])
 
     def step(self) -> bool:
-        """One JSBSim frame with the coupling; False when a script ends. Cost: the property
-        reads, one matrix product, six writes (plus one product and the writes of the
-        ``aeroelastic/`` properties on publishing frames; ``evaluate_every`` frames the
-        published vector is computed without being written, for logs and the divergence check)."""
+        """One JSBSim frame with the coupling; False when a script ends. Cost (flex737, all
+        modes): ``run()``, 12 bound reads, one 64 x 79 ``np.dot`` into a preallocated buffer,
+        six writes (see :meth:`_make_frame`); on publishing frames also the ``aeroelastic/``
+        writes, and every ``evaluate_every`` frames the published vector (6 more reads, one
+        product) for logs and the divergence check; every 120 frames the force location
+        follows the CG."""
+        if self.coupled:
+            return self._frames[self._buf]()
         if self.inputs:
             self._apply_inputs()
-        ok = self._run()
         self._frame += 1
-        if not self.coupled:
-            return ok
-        a = self._buf
-        vec = self._vecs[a]
-        o0, o1, o2 = self._o_fast
-        vec[o0:o1] = [g() for g in self._getters]
+        return self._run()
+
+    def _check(self, vec: np.ndarray) -> None:
+        """Evaluation/publishing/CG-following on the frames due; schedules the next one."""
+        fr = self._frame
         pe = self.publish_every
-        write = pe > 0 and self._frame % pe == 0
-        if write or self._frame % self.evaluate_every == 0:
+        ev = max(1, self.evaluate_every)
+        write = pe > 0 and fr % pe == 0
+        if write or fr % ev == 0:
+            o0, o1, o2 = self._o_fast
+            if self.rigid:
+                vec[o0:o1] = [self._getters_all[j]() for j in range(o1 - o0)]
             vec[o1:o2] = [g() for g in self._getters_pub]
             self._evaluate(vec, write)
-        if self.rigid:
-            return ok
-        b = 1 - a
-        np.dot(self._F, vec, self._out_views[b])
-        for st, v in zip(self._wsetters, self._w_views[b].tolist(), strict=False):
-            st(v)
-        self._buf = b
-        if self._frame % 120 == 0:
+        if fr % 120 == 0:
             self.link.update_force_location()
-        return ok
+        nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
+        if pe > 0:
+            nxt.append(fr + pe - fr % pe)
+        self._next_check = min(nxt)
 
     @property
     def time_s(self) -> float:
@@ -818,6 +896,132 @@ def linearize_coupled(sim: FlexibleSimulation, min_elastic_hz: float = 1.0) -> d
     }
 
 
+def _trim_state_ic(sim: FlexibleSimulation) -> dict[str, float]:
+    """The current JSBSim state as ``ic/`` values (body velocities and rates, attitude,
+    position), to re-initialise there with ``run_ic()``."""
+    f = sim.link.fdm
+    ic = {
+        "ic/h-sl-ft": f["position/h-sl-ft"],
+        "ic/lat-geod-rad": f["position/lat-geod-rad"],
+        "ic/long-gc-rad": f["position/long-gc-rad"],
+        "ic/psi-true-rad": f["attitude/psi-rad"],
+        "ic/phi-rad": f["attitude/phi-rad"],
+        "ic/theta-rad": f["attitude/theta-rad"],
+    }
+    for k in "uvw":
+        ic[f"ic/{k}-fps"] = f[f"velocities/{k}-fps"]
+    for k in "pqr":
+        ic[f"ic/{k}-rad_sec"] = f[f"velocities/{k}-rad_sec"]
+    return ic
+
+
+def era_roots(y: np.ndarray, dt_s: float, block_rows: int = 4, rel_tol: float = 1e-9) -> np.ndarray:
+    """Continuous-time roots ``log(mu) / dt`` (1/s) of a discrete free response by the
+    eigensystem realization algorithm: ``y`` (outputs x frames) = C Phi^k x0; each output
+    row scaled to unit RMS; block Hankel matrices H0, H1 (``block_rows`` block rows); order
+    = singular values of H0 above ``rel_tol`` times the largest; ``Phi_r = S^-1/2 U^T H1 V
+    S^-1/2`` is a realization of the one-frame map restricted to what the response excites."""
+    y = np.asarray(y, float)
+    sc = y.std(axis=1)
+    sc[sc == 0.0] = 1.0
+    y = y / sc[:, None]
+    c = y.shape[1] - block_rows
+    h0 = np.vstack([y[:, i : i + c - 1] for i in range(block_rows)])
+    h1 = np.vstack([y[:, i + 1 : i + c] for i in range(block_rows)])
+    u, s, vt = np.linalg.svd(h0, full_matrices=False)
+    k = int((s > rel_tol * s[0]).sum())
+    si = 1.0 / np.sqrt(s[:k])
+    phi_r = (si[:, None] * (u[:, :k].T @ h1 @ vt[:k].T)) * si[None, :]
+    return np.log(np.linalg.eigvals(phi_r).astype(complex)) / dt_s
+
+
+def integration_fidelity(
+    sim: FlexibleSimulation,
+    n_modes: int = 5,
+    duration_s: float = 4.0,
+    amplitude: float = 1e-3,
+    seed: int = 0,
+    min_elastic_hz: float = 1.0,
+) -> dict:
+    """Elastic roots as the coupled simulation produces them at its frame rate (issue 4).
+
+    The free response of the real coupled loop (JSBSim's ``run()`` plus
+    :meth:`FlexibleSimulation.step`, the fused frame map, METHOD.md Sec. 8) is recorded
+    from the trim point after a random perturbation of the elastic states eta
+    (``amplitude`` times a seeded standard normal vector, model units: ft and ft/s of the
+    1-ft-scaled modes), once with +eta0 and once with -eta0 from the same re-initialised
+    JSBSim state; half their difference removes the trim's residual drift and the
+    second-order (nonlinear) part. Outputs: the elastic states and the rigid perturbations
+    z_R of the frame vector (48 for flex737). :func:`era_roots` identifies the discrete
+    one-frame map from it, its eigenvalues mu give the continuous roots log(mu)/dt. The
+    ``n_modes`` lowest elastic ROM roots (above ``min_elastic_hz``) are matched with the
+    nearest identified roots: frequency_error = | |l_sim| - |l_rom| | / |l_rom| (undamped
+    natural frequency), damping_ratio_error = |zeta_sim - zeta_rom|. JSBSim and the coupler
+    are left re-initialised at the trim state.
+    """
+    if not sim.coupled or sim.rigid:
+        raise JSBSimLinkError("integration_fidelity needs a trimmed flexible (not rigid) simulation")
+    f = sim.link.fdm
+    ic = _trim_state_ic(sim)
+    vec0 = [v.copy() for v in sim._vecs]
+    buf0 = sim._buf
+    inputs, sim.inputs = sim.inputs, []
+    nd = sim.fused.n_elastic
+    nr = len(sim.coupler.rigid_names)
+    dt = sim.link.dt_s
+    n = int(round(duration_s / dt))
+    eta0 = amplitude * np.random.default_rng(seed).standard_normal(nd)
+
+    def reset() -> None:
+        for k, v in ic.items():
+            f[k] = v
+        f.run_ic()
+        for v, v0 in zip(sim._vecs, vec0, strict=True):
+            v[:] = v0
+        sim._buf = buf0
+        sim.link.set_external_wrench(np.zeros(6))
+
+    def response(sign: float) -> np.ndarray:
+        reset()
+        sim._vecs[sim._buf][:nd] += sign * eta0
+        y = np.empty((nd + nr, n))
+        for k in range(n):
+            sim.step()
+            y[:, k] = sim._vecs[sim._buf][: nd + nr]
+        return y
+
+    try:
+        yp, ym = response(1.0), response(-1.0)
+    finally:
+        reset()
+        sim.inputs = inputs
+    roots = era_roots(0.5 * (yp - ym), dt)
+    rom = sorted((z for z in np.linalg.eigvals(sim.rom.A) if z.imag > 2 * np.pi * min_elastic_hz), key=abs)
+    matches = []
+    for z in rom[:n_modes]:
+        zc = roots[int(np.argmin(np.abs(roots - z)))]
+        matches.append(
+            {
+                "rom": [float(z.real), float(z.imag)],
+                "simulated": [float(zc.real), float(zc.imag)],
+                "rom_frequency_hz": float(abs(z) / 2 / np.pi),
+                "rom_damping_ratio": _zeta(z),
+                "simulated_frequency_hz": float(abs(zc) / 2 / np.pi),
+                "simulated_damping_ratio": _zeta(zc),
+                "frequency_error": float(abs(abs(zc) - abs(z)) / abs(z)),
+                "damping_ratio_error": float(abs(_zeta(zc) - _zeta(z))),
+            }
+        )
+    return {
+        "method": "ERA of the +-eta0 free response of the coupled JSBSim loop (log(mu)/dt)",
+        "frame_rate_hz": 1.0 / dt,
+        "frames": n,
+        "modes": matches,
+        "max_frequency_error": max(m["frequency_error"] for m in matches),
+        "max_damping_ratio_error": max(m["damping_ratio_error"] for m in matches),
+    }
+
+
 # ---------------------------------------------------------------------------------------
 # Manoeuvres
 # ---------------------------------------------------------------------------------------
@@ -847,6 +1051,7 @@ class ManeuverCase:
     turbulence_seed: int = 1
     csv: str | None = None
     output_dir: str | None = None
+    divergence_bound: float = 50.0  # largest |elastic displacement| (model units, ft) before stopping
 
 
 def run_maneuver(case: ManeuverCase) -> dict:
@@ -855,7 +1060,12 @@ def run_maneuver(case: ManeuverCase) -> dict:
     trim result, the time history (array) and the column names."""
     cfg = load_aircraft_dir(case.aircraft_dir)
     sim = FlexibleSimulation(
-        cfg, rigid=case.rigid, output_dir=case.output_dir, evaluate_every=1, publish_every=0
+        cfg,
+        rigid=case.rigid,
+        output_dir=case.output_dir,
+        evaluate_every=1,
+        publish_every=0,
+        divergence_bound=case.divergence_bound,
     )
     log = None
     try:

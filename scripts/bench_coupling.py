@@ -8,7 +8,10 @@ flexible blocks so that machine load affects both alike. ``rigid`` = ``FGFDMExec
 alone; ``flexible`` = :meth:`FlexibleSimulation.step` (fused coupling map, one matrix
 product per frame; ``--publish-every`` N also publishes the ``aeroelastic/`` properties
 every N frames, 0 = never). Prints {"rigid_steps_per_s", "flexible_steps_per_s", "ratio"}
-with ratio = flexible time / rigid time (plus the publishing cost).
+with ratio = median over the blocks of flexible time / rigid time (machine load varies from
+block to block on a shared machine: medians, and the quartiles of the per-block ratio).
+``--profile`` adds the in-situ cost (us per frame over a rigid ``run()``) of the frame's
+parts: the reads, the matrix product, the writes, and the whole ``step()``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads only cost
 
+import numpy as np  # noqa: E402
+
 from aeroelastic_jsbsim.simulation import FlexibleSimulation, load_aircraft_dir  # noqa: E402
 
 HERE = Path(__file__).resolve().parent.parent
@@ -33,13 +38,33 @@ def _sim(cfg, rigid, publish_every, out):
     return sim
 
 
-def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 6) -> dict:
+def _variant(sim, reads: bool, dot: bool, writes: bool):
+    """A frame function of the flexible simulation with parts left out (for --profile)."""
+    ns = {"run": sim._run, "dot": np.dot, "F": sim._F, "va": sim._vecs[0], "ob": sim._out_views[1],
+          "r": memoryview(sim._raw_views[0]), "w": memoryview(sim._w_views[1])}
+    body = ["def frame():", "    ok = run()"]
+    if reads:
+        for i, j in enumerate(sim._fast_slots):
+            ns[f"g{i}"] = sim._getters_all[j]
+            body.append(f"    r[{j}] = g{i}()")
+    if dot:
+        body.append("    dot(F, va, ob)")
+    if writes:
+        for i, st in enumerate(sim._wsetters):
+            ns[f"s{i}"] = st
+            body.append(f"    s{i}(w[{i}])")
+    body.append("    return ok")
+    exec("\n".join(body), ns)
+    return ns["frame"]
+
+
+def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 20, profile: bool = False) -> dict:
     cfg = load_aircraft_dir(HERE / "aircraft" / "flex737")
     out = "/tmp"
     rigid = _sim(cfg, True, 0, out)
     flex = _sim(cfg, False, publish_every, out)
-    n = int(seconds * 120 / blocks)
-    t_r = t_f = 0.0
+    n = max(1, int(seconds * 120 / blocks))
+    t_r, t_f = [], []
     run = rigid.link.fdm.run
     step = flex.step
     for _ in range(blocks):
@@ -50,21 +75,48 @@ def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 6) -> dic
         for _ in range(n):
             step()
         t2 = time.perf_counter()
-        t_r += t1 - t0
-        t_f += t2 - t1
+        t_r.append(t1 - t0)
+        t_f.append(t2 - t1)
+    t_r, t_f = np.array(t_r) / n, np.array(t_f) / n
     frames = n * blocks
     res = {
-        "rigid_steps_per_s": frames / t_r,
-        "flexible_steps_per_s": frames / t_f,
-        "ratio": t_f / t_r,
+        "rigid_steps_per_s": 1.0 / float(np.median(t_r)),
+        "flexible_steps_per_s": 1.0 / float(np.median(t_f)),
+        "ratio": float(np.median(t_f / t_r)),
+        "ratio_of_totals": float(t_f.sum() / t_r.sum()),
+        "ratio_quartiles": [float(q) for q in np.percentile(t_f / t_r, [25, 75])],
         "frames": frames,
+        "blocks": blocks,
         "publish_every": publish_every,
         "n_elastic_states": int(flex.fused.n_elastic),
         "fused_matrix_shape": list(flex.fused.F.shape),
-        "rigid_us_per_frame": 1e6 * t_r / frames,
-        "coupling_us_per_frame": 1e6 * (t_f - t_r) / frames,
+        "reads_per_frame": len(flex._fast_slots),
+        "rigid_us_per_frame": 1e6 * float(np.median(t_r)),
+        "coupling_us_per_frame": 1e6 * float(np.median(t_f - t_r)),
         "altitude_difference_ft": abs(flex.link.get("position/h-sl-ft") - rigid.link.get("position/h-sl-ft")),
     }
+    if profile:
+        # where the time goes: frame functions with parts left out, alternated with rigid run()
+        parts = {
+            "run_only": (False, False, False),
+            "run_reads": (True, False, False),
+            "run_dot": (False, True, False),
+            "run_writes": (False, False, True),
+            "run_reads_dot_writes": (True, True, True),
+        }
+        fns = {k: _variant(flex, *v) for k, v in parts.items()}
+        acc = {k: [] for k in [*fns, "step"]}
+        for _ in range(blocks):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                run()
+            tr = time.perf_counter() - t0
+            for k, f in [*fns.items(), ("step", step)]:
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    f()
+                acc[k].append((time.perf_counter() - t0 - tr) / n)
+        res["profile_us_over_rigid_run"] = {k: 1e6 * float(np.median(v)) for k, v in acc.items()}
     rigid.close()
     flex.close()
     return res
@@ -77,8 +129,10 @@ def main(argv=None) -> int:
     p.add_argument(
         "--publish-every", type=int, default=0, help="publish aeroelastic/ every N frames (0 never)"
     )
+    p.add_argument("--blocks", type=int, default=20, help="alternated rigid/flexible blocks (default 20)")
+    p.add_argument("--profile", action="store_true", help="also time the parts of the frame in situ")
     a = p.parse_args(argv)
-    res = bench(a.seconds, a.publish_every)
+    res = bench(a.seconds, a.publish_every, a.blocks, a.profile)
     if a.json:
         json.dump(res, sys.stdout, indent=1)
         sys.stdout.write("\n")

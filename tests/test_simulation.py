@@ -18,6 +18,7 @@ from aeroelastic_jsbsim.simulation import (
     CsvLog,
     FlexibleSimulation,
     InputSignal,
+    integration_fidelity,
     jsbsim_fd_rigid,
     jsbsim_linear_rigid,
     linearize_coupled,
@@ -142,3 +143,27 @@ def test_maneuver_cli(tmp_path):
     assert rc == 0 and csv.is_file() and not (tmp_path / "m.csv.partial").exists()
     head = csv.read_text().splitlines()[0].split(",")
     assert head[0] == "time_s" and "nz_pilot_g" in head
+
+
+@pytest.mark.parametrize("bank", [0.0, 30.0])
+def test_integration_fidelity(cfg, tmp_path, bank):
+    """Five lowest elastic modes as the coupled loop produces them at 120 Hz (ERA of its free
+    response inside JSBSim, not the ROM's matrices) within 1 % / 0.005 of the ROM's roots."""
+    sim, _ = _sim(cfg, tmp_path, bank_deg=bank, publish_every=0)
+    q0 = sim.link.get("velocities/q-rad_sec")
+    out = integration_fidelity(sim)
+    for m in out["modes"]:
+        print(
+            f"\n{m['rom_frequency_hz']:.4f} Hz zeta {m['rom_damping_ratio']:.4f} -> "
+            f"{m['simulated_frequency_hz']:.4f} Hz zeta {m['simulated_damping_ratio']:.4f}"
+        )
+    assert len(out["modes"]) == 5 and out["modes"][0]["rom_frequency_hz"] > 2.0
+    assert out["max_frequency_error"] < 0.01 and out["max_damping_ratio_error"] < 0.005
+    # the identification is a property of the loop, not of the fit: other amplitude, length
+    other = integration_fidelity(sim, amplitude=1e-2, duration_s=3.0, seed=3)
+    for a, b in zip(out["modes"], other["modes"], strict=True):
+        assert b["simulated_frequency_hz"] == pytest.approx(a["simulated_frequency_hz"], rel=1e-4)
+        assert b["simulated_damping_ratio"] == pytest.approx(a["simulated_damping_ratio"], abs=1e-4)
+    # JSBSim is back at the trim point afterwards
+    assert sim.link.get("velocities/q-rad_sec") == pytest.approx(q0, abs=1e-9)
+    sim.close()

@@ -1,0 +1,120 @@
+"""Physical expectations of the coupled flex737 simulation (issue 4, bad input and failure).
+
+- An upward 1-cosine gust raises the load factor at the CG (positive increment), and the
+  flexible-minus-rigid difference rings at the first symmetric wing-bending frequency
+  (the ROM's 2.84 Hz root at 20000 ft, Mach 0.65).
+- Seeded Milspec turbulence: the same seed gives the same time history, another differs.
+- A run that diverges (here forced by a tiny elastic bound) stops with a one-line error,
+  exit status 2, keeps OUT.csv.partial ending with a '# FAILED' line and writes no OUT.csv.
+- Unknown JSBSim property in the control mapping, or a folder whose stations are not in the
+  model: one-line errors, exit status 2.
+"""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aeroelastic_jsbsim.cli import main
+from aeroelastic_jsbsim.simulation import (
+    AircraftConfigError,
+    FlexibleSimulation,
+    ManeuverCase,
+    load_aircraft_dir,
+    run_maneuver,
+)
+
+AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
+pytestmark = pytest.mark.skipif(not (AC / "flex737.toml").is_file(), reason="flex737 not built")
+
+
+def _case(tmp_path, **kw):
+    return ManeuverCase(aircraft_dir=str(AC), inputs=[], output_dir=str(tmp_path), **kw)
+
+
+def test_upward_gust_load_factor_and_wing_bending_ring(tmp_path):
+    kw = dict(duration_s=4.0, gust_fps=20.0, gust_length_ft=200.0, gust_start_s=0.5)
+    flex = run_maneuver(_case(tmp_path, **kw))
+    rig = run_maneuver(_case(tmp_path, rigid=True, **kw))
+    cols = flex["columns"]
+    t = flex["history"][:, cols.index("time_s")]
+    nz_f = flex["history"][:, cols.index("nz_cg_g")]
+    nz_r = rig["history"][:, cols.index("nz_cg_g")]
+    assert abs(nz_f[0] - 1.0) < 0.01 and nz_f[0] == pytest.approx(nz_r[0], abs=1e-9)  # same trim
+    dn_f, dn_r = nz_f - nz_f[0], nz_r - nz_r[0]
+    assert dn_r.max() > 0.05 and dn_f.max() > 0.05  # upward gust: positive load-factor increment
+    assert -dn_r.min() < dn_r.max() and -dn_f.min() < dn_f.max()  # mainly positive
+    # flexible - rigid difference at the wing tip after the gust: its dominant frequency
+    az = cols.index("az_right_wing_tip_ft_s2")
+    d = flex["history"][:, az] - rig["history"][:, az]
+    gust_end = 0.5 + 2 * 200.0 / flex["trim"].vtrue_fps
+    sel = t > gust_end + 0.1
+    x = d[sel] - d[sel].mean()
+    x = x * np.hanning(len(x))
+    nfft = 1 << 16
+    f = np.fft.rfftfreq(nfft, t[1] - t[0])
+    peak = f[np.argmax(np.abs(np.fft.rfft(x, nfft)) * (f > 1.0))]
+    print(f"\ngust: dnz_cg flexible {dn_f.max():.3f} rigid {dn_r.max():.3f}; ring {peak:.2f} Hz")
+    assert peak == pytest.approx(2.84, rel=0.1)
+
+
+def test_turbulence_seeded(tmp_path):
+    kw = dict(duration_s=1.5, turbulence_severity=4)
+    a = run_maneuver(_case(tmp_path, turbulence_seed=7, **kw))["history"]
+    b = run_maneuver(_case(tmp_path, turbulence_seed=7, **kw))["history"]
+    c = run_maneuver(_case(tmp_path, turbulence_seed=8, **kw))["history"]
+    np.testing.assert_array_equal(a, b)
+    assert np.abs(a[:, 3] - c[:, 3]).max() > 1e-4  # alpha_deg differs with another seed
+    assert np.abs(a[:, 3] - a[0, 3]).max() > 1e-3  # and the turbulence does act
+
+
+def test_divergence_stops_with_partial_csv(tmp_path, capsys):
+    out = tmp_path / "OUT.csv"
+    argv = [
+        "maneuver",
+        str(AC),
+        "--duration-s",
+        "3",
+        "--input",
+        "elevator-step:amplitude_deg=2,start_s=0.2",
+        "--divergence-bound",
+        "1e-6",
+        "-o",
+        str(out),
+        "--jsbsim-output-dir",
+        str(tmp_path),
+    ]
+    rc = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert rc != 0 and len(err.splitlines()) == 1 and "beyond the bound" in err
+    assert not out.exists()
+    lines = (tmp_path / "OUT.csv.partial").read_text().splitlines()
+    assert lines[0].startswith("time_s,") and len(lines) > 2 and lines[-1].startswith("# FAILED")
+
+
+def _copy_folder(tmp_path, edit):
+    d = tmp_path / "ac"
+    d.mkdir()
+    for p in AC.glob("*.npz"):
+        (d / p.name).symlink_to(p)
+    (d / "flex737.toml").write_text(edit((AC / "flex737.toml").read_text()))
+    return d
+
+
+def test_unknown_control_property_one_line(tmp_path, capsys):
+    d = _copy_folder(tmp_path, lambda s: s.replace('"fcs/rudder-pos-rad"', '"fcs/no-such-surface-rad"'))
+    with pytest.raises(AircraftConfigError, match="no-such-surface"):
+        FlexibleSimulation(load_aircraft_dir(d), output_dir=tmp_path)
+    assert main(["maneuver", str(d), "--duration-s", "1", "--jsbsim-output-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "fcs/no-such-surface-rad" in err
+
+
+def test_inconsistent_folder_one_line(tmp_path, capsys):
+    d = _copy_folder(tmp_path, lambda s: re.sub(r"\[stations\.pilot\]", "[stations.nowhere]", s))
+    assert main(["maneuver", str(d), "--duration-s", "1", "--jsbsim-output-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "nowhere" in err
+    assert main(["maneuver", str(tmp_path / "missing")]) == 2
+    assert "does not exist" in capsys.readouterr().err
