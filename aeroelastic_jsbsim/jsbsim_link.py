@@ -395,9 +395,10 @@ class TrimResult:
 
 
 @contextlib.contextmanager
-def _silenced_stdout(enabled: bool = True):
-    """Redirect the process's file descriptor 1 to /dev/null (JSBSim's trim writes with cout
-    whatever the debug level)."""
+def silenced_output(enabled: bool = True, stderr: bool = False):
+    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to /dev/null: JSBSim
+    writes its banner, trim reports and the 737's socket messages with C++ streams, whatever
+    the debug level."""
     if not enabled:
         yield
         return
@@ -405,22 +406,27 @@ def _silenced_stdout(enabled: bool = True):
     with contextlib.suppress(OSError, AttributeError):
         libc = ctypes.CDLL(None)
     sys.stdout.flush()
+    sys.stderr.flush()
     try:
         fd = sys.stdout.fileno()
     except (AttributeError, OSError, ValueError):
         fd = 1
-    saved = os.dup(fd)
+    fds = [fd, 2] if stderr else [fd]
+    saved = [os.dup(f) for f in fds]
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), fd)
+            for f in fds:
+                os.dup2(devnull.fileno(), f)
             try:
                 yield
             finally:
                 if libc is not None:
                     libc.fflush(None)
-                os.dup2(saved, fd)
+                for f, sv in zip(fds, saved, strict=True):
+                    os.dup2(sv, f)
     finally:
-        os.close(saved)
+        for sv in saved:
+            os.close(sv)
 
 
 class JSBSimLink:
@@ -466,7 +472,7 @@ class JSBSimLink:
         self.frames_since_cg_update = 0
         self.cg_update_interval_frames = 120
         if load_model:
-            with _silenced_stdout(quiet):
+            with silenced_output(quiet):
                 ok = self.fdm.load_model(self.aircraft.model_name)
             if not ok:
                 raise JSBSimLinkError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
@@ -479,7 +485,7 @@ class JSBSimLink:
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
             raise JSBSimLinkError(f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}")
-        with _silenced_stdout(self.quiet):
+        with silenced_output(self.quiet):
             ok = self.fdm.load_script(str(Path(script_path).resolve()), dt_s)
         if not ok:
             raise JSBSimLinkError(f"JSBSim could not load script {script_path}")
@@ -576,7 +582,7 @@ class JSBSimLink:
             f["ic/long-gc-deg"] = float(longitude_deg)
         if load_factor is not None:
             f["ic/targetNlf"] = float(load_factor)
-        with _silenced_stdout(self.quiet):
+        with silenced_output(self.quiet):
             if not f.run_ic():
                 raise JSBSimLinkError("JSBSim's run_ic failed")
         if engines_running:
@@ -593,7 +599,7 @@ class JSBSimLink:
         if key not in TRIM_MODES:
             raise JSBSimLinkError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
         try:
-            with _silenced_stdout(self.quiet):
+            with silenced_output(self.quiet):
                 self.fdm.do_trim(int(TRIM_MODES[key]))
         except jsbsim.TrimFailureError as exc:
             raise TrimError(

@@ -64,6 +64,7 @@ import numpy as np
 
 from . import units
 from .jsbsim_link import (
+    BODY_ACCEL_PROPERTIES,
     BODY_STATE_PROPERTIES,
     ControlSpec,
     FusedCoupler,
@@ -773,16 +774,7 @@ def jsbsim_linear_rigid(sim: FlexibleSimulation) -> tuple[np.ndarray, np.ndarray
 
 
 _FD_STEPS = (0.1, 0.1, 0.1, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3)  # ft/s, rad/s, rad
-_DERIV_PROPS = (
-    "accelerations/udot-ft_sec2",
-    "accelerations/vdot-ft_sec2",
-    "accelerations/wdot-ft_sec2",
-    "accelerations/pdot-rad_sec2",
-    "accelerations/qdot-rad_sec2",
-    "accelerations/rdot-rad_sec2",
-    "velocities/phidot-rad_sec",
-    "velocities/thetadot-rad_sec",
-)
+_DERIV_PROPS = BODY_ACCEL_PROPERTIES  # u v w p q r phi theta derivatives, body axes
 
 
 def jsbsim_fd_rigid(sim: FlexibleSimulation) -> np.ndarray:

@@ -30,9 +30,7 @@ Needs ``panelaero`` (the generator's extra), ``jsbsim``, numpy, scipy.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
-import os
 import sys
 import time
 import xml.etree.ElementTree as ET
@@ -42,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import beam, dlm
+from aeroelastic_jsbsim.jsbsim_link import silenced_output
 from aeroelastic_jsbsim.modal import RIGID_LABELS, ModalModel
 from aeroelastic_jsbsim.units import G0_FTPS2, IN_PER_FT
 
@@ -87,21 +86,6 @@ class JsbsimAircraft:
     trim_alpha_rad: float
 
 
-@contextlib.contextmanager
-def _quiet_stdio():
-    """Silence C-level stdout/stderr while JSBSim loads (its banner, the 737's socket notes)."""
-    sys.stdout.flush()
-    saved = [os.dup(1), os.dup(2)]
-    null = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 1)
-        os.dup2(null, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, null):
-            os.close(fd)
 
 
 def _loc_ft(el) -> np.ndarray:
@@ -134,7 +118,7 @@ def read_jsbsim_737() -> JsbsimAircraft:
         (c.get("name"), _loc_ft(c.find("location"))) for c in tree.find("ground_reactions").findall("contact")
     )
 
-    with _quiet_stdio():
+    with silenced_output(stderr=True):
         fdm = jsbsim.FGFDMExec(str(root_dir))
         fdm.set_debug_level(0)
         fdm.load_model("737")

@@ -24,8 +24,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import contextlib
-import os
 import sys
 import time
 import tomllib
@@ -34,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import load_model
+from aeroelastic_jsbsim.jsbsim_link import silenced_output
 from aeroelastic_jsbsim.units import FPS_PER_KT, IN_PER_FT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -56,21 +55,6 @@ def isa(altitude_ft: float) -> tuple[float, float]:
 
 
 # ------------------------------------------------------------------------------ JSBSim
-@contextlib.contextmanager
-def quiet_stdio():
-    """Silence C-level stdout/stderr (JSBSim's banner and the 737's socket messages)."""
-    sys.stdout.flush()
-    saved = [os.dup(1), os.dup(2)]
-    null = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 1)
-        os.dup2(null, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, null):
-            os.close(fd)
 
 
 _FDM = None
@@ -82,7 +66,7 @@ def jsbsim_fdm():
     if _FDM is None:
         import jsbsim
 
-        with quiet_stdio():
+        with silenced_output(stderr=True):
             fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
             fdm.set_debug_level(0)
             fdm.load_model("737")
@@ -95,7 +79,7 @@ def jsbsim_trim_mass_properties():
     fdm["ic/h-sl-ft"] = 20000.0
     fdm["ic/vc-kts"] = 280.0
     fdm["ic/gamma-deg"] = 0.0
-    with quiet_stdio():
+    with silenced_output(stderr=True):
         fdm.run_ic()
         fdm["propulsion/set-running"] = -1
         fdm.do_trim(1)
@@ -120,7 +104,7 @@ def jsbsim_derivatives(mach: float, altitude_ft: float = 20000.0, alpha0_deg: fl
         fdm["fcs/elevator-cmd-norm"] = de
         fdm["fcs/aileron-cmd-norm"] = da
         fdm["fcs/rudder-cmd-norm"] = dr
-        with quiet_stdio():
+        with silenced_output(stderr=True):
             fdm.run_ic()
         return {
             "L": fdm["forces/fwz-aero-lbs"],  # lift, positive up in JSBSim's wind axes output
