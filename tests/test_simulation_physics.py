@@ -26,7 +26,6 @@ from aeroelastic_jsbsim.simulation import (
 )
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
-pytestmark = pytest.mark.skipif(not (AC / "flex737.toml").is_file(), reason="flex737 not built")
 
 
 def _case(tmp_path, **kw):
