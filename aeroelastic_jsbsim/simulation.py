@@ -439,28 +439,34 @@ class FlexibleSimulation:
         )
         self.fused = fc
         fc.start()
-        getters = [link.node(p).get_double_value for p in fc.raw_props]
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
-        self._getters_all = getters
-        self._getters_pub = getters[n_fast:]
-        self._o_fast = (fc.o_raw, fc.o_raw + n_fast, fc.o_raw + fc.n_raw)
         # per-frame reads: only the readings that can reach an output (FusedCoupler.live_raw)
-        self._fast_slots = [j for j in range(n_fast) if fc.live_raw[j]]
+        live = [j for j in range(n_fast) if fc.live_raw[j]]
+        # the frame vector x = vec[order] (FusedCoupler.frame_layout): history head x[:na],
+        # the constant 1, the raw readings x[na + 1 :] (the live ones first), and the product
+        # Fx @ x[lo:hi] over F's non-zero columns only
+        order, lo, hi, fx = fc.frame_layout(live)
+        na, nraw = fc.n_aug, fc.n_raw
+        raw_order = [int(c) - fc.o_raw for c in order[na + 1 :]]
+        self._pos = np.argsort(order)  # vec index -> index in x
+        self._x = x = fc.vec[order]
+        self._x_raw = x[na + 1 :]
+        self._out = np.zeros(fc.n_out)
+        self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
+        self._x_in = x[lo:hi]
+        self._getters_all = [link.node(fc.raw_props[j]).get_double_value for j in raw_order]
+        self._fast_slots = list(range(len(live)))  # positions in x_raw (the live readings first)
+        self._slots_pub = np.array([k for k, j in enumerate(raw_order) if j >= n_fast])
+        self._slots_fast = np.array([k for k, j in enumerate(raw_order) if j < n_fast])
+        self._getters_pub = [self._getters_all[k] for k in self._slots_pub]
         self._wsetters = [n.set_double_value for n in link._force_nodes + link._moment_nodes]
         self._pub_setters = [
             link.node(f"aeroelastic/{n}").set_double_value
             for n in published_names(self.config, self.elastic_labels)
         ]
-        # double buffer: F @ vec_a is written into the head of vec_b (its wrench rows land in
-        # vec_b's raw slots u..r, overwritten by the next frame's readings)
-        self._vecs = [fc.vec, fc.vec.copy()]
-        self._raw_views = [v[fc.o_raw : fc.o_raw + fc.n_raw] for v in self._vecs]
-        self._out_views = [v[: fc.n_out] for v in self._vecs]
-        self._w_views = [v[fc.n_aug : fc.n_out] for v in self._vecs]
-        self._buf = 0
         self._run = link.fdm.run
-        self._P = fc.P_rigid if self.rigid else fc.P
-        self._F = np.asfortranarray(fc.F)  # column-major: numpy's gemv is ~25 % faster here
+        P = fc.P_rigid if self.rigid else fc.P
+        self._P = np.ascontiguousarray(P[:, order])
         self._cmd_nodes = {
             k: link.node(CHANNEL_COMMANDS[k]) for k in self.config.controls if k in CHANNEL_COMMANDS
         }
@@ -469,25 +475,27 @@ class FlexibleSimulation:
         self.published = np.zeros(fc.P.shape[0])
         self.coupled = True
         link.set_external_wrench(np.zeros(6))
-        self._raw_views[0][:] = [g() for g in getters]
-        self._vecs[1][:] = self._vecs[0]  # readings not refreshed per frame keep their trim values
-        self._frames = [self._make_frame(0), self._make_frame(1)]
+        self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
         self._next_check = self._frame + 1
-        self._evaluate(self._vecs[0], write=self.publish_every > 0)
+        self.step = self._make_frame()  # step() is the frame itself from now on
+        self._evaluate(x, write=self.publish_every > 0)
 
-    def _make_frame(self, a: int) -> Callable[[], bool]:
-        """The whole coupled frame for buffer ``a`` (what :meth:`step` calls): inputs,
-        ``run()``, the live readings into vec_a, one ``np.dot(F, vec_a, out=head of vec_b)``,
-        the six wrench writes, the frame count and, when due, :meth:`_check`. Everything the
-        frame touches is bound in advance (bound node methods, views): no per-frame
-        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
-        readings are taken on the evaluation frames)."""
-        b = a if self.rigid else 1 - a
-        sim, run, dot, F = self, self._run, np.dot, self._F
-        va, ob = self._vecs[a], self._out_views[b]
-        r, w = memoryview(self._raw_views[a]), memoryview(self._w_views[b])
+    def _make_frame(self) -> Callable[[], bool]:
+        """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
+        the live readings into x, one ``Fx.dot(x[lo:hi], out)``, the history copied
+        back (one memoryview slice), the six wrench writes, the frame count and, when due,
+        :meth:`_check`. Everything the frame touches is bound in advance (bound node
+        methods, views): no per-frame allocation beyond Python floats. Rigid mode: no
+        readings, product or writes (the readings are taken on the evaluation frames)."""
+        sim, run = self, self._run
+        dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
+        x, xin, out = self._x, self._x_in, self._out
+        na = self.fused.n_aug
+        r = memoryview(self._x_raw)
         reads = [(j, self._getters_all[j]) for j in self._fast_slots]
-        writes = list(enumerate(self._wsetters))
+        hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
+        wrench = out[na:]
+        set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
 
         if self.rigid:
 
@@ -495,10 +503,9 @@ class FlexibleSimulation:
                 if sim.inputs:
                     sim._apply_inputs()
                 ok = run()
-                sim._buf = b
                 n = sim._frame = sim._frame + 1
                 if n >= sim._next_check:
-                    sim._check(va)
+                    sim._check(x)
                 return ok
 
             return frame
@@ -509,13 +516,18 @@ class FlexibleSimulation:
             ok = run()
             for j, get in reads:
                 r[j] = get()
-            dot(F, va, ob)
-            for i, put in writes:
-                put(w[i])
-            sim._buf = b
+            dot(xin, out)
+            hist[:] = out_hist
+            fx, fy, fz, mx, my, mz = wrench.tolist()
+            set_fx(fx)
+            set_fy(fy)
+            set_fz(fz)
+            set_mx(mx)
+            set_my(my)
+            set_mz(mz)
             n = sim._frame = sim._frame + 1
             if n >= sim._next_check:
-                sim._check(va)
+                sim._check(x)
             return ok
 
         return frame
@@ -568,14 +580,13 @@ class FlexibleSimulation:
             self._cmd_nodes[ch].set_double_value(self._cmd_trim[ch] + d / self.command_gain[ch])
 
     def step(self) -> bool:
-        """One JSBSim frame with the coupling; False when a script ends. Cost (flex737, all
-        modes): ``run()``, 12 bound reads, one 64 x 79 ``np.dot`` into a preallocated buffer,
-        six writes (see :meth:`_make_frame`); on publishing frames also the ``aeroelastic/``
-        writes, and every ``evaluate_every`` frames the published vector (6 more reads, one
-        product) for logs and the divergence check; every 120 frames the force location
-        follows the CG."""
-        if self.coupled:
-            return self._frames[self._buf]()
+        """One JSBSim frame with the coupling; False when a script ends. Once coupled
+        (:meth:`attach`) the instance's ``step`` is the frame of :meth:`_make_frame` itself.
+        Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
+        preallocated buffer, a 58-double copy, six writes; on publishing frames also the
+        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector
+        (6 more reads, one product) for logs and the divergence check; every 120 frames the
+        force location follows the CG."""
         if self.inputs:
             self._apply_inputs()
         self._frame += 1
@@ -588,10 +599,10 @@ class FlexibleSimulation:
         ev = max(1, self.evaluate_every)
         write = pe > 0 and fr % pe == 0
         if write or fr % ev == 0:
-            o0, o1, o2 = self._o_fast
+            ga = self._getters_all
             if self.rigid:
-                vec[o0:o1] = [self._getters_all[j]() for j in range(o1 - o0)]
-            vec[o1:o2] = [g() for g in self._getters_pub]
+                self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
+            self._x_raw[self._slots_pub] = [g() for g in self._getters_pub]
             self._evaluate(vec, write)
         if fr % 120 == 0:
             self.link.update_force_location()
@@ -955,8 +966,7 @@ def integration_fidelity(
         raise JSBSimLinkError("integration_fidelity needs a trimmed flexible (not rigid) simulation")
     f = sim.link.fdm
     ic = _trim_state_ic(sim)
-    vec0 = [v.copy() for v in sim._vecs]
-    buf0 = sim._buf
+    x0 = sim._x.copy()
     inputs, sim.inputs = sim.inputs, []
     nd = sim.fused.n_elastic
     nr = len(sim.coupler.rigid_names)
@@ -968,18 +978,16 @@ def integration_fidelity(
         for k, v in ic.items():
             f[k] = v
         f.run_ic()
-        for v, v0 in zip(sim._vecs, vec0, strict=True):
-            v[:] = v0
-        sim._buf = buf0
+        sim._x[:] = x0
         sim.link.set_external_wrench(np.zeros(6))
 
     def response(sign: float) -> np.ndarray:
         reset()
-        sim._vecs[sim._buf][:nd] += sign * eta0
+        sim._x[sim._pos[:nd]] += sign * eta0
         y = np.empty((nd + nr, n))
         for k in range(n):
             sim.step()
-            y[:, k] = sim._vecs[sim._buf][: nd + nr]
+            y[:, k] = sim._x[sim._pos[: nd + nr]]
         return y
 
     try:

@@ -10,8 +10,9 @@ product per frame; ``--publish-every`` N also publishes the ``aeroelastic/`` pro
 every N frames, 0 = never). Prints {"rigid_steps_per_s", "flexible_steps_per_s", "ratio"}
 with ratio = median over the blocks of flexible time / rigid time (machine load varies from
 block to block on a shared machine: medians, and the quartiles of the per-block ratio).
-``--profile`` adds the in-situ cost (us per frame over a rigid ``run()``) of the frame's
-parts: the reads, the matrix product, the writes, and the whole ``step()``.
+``--profile`` adds the in-situ cost (us per frame over a rigid ``run()``) of frame functions
+with parts left out: ``run_only`` is the skeleton (the flexible instance's ``run()`` and the
+empty loops), so a part's cost is its line minus ``run_only``; ``step`` is the real frame.
 """
 
 from __future__ import annotations
@@ -39,23 +40,27 @@ def _sim(cfg, rigid, publish_every, out):
 
 
 def _variant(sim, reads: bool, dot: bool, writes: bool):
-    """A frame function of the flexible simulation with parts left out (for --profile)."""
-    ns = {"run": sim._run, "dot": np.dot, "F": sim._F, "va": sim._vecs[0], "ob": sim._out_views[1],
-          "r": memoryview(sim._raw_views[0]), "w": memoryview(sim._w_views[1])}
-    body = ["def frame():", "    ok = run()"]
-    if reads:
-        for i, j in enumerate(sim._fast_slots):
-            ns[f"g{i}"] = sim._getters_all[j]
-            body.append(f"    r[{j}] = g{i}()")
-    if dot:
-        body.append("    dot(F, va, ob)")
-    if writes:
-        for i, st in enumerate(sim._wsetters):
-            ns[f"s{i}"] = st
-            body.append(f"    s{i}(w[{i}])")
-    body.append("    return ok")
-    exec("\n".join(body), ns)
-    return ns["frame"]
+    """A frame function of the flexible simulation with parts left out (for --profile): the
+    same reads, product and writes as ``FlexibleSimulation``'s frame, without bookkeeping."""
+    run = sim._run
+    r = memoryview(sim._x_raw)
+    gets = [(j, sim._getters_all[j]) for j in sim._fast_slots] if reads else []
+    product = sim._F.dot if dot else None
+    xin, out = sim._x_in, sim._out
+    wrench = out[sim.fused.n_aug :]
+    puts = sim._wsetters if writes else []
+
+    def frame():
+        ok = run()
+        for j, get in gets:
+            r[j] = get()
+        if product is not None:
+            product(xin, out)
+        for put, value in zip(puts, wrench.tolist(), strict=False):
+            put(value)
+        return ok
+
+    return frame
 
 
 def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 20, profile: bool = False) -> dict:
