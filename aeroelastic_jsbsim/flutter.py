@@ -410,8 +410,13 @@ def _rayleigh_qep(M, C, K, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
         sh = (lam * (1 + 1e-13) + 1e-13)[:, None, None]
         if M is None:  # linear problem: P = lam C + K
             P, dP = sh * C + K, np.broadcast_to(C, K.shape)
-        else:
-            P, dP = sh * sh * M + sh * C + K, 2 * sh * M + C
+        else:  # P = K + lam (C + lam M), dP = C + 2 lam M, with few temporaries
+            P = M * sh
+            dP = P + P
+            dP += C
+            P += C
+            P *= sh
+            P += K
         y = np.linalg.solve(P, (dP @ x[:, :, None]))[:, :, 0]
         xy = np.einsum("ij,ij->i", x.conj(), y)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -459,6 +464,7 @@ def fill_real_roots(
     omega_real: float,
     what: str,
     tol: float = 1e-11,
+    qep: QuadraticForm | None = None,
 ) -> list[Root]:
     """Complete a root set so it fills the state dimension exactly, each root once.
 
@@ -494,7 +500,7 @@ def fill_real_roots(
         if any(abs(r.eigenvalue - lam) <= 1e-3 * max(1.0, abs(lam)) for r in unique):
             continue
         try:
-            (r,) = converge_roots(sysfun, [(lam.imag, lam, V[:, j])], omega_real, tol)
+            (r,) = converge_roots(sysfun, [(lam.imag, lam, V[:, j])], omega_real, tol, qep=qep)
         except ConvergenceError:
             continue
         if not r.is_real and not any(_same(r, u) for u in unique):
@@ -697,7 +703,8 @@ def _rigid_mode_roots(model, aero, density, vel, res, tol):
         return mfp_state_matrices(model, aero, density, vel, om)
 
     try:
-        full = fill_real_roots(sysfun, [res[i] for i in el], 2 * n, omega_real, "rigid-body roots", tol)
+        qep = mfp_qep(model, aero, density, vel)
+        full = fill_real_roots(sysfun, [res[i] for i in el], 2 * n, omega_real, "rigid-body roots", tol, qep)
     except ValueError:
         return res  # keep the tracked roots when the set cannot be completed
     cands = [r for r in full if not any(r is res[i] for i in el) and r.vector is not None]

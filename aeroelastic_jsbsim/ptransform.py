@@ -268,7 +268,7 @@ def converged_roots(
         qep=system.qep,
     )
     where = f"{model.source}: {axes}-axis roots at velocity {velocity:g}"
-    roots = fill_real_roots(system.A, roots, system.n_states, om_r, where)
+    roots = fill_real_roots(system.A, roots, system.n_states, om_r, where, tol, system.qep)
     return roots, system, aero
 
 
