@@ -117,3 +117,34 @@ def test_inconsistent_folder_one_line(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "nowhere" in err
     assert main(["maneuver", str(tmp_path / "missing")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_stock_737_cruise_script_flexible_and_rigid(tmp_path, capsys):
+    """JSBSim's own scripts/737_cruise.xml runs with the flexible model attached to its
+    aircraft: the coupling attaches when the script's trim completes, the hands-off cruise
+    stays with the rigid run (the increments vanish at trim), and both CSVs are complete."""
+    import jsbsim
+
+    script = Path(jsbsim.get_default_root_dir()) / "scripts" / "737_cruise.xml"
+    out = {}
+    for kind in ("flexible", "rigid"):
+        csv = tmp_path / f"{kind}.csv"
+        argv = [
+            "run",
+            str(script),
+            "--aircraft-dir",
+            str(AC),
+            "-o",
+            str(csv),
+            "--jsbsim-output-dir",
+            str(tmp_path),
+        ]
+        assert main(argv + (["--rigid"] if kind == "rigid" else [])) == 0
+        assert csv.is_file() and not (tmp_path / f"{kind}.csv.partial").exists()
+        out[kind] = np.genfromtxt(csv, delimiter=",", names=True, comments="#")
+    text = capsys.readouterr().out
+    assert "coupling attached at" in text
+    a, b = out["flexible"], out["rigid"]
+    assert a.size == b.size and a["time_s"][-1] > 90.0
+    assert np.max(np.abs(a["altitude_ft"] - b["altitude_ft"])) < 1.0
+    assert np.max(np.abs(a["theta_deg"] - b["theta_deg"])) < 0.01
