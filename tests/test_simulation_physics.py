@@ -148,3 +148,26 @@ def test_stock_737_cruise_script_flexible_and_rigid(tmp_path, capsys):
     assert a.size == b.size and a["time_s"][-1] > 90.0
     assert np.max(np.abs(a["altitude_ft"] - b["altitude_ft"])) < 1.0
     assert np.max(np.abs(a["theta_deg"] - b["theta_deg"])) < 0.01
+
+
+def test_batch_runs_every_case(tmp_path, capsys):
+    """maneuver --batch: one complete CSV per case, a failing case reported without stopping the others."""
+    import json
+
+    cases = [
+        {
+            "name": "doublet",
+            "input": ["elevator-doublet:amplitude_deg=1,period_s=2,start_s=0.5"],
+            "duration_s": 2,
+        },
+        {"name": "gust", "gust_fps": 10, "duration_s": 2},
+        {"name": "bad", "altitude_ft": -1.0e6, "duration_s": 2},
+    ]
+    spec = tmp_path / "cases.json"
+    spec.write_text(json.dumps({"cases": cases}))
+    rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(tmp_path / "out"), "--jobs", "2"])
+    err = capsys.readouterr().err
+    assert rc == 1  # one case failed
+    assert (tmp_path / "out" / "doublet.csv").is_file() and (tmp_path / "out" / "gust.csv").is_file()
+    assert not (tmp_path / "out" / "bad.csv").is_file()
+    assert "bad.csv" in err and "3/3" in err
