@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim import beam, dlm
+from aeroelastic_jsbsim import beam, dlm, units
 from aeroelastic_jsbsim.jsbsim_link import silenced_output
 from aeroelastic_jsbsim.modal import RIGID_LABELS, ModalModel
 from aeroelastic_jsbsim.units import G0_FTPS2, IN_PER_FT
@@ -129,7 +129,7 @@ def read_jsbsim_737() -> JsbsimAircraft:
         fdm["propulsion/set-running"] = -1
         fdm.do_trim(1)
     J_body = np.asarray(fdm.get_mass_balance().get_J())  # body axes x fwd, y right, z down
-    T = np.diag([-1.0, 1.0, -1.0])  # body -> paper axes (a rotation of pi about y)
+    T = units.PAPER_TO_JSBSIM  # body -> paper axes (a rotation of pi about y, its own inverse)
     J_paper = T @ J_body @ T.T
     cg = np.array([fdm[f"inertia/cg-{a}-in"] for a in "xyz"]) / IN_PER_FT
     return JsbsimAircraft(

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim import load_model
+from aeroelastic_jsbsim import load_model, units
 from aeroelastic_jsbsim.jsbsim_link import silenced_output
 from aeroelastic_jsbsim.units import FPS_PER_KT, IN_PER_FT
 
@@ -83,7 +83,7 @@ def jsbsim_trim_mass_properties():
         fdm.run_ic()
         fdm["propulsion/set-running"] = -1
         fdm.do_trim(1)
-    T = np.diag([-1.0, 1.0, -1.0])
+    T = units.PAPER_TO_JSBSIM  # JSBSim body -> paper axes (its own inverse)
     J = T @ np.asarray(fdm.get_mass_balance().get_J()) @ T.T
     cg = np.array([fdm[f"inertia/cg-{a}-in"] for a in "xyz"])
     return float(fdm["inertia/mass-slugs"]), cg, J

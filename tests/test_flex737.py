@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import load_model
+from aeroelastic_jsbsim import load_model, units
 from aeroelastic_jsbsim.units import IN_PER_FT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -57,7 +57,7 @@ def jsbsim_trim():
     fdm.run_ic()
     fdm["propulsion/set-running"] = -1
     fdm.do_trim(1)
-    T = np.diag([-1.0, 1.0, -1.0])
+    T = units.PAPER_TO_JSBSIM  # JSBSim body -> paper axes (its own inverse)
     J = T @ np.asarray(fdm.get_mass_balance().get_J()) @ T.T
     cg = np.array([fdm[f"inertia/cg-{a}-in"] for a in "xyz"])
     return float(fdm["inertia/mass-slugs"]), cg, J
