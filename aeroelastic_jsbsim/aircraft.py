@@ -39,7 +39,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .coupler import ControlSpec
+
+@dataclass(frozen=True)
+class ControlSpec:
+    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense;
+    ``command`` the JSBSim normalised command property that moves it (for input signals)."""
+
+    prop: str
+    sign: float = 1.0
+    command: str | None = None
+
 
 
 class AircraftConfigError(ValueError):
@@ -70,7 +79,7 @@ def unfilled_entries(table, prefix: str = "") -> list[str]:
 class AircraftConfig:
     """What the aircraft folder's TOML says (paths resolved, checked).
 
-    ``controls``: ROM control name -> :class:`coupler.ControlSpec` (JSBSim position property in
+    ``controls``: ROM control name -> :class:`ControlSpec` (JSBSim position property in
     rad, sign to the ROM's sense, normalised command property for input signals).
     ``load_factor_stations`` / ``acceleration_stations``: stations whose n_z, and whose
     vertical acceleration, a manoeuvre summarises and plots.

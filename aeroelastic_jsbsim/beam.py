@@ -23,11 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .modal import RIGID_LABELS
-
-RIGID_ORDER = RIGID_LABELS
-"""Order of the rigid-body unit motions returned by :func:`rigid_body_modes` (the model's
-``modal.RIGID_LABELS``)."""
+from .rigid import MassProperties, skew
 
 
 # ---------------------------------------------------------------------------- data
@@ -115,6 +111,7 @@ class StickModel:
     >>> model = StickModel(xyz, elements, tuple(LumpedMass(i, 1.0, inertia=inertia) for i in range(3)))
     >>> K, M = stiffness_matrix(model), mass_matrix(model)
     >>> cg = mass_properties(model.masses, xyz).cg
+    >>> from aeroelastic_jsbsim.rigid import rigid_body_modes
     >>> bool(np.allclose(K @ rigid_body_modes(xyz, cg), 0.0))
     True
     >>> modes = free_free_modes(K, M, n_elastic=2)
@@ -139,26 +136,6 @@ class StickModel:
 
 
 @dataclass(frozen=True)
-class MassProperties:
-    """Total mass, centre of gravity and inertia tensor about the CG.
-
-    Attributes
-    ----------
-    mass : float
-        Total mass (slug, or the caller's mass unit).
-    cg : numpy.ndarray, shape (3,)
-        Centre of gravity (length, global axes).
-    inertia : numpy.ndarray, shape (3, 3)
-        Inertia about the CG (mass length^2) in tensor form (diagonal = moments,
-        off-diagonal = minus the products).
-    """
-
-    mass: float
-    cg: np.ndarray
-    inertia: np.ndarray
-
-
-@dataclass(frozen=True)
 class Modes:
     """Free-free normal modes.
 
@@ -178,28 +155,6 @@ class Modes:
 
 
 # ---------------------------------------------------------------------------- helpers
-def skew(v: np.ndarray) -> np.ndarray:
-    """Cross-product matrix: skew(a) @ b = a x b.
-
-    Parameters
-    ----------
-    v : array_like, shape (3,)
-        The vector a.
-
-    Returns
-    -------
-    numpy.ndarray, shape (3, 3)
-        The antisymmetric matrix of a.
-
-    Examples
-    --------
-    >>> skew([1.0, 0.0, 0.0]) @ [0.0, 1.0, 0.0]
-    array([0., 0., 1.])
-    """
-    x, y, z = v
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
 def element_frame(xyz: np.ndarray, el: BeamElement) -> tuple[np.ndarray, float]:
     """Rotation matrix and length of an element.
 
@@ -511,35 +466,6 @@ def segment_point_motion_matrix(
         G[:3, j + 3 : j + 6] += -w * skew(rho)
         G[3:, j + 3 : j + 6] += w * np.eye(3)
     return G
-
-
-def rigid_body_modes(xyz: np.ndarray, ref_point: np.ndarray) -> np.ndarray:
-    """(ndof, 6) rigid-body unit motions about ``ref_point`` (docs/method.md §1).
-
-    Columns in :data:`RIGID_ORDER`: unit translations along X, Y, Z, then unit rotations
-    about X, Y, Z through the reference point (node translation theta x (r - ref)).
-
-    Parameters
-    ----------
-    xyz : numpy.ndarray, shape (nn, 3)
-        Node positions (length).
-    ref_point : array_like, shape (3,)
-        The reference point, usually the CG (length).
-
-    Returns
-    -------
-    numpy.ndarray, shape (6 nn, 6)
-        The unit motions (length per unit translation, length per rad, rad per rad).
-    """
-    nn = xyz.shape[0]
-    Phi = np.zeros((6 * nn, 6))
-    rel = xyz - np.asarray(ref_point, float)
-    for i in range(nn):
-        d = 6 * i
-        Phi[d : d + 3, :3] = np.eye(3)
-        Phi[d : d + 3, 3:] = -skew(rel[i])
-        Phi[d + 3 : d + 6, 3:] = np.eye(3)
-    return Phi
 
 
 # ---------------------------------------------------------------------------- modes

@@ -60,9 +60,10 @@ import numpy as np
 import scipy.linalg
 
 from . import units
-from .beam import skew
+from .aircraft import ControlSpec
 from .gust_feed import feed_names
 from .jsbsim_link import BODY_STATE_PROPERTIES, WIND_BODY_PROPERTIES
+from .rigid import skew
 
 RIGID_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
 """Rigid states the coupler knows, in the order of the first 8 raw readings."""
@@ -207,16 +208,6 @@ class TrimPoint:
     @property
     def beta0_rad(self) -> float:
         return float(self.body_state[10])
-
-
-@dataclass(frozen=True)
-class ControlSpec:
-    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense;
-    ``command`` the JSBSim normalised command property that moves it (for input signals)."""
-
-    prop: str
-    sign: float = 1.0
-    command: str | None = None
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 
 from . import units
-from .beam import MassProperties
 from .jsbsim_aircraft import (
     PUBLISH_ROOT,
     AugmentedAircraft,
@@ -38,6 +37,7 @@ from .jsbsim_aircraft import (
     build_augmented_aircraft,
     script_aircraft_name,
 )
+from .rigid import MassProperties
 
 try:  # jsbsim is a hard dependency of the package, but keep import errors readable.
     import jsbsim
@@ -202,7 +202,7 @@ def silenced_output(enabled: bool = True, stderr: bool = False):
 
 
 def read_mass_properties(fdm) -> MassProperties:
-    """JSBSim's current mass properties, as :class:`beam.MassProperties`.
+    """JSBSim's current mass properties, as :class:`rigid.MassProperties`.
 
     Parameters
     ----------

@@ -229,7 +229,7 @@ def unit_rigid_modes(
 
     Nastran's 0 Hz Lanczos modes span the rigid-body motions but are arbitrary (mass-
     normalised) combinations of them. With Phi0 their eigenvectors at some grid points and
-    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`beam.rigid_body_modes`:
+    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`rigid.rigid_body_modes`:
     translations along X, Y, Z, rotations about X, Y, Z through the CG), Phi_R = Phi0 T
     (least squares; each direction must be reproduced to ``tol``). The model is then taken to
     the basis e = S e' with S = blockdiag(T, I): mass, stiffness and damping S^T (.) S, every
@@ -270,7 +270,7 @@ def unit_rigid_modes(
     >>> free.mode_labels[:6]  # doctest: +SKIP
     ('f', 'g', 'h', 'phi', 'theta', 'psi')
     """
-    from .beam import rigid_body_modes
+    from .rigid import rigid_body_modes
 
     r_idx = [i for i, lab in enumerate(model.mode_labels) if UNKNOWN_RIGID.fullmatch(lab)]
     e_idx = [i for i, lab in enumerate(model.mode_labels) if not UNKNOWN_RIGID.fullmatch(lab)]

@@ -30,10 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .aircraft import AERO_METHODS as MODELS
 from .flutter import damping_ratio
 from .modal import ModalModel
 
-MODELS = ("ptransform", "roger", "minimum-state")
 LABELS = {"ptransform": "p-transform", "roger": "Roger", "minimum-state": "minimum-state"}
 DOUBLET = dict(amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
 """The paper's Fig. 3 input (maneuvers.FIG3_INPUT): +-2 deg, 5 s period, from 2.5 s, C2 ramps."""

@@ -254,8 +254,8 @@ def test_folder_copy_does_not_need_the_source(tmp_path):
 def test_nastran_0hz_modes_become_unit_rigid_modes_about_the_cg():
     """The generator's model (unit rigid modes about the CG) mixed into an arbitrary 0 Hz basis,
     as Nastran's Lanczos returns it, and recovered from the eigenvectors at a few grids."""
-    from aeroelastic_jsbsim.beam import rigid_body_modes
     from aeroelastic_jsbsim.new_aircraft import NewAircraftError, unit_rigid_modes
+    from aeroelastic_jsbsim.rigid import rigid_body_modes
 
     m = load_model(MODELS[2])
     cg = np.array(tomllib.loads((AC / "flex737.toml").read_text())["reference"]["point_ft"])

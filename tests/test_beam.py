@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import beam
+from aeroelastic_jsbsim import beam, rigid
 
 
 def uniform_beam(n_el=40, length=10.0, EI=2.0e4, m_per_len=3.0, axis=(1.0, 0.0, 0.0)):
@@ -53,7 +53,7 @@ def test_rigid_body_modes_are_strain_free_and_give_mass_properties():
     model = beam.StickModel(model.xyz, model.elements, model.masses + (extra,), model.node_component)
     K, M = beam.stiffness_matrix(model), beam.mass_matrix(model)
     mp = beam.mass_properties(model.masses, model.xyz)
-    Phi = beam.rigid_body_modes(model.xyz, mp.cg)
+    Phi = rigid.rigid_body_modes(model.xyz, mp.cg)
     assert np.max(np.abs(K @ Phi)) < 1e-9 * np.max(np.abs(K))
     Mrr = Phi.T @ M @ Phi
     np.testing.assert_allclose(Mrr[:3, :3], mp.mass * np.eye(3), rtol=1e-12)
@@ -61,16 +61,16 @@ def test_rigid_body_modes_are_strain_free_and_give_mass_properties():
     np.testing.assert_allclose(Mrr[3:, 3:], mp.inertia, rtol=1e-10)
     # about another point the coupling is m * skew(cg - ref)
     ref = mp.cg + np.array([1.0, -0.5, 2.0])
-    Phi2 = beam.rigid_body_modes(model.xyz, ref)
+    Phi2 = rigid.rigid_body_modes(model.xyz, ref)
     c = (Phi2.T @ M @ Phi2)[:3, 3:]
-    np.testing.assert_allclose(c, -mp.mass * beam.skew(mp.cg - ref), rtol=1e-10)
+    np.testing.assert_allclose(c, -mp.mass * rigid.skew(mp.cg - ref), rtol=1e-10)
 
 
 def test_rigid_mode_order_and_rotation_sense():
     """theta (rotation about +Y, X aft Z up) moves a point ahead of the reference up."""
     xyz = np.array([[-2.0, 0.0, 0.0], [0.0, 3.0, 0.0]])
-    Phi = beam.rigid_body_modes(xyz, np.zeros(3))
-    assert beam.RIGID_ORDER == ("f", "g", "h", "phi", "theta", "psi")
+    Phi = rigid.rigid_body_modes(xyz, np.zeros(3))
+    assert rigid.RIGID_ORDER == ("f", "g", "h", "phi", "theta", "psi")
     theta = Phi[:, 4]
     assert theta[2] == pytest.approx(2.0)  # node 0 (2 ft forward) moves +Z by 2 per radian
     phi = Phi[:, 3]
@@ -84,7 +84,7 @@ def test_mean_axes_and_mass_normalisation():
     K, M = beam.stiffness_matrix(model), beam.mass_matrix(model)
     modes = beam.free_free_modes(K, M, n_elastic=8)
     mp = beam.mass_properties(model.masses, model.xyz)
-    Phi_r = beam.rigid_body_modes(model.xyz, mp.cg)
+    Phi_r = rigid.rigid_body_modes(model.xyz, mp.cg)
     Phi_e = beam.mean_axes(modes.shapes, Phi_r, M)
     assert np.max(np.abs(Phi_r.T @ M @ Phi_e)) < 1e-10
     np.testing.assert_allclose(np.diag(Phi_e.T @ M @ Phi_e), 1.0, rtol=1e-8)
@@ -108,12 +108,12 @@ def test_lumped_mass_matrix_kinetic_energy():
 
 def test_point_motion_matrices_follow_rigid_motion():
     model = uniform_beam(4)
-    Phi = beam.rigid_body_modes(model.xyz, np.zeros(3))
+    Phi = rigid.rigid_body_modes(model.xyz, np.zeros(3))
     P = np.array([3.0, 1.0, 2.0])
     G = beam.point_motion_matrix(model.xyz, 2, P, model.n_dof)
-    np.testing.assert_allclose(G @ Phi, beam.rigid_body_modes(P[None, :], np.zeros(3)), atol=1e-12)
+    np.testing.assert_allclose(G @ Phi, rigid.rigid_body_modes(P[None, :], np.zeros(3)), atol=1e-12)
     Gs = beam.segment_point_motion_matrix(model.xyz, 1, 2, 0.3, P, model.n_dof)
-    np.testing.assert_allclose(Gs @ Phi, beam.rigid_body_modes(P[None, :], np.zeros(3)), atol=1e-12)
+    np.testing.assert_allclose(Gs @ Phi, rigid.rigid_body_modes(P[None, :], np.zeros(3)), atol=1e-12)
 
 
 def test_symmetry_detection_on_mirrored_structure():

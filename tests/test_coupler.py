@@ -18,9 +18,8 @@ import pytest
 import scipy.signal
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
+from aeroelastic_jsbsim.aircraft import ControlSpec, load_aircraft_dir
 from aeroelastic_jsbsim.coupler import (
-    ControlSpec,
     Coupler,
     SyntheticIncrements,
     TrimPoint,

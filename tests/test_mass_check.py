@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import beam, mass_check
+from aeroelastic_jsbsim import mass_check, rigid
 from aeroelastic_jsbsim.modal import ModalModel
 
 RNG = np.random.default_rng(5)
@@ -12,11 +12,11 @@ M = RNG.uniform(1.0, 30.0, 12)  # slug
 
 
 def _point_mass_model(ref_point_ft, labels=("f", "g", "h", "phi", "theta", "psi")) -> ModalModel:
-    phi = beam.rigid_body_modes(XYZ, ref_point_ft)
+    phi = rigid.rigid_body_modes(XYZ, ref_point_ft)
     mm = np.zeros((6 * len(M), 6 * len(M)))
     for i, m in enumerate(M):
         mm[6 * i : 6 * i + 3, 6 * i : 6 * i + 3] = m * np.eye(3)
-    cols = [beam.RIGID_ORDER.index(c) for c in labels]
+    cols = [rigid.RIGID_ORDER.index(c) for c in labels]
     mu = phi[:, cols].T @ mm @ phi[:, cols]
     n = len(labels)
     k = np.array([0.0, 0.5])

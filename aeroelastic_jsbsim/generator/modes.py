@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import beam
+from .. import beam, rigid
 from ..modal import RIGID_LABELS
 from .structure import Structure
 
@@ -66,7 +66,7 @@ def build_modes(
     stiff = beam.stiffness_matrix(st.model)
     mass = beam.mass_matrix(st.model)
     modes = beam.free_free_modes(stiff, mass, n_elastic=min_elastic, max_frequency_hz=max_frequency_hz)
-    phi_r = beam.rigid_body_modes(st.model.xyz, cg)
+    phi_r = rigid.rigid_body_modes(st.model.xyz, cg)
     phi_e = beam.scale_to_max_translation(beam.mean_axes(modes.shapes, phi_r, mass))
     phi = np.hstack([phi_r, phi_e])
     mu = phi.T @ mass @ phi
