@@ -6,7 +6,7 @@ cite the section they implement (``docs/method.md §N``), and ``docs/validation.
 what it is checked against.
 """
 
-from .modal import ModalModel, ModelError, load_model
+from aeroelastic_jsbsim.model.modal import ModalModel, ModelError, load_model
 
 __version__ = "0.1.0"
 __all__ = ["ModalModel", "ModelError", "load_model", "__version__"]

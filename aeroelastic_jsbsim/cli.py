@@ -32,10 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .flutter import ConvergenceError, damping_ratio
-from .jsbsim_link import JSBSimLinkError
-from .modal import ModelError
+from aeroelastic_jsbsim import __version__
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLinkError
+from aeroelastic_jsbsim.method.flutter import ConvergenceError, damping_ratio
+from aeroelastic_jsbsim.model.modal import ModelError
 
 
 class UsageError(Exception):
@@ -55,14 +55,14 @@ def _root_entry(lam: complex) -> dict:
 
 
 def _load(path: str):
-    from .modal import load_model
+    from aeroelastic_jsbsim.model.modal import load_model
 
     return load_model(path)
 
 
 # --------------------------------------------------------------------------- commands
 def cmd_flutter(args) -> int:
-    from .flutter import pk_sweep
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     model = _load(args.model)
     res = pk_sweep(model, args.density, args.velocities, interpolation=args.interpolation)
@@ -118,8 +118,8 @@ def cmd_rom(args) -> int:
     import time
     from pathlib import Path
 
-    from .ptransform import independent_roots, root_distance
-    from .statespace import ROM_SUFFIXES
+    from aeroelastic_jsbsim.method.ptransform import independent_roots, root_distance
+    from aeroelastic_jsbsim.method.statespace import ROM_SUFFIXES
 
     if args.output and Path(args.output).suffix.lower() not in ROM_SUFFIXES:
         raise UsageError(f"rom: -o {args.output}: the ROM file must end in .npz or .mat")
@@ -180,7 +180,7 @@ def cmd_rom(args) -> int:
 
 
 def cmd_freqresp(args) -> int:
-    from .freqresp import direct_outputs, input_columns, rom_response
+    from aeroelastic_jsbsim.method.freqresp import direct_outputs, input_columns, rom_response
 
     f = np.asarray(args.frequencies_hz, float)
     if not np.all(np.isfinite(f)) or np.any(f <= 0):
@@ -280,9 +280,9 @@ def _print_roots(rom) -> None:
 
 
 def cmd_demo(args) -> int:
-    from .examples import strip_aircraft
-    from .flutter import pk_sweep
-    from .ptransform import build_rom
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.ptransform import build_rom
+    from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
     model = strip_aircraft("symmetric")
     velocity = args.velocity
@@ -304,10 +304,10 @@ def cmd_demo(args) -> int:
 
 
 def cmd_import_nastran(args) -> int:
-    from .nastran import import_nastran
+    from aeroelastic_jsbsim.sources.nastran import import_nastran
 
     if args.dlm:
-        from .nastran_dlm import dlm_model
+        from aeroelastic_jsbsim.sources.nastran_dlm import dlm_model
 
         if args.op4 or args.op2 or args.f06:
             raise UsageError("import-nastran --dlm builds everything from the deck: drop --op4/--op2/--f06")
@@ -342,8 +342,8 @@ def _rom_by_method(args, model):
 
     Checks ``--lags`` and ``--static-correction`` against the method first.
     """
-    from .ptransform import build_rom
-    from .rfa import build_rfa_rom
+    from aeroelastic_jsbsim.method.ptransform import build_rom
+    from aeroelastic_jsbsim.method.rfa import build_rfa_rom
 
     _check_lags(args, "method")
     if args.static_correction and args.method != "ptransform":
@@ -362,10 +362,15 @@ def _rom_by_method(args, model):
 
 
 def _add_aero_args(p, option: str = "--aero") -> None:
-    p.add_argument(option, choices=("ptransform", "roger", "minimum-state"), default="ptransform",
-                   help="aerodynamic model: the p-transform (default) or an RFA (Roger, minimum-state)")
-    p.add_argument("--lags", type=int, default=None,
-                   help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))")
+    p.add_argument(
+        option,
+        choices=("ptransform", "roger", "minimum-state"),
+        default="ptransform",
+        help="aerodynamic model: the p-transform (default) or an RFA (Roger, minimum-state)",
+    )
+    p.add_argument(
+        "--lags", type=int, default=None, help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))"
+    )
 
 
 def _trim_kw(args) -> dict:
@@ -393,11 +398,19 @@ def _case_values(args) -> dict:
             "give --load-factor (a pull-up) or --bank-deg (a steady turn, load factor 1/cos(bank)), not both"
         )
     vals = {
-        "altitude_ft": args.altitude_ft, "bank_deg": args.bank_deg, "load_factor": args.load_factor,
-        "duration_s": args.duration_s, "rigid": args.rigid, "gust_fps": args.gust_fps,
-        "gust_length_ft": args.gust_length_ft, "gust_start_s": args.gust_start_s,
-        "turbulence": args.turbulence, "seed": args.seed, "divergence_bound": args.divergence_bound,
-        "all_elastic": args.all_elastic, "allow_mass_mismatch": args.allow_mass_mismatch,
+        "altitude_ft": args.altitude_ft,
+        "bank_deg": args.bank_deg,
+        "load_factor": args.load_factor,
+        "duration_s": args.duration_s,
+        "rigid": args.rigid,
+        "gust_fps": args.gust_fps,
+        "gust_length_ft": args.gust_length_ft,
+        "gust_start_s": args.gust_start_s,
+        "turbulence": args.turbulence,
+        "seed": args.seed,
+        "divergence_bound": args.divergence_bound,
+        "all_elastic": args.all_elastic,
+        "allow_mass_mismatch": args.allow_mass_mismatch,
         "aero": args.aero,
     }
     if args.lags is not None:
@@ -417,10 +430,11 @@ def _case_values(args) -> dict:
 
 
 def _case_from_args(args, rigid: bool, csv):
-    from .maneuvers import case_from_values
+    from aeroelastic_jsbsim.campaigns.maneuvers import case_from_values
 
-    return case_from_values({**_case_values(args), "rigid": rigid}, args.aircraft_dir, csv=csv,
-                            output_dir=args.jsbsim_output_dir)
+    return case_from_values(
+        {**_case_values(args), "rigid": rigid}, args.aircraft_dir, csv=csv, output_dir=args.jsbsim_output_dir
+    )
 
 
 def _warn(warnings) -> None:
@@ -431,8 +445,8 @@ def _warn(warnings) -> None:
 def _batch(args) -> int:
     from pathlib import Path
 
-    from .batch import BatchInterrupted, run_batch
-    from .maneuvers import batch_runner, load_batch
+    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, run_batch
+    from aeroelastic_jsbsim.campaigns.maneuvers import batch_runner, load_batch
 
     if args.plot:
         raise UsageError("--plot is for one manoeuvre; a batch writes summary.csv/summary.json (plot those)")
@@ -444,34 +458,51 @@ def _batch(args) -> int:
     if out.exists() and (out.is_symlink() or not out.is_dir()):
         raise UsageError(f"-o/--output {out}: not a folder")
     # every case validated before anything runs; command-line options are every case's defaults
-    cases = load_batch(args.batch, args.aircraft_dir, out.resolve(), defaults=_case_values(args),
-                       output_dir=args.jsbsim_output_dir)
+    cases = load_batch(
+        args.batch,
+        args.aircraft_dir,
+        out.resolve(),
+        defaults=_case_values(args),
+        output_dir=args.jsbsim_output_dir,
+    )
 
     def failed(r):
         print(f"\naeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
 
     try:
-        rep = run_batch(cases, batch_runner, out, scheduler=args.scheduler, n_workers=args.jobs,
-                        resume=args.resume, on_failure=failed)
+        rep = run_batch(
+            cases,
+            batch_runner,
+            out,
+            scheduler=args.scheduler,
+            n_workers=args.jobs,
+            resume=args.resume,
+            on_failure=failed,
+        )
     except BatchInterrupted as exc:
         r = exc.report
-        print(f"aeroelastic-jsbsim: interrupted: {r.count('ok')} of {len(r.results)} cases finished, "
-              f"{r.count('interrupted')} stopped, {r.count('cancelled')} not started; "
-              f"--resume runs the rest", file=sys.stderr)
+        print(
+            f"aeroelastic-jsbsim: interrupted: {r.count('ok')} of {len(r.results)} cases finished, "
+            f"{r.count('interrupted')} stopped, {r.count('cancelled')} not started; "
+            f"--resume runs the rest",
+            file=sys.stderr,
+        )
         return 130
     for r in rep.results:
         for w in r.warnings:
             print(f"aeroelastic-jsbsim: warning: case {r.case!r}: {w}", file=sys.stderr)
     done = rep.count("ok") + rep.count("skipped")
     skipped = f" ({rep.count('skipped')} complete before, skipped)" if rep.count("skipped") else ""
-    print(f"{done} of {len(rep.results)} cases written to {out}{skipped} on {rep.n_workers} workers "
-          f"in {rep.wall_s:.1f} s; summary.csv, summary.json")
+    print(
+        f"{done} of {len(rep.results)} cases written to {out}{skipped} on {rep.n_workers} workers "
+        f"in {rep.wall_s:.1f} s; summary.csv, summary.json"
+    )
     return 0 if not rep.failed else 1
 
 
 def cmd_maneuver(args) -> int:
-    from .maneuvers import run_maneuver
-    from .outputs import check_output_path
+    from aeroelastic_jsbsim.campaigns.maneuvers import run_maneuver
+    from aeroelastic_jsbsim.outputs import check_output_path
 
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     if args.batch:
@@ -489,7 +520,7 @@ def cmd_maneuver(args) -> int:
         try:
             import matplotlib  # noqa: F401
 
-            from .plotting import plot_comparison
+            from aeroelastic_jsbsim.campaigns.plotting import plot_comparison
         except ImportError as exc:
             raise UsageError(f"--plot needs matplotlib (pip install '.[plot]'): {exc}") from None
         if args.output and not to_stdout:
@@ -502,12 +533,13 @@ def cmd_maneuver(args) -> int:
     print(
         f"trim ({tr.mode}): h {tr.altitude_ft:.0f} ft, Mach {tr.mach:.3f}, {tr.kcas:.1f} KCAS, "
         f"alpha {np.degrees(tr.alpha_rad):.3f} deg, elevator {np.degrees(tr.elevator_rad):.3f} deg, "
-        f"throttle {tr.throttle_norm[0]:.4f}; ROM: {'; '.join(main.notes)}", file=say
+        f"throttle {tr.throttle_norm[0]:.4f}; ROM: {'; '.join(main.notes)}",
+        file=say,
     )
     if args.plot:
         from pathlib import Path
 
-        from .outputs import partial_path, replace_from
+        from aeroelastic_jsbsim.outputs import partial_path, replace_from
 
         other = run_maneuver(_case_from_args(args, not args.rigid, other_csv))
         flex, rig = (other, main) if args.rigid else (main, other)
@@ -520,7 +552,7 @@ def cmd_maneuver(args) -> int:
     for c, (lo, hi) in main.summary().items():
         print(f"{c}: min {lo:.4f}, max {hi:.4f}", file=say)
     if case.von_karman_sigma_fps > 0:
-        from .gust_loads import turbulence_statistics
+        from aeroelastic_jsbsim.campaigns.gust_loads import turbulence_statistics
 
         for c, st in turbulence_statistics(main, case.von_karman_sigma_fps).items():
             print(f"{c}: sigma {st['sigma']:.5g}, A-bar {st['a_bar']:.5g} per ft/s", file=say)
@@ -539,9 +571,9 @@ def cmd_gust_loads(args) -> int:
     import csv as _csv
     from pathlib import Path
 
-    from .aircraft import load_aircraft_dir
-    from .batch import BatchInterrupted, run_batch
-    from .gust_loads import (
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, run_batch
+    from aeroelastic_jsbsim.campaigns.gust_loads import (
         certification_from_config,
         design_gust_tas_fps,
         gust_case_runner,
@@ -558,12 +590,14 @@ def cmd_gust_loads(args) -> int:
         raise UsageError(f"-o/--output {out}: not a folder")
     hs = _gradients(args.gradients_ft) if args.gradients_ft else None
     kw = {"gradients_ft": hs} if hs else {}
-    cases = gust_cases(cfg, out.resolve(), args.altitude_ft, args.mach, args.kcas, at_vd=args.at_vd,
-                       rigid=args.rigid, **kw)
+    cases = gust_cases(
+        cfg, out.resolve(), args.altitude_ft, args.mach, args.kcas, at_vd=args.at_vd, rigid=args.rigid, **kw
+    )
     h0 = args.altitude_ft
     uds = ", ".join(
         f"H {c.gust_length_ft:g}: {design_gust_tas_fps(weights, c.gust_length_ft, h0, args.at_vd):.3f}"
-        for n, c in cases if n.endswith("_up")
+        for n, c in cases
+        if n.endswith("_up")
     )
     print(f"{cfg.name}: F_g {weights.alleviation(h0):.4f} at {h0:.0f} ft ({weights.source})")
     print(f"U_ds (ft/s TAS): {uds}")
@@ -580,8 +614,10 @@ def cmd_gust_loads(args) -> int:
     table = peak_table(rep.results, cases)
     table.write_csv(out / "peaks.csv")
     width = max(len(c) for c in table.outputs) + 2
-    print(f"peak |increment| from the 1 g trim ({len(cases)} cases on {rep.n_workers} workers in "
-          f"{rep.wall_s:.1f} s)")
+    print(
+        f"peak |increment| from the 1 g trim ({len(cases)} cases on {rep.n_workers} workers in "
+        f"{rep.wall_s:.1f} s)"
+    )
     print("H_ft".rjust(7) + "".join(f"{c:>{width}}" for c in table.outputs))
     for h, row in zip(table.gradients_ft, table.peaks, strict=True):
         print(f"{h:7g}" + "".join(f"{v:>{width}.5g}" for v in row))
@@ -591,7 +627,7 @@ def cmd_gust_loads(args) -> int:
     try:
         import matplotlib  # noqa: F401
 
-        from .plotting import plot_gust_histories, plot_gust_peaks
+        from aeroelastic_jsbsim.campaigns.plotting import plot_gust_histories, plot_gust_peaks
     except ImportError:
         print("aeroelastic-jsbsim: warning: no matplotlib: PNGs not written", file=sys.stderr)
     else:
@@ -612,14 +648,19 @@ def cmd_gust_loads(args) -> int:
 
 
 def cmd_linearize(args) -> int:
-    from .aircraft import load_aircraft_dir
-    from .checks import integration_fidelity, linearize_coupled
-    from .simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    from aeroelastic_jsbsim.coupling.checks import integration_fidelity, linearize_coupled
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     _check_lags(args)
-    sim = FlexibleSimulation(load_aircraft_dir(args.aircraft_dir), output_dir=args.jsbsim_output_dir,
-                             allow_mass_mismatch=args.allow_mass_mismatch, aero=args.aero, n_lags=args.lags)
+    sim = FlexibleSimulation(
+        load_aircraft_dir(args.aircraft_dir),
+        output_dir=args.jsbsim_output_dir,
+        allow_mass_mismatch=args.allow_mass_mismatch,
+        aero=args.aero,
+        n_lags=args.lags,
+    )
     try:
         sim.trim(**_trim_kw(args))
         out = linearize_coupled(sim).to_json()
@@ -642,19 +683,27 @@ def cmd_linearize(args) -> int:
     print(f"{'ROM Hz':>9} {'zeta':>8} {'coupled Hz':>11} {'zeta':>8} {'df/f':>9} {'dzeta':>9}")
     for m in out["elastic_matches"]:
         zr, zc = complex(*m["rom"]), complex(*m["coupled"])
-        print(f"{abs(zr) / 2 / np.pi:9.4f} {-zr.real / abs(zr):8.4f} {abs(zc) / 2 / np.pi:11.4f} "
-              f"{-zc.real / abs(zc):8.4f} {m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}")
-    print(f"max frequency error {out['max_frequency_error']:.2e}, max damping ratio error "
-          f"{out['max_damping_ratio_error']:.2e}")
+        print(
+            f"{abs(zr) / 2 / np.pi:9.4f} {-zr.real / abs(zr):8.4f} {abs(zc) / 2 / np.pi:11.4f} "
+            f"{-zc.real / abs(zc):8.4f} {m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}"
+        )
+    print(
+        f"max frequency error {out['max_frequency_error']:.2e}, max damping ratio error "
+        f"{out['max_damping_ratio_error']:.2e}"
+    )
     fid = out["integration_fidelity"]
     print(f"integration fidelity at {fid['frame_rate_hz']:.0f} Hz frames ({fid['method']}):")
     print(f"{'ROM Hz':>9} {'zeta':>8} {'sim Hz':>11} {'zeta':>8} {'df/f':>9} {'dzeta':>9}")
     for m in fid["modes"]:
-        print(f"{m['rom_frequency_hz']:9.4f} {m['rom_damping_ratio']:8.4f} "
-              f"{m['simulated_frequency_hz']:11.4f} {m['simulated_damping_ratio']:8.4f} "
-              f"{m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}")
-    print(f"max frequency error {fid['max_frequency_error']:.2e}, max damping ratio error "
-          f"{fid['max_damping_ratio_error']:.2e}")
+        print(
+            f"{m['rom_frequency_hz']:9.4f} {m['rom_damping_ratio']:8.4f} "
+            f"{m['simulated_frequency_hz']:11.4f} {m['simulated_damping_ratio']:8.4f} "
+            f"{m['frequency_error']:9.2e} {m['damping_ratio_error']:9.2e}"
+        )
+    print(
+        f"max frequency error {fid['max_frequency_error']:.2e}, max damping ratio error "
+        f"{fid['max_damping_ratio_error']:.2e}"
+    )
     return 0
 
 
@@ -685,8 +734,8 @@ def _stdout_to_stderr(enabled: bool = True):
 
 
 def cmd_run(args) -> int:
-    from .maneuvers import run_script
-    from .outputs import check_output_path
+    from aeroelastic_jsbsim.campaigns.maneuvers import run_script
+    from aeroelastic_jsbsim.outputs import check_output_path
 
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     if not Path(args.script).is_file():
@@ -694,15 +743,21 @@ def cmd_run(args) -> int:
     if args.output == "-":
         raise UsageError("-o/--output -: JSBSim writes the script's event messages to stdout; give a file")
     check_output_path(args.output, "-o/--output")
-    from .maneuvers import COUPLING_MIN_KCAS
+    from aeroelastic_jsbsim.campaigns.maneuvers import COUPLING_MIN_KCAS
 
     if args.couple_above_kcas is None:
         args.couple_above_kcas = COUPLING_MIN_KCAS
     with _stdout_to_stderr(args.json):  # --json: stdout holds the JSON alone
-        out = run_script(args.script, args.aircraft_dir, rigid=args.rigid, csv=args.output,
-                         output_dir=args.jsbsim_output_dir, couple_above_kcas=args.couple_above_kcas,
-                         all_elastic=args.all_elastic,
-                         allow_mass_mismatch=args.allow_mass_mismatch).to_json()
+        out = run_script(
+            args.script,
+            args.aircraft_dir,
+            rigid=args.rigid,
+            csv=args.output,
+            output_dir=args.jsbsim_output_dir,
+            couple_above_kcas=args.couple_above_kcas,
+            all_elastic=args.all_elastic,
+            allow_mass_mismatch=args.allow_mass_mismatch,
+        ).to_json()
     _warn(out["warnings"])
     if args.json:
         json.dump(out, sys.stdout, indent=1)
@@ -711,11 +766,17 @@ def cmd_run(args) -> int:
         say = sys.stderr if args.output == "-" else sys.stdout
         kind = "rigid" if args.rigid else "flexible"
         t_att = out["attached_at_s"]
-        when = (f"coupling attached at t = {t_att:.3f} s" if t_att is not None else
-                f"coupling never attached (below {args.couple_above_kcas:g} KCAS or on the ground: rigid)")
-        print(f"ran {args.script} ({kind}) to t = {out['end_time_s']:.2f} s; {when}; "
-              f"h {out['altitude_ft']:.3f} ft, theta {out['theta_deg']:.5f} deg, "
-              f"phi {out['phi_deg']:.5f} deg", file=say)
+        when = (
+            f"coupling attached at t = {t_att:.3f} s"
+            if t_att is not None
+            else f"coupling never attached (below {args.couple_above_kcas:g} KCAS or on the ground: rigid)"
+        )
+        print(
+            f"ran {args.script} ({kind}) to t = {out['end_time_s']:.2f} s; {when}; "
+            f"h {out['altitude_ft']:.3f} ft, theta {out['theta_deg']:.5f} deg, "
+            f"phi {out['phi_deg']:.5f} deg",
+            file=say,
+        )
         if args.output and args.output != "-":
             print(f"wrote {args.output}")
     return 0
@@ -725,15 +786,17 @@ def cmd_report(args) -> int:
     """report AIRCRAFT_DIR | MODEL: the paper's Table 1 and Figs. 1-5 (report.py) into -o DIR."""
     import os
 
-    from .report import compute, write_report
+    from aeroelastic_jsbsim.campaigns.report import compute, write_report
 
     target = args.target
     is_dir = os.path.isdir(target)
     if not is_dir and not os.path.isfile(target):
         raise UsageError(f"report: {target} is neither an aircraft folder nor a model file")
     if is_dir and (args.density is not None or args.velocity is not None):
-        raise UsageError("report: --density/--velocity are for a lone model file; an aircraft folder "
-                         "takes --mach and --altitude-ft (JSBSim trims there)")
+        raise UsageError(
+            "report: --density/--velocity are for a lone model file; an aircraft folder "
+            "takes --mach and --altitude-ft (JSBSim trims there)"
+        )
     if not is_dir and (args.density is None or args.velocity is None):
         raise UsageError("report MODEL needs --density and --velocity (model units)")
     if not is_dir and (args.mach is not None or args.altitude_ft is not None):
@@ -751,7 +814,7 @@ def cmd_report(args) -> int:
     except ImportError as exc:
         raise UsageError("report needs matplotlib (pip install 'aeroelastic-jsbsim[plot]')") from exc
     if is_dir:
-        from .aircraft import load_aircraft_dir
+        from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 
         load_aircraft_dir(target)  # a bad folder fails before anything runs
         mach = 0.65 if args.mach is None else args.mach
@@ -770,7 +833,7 @@ def cmd_build_aircraft(args) -> int:
     """``build-aircraft SPEC -o DIR``: the generator (docs/generator.md)."""
     import time
 
-    from .generator import build_aircraft, load_spec
+    from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
 
     spec = load_spec(args.spec)
     out = Path(args.output)
@@ -789,35 +852,44 @@ def cmd_build_aircraft(args) -> int:
 def cmd_new_aircraft(args) -> int:
     """``new-aircraft --jsbsim NAME --model M1.npz [...] -o DIR`` (README 'An aircraft folder
     from your own model files')."""
-    from .new_aircraft import new_aircraft
+    from aeroelastic_jsbsim.aircraft.new_aircraft import new_aircraft
 
-    res = new_aircraft(args.jsbsim, args.model, args.output, name=args.name,
-                       reference_point_ft=args.reference_point_ft,
-                       allow_mass_mismatch=args.allow_mass_mismatch)
+    res = new_aircraft(
+        args.jsbsim,
+        args.model,
+        args.output,
+        name=args.name,
+        reference_point_ft=args.reference_point_ft,
+        allow_mass_mismatch=args.allow_mass_mismatch,
+    )
     _warn(res.warnings)
     big = res.largest_difference
-    print(f"wrote {res.toml_path} and {len(res.files)} model file(s) (Mach "
-          f"{', '.join(f'{m:g}' for m, _ in res.files)}); rigid-body check against JSBSim's {args.jsbsim}: "
-          f"largest difference mass {big['mass']:.2%}, CG "
-          f"{max(big['cg_x'], big['cg_y'], big['cg_z']):.2%} of the chord, Ixx {big['Ixx']:.2%}, "
-          f"Iyy {big['Iyy']:.2%}, Izz {big['Izz']:.2%}")
+    print(
+        f"wrote {res.toml_path} and {len(res.files)} model file(s) (Mach "
+        f"{', '.join(f'{m:g}' for m, _ in res.files)}); rigid-body check against JSBSim's {args.jsbsim}: "
+        f"largest difference mass {big['mass']:.2%}, CG "
+        f"{max(big['cg_x'], big['cg_y'], big['cg_z']):.2%} of the chord, Ixx {big['Ixx']:.2%}, "
+        f"Iyy {big['Iyy']:.2%}, Izz {big['Izz']:.2%}"
+    )
     if res.to_fill:
-        print(f"{len(res.to_fill)} entries to fill in (marked # TO FILL; runs refuse the folder until then): "
-              + ", ".join(res.to_fill))
+        print(
+            f"{len(res.to_fill)} entries to fill in (marked # TO FILL; runs refuse the folder until then): "
+            + ", ".join(res.to_fill)
+        )
     return 0
 
 
 def _t(key: str):
-    from .maneuvers import option_type
+    from aeroelastic_jsbsim.campaigns.maneuvers import option_type
 
     return option_type(key)
 
 
 def cmd_gust(args) -> int:
     """``gust MODEL``: zoned ROM against the exact 1-cosine gust response (docs/method.md §11, §12, §14)."""
-    from . import gust_response as gr
-    from .loads import load_output_names, trim_loads
-    from .units import G0_FTPS2, G0_MPS2
+    from aeroelastic_jsbsim.gusts import response as gr
+    from aeroelastic_jsbsim.gusts.loads import load_output_names, trim_loads
+    from aeroelastic_jsbsim.units import G0_FTPS2, G0_MPS2
 
     model = _load(args.model)
     if not model.n_gust_zones:
@@ -875,19 +947,23 @@ def cmd_gust(args) -> int:
 
 def _add_trim_args(p) -> None:
     p.add_argument("aircraft_dir", help="aircraft folder (e.g. aircraft/flex737)")
-    p.add_argument("--altitude-ft", type=_t("altitude_ft"), default=20000.0,
-                   help="trim altitude, ft (default 20000)")
+    p.add_argument(
+        "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="trim altitude, ft (default 20000)"
+    )
     p.add_argument("--mach", type=_t("mach"), default=None, help="trim Mach number (default 0.65)")
     p.add_argument("--kcas", type=_t("kcas"), default=None, help="trim KCAS, kt (instead of --mach)")
     p.add_argument("--bank-deg", type=_t("bank_deg"), default=0.0, help="bank, deg (0: level; else a turn)")
-    p.add_argument("--jsbsim-output-dir", default=None,
-                   help="JSBSim's output folder, must exist (default: current)")
+    p.add_argument(
+        "--jsbsim-output-dir", default=None, help="JSBSim's output folder, must exist (default: current)"
+    )
     _add_mass_arg(p)
 
 
-_MASS_HELP = ("run although the model's rigid-body mass, CG or inertia differ from JSBSim's at the trim "
-              "by more than 2 %% (mass and Ixx/Iyy/Izz relative, CG relative to the reference chord); "
-              "the mismatch is printed and recorded as a warning")
+_MASS_HELP = (
+    "run although the model's rigid-body mass, CG or inertia differ from JSBSim's at the trim "
+    "by more than 2 %% (mass and Ixx/Iyy/Izz relative, CG relative to the reference chord); "
+    "the mismatch is printed and recorded as a warning"
+)
 
 
 def _add_mass_arg(p) -> None:
@@ -933,8 +1009,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--lags", type=int, help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))")
     r.add_argument("--json", action="store_true")
     r.add_argument("-o", "--output", help="write the ROM to this file: .npz (every field) or .mat (MATLAB)")
-    r.add_argument("--static-correction", action="store_true",
-                   help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)")
+    r.add_argument(
+        "--static-correction",
+        action="store_true",
+        help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)",
+    )
     r.set_defaults(func=cmd_rom)
 
     fr = sub.add_parser("freqresp", help="ROM frequency response against the direct solution")
@@ -946,8 +1025,11 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--frequencies-hz", type=float, nargs="+", required=True)
     fr.add_argument("--axes", choices=("mfp", "body"), default="mfp")
     fr.add_argument("--interpolation", choices=("linear", "smooth"), default="linear")
-    fr.add_argument("--static-correction", action="store_true",
-                    help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)")
+    fr.add_argument(
+        "--static-correction",
+        action="store_true",
+        help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)",
+    )
     fr.add_argument("--json", action="store_true", help="write one JSON object to stdout")
     fr.add_argument("--plot", help="PNG of magnitude and phase, ROM against direct (needs matplotlib)")
     _add_aero_args(fr, "--method")
@@ -958,71 +1040,122 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("--op4", help="formatted OUTPUT4 file holding QHH")
     n.add_argument("--op2", help="OP2 results with the real eigenvalue table (LAMA)")
     n.add_argument("--f06", help="f06 with the REAL EIGENVALUES table")
-    n.add_argument("--dlm", action="store_true",
-                   help="no Nastran results: GAFs from the deck's CAERO1 panels with the package's doublet "
-                   "lattice (PanelAero), mass and stiffness from a rigid surface on CELAS2 springs")
-    n.add_argument("--mach", type=float, help="Mach number (required without --dlm; with --dlm, default the "
-                   "FLUTTER card's)")
+    n.add_argument(
+        "--dlm",
+        action="store_true",
+        help="no Nastran results: GAFs from the deck's CAERO1 panels with the package's doublet "
+        "lattice (PanelAero), mass and stiffness from a rigid surface on CELAS2 springs",
+    )
+    n.add_argument(
+        "--mach",
+        type=float,
+        help="Mach number (required without --dlm; with --dlm, default the FLUTTER card's)",
+    )
     n.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
     n.set_defaults(func=cmd_import_nastran)
 
     m = sub.add_parser("maneuver", help="flexible-aircraft manoeuvre in JSBSim (default: the paper's Fig. 3)")
     _add_trim_args(m)
-    m.add_argument("--load-factor", type=_t("load_factor"), default=None,
-                   help="pull-up trim at this load factor, g (not with --bank-deg)")
-    m.add_argument("--input", action="append", default=[],
-                   help="CHANNEL-KIND[:key=value,...], e.g. elevator-doublet:amplitude_deg=2,start_s=2.5,"
-                   "period_s=5 (channels elevator aileron rudder; kinds step pulse doublet sweep; "
-                   "repeatable; "
-                   "default: the Fig. 3 elevator doublet)")
+    m.add_argument(
+        "--load-factor",
+        type=_t("load_factor"),
+        default=None,
+        help="pull-up trim at this load factor, g (not with --bank-deg)",
+    )
+    m.add_argument(
+        "--input",
+        action="append",
+        default=[],
+        help="CHANNEL-KIND[:key=value,...], e.g. elevator-doublet:amplitude_deg=2,start_s=2.5,"
+        "period_s=5 (channels elevator aileron rudder; kinds step pulse doublet sweep; "
+        "repeatable; "
+        "default: the Fig. 3 elevator doublet)",
+    )
     m.add_argument("--duration-s", type=_t("duration_s"), default=15.0, help="simulated time, s (default 15)")
     m.add_argument("--rigid", action="store_true", help="JSBSim alone (increments off)")
-    m.add_argument("--gust-fps", type=_t("gust_fps"), default=0.0,
-                   help="1-cosine gust amplitude, ft/s (upward)")
-    m.add_argument("--gust-length-ft", type=_t("gust_length_ft"), default=350.0,
-                   help="gust gradient length H, ft (default 350)")
+    m.add_argument(
+        "--gust-fps", type=_t("gust_fps"), default=0.0, help="1-cosine gust amplitude, ft/s (upward)"
+    )
+    m.add_argument(
+        "--gust-length-ft",
+        type=_t("gust_length_ft"),
+        default=350.0,
+        help="gust gradient length H, ft (default 350)",
+    )
     m.add_argument("--gust-start-s", type=_t("gust_start_s"), default=1.0, help="gust start, s (default 1)")
-    m.add_argument("--turbulence", type=_t("turbulence"), default=0,
-                   help="Milspec turbulence severity 1-7 (0 off)")
+    m.add_argument(
+        "--turbulence", type=_t("turbulence"), default=0, help="Milspec turbulence severity 1-7 (0 off)"
+    )
     m.add_argument("--seed", type=_t("seed"), default=1, help="turbulence random seed")
-    m.add_argument("--gust-feed", action="store_true",
-                   help="feed the 1-cosine gust from Python: JSBSim gets it at the gust reference point "
-                   "(atmosphere/gust-*-fps), every ROM gust input at its own delay with exact rates "
-                   "(default: JSBSim's own cosine gust)")
-    m.add_argument("--von-karman-sigma-fps", type=_t("von_karman_sigma_fps"), default=0.0,
-                   help="vertical von Karman turbulence (L = 2500 ft) of this RMS, ft/s TAS, synthesised "
-                   "from --seed and fed from Python like --gust-feed (not with --turbulence)")
-    m.add_argument("--divergence-bound", type=_t("divergence_bound"), default=50.0,
-                   help="stop when an elastic displacement exceeds this (model units, ft; default 50)")
-    m.add_argument("--all-elastic", action="store_true",
-                   help="log every elastic coordinate in the CSV (default: the first 4)")
-    m.add_argument("--loads", action="store_true",
-                   help="section loads at the model's monitor stations in the CSV (<monitor>_shear_lbf, "
-                   "_bending_lbft, _torque_lbft: 1 g trim loads plus increments)")
+    m.add_argument(
+        "--gust-feed",
+        action="store_true",
+        help="feed the 1-cosine gust from Python: JSBSim gets it at the gust reference point "
+        "(atmosphere/gust-*-fps), every ROM gust input at its own delay with exact rates "
+        "(default: JSBSim's own cosine gust)",
+    )
+    m.add_argument(
+        "--von-karman-sigma-fps",
+        type=_t("von_karman_sigma_fps"),
+        default=0.0,
+        help="vertical von Karman turbulence (L = 2500 ft) of this RMS, ft/s TAS, synthesised "
+        "from --seed and fed from Python like --gust-feed (not with --turbulence)",
+    )
+    m.add_argument(
+        "--divergence-bound",
+        type=_t("divergence_bound"),
+        default=50.0,
+        help="stop when an elastic displacement exceeds this (model units, ft; default 50)",
+    )
+    m.add_argument(
+        "--all-elastic",
+        action="store_true",
+        help="log every elastic coordinate in the CSV (default: the first 4)",
+    )
+    m.add_argument(
+        "--loads",
+        action="store_true",
+        help="section loads at the model's monitor stations in the CSV (<monitor>_shear_lbf, "
+        "_bending_lbft, _torque_lbft: 1 g trim loads plus increments)",
+    )
     m.add_argument("-o", "--output", help="CSV time history, '-' for stdout (batch: output folder)")
     m.add_argument("--plot", help="PNG of rigid against flexible (runs both; needs matplotlib)")
-    m.add_argument("--batch", help="JSON file of cases (README 'Batch files'; the options above are "
-                   "every case's defaults)")
-    m.add_argument("--jobs", type=int, default=None,
-                   help="batch: local Dask cluster size, worker processes (default: all cores)")
-    m.add_argument("--scheduler", default=None,
-                   help="batch: address of a running Dask scheduler (e.g. tcp://host:8786) instead of "
-                   "a local cluster; the output folder must be shared with its workers")
+    m.add_argument(
+        "--batch",
+        help="JSON file of cases (README 'Batch files'; the options above are every case's defaults)",
+    )
+    m.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="batch: local Dask cluster size, worker processes (default: all cores)",
+    )
+    m.add_argument(
+        "--scheduler",
+        default=None,
+        help="batch: address of a running Dask scheduler (e.g. tcp://host:8786) instead of "
+        "a local cluster; the output folder must be shared with its workers",
+    )
     m.add_argument("--resume", action="store_true", help="batch: skip cases whose CSV is complete")
     _add_aero_args(m)
     m.set_defaults(func=cmd_maneuver)
 
-    gl = sub.add_parser("gust-loads",
-                        help="CS-25.341(a) tuned discrete gust sweep (H 30-350 ft, up and down)")
-    gl.add_argument("aircraft_dir",
-                    help="aircraft folder with a [certification] table (e.g. aircraft/flex737)")
-    gl.add_argument("--altitude-ft", type=_t("altitude_ft"), default=20000.0,
-                    help="altitude, ft (default 20000)")
+    gl = sub.add_parser(
+        "gust-loads", help="CS-25.341(a) tuned discrete gust sweep (H 30-350 ft, up and down)"
+    )
+    gl.add_argument(
+        "aircraft_dir", help="aircraft folder with a [certification] table (e.g. aircraft/flex737)"
+    )
+    gl.add_argument(
+        "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="altitude, ft (default 20000)"
+    )
     gl.add_argument("--mach", type=_t("mach"), default=None, help="Mach number (default 0.6)")
     gl.add_argument("--kcas", type=_t("kcas"), default=None, help="KCAS, kt (instead of --mach)")
-    gl.add_argument("--gradients-ft", default=None,
-                    help="comma-separated gust gradients H, 30-350 ft "
-                    "(default 30,50,75,100,130,170,210,250,300,350)")
+    gl.add_argument(
+        "--gradients-ft",
+        default=None,
+        help="comma-separated gust gradients H, 30-350 ft (default 30,50,75,100,130,170,210,250,300,350)",
+    )
     gl.add_argument("--at-vd", action="store_true", help="U_ref halved (the gust at V_D)")
     gl.add_argument("--rigid", action="store_true", help="JSBSim alone (no elastic increments)")
     gl.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
@@ -1041,20 +1174,32 @@ def build_parser() -> argparse.ArgumentParser:
     ru.add_argument("--rigid", action="store_true")
     ru.add_argument("-o", "--output", help="CSV time history ('-': stdout, not with --json)")
     ru.add_argument("--json", action="store_true", help="write the run's summary as JSON to stdout")
-    ru.add_argument("--jsbsim-output-dir", default=None,
-                    help="JSBSim's output folder, must exist (default: current)")
-    ru.add_argument("--couple-above-kcas", type=_t("kcas"), default=None,
-                    help="attach the flexible model only airborne at or above this KCAS (default 100)")
+    ru.add_argument(
+        "--jsbsim-output-dir", default=None, help="JSBSim's output folder, must exist (default: current)"
+    )
+    ru.add_argument(
+        "--couple-above-kcas",
+        type=_t("kcas"),
+        default=None,
+        help="attach the flexible model only airborne at or above this KCAS (default 100)",
+    )
     ru.add_argument("--all-elastic", action="store_true", help="log every elastic coordinate")
     _add_mass_arg(ru)
     ru.set_defaults(func=cmd_run)
 
-    rp = sub.add_parser("report", help="the paper's Table 1 and Figs. 1-5: p-transform, Roger, "
-                        "minimum-state, exact (report.md and PNGs)")
+    rp = sub.add_parser(
+        "report",
+        help="the paper's Table 1 and Figs. 1-5: p-transform, Roger, "
+        "minimum-state, exact (report.md and PNGs)",
+    )
     rp.add_argument("target", help="aircraft folder (JSBSim runs) or a lone model file (.npz)")
     rp.add_argument("--mach", type=_t("mach"), default=None, help="aircraft: trim Mach (default 0.65)")
-    rp.add_argument("--altitude-ft", type=_t("altitude_ft"), default=None,
-                    help="aircraft: trim altitude, ft (default 20000)")
+    rp.add_argument(
+        "--altitude-ft",
+        type=_t("altitude_ft"),
+        default=None,
+        help="aircraft: trim altitude, ft (default 20000)",
+    )
     rp.add_argument("--density", type=float, default=None, help="model file: air density (model units)")
     rp.add_argument("--velocity", type=float, default=None, help="model file: true airspeed (model units)")
     rp.add_argument("-o", "--output", required=True, help="output folder (report.md and the PNGs)")
@@ -1076,14 +1221,25 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--amplitude", type=float, required=True, help="peak gust velocity, upward (+Z)")
     g.add_argument("--duration-s", type=float, default=3.0, help="time history length, s (default 3)")
     g.add_argument("--dt-s", type=float, default=0.002, help="time step, s (default 0.002)")
-    g.add_argument("--start-s", type=float, default=0.5,
-                   help="time at which the gust front reaches the gust reference point (default 0.5 s)")
-    g.add_argument("--method", choices=("convolution", "zones"), default="convolution",
-                   help="ROM gust path: the gust's forces exactly by frequency-domain convolution into "
-                   "the ROM (default), or one delayed first-order gust input per zone")
-    g.add_argument("--json", action="store_true",
-                   help="write {time_s, outputs, exact, peak_error, largest_error, load_1g, method, zones, "
-                   "energy_above_table} to stdout")
+    g.add_argument(
+        "--start-s",
+        type=float,
+        default=0.5,
+        help="time at which the gust front reaches the gust reference point (default 0.5 s)",
+    )
+    g.add_argument(
+        "--method",
+        choices=("convolution", "zones"),
+        default="convolution",
+        help="ROM gust path: the gust's forces exactly by frequency-domain convolution into "
+        "the ROM (default), or one delayed first-order gust input per zone",
+    )
+    g.add_argument(
+        "--json",
+        action="store_true",
+        help="write {time_s, outputs, exact, peak_error, largest_error, load_1g, method, zones, "
+        "energy_above_table} to stdout",
+    )
     g.set_defaults(func=cmd_gust)
 
     na = sub.add_parser("new-aircraft", help="aircraft folder on a JSBSim aircraft from your own model files")
@@ -1091,12 +1247,20 @@ def build_parser() -> argparse.ArgumentParser:
     na.add_argument("--model", required=True, nargs="+", help="model files (.npz), one per Mach number")
     na.add_argument("-o", "--output", required=True, help="aircraft folder to write (new)")
     na.add_argument("--name", help="aircraft name and TOML file name (default: the folder's name)")
-    na.add_argument("--reference-point-ft", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                    help="the point the rigid modes are about, ft, JSBSim's structural frame (x aft, "
-                    "y right, z up); default JSBSim's CG at its default loading")
-    na.add_argument("--allow-mass-mismatch", action="store_true",
-                    help="write the folder although the models' rigid-body mass, CG or inertia differ from "
-                    "JSBSim's by more than 2 %% (warned, noted in the TOML; runs then need the option too)")
+    na.add_argument(
+        "--reference-point-ft",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="the point the rigid modes are about, ft, JSBSim's structural frame (x aft, "
+        "y right, z up); default JSBSim's CG at its default loading",
+    )
+    na.add_argument(
+        "--allow-mass-mismatch",
+        action="store_true",
+        help="write the folder although the models' rigid-body mass, CG or inertia differ from "
+        "JSBSim's by more than 2 %% (warned, noted in the TOML; runs then need the option too)",
+    )
     na.set_defaults(func=cmd_new_aircraft)
     return p
 

@@ -23,9 +23,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir, rom_at
-from aeroelastic_jsbsim.rfa import n_lag_states
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir, rom_at
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.method.rfa import n_lag_states
 
 ROOT = Path(__file__).resolve().parents[1]
 METHODS = ("ptransform", "roger", "minimum-state")

@@ -77,8 +77,9 @@ def main() -> int:
     port = "8799"
     dask = [sys.executable, "-m", "dask"]
     sched = start([*dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"])
-    worker = start([*dask, "worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1", "--nworkers", "1",
-                    "--no-dashboard"])
+    worker = start(
+        [*dask, "worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1", "--nworkers", "1", "--no-dashboard"]
+    )
     try:
         time.sleep(3.0)
         res["wall_scheduler_s"] = run(work / "sched", *dur, "--scheduler", f"tcp://127.0.0.1:{port}")
@@ -89,8 +90,12 @@ def main() -> int:
             p.wait(timeout=30)
 
     out = work / "interrupted"
-    proc = subprocess.Popen([*CLI, "-o", str(out), *dur], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, start_new_session=True)
+    proc = subprocess.Popen(
+        [*CLI, "-o", str(out), *dur],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
     while proc.poll() is None and (not out.exists() or len(csvs(out)) < a.interrupt_after):
         time.sleep(0.05)
     t0 = time.perf_counter()
@@ -109,8 +114,9 @@ def main() -> int:
     st = [c["status"] for c in summary["cases"]]
     res["statuses"] = {s: st.count(s) for s in sorted(set(st))}
     never = [c["case"] for c in summary["cases"] if c["status"] == "cancelled"]
-    res["cancelled_never_started"] = all(not (out / f"{n}.csv").exists()
-                                         and not (out / f"{n}.csv.partial").exists() for n in never)
+    res["cancelled_never_started"] = all(
+        not (out / f"{n}.csv").exists() and not (out / f"{n}.csv.partial").exists() for n in never
+    )
     res["wall_resume_s"] = run(out, *dur, "--resume")
     res["resumed_equals_uninterrupted"] = csvs(out) == ref and not list(out.glob("*.partial"))
     if a.json:

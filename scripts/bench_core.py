@@ -23,11 +23,11 @@ import warnings
 
 import numpy as np
 
-from aeroelastic_jsbsim.aero import ExtrapolationWarning
-from aeroelastic_jsbsim.examples import strip_aircraft
-from aeroelastic_jsbsim.flutter import pk_sweep
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.rfa import build_rfa_rom
+from aeroelastic_jsbsim.method.aero import ExtrapolationWarning
+from aeroelastic_jsbsim.method.flutter import pk_sweep
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
 
 def _median_time(fn, repeat):

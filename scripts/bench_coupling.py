@@ -15,7 +15,7 @@ block to block on a shared machine: medians, and the quartiles of the per-block 
 with parts left out (:meth:`FlexibleSimulation.frame_variant`): ``run_only`` is the skeleton
 (the flexible instance's ``run()`` and the empty loops), so a part's cost is its line minus
 ``run_only``; ``step`` is the real frame. ``--gust-feed`` adds a third instance in the same blocks, the
-flexible frame with the gust fed from Python (:mod:`aeroelastic_jsbsim.gust_feed`: a 1 ft/s
+flexible frame with the gust fed from Python (:mod:`aeroelastic_jsbsim.gusts.feed`: a 1 ft/s
 von Karman field, JSBSim's gust set before every ``run()``, the fed ROM inputs from the
 precomputed table): ``fed_steps_per_s``, ``fed_ratio`` (fed time / rigid time) and
 ``fed_us_over_flexible`` (its extra cost per frame over the flexible frame).
@@ -34,22 +34,23 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads onl
 
 import numpy as np  # noqa: E402
 
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir  # noqa: E402
-from aeroelastic_jsbsim.simulation import FlexibleSimulation  # noqa: E402
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir  # noqa: E402
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation  # noqa: E402
 
 HERE = Path(__file__).resolve().parent.parent
 
 
 def _sim(cfg, rigid, publish_every, out, gust_feed=False):
-    sim = FlexibleSimulation(cfg, rigid=rigid, publish_every=publish_every, output_dir=out,
-                             gust_feed=gust_feed)
+    sim = FlexibleSimulation(
+        cfg, rigid=rigid, publish_every=publish_every, output_dir=out, gust_feed=gust_feed
+    )
     sim.trim(altitude_ft=20000.0, mach=0.65)
     return sim
 
 
 def _fed(cfg, publish_every, out, seconds):
-    from aeroelastic_jsbsim.gust_feed import SampledField
-    from aeroelastic_jsbsim.gust_fields import synthesize_von_karman
+    from aeroelastic_jsbsim.gusts.feed import SampledField
+    from aeroelastic_jsbsim.gusts.fields import synthesize_von_karman
 
     sim = _sim(cfg, False, publish_every, out, gust_feed=True)
     u = sim.trim_point.vtrue_fps
@@ -58,8 +59,13 @@ def _fed(cfg, publish_every, out, seconds):
     return sim
 
 
-def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 20, profile: bool = False,
-          gust_feed: bool = False) -> dict:
+def bench(
+    seconds: float = 30.0,
+    publish_every: int = 0,
+    blocks: int = 20,
+    profile: bool = False,
+    gust_feed: bool = False,
+) -> dict:
     cfg = load_aircraft_dir(HERE / "aircraft" / "flex737")
     out = "/tmp"
     rigid = _sim(cfg, True, 0, out)
@@ -140,8 +146,8 @@ def bench(seconds: float = 30.0, publish_every: int = 0, blocks: int = 20, profi
 def bench_properties(n: int = 20000) -> dict:
     """ns per property access on a trimmed JSBSimLink: a bound node's get and set against
     ``fdm[name]`` (why the frame loop binds every node in advance), and us per ``run()``."""
-    from aeroelastic_jsbsim.jsbsim_aircraft import FORCE_NAME, build_augmented_aircraft
-    from aeroelastic_jsbsim.jsbsim_link import JSBSimLink
+    from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import FORCE_NAME, build_augmented_aircraft
+    from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
     aug = build_augmented_aircraft("737")
     link = JSBSimLink(aug)
@@ -182,8 +188,9 @@ def main(argv=None) -> int:
     p.add_argument("--blocks", type=int, default=20, help="alternated rigid/flexible blocks (default 20)")
     p.add_argument("--profile", action="store_true", help="also time the parts of the frame in situ")
     p.add_argument("--properties", action="store_true", help="also time bound-node against fdm[name] access")
-    p.add_argument("--gust-feed", action="store_true",
-                   help="also time the flexible frame with the gust fed from Python")
+    p.add_argument(
+        "--gust-feed", action="store_true", help="also time the flexible frame with the gust fed from Python"
+    )
     a = p.parse_args(argv)
     res = bench(a.seconds, a.publish_every, a.blocks, a.profile, a.gust_feed)
     if a.properties:

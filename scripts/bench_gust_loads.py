@@ -32,12 +32,31 @@ def main() -> None:
             for jobs in (2, 1):
                 out = os.path.join(tmp, f"j{jobs}_{r}")
                 t0 = time.perf_counter()
-                subprocess.run([sys.executable, "-m", "aeroelastic_jsbsim.cli", "gust-loads", a.aircraft,
-                                "--jobs", str(jobs), "-o", out], check=True, capture_output=True)
+                subprocess.run(
+                    [
+                        sys.executable,
+                        "-m",
+                        "aeroelastic_jsbsim.cli",
+                        "gust-loads",
+                        a.aircraft,
+                        "--jobs",
+                        str(jobs),
+                        "-o",
+                        out,
+                    ],
+                    check=True,
+                    capture_output=True,
+                )
                 times[jobs].append(time.perf_counter() - t0)
     med = {j: statistics.median(v) for j, v in times.items()}
-    res = {"wall_s": times, "median_s": med, "speedup_2_over_1": med[1] / med[2],
-           "load_average_before": load0, "load_average_after": os.getloadavg(), "cpus": os.cpu_count()}
+    res = {
+        "wall_s": times,
+        "median_s": med,
+        "speedup_2_over_1": med[1] / med[2],
+        "load_average_before": load0,
+        "load_average_after": os.getloadavg(),
+        "cpus": os.cpu_count(),
+    }
     print(json.dumps(res, indent=1) if a.json else "\n".join(f"{k}: {v}" for k, v in res.items()))
 
 

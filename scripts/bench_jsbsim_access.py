@@ -16,7 +16,7 @@ import argparse
 import json
 import time
 
-from aeroelastic_jsbsim.jsbsim_link import FORCE_NAME, JSBSimLink, build_augmented_aircraft
+from aeroelastic_jsbsim.jsbsim_io.link import FORCE_NAME, JSBSimLink, build_augmented_aircraft
 
 
 def _best(fn, n, repeat=5):

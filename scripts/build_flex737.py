@@ -4,7 +4,7 @@
     python scripts/build_flex737.py            # full: aircraft/flex737 (a few minutes on 2 cores)
     python scripts/build_flex737.py --coarse --out /tmp/flex737c   # seconds, for tests
 
-The generator lives in :mod:`aeroelastic_jsbsim.generator`; the spec is
+The generator lives in :mod:`aeroelastic_jsbsim.aircraft.generator`; the spec is
 ``aircraft/flex737/spec.toml`` (keys in docs/generator.md).
 """
 

@@ -10,10 +10,10 @@ Prints, as Markdown tables (the README's results section comes from this output)
    GAFs, rigid and quasi-statically flexible at 20,000 ft, against JSBSim's 737 at the same
    Mach and altitude (finite differences of JSBSim's own forces and moments), plus the
    lateral and control derivatives;
-4. a p-k flutter check (:func:`aeroelastic_jsbsim.flutter.pk_sweep`) at each Mach of the
+4. a p-k flutter check (:func:`aeroelastic_jsbsim.method.flutter.pk_sweep`) at each Mach of the
    table and four altitudes (sea level to 30,000 ft ISA): no unstable root below
    1.15 x V_D, V_D = 400 KEAS;
-5. the body-axis p-transform ROM (:func:`aeroelastic_jsbsim.ptransform.build_rom`) at Mach
+5. the body-axis p-transform ROM (:func:`aeroelastic_jsbsim.method.ptransform.build_rom`) at Mach
    0.6, 20,000 ft: the paper's Table 1 form (mode, frequency, damping ratio, p-k vs ROM).
 
 Usage::
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import load_model, units
-from aeroelastic_jsbsim.jsbsim_link import silenced_output, trimmed_mass_properties
+from aeroelastic_jsbsim.jsbsim_io.link import silenced_output, trimmed_mass_properties
 from aeroelastic_jsbsim.units import FPS_PER_KT, IN_PER_FT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -255,7 +255,7 @@ def section_steady(models):
 def section_flutter(models, vd=DIVE_KEAS, altitudes_ft=(0.0, 10000.0, 20000.0, 30000.0), keas=None):
     """p-k scan of every model at each altitude over ``keas`` (default 150-910 KEAS); True if
     no root is unstable below 1.15 ``vd`` (KEAS)."""
-    from aeroelastic_jsbsim.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     req = MARGIN * vd
     keas = np.arange(150.0, 921.0, 20.0) if keas is None else np.asarray(keas, float)
@@ -313,8 +313,8 @@ def section_flutter(models, vd=DIVE_KEAS, altitudes_ft=(0.0, 10000.0, 20000.0, 3
 
 def section_rom(models, mach=0.6, altitude_ft=20000.0):
     """The paper's Table 1 form at the model nearest ``mach``, ISA ``altitude_ft``."""
-    from aeroelastic_jsbsim.flutter import pk_sweep
-    from aeroelastic_jsbsim.ptransform import build_rom
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.ptransform import build_rom
 
     m = min(models, key=lambda mm: abs(mm.mach - mach))
     rho, a = isa(altitude_ft)
@@ -332,9 +332,7 @@ def section_rom(models, mach=0.6, altitude_ft=20000.0):
     )
     print("Paper's Table 1 form: p-k = MFP-axes p-k roots (Nastran's solution), ROM = body-axis p-transform.")
     print("Rigid-body rows: roots of the body-axis ROM's rigid states (u, w, q, theta, v, p, r, phi), named")
-    print(
-        "from their eigenvectors; no gravity (docs/method.md §5), so u, theta and phi give zero roots and"
-    )
+    print("from their eigenvectors; no gravity (docs/method.md §5), so u, theta and phi give zero roots and")
     print("the spiral is neutral. The MFP p-k roots of the rigid modes are listed under the table.\n")
     print("| mode | p-k frequency (Hz) | p-k damping ratio | ROM frequency (Hz) | ROM damping ratio |")
     print("|---|---:|---:|---:|---:|")

@@ -4,10 +4,10 @@
 Prints, as Markdown tables:
 
 1. mass, CG and the three moments of inertia of the rigid-body modes
-   (:func:`aeroelastic_jsbsim.mass_check.model_rigid_properties`) against JSBSim's B747 trimmed
+   (:func:`aeroelastic_jsbsim.aircraft.mass_check.model_rigid_properties`) against JSBSim's B747 trimmed
    at the spec's condition (30,000 ft, 280 KCAS, default loading), read from JSBSim here;
 2. the elastic mode list;
-3. a p-k flutter scan (:func:`aeroelastic_jsbsim.flutter.pk_sweep`) at each Mach of the table,
+3. a p-k flutter scan (:func:`aeroelastic_jsbsim.method.flutter.pk_sweep`) at each Mach of the table,
    ISA 0 to 35,000 ft, 150 to 900 KEAS: no unstable root below 1.15 V_D, V_D = 445 KEAS;
 4. the body-axis p-transform ROM at Mach 0.8, 30,000 ft: the paper's Table 1 form.
 
@@ -29,8 +29,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from flex737_report import RHO0_SLUGFT3, isa, section_flutter, section_modes, section_rom  # noqa: E402
 
 from aeroelastic_jsbsim import load_model, units  # noqa: E402
-from aeroelastic_jsbsim.jsbsim_link import silenced_output, trimmed_mass_properties  # noqa: E402
-from aeroelastic_jsbsim.mass_check import model_rigid_properties  # noqa: E402
+from aeroelastic_jsbsim.aircraft.mass_check import model_rigid_properties  # noqa: E402
+from aeroelastic_jsbsim.jsbsim_io.link import silenced_output, trimmed_mass_properties  # noqa: E402
 from aeroelastic_jsbsim.units import FPS_PER_KT  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -85,7 +85,7 @@ def section_mass(models, definition, spec):
 def section_flutter_speeds(models, keas=None):
     """The first damping crossing (pk_sweep's interpolated crossing) at each Mach and altitude,
     over ``keas`` (default 150-1200 KEAS in steps of 5)."""
-    from aeroelastic_jsbsim.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     keas = np.arange(150.0, 1201.0, 5.0) if keas is None else np.asarray(keas, float)
     print(
@@ -115,7 +115,7 @@ def section_flutter_speeds(models, keas=None):
 
 def section_rom_crossing(models, mach=0.8, altitude_ft=35000.0, keas=(860.0, 880.0, 900.0, 920.0)):
     """Cross-check of the p-k flutter crossing: the body-axis ROM's roots near it (6.5-7 Hz)."""
-    from aeroelastic_jsbsim.ptransform import build_rom
+    from aeroelastic_jsbsim.method.ptransform import build_rom
 
     m = min(models, key=lambda mm: abs(mm.mach - mach))
     rho, _ = isa(altitude_ft)

@@ -17,12 +17,12 @@ import argparse
 import numpy as np
 import scipy.signal
 
-from aeroelastic_jsbsim.aero import Aerodynamics
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-from aeroelastic_jsbsim.gust_feed import OneMinusCosineField
-from aeroelastic_jsbsim.maneuvers import ManeuverCase, run_maneuver
-from aeroelastic_jsbsim.ptransform import _body_system
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.method.aero import Aerodynamics
+from aeroelastic_jsbsim.method.ptransform import _body_system
 
 START_S = 0.5
 
@@ -39,10 +39,20 @@ def main() -> None:
     a = ap.parse_args()
     runs = {}
     for rigid in (False, True):
-        runs[rigid] = run_maneuver(ManeuverCase(
-            a.aircraft, altitude_ft=a.altitude_ft, mach=a.mach, inputs=[], duration_s=a.duration_s,
-            rigid=rigid, gust_fps=a.amplitude_fps, gust_length_ft=a.gradient_ft, gust_start_s=START_S,
-            gust_feed=True))
+        runs[rigid] = run_maneuver(
+            ManeuverCase(
+                a.aircraft,
+                altitude_ft=a.altitude_ft,
+                mach=a.mach,
+                inputs=[],
+                duration_s=a.duration_s,
+                rigid=rigid,
+                gust_fps=a.amplitude_fps,
+                gust_length_ft=a.gradient_ft,
+                gust_start_s=START_S,
+                gust_feed=True,
+            )
+        )
     # the linear ROM at the same trim (the simulation's own build)
     sim = FlexibleSimulation(load_aircraft_dir(a.aircraft), gust_feed=True)
     sim.trim(a.altitude_ft, mach=a.mach)
@@ -73,10 +83,13 @@ def main() -> None:
     a_qs = (zq @ aq.T + d @ bq.T) @ ps[acc_rows].T + zq @ pk[acc_rows].T
     lin = -(a_full - a_qs)  # paper Z up -> JSBSim z down
     sim.close()
-    print(f"1-cosine H = {a.gradient_ft:g} ft, {a.amplitude_fps:g} ft/s at {a.altitude_ft:.0f} ft, "
-          f"Mach {a.mach}")
-    print("station: peak |increment| (flexible - rigid), JSBSim loop | linear ROM (full - quasi-steady) "
-          "| ratio")
+    print(
+        f"1-cosine H = {a.gradient_ft:g} ft, {a.amplitude_fps:g} ft/s at {a.altitude_ft:.0f} ft, "
+        f"Mach {a.mach}"
+    )
+    print(
+        "station: peak |increment| (flexible - rigid), JSBSim loop | linear ROM (full - quasi-steady) | ratio"
+    )
     curves = {}
     for k, st in enumerate(("cg", "right_wing_tip")):
         col = f"az_{st}_ft_s2"

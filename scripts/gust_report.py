@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim import gust_response as gr
-from aeroelastic_jsbsim.loads import trim_loads
-from aeroelastic_jsbsim.modal import load_model
+from aeroelastic_jsbsim.gusts import response as gr
+from aeroelastic_jsbsim.gusts.loads import trim_loads
+from aeroelastic_jsbsim.model.modal import load_model
 from aeroelastic_jsbsim.units import G0_FTPS2
 
 REPO = Path(__file__).resolve().parents[1]

@@ -22,18 +22,25 @@ import argparse
 import numpy as np
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-from aeroelastic_jsbsim.gust_feed import OneMinusCosineField
-from aeroelastic_jsbsim.gust_response import loop_increment_reference
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.response import loop_increment_reference
 
 STATIONS = ("cg", "right_wing_tip")
 START_S = 0.5
 
 
 def run_loop(cfg, h_ft, amp, duration_s, alt, mach, rigid, gust_path="auto"):
-    sim = FlexibleSimulation(cfg, rigid=rigid, gust_feed=True, evaluate_every=1, publish_every=0,
-                             output_dir="/tmp", gust_path=gust_path)
+    sim = FlexibleSimulation(
+        cfg,
+        rigid=rigid,
+        gust_feed=True,
+        evaluate_every=1,
+        publish_every=0,
+        output_dir="/tmp",
+        gust_path=gust_path,
+    )
     try:
         sim.trim(alt, mach=mach)
         u = sim.trim_point.vtrue_fps
@@ -55,8 +62,9 @@ def linear_increment(sim, feed, t, start):
     """Full minus quasi-steady station accelerations (paper Z up, ft/s^2) of the loop's ROM."""
     f = feed.input_table(start + t)[:, 0::3]
     lv = units.velocity_scale_to_model(sim.config.units)
-    y = loop_increment_reference(sim.rom, sim.increments, sim.model, f, list(sim.coupler.fed_inputs), t,
-                                 STATIONS)
+    y = loop_increment_reference(
+        sim.rom, sim.increments, sim.model, f, list(sim.coupler.fed_inputs), t, STATIONS
+    )
     return y / lv
 
 
@@ -83,8 +91,10 @@ def main() -> None:
         for j, s in enumerate(STATIONS):
             p_loop, p_lin = np.abs(d_loop[:, j]).max(), np.abs(d_lin[:, j]).max()
             worst = np.abs(d_loop[:, j] - d_lin[:, j]).max() / p_lin
-            print(f"{h:5.0f} | {s:15s} | {p_loop:10.4f} | {p_lin:10.4f} | {(p_loop - p_lin) / p_lin:+7.1%} "
-                  f"| {worst:6.1%}")
+            print(
+                f"{h:5.0f} | {s:15s} | {p_loop:10.4f} | {p_lin:10.4f} | {(p_loop - p_lin) / p_lin:+7.1%} "
+                f"| {worst:6.1%}"
+            )
 
 
 if __name__ == "__main__":

@@ -21,19 +21,27 @@ import argparse
 
 import numpy as np
 
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-from aeroelastic_jsbsim.gust_feed import OneMinusCosineField
-from aeroelastic_jsbsim.gust_response import GustCase, exact_gust_response, rom_gust_response, zoned_rom
-from aeroelastic_jsbsim.loads import load_output_names
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.loads import load_output_names
+from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response, rom_gust_response, zoned_rom
 
 START_S = 0.5
 
 
 def run_loop(cfg, h_ft, amp, duration_s, alt, mach, rigid, rigid_inertia="rom"):
     """(t, loads (nt, nm, 3), nz_cg (nt,), trim loads (nm, 3), sim) of one loop run."""
-    sim = FlexibleSimulation(cfg, rigid=rigid, gust_feed=True, loads=True, evaluate_every=1,
-                             publish_every=0, output_dir="/tmp", loads_rigid_inertia=rigid_inertia)
+    sim = FlexibleSimulation(
+        cfg,
+        rigid=rigid,
+        gust_feed=True,
+        loads=True,
+        evaluate_every=1,
+        publish_every=0,
+        output_dir="/tmp",
+        loads_rigid_inertia=rigid_inertia,
+    )
     try:
         sim.trim(alt, mach=mach)
         u = sim.trim_point.vtrue_fps
@@ -62,8 +70,12 @@ def main(argv=None) -> None:
     ap.add_argument("--mach", type=float, default=0.6)
     ap.add_argument("--altitude-ft", type=float, default=20000.0)
     ap.add_argument("--monitor", default="wing_root_right")
-    ap.add_argument("--rigid-inertia", choices=("rom", "jsbsim"), default="rom",
-                    help="the loads' rigid-body inertia: the ROM's accelerations or JSBSim's")
+    ap.add_argument(
+        "--rigid-inertia",
+        choices=("rom", "jsbsim"),
+        default="rom",
+        help="the loads' rigid-body inertia: the ROM's accelerations or JSBSim's",
+    )
     a = ap.parse_args(argv)
     cfg = load_aircraft_dir(a.aircraft)
     for rigid in (True, False):
@@ -71,10 +83,16 @@ def main(argv=None) -> None:
         im = sim.monitor_names.index(a.monitor)
         drift = np.max(np.abs(ld[:, im, 1] - l0[im, 1])) / abs(l0[im, 1])
         kind = "rigid" if rigid else "flexible"
-        print(f"hands-off {kind}: {a.monitor} 1 g bending {l0[im, 1]:,.0f} lbf ft, "
-              f"largest drift over 2 s {100 * drift:.3f} %")
-    runs = {r: run_loop(cfg, a.gradient_ft, a.amplitude_fps, a.duration_s, a.altitude_ft, a.mach, r,
-                        a.rigid_inertia) for r in (False, True)}
+        print(
+            f"hands-off {kind}: {a.monitor} 1 g bending {l0[im, 1]:,.0f} lbf ft, "
+            f"largest drift over 2 s {100 * drift:.3f} %"
+        )
+    runs = {
+        r: run_loop(
+            cfg, a.gradient_ft, a.amplitude_fps, a.duration_s, a.altitude_ft, a.mach, r, a.rigid_inertia
+        )
+        for r in (False, True)
+    }
     t, ld, nz, l0, sim = runs[False]
     model, rho, u = sim.model, sim._rho_trim, sim.trim_point.vtrue_fps
     case = GustCase(a.gradient_ft, a.amplitude_fps, a.duration_s, 0.002, START_S)
@@ -99,8 +117,10 @@ def main(argv=None) -> None:
             print(f"{name:34s} {cells}  {rel:+7.1f} %")
     d = ld[:, im, 1] - l0[im, 1]
     dnz = np.max(np.abs(nz - 1.0))
-    print(f"ratio peak bending increment / 1 g bending {np.max(np.abs(d)) / abs(l0[im, 1]):.4f}, "
-          f"peak Delta n_z at CG {dnz:.4f}")
+    print(
+        f"ratio peak bending increment / 1 g bending {np.max(np.abs(d)) / abs(l0[im, 1]):.4f}, "
+        f"peak Delta n_z at CG {dnz:.4f}"
+    )
     yl = lin.output(names[3 * im + 1])
     print(f"linear ROM: peak bending increment / 1 g bending {yl.max() / abs(l0[im, 1]):.4f}")
 

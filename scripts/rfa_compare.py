@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import load_model
-from aeroelastic_jsbsim.exact import peak_error, rom_time_response, time_response
-from aeroelastic_jsbsim.examples import strip_aircraft, typical_section
-from aeroelastic_jsbsim.flutter import pk_sweep
-from aeroelastic_jsbsim.nastran import import_nastran
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.rfa import build_rfa_rom, column_errors, minimum_state_fit, roger_fit
+from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response
+from aeroelastic_jsbsim.method.flutter import pk_sweep
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.rfa import build_rfa_rom, column_errors, minimum_state_fit, roger_fit
+from aeroelastic_jsbsim.sources.examples import strip_aircraft, typical_section
+from aeroelastic_jsbsim.sources.nastran import import_nastran
 
 ROOT = Path(__file__).resolve().parents[1]
 BAH = ROOT / "tests" / "data" / "bah_plane"

@@ -28,13 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim.aero import Aerodynamics
-from aeroelastic_jsbsim.examples import HODGES_PIERCE as S
-from aeroelastic_jsbsim.examples import typical_section
-from aeroelastic_jsbsim.freqresp import direct_outputs, rom_response
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.static_correction import correct_static, static_input_names, static_solution
-from aeroelastic_jsbsim.theodorsen import section_gaf
+from aeroelastic_jsbsim.method.aero import Aerodynamics
+from aeroelastic_jsbsim.method.freqresp import direct_outputs, rom_response
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.static_correction import correct_static, static_input_names, static_solution
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE as S
+from aeroelastic_jsbsim.sources.examples import typical_section
+from aeroelastic_jsbsim.sources.theodorsen import section_gaf
 
 ROOT = Path(__file__).resolve().parents[1]
 FORMS = ("plain", "constant", "filter", "filter+force")

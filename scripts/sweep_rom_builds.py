@@ -7,7 +7,7 @@ the model has rigid-body modes) and checked:
 
 - it builds (no error), its state is filled by one root (a pair, or real roots) per mode;
 - its eigenvalues equal the roots of an independent p-k continuation
-  (:func:`aeroelastic_jsbsim.ptransform.independent_roots`, a fixed path of speeds from the
+  (:func:`aeroelastic_jsbsim.method.ptransform.independent_roots`, a fixed path of speeds from the
   in-vacuo roots, not the build's adaptive one) to 1e-8 relative, both ways; a root whose
   eigenvalue condition number kappa (of the ROM's A) makes 1e-8 unresolvable in double
   precision passes when its distance is within 10 kappa eps ||A|| (counted as
@@ -36,10 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim.aero import ExtrapolationWarning
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, typical_section
-from aeroelastic_jsbsim.goland import GOLAND_FLUTTER_SPEED, goland_wing
-from aeroelastic_jsbsim.ptransform import build_rom, independent_roots, root_distance
+from aeroelastic_jsbsim.method.aero import ExtrapolationWarning
+from aeroelastic_jsbsim.method.ptransform import build_rom, independent_roots, root_distance
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE, typical_section
+from aeroelastic_jsbsim.sources.goland import GOLAND_FLUTTER_SPEED, goland_wing
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-8
@@ -71,7 +71,7 @@ def goland_points(ratios=None, densities=GOLAND_DENSITIES):
 
 
 def bah_points(velocities=None):
-    from aeroelastic_jsbsim.nastran import import_nastran
+    from aeroelastic_jsbsim.sources.nastran import import_nastran
 
     d = ROOT / "tests" / "data" / "bah_plane"
     model = import_nastran(
@@ -82,7 +82,7 @@ def bah_points(velocities=None):
 
 
 def flex737_points(machs=FLEX737_MACHS, altitudes=ISA_FT, axes=("mfp", "body")):
-    from aeroelastic_jsbsim.modal import load_model
+    from aeroelastic_jsbsim.model.modal import load_model
 
     out = []
     for mach in machs:

@@ -16,10 +16,10 @@ import argparse
 
 import numpy as np
 
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-from aeroelastic_jsbsim.gust_fields import von_karman_psd
-from aeroelastic_jsbsim.gust_loads import psd_welch, turbulence_statistics
-from aeroelastic_jsbsim.maneuvers import ManeuverCase, run_maneuver
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+from aeroelastic_jsbsim.campaigns.gust_loads import psd_welch, turbulence_statistics
+from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
+from aeroelastic_jsbsim.gusts.fields import von_karman_psd
 
 
 def band_ratio(f, g, ref, edges):
@@ -46,10 +46,17 @@ def main() -> None:
     f_mode = float(max(cfg.raw["modes"]["elastic_frequency_hz"]))
     runs = {}
     for rigid in (False, True):
-        case = ManeuverCase(a.aircraft, altitude_ft=a.altitude_ft, mach=a.mach, inputs=[],
-                            duration_s=a.duration_s, rigid=rigid, turbulence_seed=a.seed,
-                            von_karman_sigma_fps=0.0 if a.milspec else a.sigma_fps,
-                            turbulence_severity=a.milspec)
+        case = ManeuverCase(
+            a.aircraft,
+            altitude_ft=a.altitude_ft,
+            mach=a.mach,
+            inputs=[],
+            duration_s=a.duration_s,
+            rigid=rigid,
+            turbulence_seed=a.seed,
+            von_karman_sigma_fps=0.0 if a.milspec else a.sigma_fps,
+            turbulence_severity=a.milspec,
+        )
         runs["rigid" if rigid else "flexible"] = run_maneuver(case)
     flex, rig = runs["flexible"], runs["rigid"]
     t = flex.column("time_s")
@@ -88,17 +95,21 @@ def main() -> None:
     if not a.milspec:
         for name, res in runs.items():
             st = turbulence_statistics(res, a.sigma_fps)
-            print(f"{name} A-bar per ft/s: " + ", ".join(
-                f"{c} {v['a_bar']:.4g}" for c, v in st.items() if c.startswith(("nz_", "az_"))))
+            print(
+                f"{name} A-bar per ft/s: "
+                + ", ".join(f"{c} {v['a_bar']:.4g}" for c, v in st.items() if c.startswith(("nz_", "az_")))
+            )
     del sig
     if a.png:
-        from aeroelastic_jsbsim.plotting import plot_psds
+        from aeroelastic_jsbsim.campaigns.plotting import plot_psds
 
         if not a.milspec:
             curves["gust at the JSBSim input ((ft/s)^2/Hz)"] = {
                 "JSBSim input": psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0),
-                "von Karman": (f := psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0)[0],
-                               von_karman_psd(f, a.sigma_fps, u)),
+                "von Karman": (
+                    f := psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0)[0],
+                    von_karman_psd(f, a.sigma_fps, u),
+                ),
             }
         plot_psds(curves, a.png, marks_hz=(f_mode, cut))
         print(f"wrote {a.png}")

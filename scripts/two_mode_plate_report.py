@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim import flutter, nastran, nastran_dlm
+from aeroelastic_jsbsim.method import flutter
+from aeroelastic_jsbsim.sources import nastran, nastran_dlm
 
 PLATE = Path(__file__).resolve().parent.parent / "tests" / "data" / "two_mode_plate"
 SENSITIVE = [*range(54, 58), *range(70, 73)]  # 0-based rows of points 55-58 and 71-73

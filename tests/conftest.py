@@ -15,7 +15,7 @@ BAH_VELOCITIES = np.linspace(30.0, 450.0, 30)  # FLFACT 6: 30. THRU 450. 30
 
 @pytest.fixture(scope="session")
 def bah_model():
-    from aeroelastic_jsbsim.nastran import import_nastran
+    from aeroelastic_jsbsim.sources.nastran import import_nastran
 
     return import_nastran(
         BAH / "bah_plane_qhh.bdf", BAH / "bah_plane_qhh.op4", 0.2, f06_path=BAH / "bah_plane_qhh.f06"
@@ -40,8 +40,8 @@ def bah_nastran_table():
 def flex737_coarse(tmp_path_factory):
     """flex737 built from its spec with the coarse panels (Mach 0.6; a few seconds): the
     generator's BuildResult and the model file's ModalModel."""
-    from aeroelastic_jsbsim.generator import build_aircraft, load_spec
-    from aeroelastic_jsbsim.modal import load_model
+    from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
+    from aeroelastic_jsbsim.model.modal import load_model
 
     spec = load_spec(Path(__file__).resolve().parents[1] / "aircraft" / "flex737" / "spec.toml")
     out = tmp_path_factory.mktemp("flex737_coarse")

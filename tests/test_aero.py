@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aero import Aerodynamics, GafTable
-from aeroelastic_jsbsim.examples import typical_section
-from aeroelastic_jsbsim.theodorsen import theodorsen_function
+from aeroelastic_jsbsim.method.aero import Aerodynamics, GafTable
+from aeroelastic_jsbsim.sources.examples import typical_section
+from aeroelastic_jsbsim.sources.theodorsen import theodorsen_function
 
 
 @pytest.fixture(scope="module")

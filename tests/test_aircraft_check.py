@@ -17,11 +17,11 @@ import jsbsim
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import mass_check
-from aeroelastic_jsbsim.aircraft import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.aircraft import mass_check
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.aircraft.new_aircraft import control_sign, gust_direction, station_offsets_ft
 from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.modal import load_model
-from aeroelastic_jsbsim.new_aircraft import control_sign, gust_direction, station_offsets_ft
+from aeroelastic_jsbsim.model.modal import load_model
 
 AC = Path(__file__).resolve().parents[1] / "aircraft" / "flex737"
 MODELS = sorted(AC.glob("flex737_M*.npz"))
@@ -81,15 +81,17 @@ def test_run_refuses_a_747_script_on_the_737_models(tmp_path, capsys):
     (tmp_path / "ic.xml").write_text(
         '<?xml version="1.0"?><initialize name="cruise"><ubody unit="FT/SEC">800</ubody>'
         '<latitude unit="DEG">47</latitude><longitude unit="DEG">122</longitude>'
-        '<altitude unit="FT">20000</altitude></initialize>')
+        '<altitude unit="FT">20000</altitude></initialize>'
+    )
     script = tmp_path / "b747.xml"
     script.write_text(
         '<?xml version="1.0"?><runscript name="short">'
         f'<use aircraft="B747" initialize="{tmp_path / "ic.xml"}"/>'
         '<run start="0.0" end="0.3" dt="0.0083333"><event name="trim">'
-        '<condition>simulation/sim-time-sec ge 0.0</condition>'
+        "<condition>simulation/sim-time-sec ge 0.0</condition>"
         '<set name="propulsion/set-running" value="-1"/><set name="simulation/do_simple_trim" value="1"/>'
-        "</event></run></runscript>")
+        "</event></run></runscript>"
+    )
     argv = ["run", str(script), "--aircraft-dir", str(d), "--jsbsim-output-dir", str(tmp_path)]
     assert main(argv) == 2
     assert "B747" in _one_line_error(capsys)
@@ -101,7 +103,7 @@ def test_run_refuses_a_747_script_on_the_737_models(tmp_path, capsys):
 
 
 def test_flex737_passes_and_its_differences_are_small(tmp_path):
-    from aeroelastic_jsbsim.simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 
     cfg = load_aircraft_dir(AC)
     sim = FlexibleSimulation(cfg, output_dir=tmp_path)
@@ -119,8 +121,10 @@ def test_flex737_passes_and_its_differences_are_small(tmp_path):
 
 def test_a_clamped_model_or_nastran_0hz_modes_cannot_fly_even_with_the_override(tmp_path, capsys):
     m = load_model(MODELS[2])
-    labels = tuple(f"rigid{i + 1}" if lab in ("f", "g", "h", "phi", "theta", "psi") else lab
-                   for i, lab in enumerate(m.mode_labels))
+    labels = tuple(
+        f"rigid{i + 1}" if lab in ("f", "g", "h", "phi", "theta", "psi") else lab
+        for i, lab in enumerate(m.mode_labels)
+    )
     d = tmp_path / "ac"
     d.mkdir()
     dataclasses.replace(m, mode_labels=labels).save(d / "m.npz")
@@ -149,7 +153,8 @@ def test_new_aircraft_from_flex737_files_flies_as_flex737(tmp_path, capsys):
         np.testing.assert_allclose(mine["stations"][s]["position_in"], v["position_in"], atol=0.006)
     for c, v in ref["controls"].items():
         assert {k: mine["controls"][c][k] for k in ("jsbsim_property", "command_property", "sign")} == {
-            k: v[k] for k in ("jsbsim_property", "command_property", "sign")}
+            k: v[k] for k in ("jsbsim_property", "command_property", "sign")
+        }
     assert [g["direction"] for g in mine["gusts"].values()] == [g["direction"] for g in ref["gusts"].values()]
     o = ["--jsbsim-output-dir", str(tmp_path)]
     assert main(["maneuver", str(out), *SHORT, "-o", str(tmp_path / "mine.csv"), *o]) == 0
@@ -168,8 +173,21 @@ def test_new_aircraft_refuses_the_747_for_the_mass(tmp_path, capsys, model_mass)
     err = _one_line_error(capsys)
     assert f"mass {model_mass:.6g} slug (model) against {_jsbsim_mass('B747'):.6g} (JSBSim)" in err
     assert not out.exists()
-    assert main(["new-aircraft", "--jsbsim", "B747", "--model", str(MODELS[2]), "-o", str(out),
-                 "--allow-mass-mismatch"]) == 0
+    assert (
+        main(
+            [
+                "new-aircraft",
+                "--jsbsim",
+                "B747",
+                "--model",
+                str(MODELS[2]),
+                "-o",
+                str(out),
+                "--allow-mass-mismatch",
+            ]
+        )
+        == 0
+    )
     assert "allowed by --allow-mass-mismatch" in capsys.readouterr().err
     assert "# WARNING (--allow-mass-mismatch)" in (out / "on747.toml").read_text()
     argv = ["new-aircraft", "--jsbsim", "NoSuchPlane", "--model", str(MODELS[2]), "-o", str(tmp_path / "x")]
@@ -178,8 +196,17 @@ def test_new_aircraft_refuses_the_747_for_the_mass(tmp_path, capsys, model_mass)
     # modes about the CG placed 1 ft aft of JSBSim's (8 % of the 12.31 ft chord): refused for the CG
     cg = tomllib.loads((AC / "flex737.toml").read_text())["reference"]["point_ft"]
     shifted = [str(cg[0] + 1.0), str(cg[1]), str(cg[2])]
-    argv = ["new-aircraft", "--jsbsim", "737", "--model", str(MODELS[2]), "-o", str(tmp_path / "y"),
-            "--reference-point-ft", *shifted]
+    argv = [
+        "new-aircraft",
+        "--jsbsim",
+        "737",
+        "--model",
+        str(MODELS[2]),
+        "-o",
+        str(tmp_path / "y"),
+        "--reference-point-ft",
+        *shifted,
+    ]
     assert main(argv) == 2
     err = _one_line_error(capsys)
     assert f"cg_x {cg[0] + 1.0:.6g} ft (model) against {cg[0]:.6g} (JSBSim)" in err and "mass 3" not in err
@@ -195,8 +222,12 @@ def test_unfilled_entries_are_marked_and_refused(tmp_path, capsys):
     out = tmp_path / "todo"
     assert main(["new-aircraft", "--jsbsim", "737", "--model", str(src), "-o", str(out)]) == 0
     said = capsys.readouterr().out
-    expected = ["controls.spoiler.jsbsim_property", "controls.spoiler.command_property",
-                "controls.spoiler.sign", "stations.fin_tip.position_in"]
+    expected = [
+        "controls.spoiler.jsbsim_property",
+        "controls.spoiler.command_property",
+        "controls.spoiler.sign",
+        "stations.fin_tip.position_in",
+    ]
     assert "4 entries to fill in" in said and all(e in said for e in expected)
     text = (out / "todo.toml").read_text()
     assert text.count('"TO FILL"  # TO FILL') == 4
@@ -205,10 +236,12 @@ def test_unfilled_entries_are_marked_and_refused(tmp_path, capsys):
     assert main(["maneuver", str(out), *SHORT, "--jsbsim-output-dir", str(tmp_path)]) == 2
     err = _one_line_error(capsys)
     assert "4 entries still 'TO FILL'" in err and "controls.spoiler.jsbsim_property" in err
-    filled = (text.replace('jsbsim_property = "TO FILL"', 'jsbsim_property = "fcs/left-aileron-pos-rad"')
-              .replace('command_property = "TO FILL"', 'command_property = "fcs/aileron-cmd-norm"')
-              .replace('sign = "TO FILL"', "sign = 1.0")
-              .replace('position_in = "TO FILL"', "position_in = [1275.49, 0.0, 300.0]"))
+    filled = (
+        text.replace('jsbsim_property = "TO FILL"', 'jsbsim_property = "fcs/left-aileron-pos-rad"')
+        .replace('command_property = "TO FILL"', 'command_property = "fcs/aileron-cmd-norm"')
+        .replace('sign = "TO FILL"', "sign = 1.0")
+        .replace('position_in = "TO FILL"', "position_in = [1275.49, 0.0, 300.0]")
+    )
     (out / "todo.toml").write_text(filled)
     assert load_aircraft_dir(out).controls["spoiler"].prop == "fcs/left-aileron-pos-rad"
     with pytest.raises(AircraftConfigError, match="TO FILL"):
@@ -243,7 +276,7 @@ def test_folder_copy_does_not_need_the_source(tmp_path):
     src = tmp_path / "src"
     src.mkdir()
     shutil.copy(MODELS[2], src)
-    from aeroelastic_jsbsim.new_aircraft import new_aircraft
+    from aeroelastic_jsbsim.aircraft.new_aircraft import new_aircraft
 
     res = new_aircraft("737", [src / MODELS[2].name], tmp_path / "copy")
     shutil.rmtree(src)
@@ -254,8 +287,8 @@ def test_folder_copy_does_not_need_the_source(tmp_path):
 def test_nastran_0hz_modes_become_unit_rigid_modes_about_the_cg():
     """The generator's model (unit rigid modes about the CG) mixed into an arbitrary 0 Hz basis,
     as Nastran's Lanczos returns it, and recovered from the eigenvectors at a few grids."""
-    from aeroelastic_jsbsim.new_aircraft import NewAircraftError, unit_rigid_modes
-    from aeroelastic_jsbsim.rigid import rigid_body_modes
+    from aeroelastic_jsbsim.aircraft.new_aircraft import NewAircraftError, unit_rigid_modes
+    from aeroelastic_jsbsim.model.rigid import rigid_body_modes
 
     m = load_model(MODELS[2])
     cg = np.array(tomllib.loads((AC / "flex737.toml").read_text())["reference"]["point_ft"])
@@ -264,12 +297,17 @@ def test_nastran_0hz_modes_become_unit_rigid_modes_about_the_cg():
     s0 = np.eye(n)
     s0[:6, :6] = t0
     mixed = dataclasses.replace(
-        m, mass=s0.T @ m.mass @ s0, stiffness=s0.T @ m.stiffness @ s0, damping=s0.T @ m.damping @ s0,
+        m,
+        mass=s0.T @ m.mass @ s0,
+        stiffness=s0.T @ m.stiffness @ s0,
+        damping=s0.T @ m.damping @ s0,
         gaf=np.einsum("im,kij,jn->kmn", s0, m.gaf, s0),
         control_gaf=np.einsum("im,kic->kmc", s0, m.control_gaf),
-        control_mass=s0.T @ m.control_mass, gust_gaf=np.einsum("im,kig->kmg", s0, m.gust_gaf),
+        control_mass=s0.T @ m.control_mass,
+        gust_gaf=np.einsum("im,kig->kmg", s0, m.gust_gaf),
         station_modes=m.station_modes @ s0,
-        mode_labels=tuple(f"rigid{i + 1}" for i in range(6)) + m.mode_labels[6:])
+        mode_labels=tuple(f"rigid{i + 1}" for i in range(6)) + m.mode_labels[6:],
+    )
     with pytest.raises(mass_check.NotFreeFlyingError, match="rigid1"):
         mass_check.model_rigid_properties(mixed, cg)
     grids = np.array([[10.0, 0.0, 0.0], [60.0, 40.0, -1.0], [100.0, 0.0, 20.0]])  # ft

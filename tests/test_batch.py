@@ -1,4 +1,4 @@
-"""The Dask batch engine (aeroelastic_jsbsim.batch) on a cheap runner: isolation, summaries, resume."""
+"""The Dask batch engine (campaigns.batch) on a cheap runner: isolation, summaries, resume."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 import cloudpickle
 import pytest
 
-from aeroelastic_jsbsim.batch import csv_is_complete, run_batch
+from aeroelastic_jsbsim.campaigns.batch import csv_is_complete, run_batch
 from aeroelastic_jsbsim.outputs import SafeOutput, partial_path
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers need not import tests/
@@ -33,8 +33,9 @@ def _cases(out, spec):
 def test_failure_isolated_named_and_summaries_written(tmp_path):
     spec = [("a", 3, False), ("b", 4, True), ("c", 5, False)]
     seen = []
-    rep = run_batch(_cases(tmp_path, spec), ramp_runner, tmp_path, n_workers=2, progress=False,
-                    on_failure=seen.append)
+    rep = run_batch(
+        _cases(tmp_path, spec), ramp_runner, tmp_path, n_workers=2, progress=False, on_failure=seen.append
+    )
     assert [r.status for r in rep.results] == ["ok", "failed", "ok"]
     assert [r.case for r in seen] == ["b"] and seen[0].error.startswith("RuntimeError: trim failed for")
     assert "second line" not in seen[0].error

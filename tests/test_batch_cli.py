@@ -29,11 +29,23 @@ def _csvs(folder: Path) -> dict[str, bytes]:
 def batch(tmp_path_factory):
     """Eight short Fig. 3-style doublet cases (2 altitudes x 4 Mach, 1.5 s) and the local run."""
     d = tmp_path_factory.mktemp("batch")
-    cases = [{"name": f"h{h // 1000}k_M{round(m * 100)}", "altitude_ft": h, "mach": m}
-             for h in (15000, 25000) for m in (0.55, 0.6, 0.65, 0.7)]
+    cases = [
+        {"name": f"h{h // 1000}k_M{round(m * 100)}", "altitude_ft": h, "mach": m}
+        for h in (15000, 25000)
+        for m in (0.55, 0.6, 0.65, 0.7)
+    ]
     spec = d / "cases.json"
-    spec.write_text(json.dumps({"defaults": {"duration_s": 1.5, "input": [
-        "elevator-doublet:amplitude_deg=2,start_s=0.2,period_s=1,ramp_s=0.1"]}, "cases": cases}))
+    spec.write_text(
+        json.dumps(
+            {
+                "defaults": {
+                    "duration_s": 1.5,
+                    "input": ["elevator-doublet:amplitude_deg=2,start_s=0.2,period_s=1,ramp_s=0.1"],
+                },
+                "cases": cases,
+            }
+        )
+    )
     rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(d / "local"), "--jobs", "2"])
     assert rc == 0
     ref = _csvs(d / "local")
@@ -46,8 +58,20 @@ def test_scheduler_and_worker_started_separately_give_identical_csvs(batch, tmp_
     sfile = tmp_path / "scheduler.json"
     dask = [sys.executable, "-m", "dask"]
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": ENV}
-    sched = subprocess.Popen([*dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                              "--scheduler-file", str(sfile)], **quiet)
+    sched = subprocess.Popen(
+        [
+            *dask,
+            "scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--no-dashboard",
+            "--scheduler-file",
+            str(sfile),
+        ],
+        **quiet,
+    )
     worker = None
     try:
         for _ in range(300):
@@ -55,10 +79,12 @@ def test_scheduler_and_worker_started_separately_give_identical_csvs(batch, tmp_
                 break
             time.sleep(0.05)
         address = json.loads(sfile.read_text())["address"]
-        worker = subprocess.Popen([*dask, "worker", address, "--nthreads", "1", "--nworkers", "1",
-                                   "--no-dashboard"], **quiet)
-        rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(tmp_path / "out"),
-                   "--scheduler", address])
+        worker = subprocess.Popen(
+            [*dask, "worker", address, "--nthreads", "1", "--nworkers", "1", "--no-dashboard"], **quiet
+        )
+        rc = main(
+            ["maneuver", str(AC), "--batch", str(spec), "-o", str(tmp_path / "out"), "--scheduler", address]
+        )
         assert rc == 0
         assert _csvs(tmp_path / "out") == ref
         summary = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -76,10 +102,22 @@ def test_scheduler_and_worker_started_separately_give_identical_csvs(batch, tmp_
 def test_ctrl_c_stops_the_batch_and_resume_completes_it_byte_for_byte(batch, tmp_path):
     spec, ref, _ = batch
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "aeroelastic_jsbsim.cli", "maneuver", str(AC), "--batch", str(spec),
-           "-o", str(out), "--jobs", "1"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV,
-                            start_new_session=True)
+    cmd = [
+        sys.executable,
+        "-m",
+        "aeroelastic_jsbsim.cli",
+        "maneuver",
+        str(AC),
+        "--batch",
+        str(spec),
+        "-o",
+        str(out),
+        "--jobs",
+        "1",
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=ENV, start_new_session=True
+    )
     while proc.poll() is None and len(_csvs(out) if out.exists() else {}) < 2:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
@@ -97,8 +135,9 @@ def test_ctrl_c_stops_the_batch_and_resume_completes_it_byte_for_byte(batch, tmp
     status = {r["case"]: r["status"] for r in rows}
     assert {f"{k}.csv" for k, s in status.items() if s == "ok"} == set(done)
     never = [k for k, s in status.items() if s == "cancelled"]
-    assert never and all(not (out / f"{k}.csv").exists() and not (out / f"{k}.csv.partial").exists()
-                         for k in never)  # pending cases were not started
+    assert never and all(
+        not (out / f"{k}.csv").exists() and not (out / f"{k}.csv.partial").exists() for k in never
+    )  # pending cases were not started
     before = {k: (out / k).stat().st_mtime_ns for k in done}
     rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(out), "--jobs", "2", "--resume"])
     assert rc == 0

@@ -1,9 +1,10 @@
-"""Tests of the free-free stick-model FE (aeroelastic_jsbsim.beam)."""
+"""Tests of the free-free stick-model FE (aeroelastic_jsbsim.sources.beam)."""
 
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import beam, rigid
+from aeroelastic_jsbsim.model import rigid
+from aeroelastic_jsbsim.sources import beam
 
 
 def uniform_beam(n_el=40, length=10.0, EI=2.0e4, m_per_len=3.0, axis=(1.0, 0.0, 0.0)):

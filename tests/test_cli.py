@@ -116,7 +116,7 @@ def test_console_script_bad_model_file(tmp_path):
 
 @pytest.fixture(scope="module")
 def flap_file(tmp_path_factory):
-    from aeroelastic_jsbsim.examples import typical_section
+    from aeroelastic_jsbsim.sources.examples import typical_section
 
     out = tmp_path_factory.mktemp("f") / "flap.npz"
     typical_section(flap=True).save(out)
@@ -126,15 +126,32 @@ def flap_file(tmp_path_factory):
 def test_freqresp_json_against_the_direct_solution(flap_file, capsys):
     """`freqresp --json`: the layout of the issue; `direct` is the modal equations with the
     full Q(k) (Theodorsen), here checked against its own closed form at 0.5 Hz."""
-    from aeroelastic_jsbsim.examples import HODGES_PIERCE as s
-    from aeroelastic_jsbsim.examples import typical_section
-    from aeroelastic_jsbsim.theodorsen import section_gaf
+    from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE as s
+    from aeroelastic_jsbsim.sources.examples import typical_section
+    from aeroelastic_jsbsim.sources.theodorsen import section_gaf
 
     u = 0.5 * s.b * s.omega_theta
     f = [0.5, 1.96, 5.0]
-    args = ["freqresp", str(flap_file), "--density", str(s.rho), "--velocity", str(u), "--input", "flap",
-            "--outputs", "plunge", "pitch", "trailing_edge_acc_Z", "--frequencies-hz", *map(str, f),
-            "--interpolation", "smooth", "--static-correction", "--json"]
+    args = [
+        "freqresp",
+        str(flap_file),
+        "--density",
+        str(s.rho),
+        "--velocity",
+        str(u),
+        "--input",
+        "flap",
+        "--outputs",
+        "plunge",
+        "pitch",
+        "trailing_edge_acc_Z",
+        "--frequencies-hz",
+        *map(str, f),
+        "--interpolation",
+        "smooth",
+        "--static-correction",
+        "--json",
+    ]
     assert main(args) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["frequency_hz"] == f and out["input"] == "flap"
@@ -156,12 +173,40 @@ def test_freqresp_json_against_the_direct_solution(flap_file, capsys):
 def test_freqresp_plot_and_rom_flag(flap_file, tmp_path, capsys):
     pytest.importorskip("matplotlib")
     png = tmp_path / "fr.png"
-    args = ["freqresp", str(flap_file), "--density", "1.225", "--velocity", "15.7",
-            "--input", "gust_vertical", "--frequencies-hz", "0.1", "1", "2", "5", "--plot", str(png)]
+    args = [
+        "freqresp",
+        str(flap_file),
+        "--density",
+        "1.225",
+        "--velocity",
+        "15.7",
+        "--input",
+        "gust_vertical",
+        "--frequencies-hz",
+        "0.1",
+        "1",
+        "2",
+        "5",
+        "--plot",
+        str(png),
+    ]
     assert main(args) == 0
     assert png.stat().st_size > 10_000 and "plunge" in capsys.readouterr().out
-    assert main(["rom", str(flap_file), "--density", "1.225", "--velocity", "15.7", "--static-correction",
-                 "--json"]) == 0
+    assert (
+        main(
+            [
+                "rom",
+                str(flap_file),
+                "--density",
+                "1.225",
+                "--velocity",
+                "15.7",
+                "--static-correction",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
     assert out["filter_states"] == ["flap_static_filter", "gust_vertical_static_filter"]
     assert out["n_states"] == 6 and len(out["roots"]) == 2

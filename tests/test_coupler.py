@@ -18,18 +18,18 @@ import pytest
 import scipy.signal
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft import ControlSpec, load_aircraft_dir
-from aeroelastic_jsbsim.coupler import (
+from aeroelastic_jsbsim.aircraft.config import ControlSpec, load_aircraft_dir
+from aeroelastic_jsbsim.coupling.coupler import (
     Coupler,
     SyntheticIncrements,
     TrimPoint,
     foh_discretisation,
     input_channels,
 )
-from aeroelastic_jsbsim.disturbances import InputSignal
-from aeroelastic_jsbsim.jsbsim_aircraft import FORCE_NAME, MOMENT_NAME, build_augmented_aircraft
-from aeroelastic_jsbsim.jsbsim_link import JSBSimLink
-from aeroelastic_jsbsim.simulation import FlexibleSimulation, trim_point
+from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation, trim_point
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import FORCE_NAME, MOMENT_NAME, build_augmented_aircraft
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
 DT = 1.0 / 120.0
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
@@ -87,11 +87,14 @@ def fit_mode(x, dt):
 
 
 def test_input_channels_and_foh():
-    inc = SyntheticIncrements(None, None, None, None, [],
-                              ["elevator", "elevator_rate", "elevator_accel", "gust_w", "gust_w_rate"])
+    inc = SyntheticIncrements(
+        None, None, None, None, [], ["elevator", "elevator_rate", "elevator_accel", "gust_w", "gust_w_rate"]
+    )
     ch = input_channels(inc)
     assert [(c.name, c.kind, c.col, c.col_rate, c.col_accel) for c in ch] == [
-        ("elevator", "control", 0, 1, 2), ("gust_w", "gust", 3, 4, None)]
+        ("elevator", "control", 0, 1, 2),
+        ("gust_w", "gust", 3, 4, None),
+    ]
     with pytest.raises(ValueError, match="twice"):
         input_channels(SyntheticIncrements(None, None, None, None, [], ["a", "a"]))
     # scalar x' = a x + b u with u = t: exact solution
@@ -136,8 +139,15 @@ def test_forced_response_with_rate_and_accel_inputs():
 
     d = inc.d_idx
     Add, Bd = A[np.ix_(d, d)], inc.dGB[d]
-    sol = solve_ivp(lambda t, x: Add @ x + Bd @ np.array(u(t)), (0, 3.0), np.zeros(2),
-                    t_eval=np.arange(1, 361) * DT, rtol=1e-11, atol=1e-13, method="DOP853")
+    sol = solve_ivp(
+        lambda t, x: Add @ x + Bd @ np.array(u(t)),
+        (0, 3.0),
+        np.zeros(2),
+        t_eval=np.arange(1, 361) * DT,
+        rtol=1e-11,
+        atol=1e-13,
+        method="DOP853",
+    )
     c.start()
     raw = np.zeros(c.n_raw)
     got = []
@@ -147,8 +157,10 @@ def test_forced_response_with_rate_and_accel_inputs():
     got = np.array(got)
     err = np.abs(got[:, 1] - sol.y[1]).max() / np.abs(sol.y[1]).max()
     err_rate = np.abs(got[:, 0] - sol.y[0]).max() / np.abs(sol.y[0]).max()
-    print(f"\nforced response (elevator 1.7 Hz via value/rate/accel columns): max relative error "
-          f"{err:.2e} (eta), {err_rate:.2e} (eta_rate: backward-difference input rate)")
+    print(
+        f"\nforced response (elevator 1.7 Hz via value/rate/accel columns): max relative error "
+        f"{err:.2e} (eta), {err_rate:.2e} (eta_rate: backward-difference input rate)"
+    )
     # eta: the FOH interpolation error of a 1.7 Hz input sampled at 120 Hz (h^2/8 |u''| ~ 1e-3)
     assert err < 2e-3 and err_rate < 2e-2
 
@@ -334,8 +346,10 @@ def production_run(predict: bool, tmp_path, seconds: float = 10.0) -> dict:
         "units": cfg.units,
         "raw_props": list(sim.coupler.raw_props),
         "elastic_labels": list(sim.elastic_labels),
-        "disp_sel": [[sim.increments.state_names[i] for i in sim.increments.d_idx].index(lab)
-                     for lab in sim.elastic_labels],
+        "disp_sel": [
+            [sim.increments.state_names[i] for i in sim.increments.d_idx].index(lab)
+            for lab in sim.elastic_labels
+        ],
         "dt": sim.link.dt_s,
         "raw": np.array(raws),
         "wrench": np.array(wrenches),
@@ -365,8 +379,12 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
     chans = input_channels(inc)
 
     def cols(attr):
-        return np.column_stack([b_full[:, getattr(ch, attr)] if getattr(ch, attr) is not None
-                                else np.zeros(len(names)) for ch in chans])
+        return np.column_stack(
+            [
+                b_full[:, getattr(ch, attr)] if getattr(ch, attr) is not None else np.zeros(len(names))
+                for ch in chans
+            ]
+        )
 
     b0, b1, b2 = cols("col"), cols("col_rate"), cols("col_accel")
     a_dd, a_dr = a_full[np.ix_(d, d)], a_full[np.ix_(d, r)]
@@ -392,8 +410,16 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
         om = c @ (raw[rates] - trim.body_state[3:6])
         dphi = raw[props.index("attitude/phi-rad")] - trim.body_state[6]
         dtheta = raw[props.index("attitude/theta-rad")] - trim.body_state[7]
-        value = {"u": vel[0], "v": vel[1], "w": vel[2], "p": om[0], "q": om[1], "r": om[2],
-                 "phi": -dphi, "theta": dtheta}
+        value = {
+            "u": vel[0],
+            "v": vel[1],
+            "w": vel[2],
+            "p": om[0],
+            "q": om[1],
+            "r": om[2],
+            "phi": -dphi,
+            "theta": dtheta,
+        }
         z = np.array([value[names[i]] for i in r])
         wind = c @ ((raw[body] - raw[aero]) - trim.wind_body_fps)
         s = np.zeros(ns)
@@ -457,9 +483,11 @@ def test_production_frame_equals_reference_step(doublet_runs, predict):
     run = doublet_runs[predict]
     w_ref, q_ref = reference_step(run, predict)
     ew = _wrench_difference(run["wrench"], w_ref)
-    print(f"\npredict={predict}: {len(ew)} frames, max per-frame |wrench - reference| / max|wrench| "
-          f"{ew.max():.2e}; largest |F| {np.linalg.norm(w_ref[:, :3], axis=1).max():.1f} lbf, "
-          f"|M| {np.linalg.norm(w_ref[:, 3:], axis=1).max():.1f} lbf ft")
+    print(
+        f"\npredict={predict}: {len(ew)} frames, max per-frame |wrench - reference| / max|wrench| "
+        f"{ew.max():.2e}; largest |F| {np.linalg.norm(w_ref[:, :3], axis=1).max():.1f} lbf, "
+        f"|M| {np.linalg.norm(w_ref[:, 3:], axis=1).max():.1f} lbf ft"
+    )
     assert len(ew) == 1200
     assert np.abs(w_ref[:, 2]).max() > 100.0  # the doublet acts
     assert ew.max() < 1e-12
@@ -476,9 +504,15 @@ def test_coupler_frame_publishes_reference_displacements(doublet_runs):
     """Coupler.frame(publish=True) on the same readings: the elastic displacements x_D(t_k)
     of the reference step (relative to their largest value), with the predictor on."""
     run = doublet_runs[True]
-    sim_like = Coupler(run["increments"], run["dt"], run["trim"], run["controls"],
-                       model_units=run["units"], gust_axes=run["gust_axes"],
-                       disp_sel=run["disp_sel"])
+    sim_like = Coupler(
+        run["increments"],
+        run["dt"],
+        run["trim"],
+        run["controls"],
+        model_units=run["units"],
+        gust_axes=run["gust_axes"],
+        disp_sel=run["disp_sel"],
+    )
     assert sim_like.raw_props == run["raw_props"][: sim_like.n_raw]
     sim_like.start()
     q, w = [], []
@@ -497,9 +531,9 @@ def test_channels_come_from_the_rom_input_groups_not_from_names():
     """A control named ``x_rate`` is a control with its own rate and acceleration columns."""
     import dataclasses
 
-    from aeroelastic_jsbsim.examples import strip_aircraft
-    from aeroelastic_jsbsim.increments import dynamic_increments
-    from aeroelastic_jsbsim.ptransform import build_rom
+    from aeroelastic_jsbsim.method.increments import dynamic_increments
+    from aeroelastic_jsbsim.method.ptransform import build_rom
+    from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
     m = strip_aircraft("symmetric")
     names = ("x_rate",) + tuple(m.control_names[1:])

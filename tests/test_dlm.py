@@ -1,4 +1,4 @@
-"""Tests of the PanelAero wrapper (aeroelastic_jsbsim.dlm): signs, conventions, Theodorsen."""
+"""Tests of the PanelAero wrapper (aeroelastic_jsbsim.sources.dlm): signs, conventions, Theodorsen."""
 
 import copy
 
@@ -7,8 +7,8 @@ import pytest
 
 pytest.importorskip("panelaero")
 
-from aeroelastic_jsbsim import dlm  # noqa: E402
-from aeroelastic_jsbsim.theodorsen import theodorsen_function  # noqa: E402
+from aeroelastic_jsbsim.sources import dlm  # noqa: E402
+from aeroelastic_jsbsim.sources.theodorsen import theodorsen_function  # noqa: E402
 
 
 def rect_wing(span, chord, span_fractions, n_chord, z=0.0):

@@ -43,7 +43,7 @@ OLD_CITATION = re.compile(r"METHOD(?:\.md)?\s+(?:Sections?|Sec\.)\s*\d+|METHOD\.
 
 
 def _documented_files() -> list[Path]:
-    files = sorted(PACKAGE.glob("*.py")) + sorted((REPO / "scripts").glob("*.py"))
+    files = sorted(PACKAGE.rglob("*.py")) + sorted((REPO / "scripts").glob("*.py"))
     files += sorted((REPO / "tests").glob("*.py"))
     files += [REPO / "README.md", REPO / "docs" / "validation.md"]
     files += sorted((REPO / "aircraft").glob("*/README.md"))
@@ -95,9 +95,8 @@ def _old_citations() -> dict[str, list[int]]:
 def test_no_old_citations_outside_the_pending_list():
     found = _old_citations()
     unexpected = {f: lines for f, lines in found.items() if f not in OLD_CITATIONS_PENDING}
-    assert not unexpected, (
-        "old citations (cite `docs/method.md §N` instead), file: lines: "
-        + "; ".join(f"{f}: {lines}" for f, lines in sorted(unexpected.items()))
+    assert not unexpected, "old citations (cite `docs/method.md §N` instead), file: lines: " + "; ".join(
+        f"{f}: {lines}" for f, lines in sorted(unexpected.items())
     )
 
 
@@ -114,13 +113,25 @@ def _readme_module_table() -> set[str]:
     names: set[str] = set()
     for row in m.group(1).splitlines():
         first = row.split("|")[1]
-        names.update(re.findall(r"`([A-Za-z_][A-Za-z0-9_]*)`", first))
+        names.update(re.findall(r"`([A-Za-z_][A-Za-z0-9_.]*)`", first))
+    return names
+
+
+def _module_names() -> set[str]:
+    """Every module of the package, dotted below it (``method.ptransform``), and each subpackage."""
+    names = set()
+    for p in PACKAGE.rglob("*.py"):
+        rel = p.relative_to(PACKAGE).with_suffix("")
+        if rel.name.startswith("_"):
+            if rel.name == "__init__" and rel.parent.parts:
+                names.add(".".join(rel.parent.parts))  # a subpackage
+            continue
+        names.add(".".join(rel.parts))
     return names
 
 
 def test_readme_module_table_lists_exactly_the_package_modules():
-    files = {p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")}
-    files |= {p.parent.name for p in PACKAGE.glob("*/__init__.py")}  # subpackages
+    files = _module_names()
     table = _readme_module_table()
     assert table == files, (
         f"README module table: missing {sorted(files - table)}, not a module {sorted(table - files)}"
@@ -140,7 +151,7 @@ def test_every_module_imports_without_the_optional_extras():
     import subprocess
     import sys
 
-    names = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__")
+    names = sorted(n for n in _module_names() if n != "__main__")
     code = (
         "import importlib, sys\n"
         f"for n in {names!r}: importlib.import_module('aeroelastic_jsbsim.' + n)\n"
@@ -157,15 +168,15 @@ def test_every_module_imports_without_the_optional_extras():
 # can only shrink.
 D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/simulation.py",
-    "aeroelastic_jsbsim/jsbsim_link.py",
-    "aeroelastic_jsbsim/rfa.py",
-    "aeroelastic_jsbsim/aircraft.py",
-    "aeroelastic_jsbsim/coupler.py",
-    "aeroelastic_jsbsim/disturbances.py",
-    "aeroelastic_jsbsim/checks.py",
-    "aeroelastic_jsbsim/maneuvers.py",
-    "aeroelastic_jsbsim/mass_check.py",
+    "aeroelastic_jsbsim/coupling/simulation.py",
+    "aeroelastic_jsbsim/jsbsim_io/link.py",
+    "aeroelastic_jsbsim/method/rfa.py",
+    "aeroelastic_jsbsim/aircraft/config.py",
+    "aeroelastic_jsbsim/coupling/coupler.py",
+    "aeroelastic_jsbsim/coupling/disturbances.py",
+    "aeroelastic_jsbsim/coupling/checks.py",
+    "aeroelastic_jsbsim/campaigns/maneuvers.py",
+    "aeroelastic_jsbsim/aircraft/mass_check.py",
 }
 
 
@@ -205,33 +216,33 @@ def test_docstring_pending_list_is_not_stale():
 # work this round owns them). Remove a module when it passes; a listed module that passes fails
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/aircraft.py",
-    "aeroelastic_jsbsim/checks.py",
+    "aeroelastic_jsbsim/aircraft/config.py",
+    "aeroelastic_jsbsim/coupling/checks.py",
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/coupler.py",
-    "aeroelastic_jsbsim/disturbances.py",
-    "aeroelastic_jsbsim/dlm.py",
-    "aeroelastic_jsbsim/freqresp.py",
-    "aeroelastic_jsbsim/gust_feed.py",
-    "aeroelastic_jsbsim/gust_fields.py",
-    "aeroelastic_jsbsim/gust_loads.py",
-    "aeroelastic_jsbsim/gust_response.py",
-    "aeroelastic_jsbsim/loads.py",
-    "aeroelastic_jsbsim/jsbsim_link.py",
-    "aeroelastic_jsbsim/maneuvers.py",
-    "aeroelastic_jsbsim/mass_check.py",
-    "aeroelastic_jsbsim/modal.py",
-    "aeroelastic_jsbsim/new_aircraft.py",
-    "aeroelastic_jsbsim/report.py",
-    "aeroelastic_jsbsim/rfa.py",
-    "aeroelastic_jsbsim/simulation.py",
-    "aeroelastic_jsbsim/generator/build.py",
-    "aeroelastic_jsbsim/generator/geometry.py",
-    "aeroelastic_jsbsim/generator/jsbsim_data.py",
-    "aeroelastic_jsbsim/generator/loads.py",
-    "aeroelastic_jsbsim/generator/modes.py",
-    "aeroelastic_jsbsim/generator/panels.py",
-    "aeroelastic_jsbsim/generator/structure.py",
+    "aeroelastic_jsbsim/coupling/coupler.py",
+    "aeroelastic_jsbsim/coupling/disturbances.py",
+    "aeroelastic_jsbsim/sources/dlm.py",
+    "aeroelastic_jsbsim/method/freqresp.py",
+    "aeroelastic_jsbsim/gusts/feed.py",
+    "aeroelastic_jsbsim/gusts/fields.py",
+    "aeroelastic_jsbsim/campaigns/gust_loads.py",
+    "aeroelastic_jsbsim/gusts/response.py",
+    "aeroelastic_jsbsim/gusts/loads.py",
+    "aeroelastic_jsbsim/jsbsim_io/link.py",
+    "aeroelastic_jsbsim/campaigns/maneuvers.py",
+    "aeroelastic_jsbsim/aircraft/mass_check.py",
+    "aeroelastic_jsbsim/model/modal.py",
+    "aeroelastic_jsbsim/aircraft/new_aircraft.py",
+    "aeroelastic_jsbsim/campaigns/report.py",
+    "aeroelastic_jsbsim/method/rfa.py",
+    "aeroelastic_jsbsim/coupling/simulation.py",
+    "aeroelastic_jsbsim/aircraft/generator/build.py",
+    "aeroelastic_jsbsim/aircraft/generator/geometry.py",
+    "aeroelastic_jsbsim/aircraft/generator/jsbsim_data.py",
+    "aeroelastic_jsbsim/aircraft/generator/loads.py",
+    "aeroelastic_jsbsim/aircraft/generator/modes.py",
+    "aeroelastic_jsbsim/aircraft/generator/panels.py",
+    "aeroelastic_jsbsim/aircraft/generator/structure.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)
@@ -259,11 +270,14 @@ def _returns_value(fn) -> bool:
 
     if fn.returns is not None:
         return ast.unparse(fn.returns) not in ("None", "NoReturn")
+
     def gives(n) -> bool:
         if isinstance(n, ast.Yield | ast.YieldFrom):
             return True
-        return isinstance(n, ast.Return) and n.value is not None and not (
-            isinstance(n.value, ast.Constant) and n.value.value is None
+        return (
+            isinstance(n, ast.Return)
+            and n.value is not None
+            and not (isinstance(n.value, ast.Constant) and n.value.value is None)
         )
 
     return any(gives(n) for n in ast.walk(fn))

@@ -1,4 +1,4 @@
-"""The exact linear reference (aeroelastic_jsbsim.exact): converged, causal, and what the
+"""The exact linear reference (aeroelastic_jsbsim.method.exact): converged, causal, and what the
 reduced-order models are judged against."""
 
 from __future__ import annotations
@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.exact import peak_error, rom_time_response, time_response
-from aeroelastic_jsbsim.examples import typical_section
-from aeroelastic_jsbsim.freqresp import direct_response
-from aeroelastic_jsbsim.rfa import build_rfa_rom
+from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response
+from aeroelastic_jsbsim.method.freqresp import direct_response
+from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+from aeroelastic_jsbsim.sources.examples import typical_section
 
 RHO, V = 1.225, 35.0  # the flap section flutters at 68.6 m/s
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from aeroelastic_jsbsim.examples import (
+from aeroelastic_jsbsim.model.modal import RIGID_LABELS, ModalModel, load_model
+from aeroelastic_jsbsim.sources.examples import (
     HODGES_PIERCE,
     HP_FLUTTER_FREQUENCY_RATIO,
     HP_FLUTTER_SPEED_INDEX,
@@ -16,8 +17,7 @@ from aeroelastic_jsbsim.examples import (
     strip_aircraft_layout,
     typical_section,
 )
-from aeroelastic_jsbsim.modal import RIGID_LABELS, ModalModel, load_model
-from aeroelastic_jsbsim.theodorsen import sears_function
+from aeroelastic_jsbsim.sources.theodorsen import sears_function
 
 P = StripAircraftParams()
 

@@ -15,7 +15,7 @@ import pytest
 from cli_helpers import one_line_error as _one_line_error
 from cli_helpers import run_cli as _run
 
-from aeroelastic_jsbsim.maneuvers import BATCH_KEYS, CASE_KEYS, load_batch
+from aeroelastic_jsbsim.campaigns.maneuvers import BATCH_KEYS, CASE_KEYS, load_batch
 
 ROOT = Path(__file__).resolve().parents[1]
 AC = ROOT / "aircraft" / "flex737"
@@ -71,16 +71,27 @@ def test_defect2_dash_writes_csv_to_stdout(tmp_path, capsys, monkeypatch):
 
 # 4 ------------------------------------------------------------------ tracebacks
 def test_defect4_unknown_batch_key_one_line(tmp_path, capsys):
-    rc, _, err = _run(["maneuver", AC, "--batch", _batch_file(tmp_path, [{"bank": 30}]),
-                       "-o", tmp_path / "out"], capsys)
+    rc, _, err = _run(
+        ["maneuver", AC, "--batch", _batch_file(tmp_path, [{"bank": 30}]), "-o", tmp_path / "out"], capsys
+    )
     _one_line_error(rc, err, "case 1 ('case001')", "unknown key 'bank'", "did you mean 'bank_deg'")
 
 
 def test_defect4_jsbsim_exception_in_script_one_line(tmp_path, capsys):
-    rc, _, err = _run(["run", SCRIPTS / "737_cruise_steady_turn_simplex.xml", "--aircraft-dir", AC,
-                       "--jsbsim-output-dir", tmp_path], capsys)
-    _one_line_error(rc, err, "JSBSim stopped 737_cruise_steady_turn_simplex.xml",
-                    "simulation/do_simplex_trim")
+    rc, _, err = _run(
+        [
+            "run",
+            SCRIPTS / "737_cruise_steady_turn_simplex.xml",
+            "--aircraft-dir",
+            AC,
+            "--jsbsim-output-dir",
+            tmp_path,
+        ],
+        capsys,
+    )
+    _one_line_error(
+        rc, err, "JSBSim stopped 737_cruise_steady_turn_simplex.xml", "simulation/do_simplex_trim"
+    )
 
 
 # 5 ------------------------------------------------------------------ silent drops
@@ -92,8 +103,24 @@ def test_defect5_load_factor_with_bank_refused(capsys):
 def test_defect5_batch_applies_command_line_options(tmp_path, capsys):
     spec = [{"name": "a"}, {"name": "b", "altitude_ft": 15000}]
     f = _batch_file(tmp_path, spec)
-    rc, _, err = _run(["maneuver", AC, "--batch", f, "-o", tmp_path / "out", "--jobs", "1",
-                       "--altitude-ft", "25000", "--duration-s", "0.25", "--rigid"], capsys)
+    rc, _, err = _run(
+        [
+            "maneuver",
+            AC,
+            "--batch",
+            f,
+            "-o",
+            tmp_path / "out",
+            "--jobs",
+            "1",
+            "--altitude-ft",
+            "25000",
+            "--duration-s",
+            "0.25",
+            "--rigid",
+        ],
+        capsys,
+    )
     assert rc == 0, err
     rows = {r["case"]: r for r in json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]}
     assert abs(rows["a"]["trim"]["altitude_ft"] - 25000) < 1
@@ -108,8 +135,20 @@ def test_defect5_batch_applies_command_line_options(tmp_path, capsys):
 # 6 ------------------------------------------------------------------ ground scripts
 def test_defect6_runway_script_runs_rigid_on_the_ground(tmp_path, capsys):
     csv = tmp_path / "rw.csv"
-    rc, out, err = _run(["run", SCRIPTS / "B737_Runway.xml", "--aircraft-dir", AC, "-o", csv,
-                         "--jsbsim-output-dir", tmp_path, "--json"], capsys)
+    rc, out, err = _run(
+        [
+            "run",
+            SCRIPTS / "B737_Runway.xml",
+            "--aircraft-dir",
+            AC,
+            "-o",
+            csv,
+            "--jsbsim-output-dir",
+            tmp_path,
+            "--json",
+        ],
+        capsys,
+    )
     assert rc == 0, err
     res = json.loads(out)  # stdout holds the JSON alone (JSBSim's event messages go to stderr)
     assert res["attached_at_s"] is None and res["couple_above_kcas"] == 100.0
@@ -122,15 +161,35 @@ def test_defect6_runway_script_runs_rigid_on_the_ground(tmp_path, capsys):
 
 # 7 ------------------------------------------------------------------ JSBSim's output and reasons
 def test_defect6_runway_script_message_says_coupling_never_attached(tmp_path, capsys):
-    rc, out, err = _run(["run", SCRIPTS / "B737_Runway.xml", "--aircraft-dir", AC,
-                         "--jsbsim-output-dir", tmp_path, "--couple-above-kcas", "80"], capsys)
+    rc, out, err = _run(
+        [
+            "run",
+            SCRIPTS / "B737_Runway.xml",
+            "--aircraft-dir",
+            AC,
+            "--jsbsim-output-dir",
+            tmp_path,
+            "--couple-above-kcas",
+            "80",
+        ],
+        capsys,
+    )
     assert rc == 0, err
     assert "coupling never attached (below 80 KCAS or on the ground: rigid)" in out
 
 
 def test_defect7_missing_jsbsim_output_dir_refused(tmp_path, capsys):
-    rc, _, err = _run(["run", SCRIPTS / "737_cruise.xml", "--aircraft-dir", AC,
-                       "--jsbsim-output-dir", tmp_path / "missing"], capsys)
+    rc, _, err = _run(
+        [
+            "run",
+            SCRIPTS / "737_cruise.xml",
+            "--aircraft-dir",
+            AC,
+            "--jsbsim-output-dir",
+            tmp_path / "missing",
+        ],
+        capsys,
+    )
     _one_line_error(rc, err, "--jsbsim-output-dir", "does not exist")
     rc, _, err = _run(["maneuver", AC, "--jsbsim-output-dir", tmp_path / "missing"], capsys)
     _one_line_error(rc, err, "--jsbsim-output-dir", "does not exist")
@@ -138,8 +197,9 @@ def test_defect7_missing_jsbsim_output_dir_refused(tmp_path, capsys):
 
 def test_defect7_jsbsim_reason_surfaced_for_a_copied_script(tmp_path, capsys):
     shutil.copy(SCRIPTS / "737_cruise.xml", tmp_path / "mine.xml")
-    rc, _, err = _run(["run", tmp_path / "mine.xml", "--aircraft-dir", AC, "--jsbsim-output-dir", tmp_path],
-                      capsys)
+    rc, _, err = _run(
+        ["run", tmp_path / "mine.xml", "--aircraft-dir", AC, "--jsbsim-output-dir", tmp_path], capsys
+    )
     _one_line_error(rc, err, "JSBSim could not load script", "Could not open file: unitconversions.xml")
 
 
@@ -168,14 +228,21 @@ def test_defect8_every_option_validated_with_its_name(argv, needles, capsys):
     "spec, needles",
     [
         ([{"input": "elevator-step"}], ["case 1 ('case001')", "'input' must be a list", "not a string"]),
-        ([{"name": "ok"}, {"name": "b", "input": ["elevator-bogus"]}],
-         ["case 2 ('b')", "bad input 'elevator-bogus'"]),
+        (
+            [{"name": "ok"}, {"name": "b", "input": ["elevator-bogus"]}],
+            ["case 2 ('b')", "bad input 'elevator-bogus'"],
+        ),
         ({}, ["empty object", "list of cases"]),
         ([], ["the case list is empty"]),
         ({"case": []}, ["unexpected keys ['case']"]),
-        ([{"duration_s": -1}, {"mach": "0.7"}, {"turbulence": 1.5}],
-         ["case 1 ('case001'): duration_s", "case 2 ('case002'): mach: expected a number",
-          "case 3 ('case003'): turbulence: expected an integer"]),
+        (
+            [{"duration_s": -1}, {"mach": "0.7"}, {"turbulence": 1.5}],
+            [
+                "case 1 ('case001'): duration_s",
+                "case 2 ('case002'): mach: expected a number",
+                "case 3 ('case003'): turbulence: expected an integer",
+            ],
+        ),
         ([{"mach": 0.6, "kcas": 250}], ["give mach or kcas, not both"]),
         ([{"name": "../x"}], ["name must be letters"]),
         ([{"name": "summary"}], ["'summary' is taken"]),
@@ -202,8 +269,9 @@ def test_defect9_trim_failure_names_jsbsim_failed_axes_and_writes_nothing(tmp_pa
 # 10 ----------------------------------------------------------------- quiet limits
 def test_defect10_saturation_and_alpha_range_warned_on_stderr_and_in_summary(tmp_path, capsys):
     inp = "elevator-step:amplitude_deg=1e6,start_s=0.1"
-    rc, _, err = _run(["maneuver", AC, "--input", inp, "--duration-s", "1.5",
-                       "--jsbsim-output-dir", tmp_path], capsys)
+    rc, _, err = _run(
+        ["maneuver", AC, "--input", inp, "--duration-s", "1.5", "--jsbsim-output-dir", tmp_path], capsys
+    )
     assert rc == 0
     assert "warning: elevator saturates from t = 0.1" in err and "+-17.19 deg" in err
     f = _batch_file(tmp_path, [{"name": "sat", "input": [inp], "duration_s": 0.5}])
@@ -215,8 +283,9 @@ def test_defect10_saturation_and_alpha_range_warned_on_stderr_and_in_summary(tmp
 
 
 def test_defect10_mach_outside_table_warned(tmp_path, capsys):
-    rc, _, err = _run(["maneuver", AC, "--mach", "0.8", "--duration-s", "0.1",
-                       "--jsbsim-output-dir", tmp_path], capsys)
+    rc, _, err = _run(
+        ["maneuver", AC, "--mach", "0.8", "--duration-s", "0.1", "--jsbsim-output-dir", tmp_path], capsys
+    )
     assert rc == 0 and "warning: Mach 0.800 is outside the model table (Mach 0.3 to 0.78)" in err
 
 
@@ -228,13 +297,15 @@ def test_defect10_bad_plot_path_refused_before_running(tmp_path, capsys):
 
 # 11 ----------------------------------------------------------------- documentation and CSV
 def test_defect11_all_elastic_logs_every_elastic_coordinate(tmp_path, capsys):
-    from aeroelastic_jsbsim.modal import load_model
+    from aeroelastic_jsbsim.model.modal import load_model
 
     m = load_model(AC / "flex737_M060.npz")
     labels = [m.mode_labels[i] for i in m.elastic_indices]
     csv = tmp_path / "a.csv"
-    rc, _, _ = _run(["maneuver", AC, "--duration-s", "0.1", "--all-elastic", "-o", csv,
-                     "--jsbsim-output-dir", tmp_path], capsys)
+    rc, _, _ = _run(
+        ["maneuver", AC, "--duration-s", "0.1", "--all-elastic", "-o", csv, "--jsbsim-output-dir", tmp_path],
+        capsys,
+    )
     assert rc == 0
     cols = csv.read_text().splitlines()[0].split(",")
     assert [c for c in cols if c.endswith("_ft") and c[:-3] in labels] == [f"{x}_ft" for x in labels]
@@ -249,8 +320,17 @@ def test_defect11_readme_documents_every_batch_key_and_example_files_validate(tm
     for k in CASE_KEYS.values():
         if k.unit:
             assert f"| `{k.key}` | {k.unit} |" in section, k.key
-    for opt in ("--jobs", "--gust-length-ft", "--gust-start-s", "--divergence-bound", "--jsbsim-output-dir",
-                "--scheduler", "--resume", "--all-elastic", "run --json"):
+    for opt in (
+        "--jobs",
+        "--gust-length-ft",
+        "--gust-start-s",
+        "--divergence-bound",
+        "--jsbsim-output-dir",
+        "--scheduler",
+        "--resume",
+        "--all-elastic",
+        "run --json",
+    ):
         assert opt in text, opt
     files = sorted((AC / "cases").glob("*.json"))
     assert len(files) >= 3
@@ -281,8 +361,9 @@ def test_defect8_bad_scheduler_address_named(tmp_path, capsys):
     f = _batch_file(tmp_path, [{"duration_s": 0.2}])
     rc, _, err = _run(["maneuver", AC, "--batch", f, "-o", tmp_path / "out", "--scheduler", "bogus"], capsys)
     _one_line_error(rc, err, "--scheduler bogus: cannot connect")
-    rc, _, err = _run(["maneuver", AC, "--batch", f, "--scheduler", "tcp://127.0.0.1:1", "--jobs", "2"],
-                      capsys)
+    rc, _, err = _run(
+        ["maneuver", AC, "--batch", f, "--scheduler", "tcp://127.0.0.1:1", "--jobs", "2"], capsys
+    )
     _one_line_error(rc, err, "--jobs sizes the local cluster")
     rc, _, err = _run(["maneuver", AC, "--resume"], capsys)
     _one_line_error(rc, err, "--resume is for --batch")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import load_model, units
-from aeroelastic_jsbsim.jsbsim_link import trimmed_mass_properties
+from aeroelastic_jsbsim.jsbsim_io.link import trimmed_mass_properties
 from aeroelastic_jsbsim.units import IN_PER_FT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -181,7 +181,7 @@ def test_steady_derivatives_have_jsbsim_signs_and_sane_size(models):
 def test_no_flutter_below_115_percent_of_dive_speed_at_sea_level(models):
     """A fast spot check of scripts/flex737_report.py's envelope scan: Mach 0.78 at sea-level
     density (the lowest mass ratio) at and below 1.15 x 400 KEAS: every elastic root damped."""
-    from aeroelastic_jsbsim.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
     from aeroelastic_jsbsim.units import FPS_PER_KT
 
     model = models[0.78]
@@ -193,7 +193,7 @@ def test_no_flutter_below_115_percent_of_dive_speed_at_sea_level(models):
 @pytest.fixture(scope="module")
 def coarse(tmp_path_factory):
     pytest.importorskip("panelaero")
-    from aeroelastic_jsbsim.generator import build_aircraft, load_spec
+    from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
 
     spec = load_spec(FOLDER / "spec.toml")
     out = tmp_path_factory.mktemp("flex737_coarse")
@@ -223,7 +223,7 @@ def test_coarse_generator_matches_the_committed_structure(coarse, models):
 
 
 def test_generator_is_deterministic(coarse, tmp_path):
-    from aeroelastic_jsbsim.generator import build_aircraft
+    from aeroelastic_jsbsim.aircraft.generator import build_aircraft
 
     out, spec = coarse
     build_aircraft(spec, tmp_path, coarse=True)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import load_model, units
-from aeroelastic_jsbsim.jsbsim_link import trimmed_mass_properties
+from aeroelastic_jsbsim.jsbsim_io.link import trimmed_mass_properties
 from aeroelastic_jsbsim.units import FPS_PER_KT, IN_PER_FT
 
 REPO = Path(__file__).resolve().parents[1]
@@ -105,7 +105,7 @@ def test_elastic_modes_of_a_747_class_airplane(models):
 def test_no_flutter_below_115_percent_of_dive_speed(models, mach, altitude_ft):
     """Spot checks of scripts/flex747_report.py's envelope scan: every elastic root damped up to
     1.15 V_D (KEAS) at the lowest mass ratio (sea level) and at altitude, highest Mach."""
-    from aeroelastic_jsbsim.flutter import pk_sweep
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     model = models[mach]
     rho = isa_density(altitude_ft)
@@ -117,7 +117,7 @@ def test_no_flutter_below_115_percent_of_dive_speed(models, mach, altitude_ft):
 @pytest.fixture(scope="module")
 def coarse(tmp_path_factory):
     pytest.importorskip("panelaero")
-    from aeroelastic_jsbsim.generator import build_aircraft, load_spec
+    from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
 
     out = tmp_path_factory.mktemp("flex747_coarse")
     build_aircraft(load_spec(FOLDER / "spec.toml"), out, coarse=True)

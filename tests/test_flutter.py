@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from conftest import BAH_VELOCITIES
 
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, typical_section
-from aeroelastic_jsbsim.flutter import ConvergenceError, converge_roots, pk_sweep
+from aeroelastic_jsbsim.method.flutter import ConvergenceError, converge_roots, pk_sweep
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE, typical_section
 
 RHO = 1.225
 
@@ -56,7 +56,7 @@ def test_noise_damping_is_no_crossing(bah_sweep):
 def test_tracking_by_eigenvector_not_sort_order(bah_sweep):
     """Modes 3 and 4 approach in frequency (coalescence at flutter): each mode's eigenvector
     stays correlated with itself from velocity to velocity."""
-    from aeroelastic_jsbsim.flutter import mac
+    from aeroelastic_jsbsim.method.flutter import mac
 
     for i in (2, 3):
         for a in range(1, BAH_VELOCITIES.size):
@@ -116,8 +116,8 @@ def test_bad_sweep_arguments(bah_model):
 def test_rigid_modes_follow_their_own_low_frequency_roots():
     """On a free-free model the theta mode carries the short period, not a zero root, and
     every p-k root is a root of the complete set (the ROM's eigenvalues)."""
-    from aeroelastic_jsbsim.examples import strip_aircraft
-    from aeroelastic_jsbsim.ptransform import build_rom
+    from aeroelastic_jsbsim.method.ptransform import build_rom
+    from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
     model = strip_aircraft("symmetric")
     res = pk_sweep(model, 1.225, [50.0, 60.0])

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, strip_aircraft, typical_section
-from aeroelastic_jsbsim.freqresp import direct_response, rom_response
-from aeroelastic_jsbsim.ptransform import build_rom
+from aeroelastic_jsbsim.method.freqresp import direct_response, rom_response
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE, strip_aircraft, typical_section
 
 
 def _errors(h_rom, h_dir):

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from aeroelastic_jsbsim.aircraft.generator import SpecError, load_spec
 from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.generator import SpecError, load_spec
 
 SPEC = Path(__file__).resolve().parents[1] / "aircraft" / "flex737" / "spec.toml"
 
@@ -86,7 +86,7 @@ def test_tank_locations_replace_jsbsim_placeholders_but_not_its_loading(tmp_path
     import xml.etree.ElementTree as ET
 
     jsbsim = pytest.importorskip("jsbsim")
-    from aeroelastic_jsbsim.generator.jsbsim_data import read_jsbsim_aircraft
+    from aeroelastic_jsbsim.aircraft.generator.jsbsim_data import read_jsbsim_aircraft
 
     spec = load_spec(SPEC747)
     assert spec.tank_locations_ft is not None and len(spec.tank_locations_ft) == 5

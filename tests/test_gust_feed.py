@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-from aeroelastic_jsbsim.coupler import Coupler, SyntheticIncrements, TrimPoint
-from aeroelastic_jsbsim.gust_feed import (
+from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+from aeroelastic_jsbsim.coupling.coupler import Coupler, SyntheticIncrements, TrimPoint
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.feed import (
     FEED_PREFIX,
     GustFeed,
     GustFeedError,
@@ -27,8 +28,7 @@ from aeroelastic_jsbsim.gust_feed import (
     SumField,
     gust_input_offsets,
 )
-from aeroelastic_jsbsim.gust_fields import FrozenField, synthesize_von_karman, von_karman_psd
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.fields import FrozenField, synthesize_von_karman, von_karman_psd
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 DT = 1.0 / 120.0
@@ -111,12 +111,19 @@ def _gust_system():
 def test_fed_coupler_equals_wind_coupler_for_a_ramp(predict):
     system = _gust_system()
     v0, alpha0 = 650.0, 0.03
-    trim = TrimPoint(np.r_[v0 * np.cos(alpha0), 0, v0 * np.sin(alpha0), np.zeros(6), alpha0, 0.0],
-                     np.zeros(3), {}, v0, 3000.0, np.diag([6e5, 1.5e6, 2e6]))
+    trim = TrimPoint(
+        np.r_[v0 * np.cos(alpha0), 0, v0 * np.sin(alpha0), np.zeros(6), alpha0, 0.0],
+        np.zeros(3),
+        {},
+        v0,
+        3000.0,
+        np.diag([6e5, 1.5e6, 2e6]),
+    )
     wind = Coupler(system, DT, trim, {}, gust_coupled=True, predict=predict)
     fed = Coupler(system, DT, trim, {}, gust_feed=True, predict=predict)
-    assert fed.raw_props[8:] == [f"{FEED_PREFIX}gust_w:{s}" for s in
-                                 ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")]
+    assert fed.raw_props[8:] == [
+        f"{FEED_PREFIX}gust_w:{s}" for s in ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")
+    ]
     rate = 0.004  # rad/s of gust angle
     up_paper = units.body_to_paper_stability_matrix(alpha0)[2]  # body wind -> paper Z
     # a wind along paper Z of V0 s: body components from the inverse rotation
@@ -145,8 +152,15 @@ def cfg():
 
 
 def _frozen_sim(cfg, tmp_path, rigid=False, gust_path="columns"):
-    sim = FlexibleSimulation(cfg, rigid=rigid, output_dir=tmp_path, gust_feed=True, evaluate_every=1,
-                             publish_every=0, gust_path=gust_path)
+    sim = FlexibleSimulation(
+        cfg,
+        rigid=rigid,
+        output_dir=tmp_path,
+        gust_feed=True,
+        evaluate_every=1,
+        publish_every=0,
+        gust_path=gust_path,
+    )
     sim.trim(20000.0, mach=0.6)
     for p in ("rate/rotational", "rate/translational", "position/rotational", "position/translational"):
         sim.link.fdm[f"simulation/integrator/{p}"] = 0  # the state stays at trim
@@ -164,8 +178,15 @@ def test_rigid_gust_alpha_and_rom_inputs_at_their_delays(cfg, tmp_path):
         feed = sim.set_gust_field({"w": OneMinusCosineField(h_ft, amp, front)})
         assert feed.inputs == ["gust_vertical", "gust_lateral"]
         fc = sim.coupler
-        slots = {name: [list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{name}:{s}"))
-                        - fc.n_aug - 1 for s in ("s", "s_dot", "s_next")] for name in feed.inputs}
+        slots = {
+            name: [
+                list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{name}:{s}"))
+                - fc.n_aug
+                - 1
+                for s in ("s", "s_dot", "s_next")
+            ]
+            for name in feed.inputs
+        }
         worst_alpha = worst_input = 0.0
         for _ in range(int((front + 2 * h_ft) / u / DT) + 5):
             sim.step()
@@ -221,8 +242,12 @@ def test_fed_angles_equal_what_the_wind_reading_coupler_would_read(cfg, tmp_path
         f, fc, tp = sim.link.fdm, sim.coupler, sim.trim_point
         sim.set_gust_field({"v": OneMinusCosineField(100.0, 10.0, 20.0), "w": OneMinusCosineField(80.0, 7.0)})
         c = units.body_to_paper_stability_matrix(tp.alpha0_rad, tp.beta0_rad)
-        pos = {n: list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{n}:s"))
-               - fc.n_aug - 1 for n in fc.fed_inputs}
+        pos = {
+            n: list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{n}:s"))
+            - fc.n_aug
+            - 1
+            for n in fc.fed_inputs
+        }
         worst, biggest = 0.0, 0.0
         for _ in range(60):
             sim.step()
@@ -243,8 +268,8 @@ def test_zone_force_history_equals_the_convolution_path_and_its_derivatives():
     """The loop's force history (any sampled gust at the reference point) against the linear
     convolution path's own forces (gust_response.gust_force_histories, a 1-cosine gust given
     analytically), and its s_dot against differences of s."""
-    from aeroelastic_jsbsim.gust_response import GustCase, gust_force_histories, zone_force_history
-    from aeroelastic_jsbsim.modal import load_model
+    from aeroelastic_jsbsim.gusts.response import GustCase, gust_force_histories, zone_force_history
+    from aeroelastic_jsbsim.model.modal import load_model
 
     m = load_model(AC / "flex737_M060.npz")
     rho, u = 0.001267, 622.0
@@ -265,8 +290,8 @@ def test_zone_force_history_equals_the_convolution_path_and_its_derivatives():
     assert e1 < 0.01
     # low-k limit: a 10,000 ft gust gives sum_z [R0_z w + I1_z (b/U) w_dot](t - tau_z) / U for
     # every mode (the table's own low-k expansion, Q(k) = R0 + i k I1 + ...)
-    from aeroelastic_jsbsim.aero import GafTable
-    from aeroelastic_jsbsim.gust_response import zone_delays
+    from aeroelastic_jsbsim.gusts.response import zone_delays
+    from aeroelastic_jsbsim.method.aero import GafTable
 
     fm = m.fine_model()
     long = GustCase(gradient=10000.0, amplitude=5.0, duration_s=40.0, dt_s=0.01, start_s=1.0)
@@ -294,8 +319,10 @@ def test_force_path_feeds_the_forces_and_a_quasi_static_gust_gives_no_rigid_incr
         u = sim.trim_point.vtrue_fps
         h_ft = 20000.0  # 64 s long: quasi-static for every mode
         feed = sim.set_gust_field({"w": OneMinusCosineField(h_ft, 5.0, 0.0)}, duration_s=40.0)
-        pos = [list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{n}:s"))
-               - fc.n_aug - 1 for n in fc.fed_inputs]
+        pos = [
+            list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{n}:s")) - fc.n_aug - 1
+            for n in fc.fed_inputs
+        ]
         k_mid = int(h_ft / u / DT)  # the gust's peak at the reference point
         x_rp = sim.link.fdm["metrics/aero-rp-x-in"] / 12.0  # JSBSim meets the field here (nose at 0)
         fld = feed.fields["w"]
@@ -315,13 +342,15 @@ def test_force_path_feeds_the_forces_and_a_quasi_static_gust_gives_no_rigid_incr
         assert np.abs(sim.rom.B[:, rate_cols]).max(initial=0.0) < 1e-12  # a force has no rate term
         r = inc.r_idx
         direct = sim.rom.B[np.ix_(r, gust_cols)] @ f_now  # accelerations the force alone gives
-        wrench = sim._out[fc.n_aug:]
+        wrench = sim._out[fc.n_aug :]
         kd = fc.discretisation.K
         direct_w = kd @ np.concatenate([direct[:3], direct[3:6]])
         ratio_f = abs(wrench[2]) / abs(direct_w[2])
         ratio_m = abs(wrench[4]) / abs(direct_w[4])
-        print(f"fed forces vs history {worst_in:.1e}; increment / direct gust force: Fz {ratio_f:.2e}, "
-              f"My {ratio_m:.2e} (direct Fz {direct_w[2]:.0f} lbf)")
+        print(
+            f"fed forces vs history {worst_in:.1e}; increment / direct gust force: Fz {ratio_f:.2e}, "
+            f"My {ratio_m:.2e} (direct Fz {direct_w[2]:.0f} lbf)"
+        )
         assert worst_in < 1e-9 * np.abs(f_now).max()
         assert worst_wind < 1e-9  # JSBSim's gust at its aerodynamic reference point
         assert abs(direct_w[2]) > 1000.0  # the gust force is there to be removed
@@ -334,14 +363,15 @@ def test_loop_increment_follows_the_linear_force_path_increment(cfg, tmp_path):
     """H = 100 ft, 5 ft/s through the coupled loop (JSBSim free): the flexible-minus-rigid
     vertical acceleration at the CG and the right wing tip against the linear increment of
     the same ROM driven by the same forces (full minus quasi-steady, docs/method.md §7)."""
-    from aeroelastic_jsbsim.gust_response import loop_increment_reference
+    from aeroelastic_jsbsim.gusts.response import loop_increment_reference
 
     stations = ("cg", "right_wing_tip")
     idx = [list(cfg.stations_in).index(s) for s in stations]
     out = {}
     for rigid in (False, True):
-        sim = FlexibleSimulation(cfg, rigid=rigid, output_dir=tmp_path, gust_feed=True, evaluate_every=1,
-                                 publish_every=0)
+        sim = FlexibleSimulation(
+            cfg, rigid=rigid, output_dir=tmp_path, gust_feed=True, evaluate_every=1, publish_every=0
+        )
         try:
             sim.trim(20000.0, mach=0.6)
             u = sim.trim_point.vtrue_fps
@@ -356,8 +386,9 @@ def test_loop_increment_follows_the_linear_force_path_increment(cfg, tmp_path):
             if not rigid:
                 t = np.array(t)
                 f = feed.input_table(start + t)[:, 0::3]
-                lin = loop_increment_reference(sim.rom, sim.increments, sim.model, f, sim.coupler.fed_inputs,
-                                               t, stations)
+                lin = loop_increment_reference(
+                    sim.rom, sim.increments, sim.model, f, sim.coupler.fed_inputs, t, stations
+                )
         finally:
             sim.close()
     loop = out[False] - out[True]
@@ -365,7 +396,9 @@ def test_loop_increment_follows_the_linear_force_path_increment(cfg, tmp_path):
         peak = np.abs(lin[:, j]).max()
         err = (np.abs(loop[:, j]).max() - peak) / peak
         worst = np.abs(loop[:, j] - lin[:, j]).max() / peak
-        print(f"{s}: loop increment peak {np.abs(loop[:, j]).max():.3f}, linear {peak:.3f} ft/s^2 "
-              f"({err:+.1%}), largest difference {worst:.1%} of the peak")
+        print(
+            f"{s}: loop increment peak {np.abs(loop[:, j]).max():.3f}, linear {peak:.3f} ft/s^2 "
+            f"({err:+.1%}), largest difference {worst:.1%} of the peak"
+        )
         assert abs(err) < 0.05 and worst < 0.07
     assert np.abs(lin[:, 1]).max() > 10 * np.abs(lin[:, 0]).max()  # the wing tip's elastic response

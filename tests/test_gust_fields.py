@@ -5,7 +5,7 @@ import pytest
 import scipy.integrate
 import scipy.signal
 
-from aeroelastic_jsbsim import gust_fields as gf
+from aeroelastic_jsbsim.gusts import fields as gf
 
 
 def test_reference_gust_velocity_follows_cs25_table():

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft import AircraftConfigError, load_aircraft_dir
-from aeroelastic_jsbsim.batch import CaseResult
-from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.gust_loads import (
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.campaigns.batch import CaseResult
+from aeroelastic_jsbsim.campaigns.gust_loads import (
     certification_from_config,
     design_gust_tas_fps,
     gust_cases,
     peak_table,
 )
+from aeroelastic_jsbsim.cli import main
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 
@@ -54,7 +54,7 @@ def test_certification_table_errors(tmp_path):
     with pytest.raises(AircraftConfigError, match=r"\[certification\]: mzfw_lb .* exceeds mtow_lb"):
         certification_from_config(load_aircraft_dir(d))
     start = text.index("[certification]")
-    toml.write_text(text[:start] + text[text.index("[[models]]"):])
+    toml.write_text(text[:start] + text[text.index("[[models]]") :])
     with pytest.raises(AircraftConfigError, match="no \\[certification\\] table"):
         certification_from_config(load_aircraft_dir(d))
 
@@ -63,11 +63,27 @@ def test_peak_table_picks_the_larger_sense_and_the_critical_gradient(tmp_path):
     cases = gust_cases(load_aircraft_dir(AC), tmp_path, gradients_ft=(30.0, 100.0, 350.0))
     assert [n for n, _ in cases] == ["H030_up", "H030_down", "H100_up", "H100_down", "H350_up", "H350_down"]
     assert cases[1][1].gust_fps == -cases[0][1].gust_fps < 0 and cases[0][1].gust_feed
-    peaks = {"H030_up": (0.2, -0.1), "H030_down": (0.1, -0.25), "H100_up": (0.5, -0.2),
-             "H100_down": (0.2, -0.45), "H350_up": (0.3, -0.1), "H350_down": (0.1, -0.35)}
-    res = [CaseResult(n, "ok", peaks={"nz_cg_g_max": a, "nz_cg_g_min": b,
-                                      "my_increment_lbft_max": 1e3 * (i + 1), "my_increment_lbft_min": 0.0})
-           for i, (n, (a, b)) in enumerate(peaks.items())]
+    peaks = {
+        "H030_up": (0.2, -0.1),
+        "H030_down": (0.1, -0.25),
+        "H100_up": (0.5, -0.2),
+        "H100_down": (0.2, -0.45),
+        "H350_up": (0.3, -0.1),
+        "H350_down": (0.1, -0.35),
+    }
+    res = [
+        CaseResult(
+            n,
+            "ok",
+            peaks={
+                "nz_cg_g_max": a,
+                "nz_cg_g_min": b,
+                "my_increment_lbft_max": 1e3 * (i + 1),
+                "my_increment_lbft_min": 0.0,
+            },
+        )
+        for i, (n, (a, b)) in enumerate(peaks.items())
+    ]
     table = peak_table(res, cases)
     assert table.outputs == ("nz_cg_g", "my_increment_lbft")
     assert np.allclose(table.peaks[:, 0], [0.25, 0.5, 0.35])
@@ -113,8 +129,24 @@ def test_gust_loads_bad_input_one_line(tmp_path, capsys):
 
 def test_maneuver_von_karman_option(tmp_path, capsys):
     csv = tmp_path / "t.csv"
-    rc = main(["maneuver", str(AC), "--von-karman-sigma-fps", "3", "--seed", "5", "--duration-s", "3",
-               "--mach", "0.6", "--input", "elevator-step:amplitude_deg=0", "-o", str(csv)])
+    rc = main(
+        [
+            "maneuver",
+            str(AC),
+            "--von-karman-sigma-fps",
+            "3",
+            "--seed",
+            "5",
+            "--duration-s",
+            "3",
+            "--mach",
+            "0.6",
+            "--input",
+            "elevator-step:amplitude_deg=0",
+            "-o",
+            str(csv),
+        ]
+    )
     out = capsys.readouterr().out
     assert rc == 0, out
     assert "nz_cg_g: sigma" in out and "A-bar" in out

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import gust_response as gr
 from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.examples import typical_section
-from aeroelastic_jsbsim.loads import load_output_names
+from aeroelastic_jsbsim.gusts import response as gr
+from aeroelastic_jsbsim.gusts.loads import load_output_names
+from aeroelastic_jsbsim.sources.examples import typical_section
 
 RHO, V = 0.0012673, 622.0
 

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import dlm
-from aeroelastic_jsbsim.generator.panels import control_fields
-from aeroelastic_jsbsim.loads import trim_loads
-from aeroelastic_jsbsim.modal import ModelError, load_model
+from aeroelastic_jsbsim.aircraft.generator.panels import control_fields
+from aeroelastic_jsbsim.gusts.loads import trim_loads
+from aeroelastic_jsbsim.model.modal import ModelError, load_model
+from aeroelastic_jsbsim.sources import dlm
 from aeroelastic_jsbsim.units import G0_FTPS2
 
 RHO, V = 0.0012673, 622.0  # 20,000 ft, Mach 0.6

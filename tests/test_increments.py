@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.examples import strip_aircraft
-from aeroelastic_jsbsim.increments import dynamic_increments, lag_states
-from aeroelastic_jsbsim.modal import load_model
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.rfa import build_rfa_rom
+from aeroelastic_jsbsim.method.increments import dynamic_increments, lag_states
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+from aeroelastic_jsbsim.model.modal import load_model
+from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
 FLEX737 = Path(__file__).resolve().parent.parent / "aircraft" / "flex737" / "flex737_M060.npz"
 

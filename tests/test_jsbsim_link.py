@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.jsbsim_aircraft import (
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import (
     FORCE_NAME,
     MOMENT_NAME,
     augment_aircraft_tree,
     build_augmented_aircraft,
     script_aircraft_name,
 )
-from aeroelastic_jsbsim.jsbsim_link import JSBSimLink, JSBSimLinkError, TrimError
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink, JSBSimLinkError, TrimError
 
 DT = 1.0 / 120.0
 ACC = (
@@ -117,8 +117,9 @@ def test_external_reaction_properties_and_first_block_only(aug, tmp_path):
     assert link.get(f"{base}/x") == 5000.0  # not normalised
     assert [link.get(f"forces/fb{k}-external-lbs") for k in "xyz"] == [5000.0, -3000.0, 8000.0]
     # the force is at the CG (moved there at run_ic): the external moment is the moment alone
-    np.testing.assert_allclose([link.get(f"moments/{k}-external-lbsft") for k in "lmn"], [2e5, -3e5, 1e5],
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        [link.get(f"moments/{k}-external-lbsft") for k in "lmn"], [2e5, -3e5, 1e5], rtol=1e-12
+    )
     with pytest.raises(JSBSimLinkError, match="unknown JSBSim property"):
         link.get("no/such-property")
 
@@ -140,9 +141,11 @@ def test_trim_identical_to_stock_aircraft_and_mass(aug):
     stock.get_propulsion().init_running(-1)
     stock.do_trim(1)
     diffs = {k: link.get(k) - stock[k] for k in TRIM_KEYS}
-    print(f"\ntrim alpha {np.degrees(res.alpha_rad):.6f} deg, elevator {res.elevator_rad:.6f} rad, "
-          f"pitch trim {res.pitch_trim_norm:.6f}, throttle {res.throttle_norm[0]:.6f}; "
-          f"augmented - stock: {diffs}")
+    print(
+        f"\ntrim alpha {np.degrees(res.alpha_rad):.6f} deg, elevator {res.elevator_rad:.6f} rad, "
+        f"pitch trim {res.pitch_trim_norm:.6f}, throttle {res.throttle_norm[0]:.6f}; "
+        f"augmented - stock: {diffs}"
+    )
     assert all(d == 0.0 for d in diffs.values())
     assert res.alpha_rad == link.get("aero/alpha-rad") and res.kcas == pytest.approx(280.0, abs=1e-6)
     mp = link.mass_properties()
@@ -170,7 +173,8 @@ def test_trim_modes_and_failure(aug):
     assert res.nz_g == pytest.approx(1.0 / np.cos(np.radians(30.0)), rel=1e-2)
     # coordinated turn: psi_dot = g tan(phi) / V
     assert link.get("velocities/psidot-rad_sec") == pytest.approx(
-        units.G0_FTPS2 * np.tan(np.radians(30.0)) / res.vtrue_fps, rel=5e-3)
+        units.G0_FTPS2 * np.tan(np.radians(30.0)) / res.vtrue_fps, rel=5e-3
+    )
     link2, res2 = cruise(aug, mode="pullup", load_factor=1.5)
     assert res2.nz_g == pytest.approx(1.5, rel=1e-2)
     assert res2.q_rad_s == pytest.approx(units.G0_FTPS2 * 0.5 / res2.vtrue_fps, rel=2e-2)
@@ -210,8 +214,9 @@ def test_injection_changes_body_accelerations_by_f_over_m(aug):
     assert inj.get("velocities/u-fps") == ref.get("velocities/u-fps")
     assert inj.get("aero/alphadot-rad_sec") == ref.get("aero/alphadot-rad_sec")
     # {u,v,w}idot are not body axes: their change is not F/m
-    di = np.array([inj.get(f"accelerations/{k}idot-ft_sec2") - ref.get(f"accelerations/{k}idot-ft_sec2")
-                   for k in "uvw"])
+    di = np.array(
+        [inj.get(f"accelerations/{k}idot-ft_sec2") - ref.get(f"accelerations/{k}idot-ft_sec2") for k in "uvw"]
+    )
     assert np.linalg.norm(di - F / mp.mass) > 0.1 * np.linalg.norm(F / mp.mass)
     ref.step()
     inj.step()
@@ -245,8 +250,10 @@ def test_declared_properties_reach_jsbsim_outputs(tmp_path):
     assert link.get("aeroelastic/eta-1") == 0.0  # declared by the aircraft file
     link.declare(["pilot/nz"])
     out = tmp_path / "out.xml"
-    out.write_text(f'<output name="{tmp_path / "o.csv"}" type="CSV" rate="120">'
-                   "<property>aeroelastic/eta-1</property><property>aeroelastic/pilot/nz</property></output>")
+    out.write_text(
+        f'<output name="{tmp_path / "o.csv"}" type="CSV" rate="120">'
+        "<property>aeroelastic/eta-1</property><property>aeroelastic/pilot/nz</property></output>"
+    )
     assert link.fdm.set_output_directive(str(out))
     link.set_initial_conditions(altitude_ft=20000.0, kcas=280.0)
     for i in range(3):

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aircraft import AircraftConfigError, load_aircraft_dir
-from aeroelastic_jsbsim.gust_feed import OneMinusCosineField
-from aeroelastic_jsbsim.gust_response import GustCase, rom_gust_response, zoned_rom
-from aeroelastic_jsbsim.logs import history_columns
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.coupling.logs import history_columns
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.response import GustCase, rom_gust_response, zoned_rom
 
 FLEX737 = "aircraft/flex737"
 ROOT = "wing_root_right"
@@ -78,8 +78,9 @@ def test_long_gust_bending_increment_against_the_linear_rom(cfg):
     # (loads.add_load_outputs), driven by the same gust; and the physical check: peak
     # increment / 1 g bending against the peak Delta n_z at the CG (issue: within 15 %).
     h, amp, start = 350.0, 10.0, 0.5
-    sim = FlexibleSimulation(cfg, gust_feed=True, loads=True, evaluate_every=1, publish_every=0,
-                             output_dir="/tmp")
+    sim = FlexibleSimulation(
+        cfg, gust_feed=True, loads=True, evaluate_every=1, publish_every=0, output_dir="/tmp"
+    )
     try:
         sim.trim(20000.0, mach=0.6)
         u = sim.trim_point.vtrue_fps
@@ -96,8 +97,9 @@ def test_long_gust_bending_increment_against_the_linear_rom(cfg):
         model, rho = sim.model, sim._rho_trim
     finally:
         sim.close()
-    lin = rom_gust_response(model, zoned_rom(model, rho, u), GustCase(h, amp, 3.0, 0.002, start), u,
-                            (f"{ROOT}_bending_lbft",))
+    lin = rom_gust_response(
+        model, zoned_rom(model, rho, u), GustCase(h, amp, 3.0, 0.002, start), u, (f"{ROOT}_bending_lbft",)
+    )
     peak_lin = lin.y[:, 0].max()
     assert max(d) == pytest.approx(peak_lin, rel=0.10)
     ratio = max(d) / l0[im, 1]

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import mass_check, rigid
-from aeroelastic_jsbsim.modal import ModalModel
+from aeroelastic_jsbsim.aircraft import mass_check
+from aeroelastic_jsbsim.model import rigid
+from aeroelastic_jsbsim.model.modal import ModalModel
 
 RNG = np.random.default_rng(5)
 XYZ = RNG.uniform(-20.0, 20.0, (12, 3))  # ft, structural frame (x aft, y right, z up)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.examples import strip_aircraft
-from aeroelastic_jsbsim.modal import ModelError, load_model
+from aeroelastic_jsbsim.model.modal import ModelError, load_model
+from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
 
 @pytest.fixture(scope="module")

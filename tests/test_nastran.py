@@ -1,4 +1,4 @@
-"""Tests of the Nastran importer (aeroelastic_jsbsim.nastran) against MSC Nastran's own numbers.
+"""Tests of the Nastran importer (aeroelastic_jsbsim.sources.nastran) against MSC Nastran's own numbers.
 
 The reference case is tests/data/bah_plane (MSC Nastran SOL 145, from pyNastran's repository):
 QHH written by OUTPUT4 in formatted form, the deck, the f06 and an OP2.
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import ModelError, load_model
-from aeroelastic_jsbsim import nastran as nx
+from aeroelastic_jsbsim.sources import nastran as nx
 
 DATA = Path(__file__).parent / "data" / "bah_plane"
 BDF = DATA / "bah_plane_qhh.bdf"

@@ -19,9 +19,10 @@ import scipy.optimize
 
 pytest.importorskip("panelaero")
 
-from aeroelastic_jsbsim import flutter, nastran, nastran_dlm  # noqa: E402
 from aeroelastic_jsbsim.cli import main  # noqa: E402
-from aeroelastic_jsbsim.modal import load_model  # noqa: E402
+from aeroelastic_jsbsim.method import flutter
+from aeroelastic_jsbsim.model.modal import load_model  # noqa: E402
+from aeroelastic_jsbsim.sources import nastran, nastran_dlm  # noqa: E402
 
 PLATE = Path(__file__).parent / "data" / "two_mode_plate"
 DECK = PLATE / "0012_flutter.bdf"

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aero import Aerodynamics
-from aeroelastic_jsbsim.body_axes import BodyAxisSystem
-from aeroelastic_jsbsim.examples import strip_aircraft
-from aeroelastic_jsbsim.flutter import mfp_state_matrices, pk_sweep
-from aeroelastic_jsbsim.ptransform import build_rom
+from aeroelastic_jsbsim.method.aero import Aerodynamics
+from aeroelastic_jsbsim.method.body_axes import BodyAxisSystem
+from aeroelastic_jsbsim.method.flutter import mfp_state_matrices, pk_sweep
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
 RHO = 1.225
 U = 60.0

@@ -1,4 +1,4 @@
-"""Roger and minimum-state RFAs (aeroelastic_jsbsim.rfa) against the table, the p-k roots and
+"""Roger and minimum-state RFAs (aeroelastic_jsbsim.method.rfa) against the table, the p-k roots and
 the direct solution with the fitted Q."""
 
 from __future__ import annotations
@@ -8,17 +8,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, strip_aircraft, typical_section
-from aeroelastic_jsbsim.flutter import pk_sweep
-from aeroelastic_jsbsim.freqresp import rom_response
-from aeroelastic_jsbsim.rfa import (
+from aeroelastic_jsbsim.method.flutter import pk_sweep
+from aeroelastic_jsbsim.method.freqresp import rom_response
+from aeroelastic_jsbsim.method.rfa import (
     build_rfa_rom,
     gaf_columns,
     minimum_state_fit,
     n_lag_states,
     roger_fit,
 )
-from aeroelastic_jsbsim.theodorsen import section_gaf
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE, strip_aircraft, typical_section
+from aeroelastic_jsbsim.sources.theodorsen import section_gaf
 
 RHO = 1.225
 
@@ -227,7 +227,7 @@ def test_flex737_body_axes_is_the_mfp_model_in_body_coordinates(flex737):
     assert np.allclose(
         rom_response(body, "elevator", om, outs), rom_response(mfp, "elevator", om, outs), rtol=1e-6
     )
-    from aeroelastic_jsbsim.ptransform import build_rom
+    from aeroelastic_jsbsim.method.ptransform import build_rom
 
     pt = build_rom(model, rho, v, axes="body")
     sp = [r for r in pt.roots if 0.5 < r.imag < 3.0]  # the short period
@@ -240,7 +240,7 @@ def test_flex737_body_rfa_quasi_steady_split_with_lag_states(flex737):
     """docs/method.md §7 on the RFA model: the lag states are dynamic states; with them and the
     elastic states at their quasi-static values, the rigid rows of the increment vanish (with
     the rigid-driven lag part quasi-static, docs/method.md §13, and without the split)."""
-    from aeroelastic_jsbsim.increments import dynamic_increments
+    from aeroelastic_jsbsim.method.increments import dynamic_increments
 
     model, f = flex737
     rom, _ = build_rfa_rom(model, FLEX737_RHO, FLEX737_V, fit_result=f, axes="body")

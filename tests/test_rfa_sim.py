@@ -16,7 +16,7 @@ AC = ROOT / "aircraft" / "flex737"
 
 @pytest.fixture(scope="module")
 def flap_file(tmp_path_factory):
-    from aeroelastic_jsbsim.examples import typical_section
+    from aeroelastic_jsbsim.sources.examples import typical_section
 
     out = tmp_path_factory.mktemp("rfa_sim") / "flap.npz"
     typical_section(flap=True).save(out)
@@ -62,8 +62,8 @@ def test_rom_at_rfa_takes_the_nearest_mach_and_keeps_the_trim(tmp_path):
     """flex737 in JSBSim with the Roger model: the RFA is built from the nearest tabulated Mach
     (Mach 0.65 is midway: the lower one), its lag states are dynamic states of the coupler, and
     without any input the trim is kept (the increments vanish at trim, docs/method.md §7)."""
-    from aeroelastic_jsbsim.aircraft import load_aircraft_dir
-    from aeroelastic_jsbsim.simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 
     sim = FlexibleSimulation(load_aircraft_dir(AC), output_dir=tmp_path, aero="roger", evaluate_every=1)
     try:
@@ -130,7 +130,7 @@ def test_report_of_a_lone_model_file(flap_file, tmp_path, capsys):
     """`report MODEL`: report.md names every figure it draws; the p-transform roots equal the
     independent p-k roots, the RFAs' within 1 % / 0.01; the exact reference is converged."""
     pytest.importorskip("matplotlib")
-    from aeroelastic_jsbsim.report import compute
+    from aeroelastic_jsbsim.campaigns.report import compute
 
     out = tmp_path / "rep"
     rc, text, _ = _run(["report", flap_file, "--density", "1.225", "--velocity", "15.7", "-o", out], capsys)
@@ -153,7 +153,7 @@ def test_report_of_a_lone_model_file(flap_file, tmp_path, capsys):
 
 def test_case_keys_aero_and_lags():
     """Batch keys `aero` and `lags` (README "Batch files"): validated with the key named."""
-    from aeroelastic_jsbsim.maneuvers import case_from_values
+    from aeroelastic_jsbsim.campaigns.maneuvers import case_from_values
 
     c = case_from_values({"aero": "minimum-state", "lags": 6}, str(AC))
     assert (c.aero, c.lags, c.mach_policy) == ("minimum-state", 6, "interpolate")
@@ -172,8 +172,8 @@ def test_rfa_increments_keep_the_coupled_short_period(tmp_path):
     20,000 ft): the coupled short period within 0.003 Hz and 0.01 in damping ratio of the
     p-transform's (without the split, lag_split="none", Roger's was 0.025 Hz lower and 0.047
     more damped, minimum-state's 0.002 Hz higher and 0.006 less damped)."""
-    from aeroelastic_jsbsim.report import coupled_short_period
-    from aeroelastic_jsbsim.roots import damping_ratio
+    from aeroelastic_jsbsim.campaigns.report import coupled_short_period
+    from aeroelastic_jsbsim.method.roots import damping_ratio
 
     sp = coupled_short_period(AC, 0.65, 20000.0, output_dir=tmp_path)
     pt = sp["ptransform"]

@@ -14,11 +14,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aero import ExtrapolationWarning, GafTable
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, HP_FLUTTER_SPEED_INDEX, strip_aircraft, typical_section
-from aeroelastic_jsbsim.flutter import pk_sweep
-from aeroelastic_jsbsim.goland import GOLAND_FLUTTER_OMEGA, GOLAND_FLUTTER_SPEED, goland_wing
-from aeroelastic_jsbsim.ptransform import build_rom, converged_roots, independent_roots, root_distance
+from aeroelastic_jsbsim.method.aero import ExtrapolationWarning, GafTable
+from aeroelastic_jsbsim.method.flutter import pk_sweep
+from aeroelastic_jsbsim.method.ptransform import build_rom, converged_roots, independent_roots, root_distance
+from aeroelastic_jsbsim.sources.examples import (
+    HODGES_PIERCE,
+    HP_FLUTTER_SPEED_INDEX,
+    strip_aircraft,
+    typical_section,
+)
+from aeroelastic_jsbsim.sources.goland import GOLAND_FLUTTER_OMEGA, GOLAND_FLUTTER_SPEED, goland_wing
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
 import sweep_rom_builds as sweep  # noqa: E402
@@ -203,7 +208,7 @@ def test_above_the_table_is_linear_extrapolation_and_warns():
 
 def test_crossing_kinds_from_labels_in_vacuo_frequency_and_floor():
     """Kinds by rule (docs/method.md §15), on a synthetic result with known damping."""
-    from aeroelastic_jsbsim.flutter import RIGID_BODY_FLOOR, FlutterResult, find_crossings
+    from aeroelastic_jsbsim.method.flutter import RIGID_BODY_FLOOR, FlutterResult, find_crossings
 
     v = np.array([10.0, 20.0])
     g = np.array([[-0.1, -0.1, -0.1, -0.1], [0.1, 0.1, 0.1, 0.1]])

@@ -12,17 +12,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aircraft import AircraftConfigError, load_aircraft_dir
-from aeroelastic_jsbsim.checks import (
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.cli import main
+from aeroelastic_jsbsim.coupling.checks import (
     integration_fidelity,
     jsbsim_fd_rigid,
     jsbsim_linear_rigid,
     linearize_coupled,
 )
-from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.disturbances import InputSignal, parse_input
-from aeroelastic_jsbsim.logs import CsvLog
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
+from aeroelastic_jsbsim.coupling.logs import CsvLog
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 
@@ -114,8 +114,9 @@ def test_linearization_level_and_turn(cfg, tmp_path):
     for bank in (0.0, 30.0):
         s2, _ = _sim(cfg, tmp_path, bank_deg=bank)
         out = linearize_coupled(s2)
-        print(f"\nbank {bank}: max df/f {out.max_frequency_error:.2e}, "
-              f"dzeta {out.max_damping_ratio_error:.2e}")
+        print(
+            f"\nbank {bank}: max df/f {out.max_frequency_error:.2e}, dzeta {out.max_damping_ratio_error:.2e}"
+        )
         assert len(out.elastic_matches) == 20
         assert out.max_frequency_error < 0.01 and out.max_damping_ratio_error < 0.01
         js = out.to_json()

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aircraft import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
 from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.maneuvers import ManeuverCase, run_maneuver
-from aeroelastic_jsbsim.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 
@@ -112,8 +112,12 @@ def test_unknown_control_property_one_line(tmp_path, capsys):
 
 
 def test_inconsistent_folder_one_line(tmp_path, capsys):
-    d = _copy_folder(tmp_path, lambda s: re.sub(r"\[stations\.pilot\]", "[stations.nowhere]", s).replace(
-        'load_factor_stations = ["cg", "pilot"]', 'load_factor_stations = ["cg", "nowhere"]'))
+    d = _copy_folder(
+        tmp_path,
+        lambda s: re.sub(r"\[stations\.pilot\]", "[stations.nowhere]", s).replace(
+            'load_factor_stations = ["cg", "pilot"]', 'load_factor_stations = ["cg", "nowhere"]'
+        ),
+    )
     assert main(["maneuver", str(d), "--duration-s", "1", "--jsbsim-output-dir", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "nowhere" in err
@@ -124,8 +128,11 @@ def test_inconsistent_folder_one_line(tmp_path, capsys):
     d2.mkdir()
     for p in AC.glob("*.npz"):
         (d2 / p.name).symlink_to(p)
-    (d2 / "flex737.toml").write_text((AC / "flex737.toml").read_text().replace(
-        'acceleration_stations = ["right_wing_tip"]', 'acceleration_stations = ["wingtip"]'))
+    (d2 / "flex737.toml").write_text(
+        (AC / "flex737.toml")
+        .read_text()
+        .replace('acceleration_stations = ["right_wing_tip"]', 'acceleration_stations = ["wingtip"]')
+    )
     assert main(["maneuver", str(d2), "--duration-s", "1"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "[outputs]" in err and "wingtip" in err

@@ -11,14 +11,14 @@ import pytest
 import scipy.io
 import scipy.signal
 
-from aeroelastic_jsbsim.aero import Aerodynamics
-from aeroelastic_jsbsim.body_axes import BodyAxisSystem
 from aeroelastic_jsbsim.cli import main
-from aeroelastic_jsbsim.examples import strip_aircraft, typical_section
-from aeroelastic_jsbsim.increments import dynamic_increments
-from aeroelastic_jsbsim.modal import load_model
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.statespace import ReducedOrderModel, RomFileError, interpolate, load_rom
+from aeroelastic_jsbsim.method.aero import Aerodynamics
+from aeroelastic_jsbsim.method.body_axes import BodyAxisSystem
+from aeroelastic_jsbsim.method.increments import dynamic_increments
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, RomFileError, interpolate, load_rom
+from aeroelastic_jsbsim.model.modal import load_model
+from aeroelastic_jsbsim.sources.examples import strip_aircraft, typical_section
 
 REPO = Path(__file__).resolve().parents[1]
 FLEX = REPO / "aircraft" / "flex737"
@@ -330,7 +330,7 @@ def test_mach_interpolated_rom_is_consistent():
     with the structure's S, K; displacement rows select states); the p-transform fields it
     cannot have are None. The former construction (replace(r0, A=...)) kept r0's T_hat,
     A_hat: ||T A_hat T^-1 - A|| / ||A|| was 3.5e-3."""
-    from aeroelastic_jsbsim.aircraft import load_aircraft_dir, rom_at
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir, rom_at
 
     mach, velocity = 0.65, 0.65 * A_20KFT
     rom, _, note = rom_at(load_aircraft_dir(FLEX), mach, RHO_20KFT, velocity)

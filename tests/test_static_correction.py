@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim.aero import Aerodynamics
-from aeroelastic_jsbsim.examples import HODGES_PIERCE, strip_aircraft, typical_section
-from aeroelastic_jsbsim.freqresp import direct_outputs, rom_response
-from aeroelastic_jsbsim.increments import dynamic_increments
-from aeroelastic_jsbsim.ptransform import build_rom
-from aeroelastic_jsbsim.static_correction import correct_static, static_solution
-from aeroelastic_jsbsim.theodorsen import section_gaf
+from aeroelastic_jsbsim.method.aero import Aerodynamics
+from aeroelastic_jsbsim.method.freqresp import direct_outputs, rom_response
+from aeroelastic_jsbsim.method.increments import dynamic_increments
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.static_correction import correct_static, static_solution
+from aeroelastic_jsbsim.sources.examples import HODGES_PIERCE, strip_aircraft, typical_section
+from aeroelastic_jsbsim.sources.theodorsen import section_gaf
 
 S = HODGES_PIERCE
 OUTS = ["plunge", "pitch"]
@@ -167,7 +167,7 @@ def test_flex737_resonances_keep_their_accuracy():
     assert np.max(err) < 0.05
     assert np.max(err - err_plain) < 0.002
     # the elastic quasi-static deflection is the inertia-relieved solution
-    from aeroelastic_jsbsim.static_correction import rom_static_response
+    from aeroelastic_jsbsim.method.static_correction import rom_static_response
 
     exact = static_solution(m, Aerodynamics(m), rho, u)[:, 0]
     zE = rom_static_response(plain)[:, 0]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.special import exp1
 
-from aeroelastic_jsbsim.theodorsen import (
+from aeroelastic_jsbsim.sources.theodorsen import (
     flap_functions,
     sears_function,
     section_gaf,

@@ -1,0 +1,291 @@
+"""CS-25 gust loads with the flexible aircraft in JSBSim: discrete gust sweep, turbulence statistics.
+
+The tuned discrete gust sweep of CS-25.341(a) and the statistics of continuous turbulence
+(CS-25.341(b)).
+
+``docs/method.md §11``. The design weights come from the aircraft TOML's ``[certification]``
+table (:func:`certification_from_config`); U_ds = U_ref F_g (H / 350)^(1/6) in EAS from
+:mod:`gust_fields`, turned into TAS at the case altitude (:func:`units.eas_to_tas_fps`). Each
+case is a manoeuvre with the gust fed from Python (:mod:`gust_feed`: JSBSim at the gust
+reference point, every ROM gust input at its own delay), run on all cores by
+:func:`batch.run_batch`. The peak increments from the 1 g trim of each output, per gradient
+H, give the critical H of each output (:func:`peak_table`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
+from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult, run_maneuver
+from aeroelastic_jsbsim.gusts.fields import design_gust_velocity_eas_fps, flight_profile_alleviation
+
+DEFAULT_GRADIENTS_FT = (30.0, 50.0, 75.0, 100.0, 130.0, 170.0, 210.0, 250.0, 300.0, 350.0)
+"""Gust gradients H (ft) of the default sweep: 10 values from 30 to 350 ft (CS-25.341(a)(3))."""
+
+GUST_START_S = 0.5
+"""Time (s) at which the gust front reaches the gust reference point."""
+
+SETTLE_S = 2.5
+"""Time (s) run after the gust has passed the reference point (the short-period response)."""
+
+
+@dataclass(frozen=True)
+class CertificationWeights:
+    """The ``[certification]`` table: design weights (lb), Z_mo (ft) and their source."""
+
+    mtow_lb: float
+    mlw_lb: float
+    mzfw_lb: float
+    zmo_ft: float
+    source: str = ""
+
+    def alleviation(self, altitude_ft: float) -> float:
+        """F_g at ``altitude_ft`` (:func:`gust_fields.flight_profile_alleviation`)."""
+        return flight_profile_alleviation(self.mtow_lb, self.mlw_lb, self.mzfw_lb, self.zmo_ft, altitude_ft)
+
+
+def certification_from_config(config: AircraftConfig) -> CertificationWeights:
+    """The aircraft TOML's ``[certification]`` table.
+
+    Keys ``mtow_lb``, ``mlw_lb``, ``mzfw_lb`` (lb), ``zmo_ft`` (ft) and ``source`` (text).
+
+    Raises
+    ------
+    AircraftConfigError
+        Naming the TOML and the key: the table or a key missing, or a value out of range.
+    """
+    tab = config.raw.get("certification")
+    where = f"{config.folder.name}'s TOML [certification]"
+    if not isinstance(tab, dict):
+        raise AircraftConfigError(
+            f"{config.folder.name}'s TOML has no [certification] table (mtow_lb, mlw_lb, mzfw_lb, zmo_ft): "
+            "gust loads need the design weights for F_g"
+        )
+    vals = {}
+    for key in ("mtow_lb", "mlw_lb", "mzfw_lb", "zmo_ft"):
+        v = tab.get(key)
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+            raise AircraftConfigError(f"{where}: {key} must be a positive number, got {v!r}")
+        vals[key] = float(v)
+    for key in ("mlw_lb", "mzfw_lb"):
+        if vals[key] > vals["mtow_lb"]:
+            raise AircraftConfigError(f"{where}: {key} = {vals[key]:g} exceeds mtow_lb = {vals['mtow_lb']:g}")
+    return CertificationWeights(**vals, source=str(tab.get("source", "")))
+
+
+def design_gust_tas_fps(
+    weights: CertificationWeights, gradient_ft: float, altitude_ft: float, at_vd: bool = False
+) -> float:
+    """U_ds in TAS (ft/s) at ``altitude_ft`` for gradient H (CS-25.341(a)(5), ISA density)."""
+    eas = design_gust_velocity_eas_fps(gradient_ft, altitude_ft, weights.alleviation(altitude_ft), at_vd)
+    return units.eas_to_tas_fps(eas, altitude_ft)
+
+
+def estimated_tas_fps(altitude_ft: float, mach: float | None, kcas: float | None) -> float:
+    """True airspeed (ft/s, ISA) of the trim, for the run length only (EAS taken for CAS)."""
+    sigma = units.isa_density_ratio(altitude_ft)
+    if kcas is not None:
+        return kcas * units.FPS_PER_KT / math.sqrt(sigma)
+    t_r = 518.67 - 0.00356616 * min(altitude_ft, units.ISA_TROPOPAUSE_FT)
+    return float(mach) * math.sqrt(1.4 * 1716.49 * t_r)
+
+
+def gust_cases(
+    config: AircraftConfig,
+    out_dir: str | Path,
+    altitude_ft: float = 20000.0,
+    mach: float | None = None,
+    kcas: float | None = None,
+    gradients_ft=DEFAULT_GRADIENTS_FT,
+    at_vd: bool = False,
+    rigid: bool = False,
+) -> list[tuple[str, ManeuverCase]]:
+    """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case).
+
+    Returns
+    -------
+    list of (name, ManeuverCase)
+        Vertical 1-cosine gusts of U_ds (TAS) fed from Python, no control input, the front
+        at the reference point at :data:`GUST_START_S`, run to :data:`SETTLE_S` after it passed;
+        with the section loads (``loads``) when the model has monitor stations (US units).
+    """
+    if mach is None and kcas is None:
+        mach = 0.6
+    hs = [float(h) for h in gradients_ft]
+    bad = [h for h in hs if not 30.0 <= h <= 350.0]
+    if bad or not hs:
+        raise ValueError(f"gradients_ft must be between 30 and 350 ft (CS-25.341(a)), got {bad or hs}")
+    from aeroelastic_jsbsim.model.modal import load_model
+
+    w = certification_from_config(config)
+    v = estimated_tas_fps(altitude_ft, mach, kcas)
+    m0 = load_model(config.models[0][1])
+    loads = bool(m0.n_monitors and config.stations_in and m0.units == "US")
+    out = []
+    for h in hs:
+        u_ds = design_gust_tas_fps(w, h, altitude_ft, at_vd)
+        for sense, sign in (("up", 1.0), ("down", -1.0)):
+            name = f"H{h:03.0f}_{sense}"
+            out.append(
+                (
+                    name,
+                    ManeuverCase(
+                        aircraft_dir=str(config.folder),
+                        altitude_ft=altitude_ft,
+                        mach=None if kcas is not None else mach,
+                        kcas=kcas,
+                        inputs=[],
+                        duration_s=GUST_START_S + 2.0 * h / v + SETTLE_S,
+                        rigid=rigid,
+                        gust_fps=sign * u_ds,
+                        gust_length_ft=h,
+                        gust_start_s=GUST_START_S,
+                        gust_feed=True,
+                        csv=str(Path(out_dir) / f"{name}.csv"),
+                        loads=loads,
+                    ),
+                )
+            )
+    return out
+
+
+def load_columns(result_columns, config: AircraftConfig) -> list[str]:
+    """The outputs whose peaks are tabulated.
+
+    The n_z of the ``[outputs]`` load-factor stations, the vertical acceleration of every
+    other station, the Fz and My increments, and (runs with section loads) the bending
+    moment of every monitor station (``<monitor>_bending_lbft``).
+    """
+    cols = [f"nz_{s}_g" for s in config.load_factor_stations]
+    cols += [f"az_{s}_ft_s2" for s in config.stations_in if s not in config.load_factor_stations]
+    cols += ["fz_increment_lbf", "my_increment_lbft"]
+    cols += [c for c in result_columns if c.endswith("_bending_lbft")]
+    return [c for c in cols if c in result_columns]
+
+
+def gust_case_runner(case: ManeuverCase) -> dict:
+    """One gust case on a batch worker: run it, write its CSV, return its extreme increments.
+
+    Peaks: the signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output minus
+    its first (trimmed) row.
+    """
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+
+    res = run_maneuver(case)
+    cols = load_columns(res.columns, load_aircraft_dir(case.aircraft_dir))
+    peaks = {}
+    for c in cols:
+        d = res.column(c) - res.column(c)[0]
+        peaks[f"{c}_max"] = float(d.max())
+        peaks[f"{c}_min"] = float(d.min())
+    return {
+        "trim": {"alpha_deg": math.degrees(res.trim.alpha_rad), "mach": res.trim.mach},
+        "peaks": peaks,
+        "warnings": list(res.warnings),
+    }
+
+
+@dataclass(frozen=True)
+class PeakTable:
+    """Peak |increment| per gradient and output.
+
+    ``peaks[i, j]`` for ``gradients_ft[i]``, ``outputs[j]``: the larger of the up and down
+    gusts; ``case[i][j]`` names that case.
+    """
+
+    gradients_ft: tuple[float, ...]
+    outputs: tuple[str, ...]
+    peaks: np.ndarray
+    case: tuple[tuple[str, ...], ...]
+
+    def critical(self) -> dict[str, tuple[float, float, str]]:
+        """Output -> (critical H (ft), its peak |increment|, the case).
+
+        H is nan (and the case '') for an output that never moves (a rigid sweep's increments).
+        """
+        out = {}
+        for j, c in enumerate(self.outputs):
+            i = int(np.argmax(self.peaks[:, j]))
+            if self.peaks[i, j] == 0.0:
+                out[c] = (float("nan"), 0.0, "")
+            else:
+                out[c] = (self.gradients_ft[i], float(self.peaks[i, j]), self.case[i][j])
+        return out
+
+    def write_csv(self, path: str | Path) -> Path:
+        """The table (one row per H, then one ``critical_H_ft`` row)."""
+        p = Path(path)
+        with p.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["gradient_ft", *[f"d{c}" for c in self.outputs]])
+            for h, row in zip(self.gradients_ft, self.peaks, strict=True):
+                w.writerow([f"{h:g}", *[f"{v:.6g}" for v in row]])
+            crit = self.critical()
+            w.writerow(["critical_H_ft", *[f"{crit[c][0]:g}" for c in self.outputs]])
+        return p
+
+
+def peak_table(results, cases) -> PeakTable:
+    """The :class:`PeakTable` of a finished sweep.
+
+    From ``batch.BatchReport.results`` and the cases of :func:`gust_cases`; a failed case
+    raises, naming it.
+    """
+    by_name = {r.case: r for r in results}
+    failed = [r.case for r in results if r.status not in ("ok", "skipped")]
+    if failed:
+        raise RuntimeError(f"gust cases {failed} did not finish: no peak table")
+    hs = sorted({c.gust_length_ft for _, c in cases})
+    outputs = sorted(
+        {k[:-4] for r in results for k in r.peaks if k.endswith("_max")},
+        key=lambda c: (not c.startswith("nz_"), not c.startswith("az_"), c),
+    )
+    peaks = np.zeros((len(hs), len(outputs)))
+    names = [["" for _ in outputs] for _ in hs]
+    for name, c in cases:
+        i = hs.index(c.gust_length_ft)
+        pk = by_name[name].peaks
+        for j, o in enumerate(outputs):
+            v = max(abs(pk.get(f"{o}_max", 0.0)), abs(pk.get(f"{o}_min", 0.0)))
+            if v > peaks[i, j]:
+                peaks[i, j], names[i][j] = v, name
+    return PeakTable(tuple(hs), tuple(outputs), peaks, tuple(tuple(n) for n in names))
+
+
+def psd_welch(x: np.ndarray, dt_s: float, segment_s: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided PSD per Hz of a record (Welch, Hann window, half overlap, mean removed).
+
+    Returns (f_hz, G) with sum(G) df = var(x) (to the window's leakage).
+    """
+    from scipy.signal import welch
+
+    x = np.asarray(x, float)
+    n = min(x.size, max(16, int(round(segment_s / dt_s))))
+    return welch(x - x.mean(), fs=1.0 / dt_s, nperseg=n, detrend="constant")
+
+
+def turbulence_statistics(result: ManeuverResult, sigma_w_fps: float, skip_s: float = 2.0) -> dict:
+    """Standard deviation and A-bar = sigma_out / sigma_w of each output of a turbulence run.
+
+    Outputs: the n_z, a_z and increment columns; the first ``skip_s`` s are left out; A-bar
+    per ft/s of gust RMS.
+    """
+    t = result.column("time_s")
+    keep = t >= t[0] + skip_s
+    cols = [
+        c
+        for c in result.columns
+        if c.startswith(("nz_", "az_")) or c.endswith("_increment_lbf") or c.endswith("_increment_lbft")
+    ]
+    out = {}
+    for c in cols:
+        s = float(np.std(result.column(c)[keep]))
+        out[c] = {"sigma": s, "a_bar": s / float(sigma_w_fps)}
+    return out

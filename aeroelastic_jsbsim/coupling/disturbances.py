@@ -1,0 +1,157 @@
+"""Disturbances and inputs: surface input signals and their parser, 1-cosine gusts, turbulence."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
+
+INPUT_KINDS = ("step", "pulse", "doublet", "sweep")
+
+
+@dataclass(frozen=True)
+class InputSignal:
+    """A surface input (deg of the JSBSim surface position, its sign convention).
+
+    kind: 'step' (amplitude from ``start_s``), 'pulse' (for ``duration_s``), 'doublet'
+    (+amplitude for period/2, then -amplitude for period/2), 'sweep' (linear chirp from
+    ``f0_hz`` to ``f1_hz`` over ``duration_s``). Edges are ramps of ``ramp_s`` (finite rate,
+    as an actuator; 0 for ideal steps).
+    """
+
+    channel: str = "elevator"
+    kind: str = "doublet"
+    amplitude_deg: float = 2.0
+    start_s: float = 2.5
+    period_s: float = 5.0
+    duration_s: float = 1.0
+    f0_hz: float = 0.1
+    f1_hz: float = 5.0
+    ramp_s: float = 0.05
+
+    def _edge(self, t: float) -> float:  # 0 before 0, 1 after ramp
+        if t <= 0.0:
+            return 0.0
+        return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else t / self.ramp_s
+
+    def value_deg(self, t: float) -> float:
+        a, t0 = self.amplitude_deg, self.start_s
+        e = self._edge
+        if self.kind == "step":
+            return a * e(t - t0)
+        if self.kind == "pulse":
+            return a * (e(t - t0) - e(t - t0 - self.duration_s))
+        if self.kind == "doublet":
+            h = 0.5 * self.period_s
+            return a * (e(t - t0) - 2.0 * e(t - t0 - h) + e(t - t0 - 2 * h))
+        if self.kind == "sweep":
+            tau = t - t0
+            if tau < 0 or tau > self.duration_s:
+                return 0.0
+            k = (self.f1_hz - self.f0_hz) / self.duration_s
+            return a * math.sin(2 * math.pi * (self.f0_hz * tau + 0.5 * k * tau * tau))
+        raise ValueError(f"unknown input kind {self.kind!r}")
+
+
+INPUT_LIMITS = {  # option: (lowest, strictly above it?) - every value must be finite
+    "amplitude_deg": (None, False),
+    "start_s": (0.0, False),
+    "period_s": (0.0, True),
+    "duration_s": (0.0, True),
+    "f0_hz": (0.0, False),
+    "f1_hz": (0.0, True),
+    "ramp_s": (0.0, False),
+}
+"""Ranges of the input options (deg, s, Hz), checked by :func:`parse_input`."""
+
+
+def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal:
+    """An input signal from ``CHANNEL-KIND[:key=value,...]``.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``elevator-doublet:amplitude_deg=2,period_s=5``; keys are the fields of
+        :class:`InputSignal` (deg, s, Hz).
+    channels : iterable of str, optional
+        The aircraft's control names (its ``[controls]``); when given, CHANNEL must be one.
+        Otherwise the simulation checks the channel when the inputs are set.
+
+    Returns
+    -------
+    InputSignal
+
+    Raises
+    ------
+    ValueError
+        Naming the spec and the option: an unknown channel, kind or option, a value that
+        is not a number, or one out of :data:`INPUT_LIMITS`.
+
+    Example
+    -------
+    >>> parse_input("aileron-step:amplitude_deg=-1,start_s=0.5").amplitude_deg
+    -1.0
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"bad input {text!r}: expected a string CHANNEL-KIND[:key=value,...]")
+    head, _, opts = text.partition(":")
+    chan, _, kind = head.partition("-")
+    known = None if channels is None else sorted(channels)
+    if not chan or kind not in INPUT_KINDS or (known is not None and chan not in known):
+        expect = f"CHANNEL in {known}" if known is not None else "CHANNEL a control of the aircraft"
+        raise ValueError(
+            f"bad input {text!r}: expected CHANNEL-KIND with {expect} and KIND step, pulse, doublet or sweep"
+        )
+    kw: dict[str, float] = {}
+    names = {f.name for f in dataclasses.fields(InputSignal)} - {"channel", "kind"}
+    for item in filter(None, opts.split(",")):
+        k, eq, v = item.partition("=")
+        if k not in names:
+            raise ValueError(f"bad input option {k!r} in {text!r}; expected one of {sorted(names)}")
+        try:
+            x = float(v)
+        except ValueError:
+            got = "no value" if not v.strip() else repr(v)
+            raise ValueError(f"bad input {text!r}: {k} needs a number, got {got}") from None
+        lo, strict = INPUT_LIMITS[k]
+        if not math.isfinite(x) or (lo is not None and (x <= lo if strict else x < lo)):
+            rule = "finite" if lo is None else f"{'>' if strict else '>='} {lo:g}"
+            raise ValueError(f"bad input {text!r}: {k} = {v} must be {rule}")
+        if k in kw:
+            raise ValueError(f"bad input {text!r}: {k} given twice")
+        kw[k] = x
+    return InputSignal(channel=chan, kind=kind, **kw)
+
+
+def set_turbulence(link: JSBSimLink, severity: int, windspeed_20ft_kt: float = 30.0, seed: int = 1) -> None:
+    """JSBSim's MIL-F-8785C Dryden turbulence (``atmosphere/turb-type`` 3), seeded.
+    ``severity`` 1..7 (JSBSim's probability-of-exceedance table), wind at 20 ft (kt).
+    """
+    f = link.fdm
+    f["atmosphere/randomseed"] = int(seed)
+    f["atmosphere/turb-type"] = 3
+    f["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = windspeed_20ft_kt * units.FPS_PER_KT
+    f["atmosphere/turbulence/milspec/severity"] = int(severity)
+
+
+def start_cosine_gust(
+    link: JSBSimLink, amplitude_fps: float, length_ft: float, vtrue_fps: float, vertical: bool = True
+) -> None:
+    """JSBSim's 1-cosine gust of gradient length ``length_ft`` (ramp up over H, down over H:
+    full length 2 H), upward (or to the right), local frame, starting now.
+    """
+    f = link.fdm
+    h_s = length_ft / vtrue_fps
+    f["atmosphere/cosine-gust/startup-duration-sec"] = h_s
+    f["atmosphere/cosine-gust/steady-duration-sec"] = 0.0
+    f["atmosphere/cosine-gust/end-duration-sec"] = h_s
+    f["atmosphere/cosine-gust/magnitude-ft_sec"] = amplitude_fps
+    f["atmosphere/cosine-gust/frame"] = 3  # local NED
+    f["atmosphere/cosine-gust/X-velocity-ft_sec"] = 0.0
+    f["atmosphere/cosine-gust/Y-velocity-ft_sec"] = 0.0 if vertical else 1.0
+    f["atmosphere/cosine-gust/Z-velocity-ft_sec"] = -1.0 if vertical else 0.0
+    f["atmosphere/cosine-gust/start"] = 1

@@ -1,0 +1,214 @@
+"""Time histories: the CSV log (never looks complete when a run fails) and the history columns."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.outputs import SafeOutput
+
+
+class CsvLog:
+    """CSV time history written as it goes to ``path + '.partial'``.
+
+    Renamed to ``path`` by :meth:`finish` only (:class:`outputs.SafeOutput`): a failed run
+    never leaves a file that looks complete (the partial file stays, flushed, ending with a
+    ``# FAILED: ...`` line). Only a regular file is ever replaced at ``path``; ``-`` writes
+    to stdout.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The CSV file, or ``-`` for standard output.
+    columns : sequence of str
+        The header (names carry their units, e.g. ``altitude_ft``).
+    flush_every : int
+        Flush the partial file every this many rows.
+
+    Raises
+    ------
+    outputs.OutputPathError
+        When ``path`` cannot be written as a regular file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     log = CsvLog(pathlib.Path(d) / "run.csv", ["time_s", "altitude_ft"])
+    ...     log.row([0.0, 10000.0])
+    ...     print(log.finish().read_text(), end="")
+    time_s,altitude_ft
+    0,10000
+    """
+
+    def __init__(self, path: str | os.PathLike, columns: Sequence[str], flush_every: int = 120):
+        self._out = SafeOutput(path, allow_stdout=True)
+        self.path = self._out.path
+        self.partial = self._out.partial
+        self._f = self._out
+        self._f.write(",".join(columns) + "\n")
+        self._n = 0
+        self.flush_every = flush_every
+
+    def row(self, values: Sequence[float]) -> None:
+        """Append one row.
+
+        Parameters
+        ----------
+        values : sequence of float
+            One value per column, in the columns' units (written with 9 significant digits).
+        """
+        self._f.write(",".join(f"{v:.9g}" for v in values) + "\n")
+        self._n += 1
+        if self._n % self.flush_every == 0:
+            self._f.flush()
+
+    def fail(self, message: str) -> None:
+        """End the partial file with ``# FAILED: message``; it keeps its partial name.
+
+        Parameters
+        ----------
+        message : str
+            Why the run failed (its first line is written).
+        """
+        self._out.fail(message)
+
+    def finish(self) -> Path | None:
+        """Rename the complete file into place.
+
+        Returns
+        -------
+        Path or None
+            The file's path (None for standard output).
+        """
+        return self._out.commit()
+
+
+def elastic_columns(elastic_labels: Sequence[str]) -> list[str]:
+    """CSV column names of elastic coordinates: ``<label>_ft`` (model units, ft).
+
+    Parameters
+    ----------
+    elastic_labels : sequence of str
+        The elastic mode labels.
+
+    Returns
+    -------
+    list of str
+        One column name per label.
+
+    Examples
+    --------
+    >>> elastic_columns(["e1", "e2"])
+    ['e1_ft', 'e2_ft']
+    """
+    return [f"{lab}_ft" for lab in elastic_labels]
+
+
+def history_columns(
+    sim: FlexibleSimulation, n_modes: int | None = 4
+) -> tuple[list[str], Callable[[], list[float]]]:
+    """CSV columns (units in the names) and a function returning one row.
+
+    Columns: time, altitude, true airspeed, alpha, theta, phi, body rates q, p, r (deg/s),
+    each control of the aircraft folder's ``[controls]`` (``<name>_deg``: its JSBSim position
+    property, rad, in deg), ``nz_<station>_g`` and ``az_<station>_ft_s2`` for every station,
+    the first ``n_modes`` elastic coordinates (None: all; :func:`elastic_columns`), the
+    injected increments ``fz_increment_lbf``, ``my_increment_lbft`` and ``coupled``.
+
+    Axes and signs (README "CSV columns"): angles, rates, surface positions and ``az_*``
+    (station specific force, ft/s^2) are JSBSim's (body x forward, y starboard, z down:
+    ``az`` is about -32.2 in level flight); ``nz_*`` is the load factor, positive up (1 g
+    level); the elastic coordinates are the modal amplitudes in the model's units and axes
+    (paper axes, Z up); the increments are the ROM's force and pitching moment applied to
+    JSBSim in body axes (Fz positive down, My positive nose up); ``coupled`` is 1 once the
+    elastic increments act (0: rigid, e.g. a ground phase). With the gust fed from Python
+    (``sim.gust_feed``) two more columns: ``gust_up_fps`` and ``gust_east_fps``, the wind
+    JSBSim applies (``atmosphere/total-wind-*``, ft/s; up and east in the local frame).
+    With section loads (``sim.loads_on``) last ``<monitor>_shear_lbf``,
+    ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` per monitor (monitor axes, 1 g trim
+    loads plus increments, :mod:`loop_loads`). docs/method.md §9.
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        The simulation (its JSBSim link, aircraft folder and ROM state).
+    n_modes : int or None
+        How many elastic coordinates to log (None: all).
+
+    Returns
+    -------
+    columns : list of str
+        The column names.
+    row : callable
+        ``row()`` -> list of float, the current values in the columns' order and units.
+    """
+    f = sim.link.fdm
+    st = list(sim.config.stations_in)
+    controls = sim.config.controls
+    cols = [
+        "time_s",
+        "altitude_ft",
+        "vtrue_fps",
+        "alpha_deg",
+        "theta_deg",
+        "phi_deg",
+        "q_deg_s",
+        "p_deg_s",
+        "r_deg_s",
+    ]
+    cols += [f"{name}_deg" for name in controls]
+    cols += [f"nz_{s}_g" for s in st]
+    cols += [f"az_{s}_ft_s2" for s in st]
+    labels = sim.elastic_labels[:n_modes] if n_modes is not None else list(sim.elastic_labels)
+    cols += elastic_columns(labels)
+    cols += ["fz_increment_lbf", "my_increment_lbft", "coupled"]
+    fed = bool(getattr(sim, "gust_feed", False))
+    if fed:
+        cols += ["gust_up_fps", "gust_east_fps"]
+    loads_on = bool(getattr(sim, "loads_on", False))
+    if loads_on:
+        from aeroelastic_jsbsim.gusts.loads import load_output_names
+
+        cols += list(load_output_names(sim.model))
+    nodes = [
+        sim.link.node(p).get_double_value
+        for p in (
+            "position/h-sl-ft",
+            "velocities/vt-fps",
+            "aero/alpha-deg",
+            "attitude/theta-deg",
+            "attitude/phi-deg",
+            "velocities/q-rad_sec",
+            "velocities/p-rad_sec",
+            "velocities/r-rad_sec",
+            "forces/fbz-external-lbs",
+            "moments/m-external-lbsft",
+        )
+    ]
+    gust_nodes = (
+        [sim.link.node(f"atmosphere/total-wind-{a}-fps").get_double_value for a in ("down", "east")]
+        if fed
+        else []
+    )
+    surfaces = [sim.link.node(c.prop).get_double_value for c in controls.values()]
+    d = units.DEG_PER_RAD
+
+    def row() -> list[float]:
+        v = [g() for g in nodes]
+        acc = sim.station_accel
+        return (
+            [f.get_sim_time(), v[0], v[1], v[2], v[3], v[4], v[5] * d, v[6] * d, v[7] * d]
+            + [g() * d for g in surfaces]
+            + list(sim.station_nz)
+            + list(acc[:, 2])
+            + list(sim.q[: len(labels)])
+            + [v[8], v[9], 1.0 if sim.coupled and not sim.rigid else 0.0]
+            + ([-gust_nodes[0](), gust_nodes[1]()] if fed else [])
+            + (sim.loads.reshape(-1).tolist() if loads_on else [])
+        )
+
+    return cols, row

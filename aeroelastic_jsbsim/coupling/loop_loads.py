@@ -1,0 +1,247 @@
+"""Section loads at the monitor stations in the coupled JSBSim loop (docs/method.md §12).
+
+The load of monitor m is the 1 g trim load (:func:`loads.trim_loads` at the trim density and
+airspeed, flexible unless the run is rigid) plus an increment that is linear in the
+coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
+:func:`loads.add_load_outputs`:
+
+- inertia of the rigid motion: ``-M_L[rigid] a_rigid``, with a_rigid (default, 'rom') the
+  body-axis ROM's rigid accelerations at the state JSBSim flies (u_dot, v_dot - U r,
+  w_dot + U q, p_dot, q_dot, r_dot for f, g, h, phi, theta, psi, docs/method.md §5), so that
+  the increments are in equilibrium with the model's aerodynamics that the other terms use;
+  or ('jsbsim', and always in rigid runs) JSBSim's own specific force at the CG
+  (``forces/fb{x,y,z}-total-lbs`` / m, minus trim) and angular accelerations
+  (``accelerations/{p,q,r}dot-rad_sec2``, minus trim), body to structural (paper) axes. The
+  two differ by the difference between JSBSim's rigid aerodynamics and the model's;
+- inertia of the elastic motion: ``-M_L[elastic] eps_ddot`` with eps_ddot the body-axis
+  ROM's elastic accelerations (the rows the station accelerations use);
+- aerodynamics of the elastic motion: for each root, the first-order fit of the load GAF at
+  that root's fit frequency applied to the root's part of the ROM state (as
+  :func:`loads.add_load_outputs` does; quasi-steady, k -> 0, for a ROM without ``T_hat``);
+- aerodynamics of the rigid motion: quasi-steady, ``qbar (b / U) I1_L`` on the body rates
+  (u v w p q r for f g h phi theta psi; the steady columns of the angles cancel against the
+  climb they cause, docs/method.md §5);
+- controls: quasi-steady ``qbar (R0_Lc delta + (b / U) I1_Lc delta_dot)`` (rigid runs, whose
+  frame keeps no input history: without the rate term);
+- gusts: on the force path the direct load of the gust field, exact (FFT with the monitor
+  zone GAF ``monitor_gust_zone_gaf`` and the zone delays, :func:`gust_response.zone_force_history`),
+  added at each evaluation from a table; on the column path quasi-steady with
+  ``monitor_gust_gaf``.
+
+Not included: the unsteady lag of the rigid motion's aerodynamic load (JSBSim's own
+aerodynamics carry the rigid aircraft; its distribution over the span is taken
+quasi-steady), the rotation inertia of the control surfaces about their hinges, the
+w x (w x r) terms of the rigid motion, and the static correction of the elastic
+aerodynamics (docs/method.md §10).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.gusts.loads import load_output_names, trim_loads
+from aeroelastic_jsbsim.method.aero import GafTable
+from aeroelastic_jsbsim.method.body_axes import RATE_NAME
+from aeroelastic_jsbsim.model.modal import RIGID_LABELS, ModalModel
+
+LOAD_PROPERTY_SUFFIX = ("shear-lbf", "bending-lbft", "torque-lbft")
+"""JSBSim property names under ``aeroelastic/loads/<monitor>/``, in LOAD_COMPONENTS order."""
+
+
+def _low_k(model: ModalModel, gaf: np.ndarray):
+    nk = model.n_load_k
+    return GafTable(model.load_k, np.asarray(gaf).reshape(nk, 3 * model.n_monitors, -1)).lowk
+
+
+def loop_load_map(
+    model: ModalModel,
+    rom,
+    increments,
+    coupler,
+    density: float,
+    velocity: float,
+    trim_readings: np.ndarray,
+    rigid: bool = False,
+    rigid_inertia: str = "rom",
+) -> np.ndarray:
+    """Rows (3 nm, n_vec) on the coupler's frame vector: the monitor loads (module docstring).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model the ROM was built from (with monitors; US units).
+    rom : ReducedOrderModel
+        The body-axis ROM of the coupled run.
+    increments : IncrementSystem
+        Its dynamic increments (``r_idx``, ``d_idx``).
+    coupler : Coupler
+        Built with stations (its ``maps`` carry eps_ddot and the force readings).
+    density, velocity : float
+        Trim density (slug/ft^3) and true airspeed (ft/s).
+    trim_readings : (6,) float
+        ``forces/fb{x,y,z}-total-lbs`` and ``accelerations/{p,q,r}dot-rad_sec2`` at trim.
+    rigid : bool
+        Rigid trim loads and no elastic terms (the rigid inertia then JSBSim's).
+    rigid_inertia : str
+        'rom' (default): the inertia of the rigid motion from the body-axis ROM's rigid
+        accelerations at the state JSBSim flies (the loads in equilibrium with the model's
+        aerodynamics); 'jsbsim': from JSBSim's specific force and angular accelerations.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3 nm, n_vec)
+        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order, monitor axes.
+    """
+    if not model.n_monitors:
+        raise ValueError(f"{model.source}: the model has no monitor stations (monitor_names)")
+    if model.units != "US":
+        raise ValueError(f"{model.source}: loads in the JSBSim loop need a US-unit model")
+    maps = coupler.maps
+    if "eps_dd" not in maps:
+        raise ValueError("loads in the loop need the coupler's stations (accelerations)")
+    n = model.n_modes
+    nl = 3 * model.n_monitors
+    nv = coupler.n_vec
+    qbar = 0.5 * density * velocity**2
+    b = model.ref_length
+    M_L = np.asarray(model.monitor_inertia).reshape(nl, n)
+    lowk = _low_k(model, model.monitor_gaf)
+    tl = trim_loads(model, density, velocity, units.G0_FTPS2, 1.0, flexible=not rigid)
+    out = np.zeros((nl, nv))
+    out[:, maps["one"]] = tl.loads.reshape(-1)
+    # rigid inertia: the ROM's rigid accelerations (paper axes), or JSBSim's specific force
+    # and angular acceleration (body -> paper axes)
+    labels = list(model.mode_labels)
+    m_slug = coupler.trim.mass_slug
+    of, oa = maps["force"], maps["ang_acc"]
+    t_pb = units.PAPER_TO_JSBSIM.T
+    names = list(rom.state_names)
+    Z = np.zeros((rom.n_states, nv))
+    Z[np.asarray(increments.r_idx, int)] = maps["z"]
+    Z[np.asarray(increments.d_idx, int)] = maps["x_d"]
+    if rigid_inertia not in ("rom", "jsbsim"):
+        raise ValueError(f"rigid_inertia must be 'rom' or 'jsbsim', not {rigid_inertia!r}")
+    if rigid:
+        rigid_inertia = "jsbsim"
+    if rigid_inertia == "rom":
+        from aeroelastic_jsbsim.coupling.coupler import input_columns
+
+        b0, b1, b2 = input_columns(rom.B, coupler.channels)
+        zdot = rom.A @ Z + b0 @ maps["s"] + b1 @ maps["sd"] + b2 @ maps["sdd"]
+        for lab in RIGID_LABELS:
+            if lab in labels and RATE_NAME[lab] in names:
+                acc = zdot[names.index(RATE_NAME[lab])]
+                if lab == "h" and "q" in names:
+                    acc = acc + velocity * Z[names.index("q")]
+                if lab == "g" and "r" in names:
+                    acc = acc - velocity * Z[names.index("r")]
+                out -= np.outer(M_L[:, labels.index(lab)], acc)
+    for k, lab in enumerate(RIGID_LABELS):
+        if lab not in labels or rigid_inertia == "rom":
+            continue
+        col = M_L[:, labels.index(lab)]
+        if k < 3:
+            rows, start, scale = t_pb[k], of, 1.0 / m_slug
+        else:
+            rows, start, scale = t_pb[k - 3], oa, 1.0
+        for a in range(3):
+            out[:, start + a] -= col * rows[a] * scale
+            out[:, maps["one"]] += col * rows[a] * scale * trim_readings[(0 if k < 3 else 3) + a]
+    # rigid aerodynamics, quasi-steady on the body rates (z_R, paper axes)
+    rigid_names = list(coupler.rigid_names)
+    z = maps["z"]
+    for lab in RIGID_LABELS:
+        if lab in labels and RATE_NAME[lab] in rigid_names:
+            j = labels.index(lab)
+            out += qbar * (b / velocity) * np.outer(lowk.I1[:, j], z[rigid_names.index(RATE_NAME[lab])])
+    # controls and (column path) gusts, quasi-steady
+    lc = _low_k(model, model.monitor_control_gaf)
+    lg = _low_k(model, model.monitor_gust_gaf)
+    for k, ch in enumerate(coupler.channels):
+        if ch.kind == "control" and ch.name in model.control_names:
+            j, lk = model.control_names.index(ch.name), lc
+        elif ch.kind == "gust" and ch.name.removeprefix("gust_") in model.gust_names:
+            j, lk = model.gust_names.index(ch.name.removeprefix("gust_")), lg
+        else:
+            continue
+        out += qbar * np.outer(lk.R0[:, j], maps["s"][k])
+        if not rigid:  # a rigid run keeps no input history: no backward-difference rate
+            out += qbar * (b / velocity) * np.outer(lk.I1[:, j], maps["sd"][k])
+    if rigid:
+        return out
+    el = np.asarray(model.elastic_indices, int)
+    out -= M_L[:, el] @ maps["eps_dd"]
+    # elastic aerodynamics: each root's first-order fit on its part of the ROM state
+    el_labels = [labels[i] for i in el]
+    rate_rows = [names.index(f"{lab}_rate") for lab in el_labels]
+    disp_rows = [names.index(lab) for lab in el_labels]
+    tab = GafTable(model.load_k, np.asarray(model.monitor_gaf).reshape(model.n_load_k, nl, n))
+    if rom.T_hat is None or rom.fit_omegas is None or rom.block_sizes is None:
+        groups = [(0.0, np.eye(rom.n_states))]
+    else:
+        T, Tinv = rom.T_hat, np.linalg.inv(rom.T_hat)
+        starts = np.concatenate([[0], np.cumsum(rom.block_sizes)[:-1]]).astype(int)
+        omegas = np.asarray(rom.fit_omegas, float)
+        groups = []
+        for om in np.unique(omegas):
+            cols = np.concatenate(
+                [
+                    np.arange(c, c + s)
+                    for c, s, w in zip(starts, rom.block_sizes, omegas, strict=True)
+                    if w == om
+                ]
+            )
+            groups.append((float(om), np.real(T[:, cols] @ Tinv[cols, :])))
+    c_el = np.zeros((nl, rom.n_states))
+    for om, P in groups:
+        if om == 0.0:
+            alpha, beta = tab.lowk.R0, tab.lowk.I1 * (b / velocity)
+        else:
+            q = tab(om * b / velocity)
+            alpha, beta = q.real, q.imag / om
+        c_el += qbar * (beta[:, el] @ P[rate_rows] + alpha[:, el] @ P[disp_rows])
+    return out + c_el @ Z
+
+
+def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float):
+    """Direct aerodynamic loads of a vertical gust on the force path (docs/method.md §11-12).
+
+    The monitor zone GAF with the zone delays, by FFT (:func:`gust_response.zone_force_history`),
+    blended over the Mach table's models.
+
+    Parameters
+    ----------
+    models_weights : sequence of (ModalModel, float)
+        The Mach table's models (with gust zones and monitors) and their weights.
+    velocity : float
+        True airspeed U, ft/s.
+    w_ref : numpy.ndarray, shape (nt,)
+        Vertical gust (+Z up, ft/s) at the gust reference point at times i dt_s.
+    dt_s : float
+        Sample time, s.
+    qbar : float
+        Dynamic pressure, psf.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, 3 nm)
+        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order.
+    """
+    from aeroelastic_jsbsim.gusts.response import zone_force_history
+
+    out = None
+    for m, weight in models_weights:
+        fm = m.fine_model()
+        g = np.asarray(fm.monitor_gust_zone_gaf).reshape(fm.n_load_k, 3 * fm.n_monitors, -1)
+        f = zone_force_history(m, velocity, w_ref, dt_s, zone_gaf=g)[:, :, 0] * (qbar * weight)
+        out = f if out is None else out + f
+    return out
+
+
+__all__ = [
+    "LOAD_PROPERTY_SUFFIX",
+    "gust_load_history",
+    "load_output_names",
+    "loop_load_map",
+]

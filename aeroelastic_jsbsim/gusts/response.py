@@ -1,0 +1,494 @@
+"""Linear response to a vertical 1-cosine gust: the zoned ROM against the exact solution.
+
+docs/method.md §11, §12, §14. The gust is upward (+Z, paper axes), its front at the model's
+gust reference point x0 at ``start_s``; zone z meets it tau_z = (x_z - x0)/U later.
+
+Two ROM paths, both the p-transform ROM (mean-flight-path axes) of the model on its fine table
+(``ModalModel.fine_model``) with the monitor loads as output rows
+(:func:`aeroelastic_jsbsim.gusts.loads.add_load_outputs`), integrated exactly for inputs linear
+between samples (scipy.signal.lsim):
+
+- "convolution" (:func:`force_input_rom`, :func:`gust_force_histories`,
+  :func:`convolution_gust_response`): the gust is known in advance, so its generalized forces
+  qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U] and its direct aerodynamic loads are computed
+  exactly without states and fed to the ROM as generalized-force inputs; the ROM supplies the
+  motion-induced aerodynamics (each root's first-order fit, docs/method.md §4).
+- "zones" (:func:`zoned_rom`, :func:`rom_gust_response`): one gust input per zone
+  (``gust_<zone>``, ``gust_<zone>_rate``: w_g(t - tau_z)/U and its rate), each zone's GAF
+  referenced at its own leading edge, fitted to first order at each root's frequency (the
+  quasi-steady limit for the direct loads): causal and usable in a time loop, but the
+  first-order fit of a gust column at a root's frequency misrepresents the gust's own
+  frequencies (docs/method.md §11), so short gusts come out high.
+
+Exact (:func:`exact_gust_response`): the modal equations with the full Q(k) at every
+frequency of the padded record,
+
+    [-omega^2 mu + i omega gamma + kappa - qbar Q(k)] e = qbar sum_z Q_g,z(k) exp(-i omega tau_z) W(omega)/U,
+
+station accelerations -omega^2 Phi_s e, loads qbar [Q_L e + sum_z Q_Lg,z exp(-i omega tau_z) W/U]
++ omega^2 M_L e, then an inverse FFT (the rfft of the sampled gust at x0, zero-padded to
+``record_s`` so that the response has died out before it wraps around). The zones' delays are
+exact phases and the phase left inside each zone is in its GAF, so this is the per-box exact
+penetration phase at every tabulated k (sum_z Q_g,z exp(-i k (x_z - x0)/b) is the nose-
+referenced gust GAF to round-off). The GAF are interpolated in k (cubic spline) on the fine
+table; above its largest k they are extrapolated linearly and the input energy there is
+reported. As in the ROM, the k = 0 force of steady translations and roll (f, g, h, phi) is
+taken as zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeroelastic_jsbsim.gusts.fields import one_minus_cosine
+from aeroelastic_jsbsim.gusts.loads import add_load_outputs, load_output_names
+from aeroelastic_jsbsim.method.aero import GafTable
+from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
+from aeroelastic_jsbsim.method.ptransform import build_rom
+from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
+from aeroelastic_jsbsim.model.modal import ModalModel
+
+
+@dataclass(frozen=True)
+class GustCase:
+    """A vertical 1-cosine gust.
+
+    Gradient H and peak velocity W (model units), its front at the gust reference point at
+    start_s; sampled over duration_s at dt_s.
+    """
+
+    gradient: float
+    amplitude: float
+    duration_s: float = 3.0
+    dt_s: float = 0.002
+    start_s: float = 0.5
+
+    def __post_init__(self):
+        for name in ("gradient", "duration_s", "dt_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be positive and finite, got {v}")
+        if not np.isfinite(self.amplitude):
+            raise ValueError(f"amplitude must be finite, got {self.amplitude}")
+        if not (np.isfinite(self.start_s) and 0 <= self.start_s < self.duration_s):
+            raise ValueError(f"start_s must lie in [0, duration_s), got {self.start_s}")
+        if self.duration_s / self.dt_s < 4:
+            raise ValueError(
+                f"duration_s / dt_s must give at least 4 samples, got {self.duration_s / self.dt_s:g}"
+            )
+
+    @property
+    def time(self) -> np.ndarray:
+        """Time grid (s), 0 to duration_s in steps of dt_s."""
+        return np.arange(int(round(self.duration_s / self.dt_s)) + 1) * self.dt_s
+
+    def velocity_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
+        """Gust velocity w_g (model units) at time t at a point delay_s behind x0."""
+        return one_minus_cosine(
+            velocity * (np.asarray(t) - self.start_s - delay_s), self.gradient, self.amplitude
+        )
+
+    def rate_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
+        """D w_g / dt at time t (model units per second)."""
+        s = velocity * (np.asarray(t) - self.start_s - delay_s)
+        h = self.gradient
+        inside = (s >= 0) & (s <= 2 * h)
+        return np.where(inside, 0.5 * self.amplitude * np.pi * velocity / h * np.sin(np.pi * s / h), 0.0)
+
+
+@dataclass(frozen=True)
+class GustResponse:
+    """time (nt,) s; names; y (nt, n) model units; energy_above_table (exact only)."""
+
+    time: np.ndarray
+    names: tuple[str, ...]
+    y: np.ndarray
+    energy_above_table: float = 0.0
+
+    def output(self, name: str) -> np.ndarray:
+        """Time history of output ``name``; KeyError naming the outputs otherwise."""
+        try:
+            return self.y[:, self.names.index(name)]
+        except ValueError:
+            raise KeyError(f"no output named {name!r}; outputs are {', '.join(self.names)}") from None
+
+
+def _check_model(model: ModalModel) -> None:
+    if not model.n_gust_zones:
+        raise ValueError(f"{model.source}: the model has no gust zones (gust_zone_names)")
+
+
+def zone_delays(model: ModalModel, velocity: float) -> np.ndarray:
+    """tau_z = (x_z - x0) / U (s) of every zone."""
+    return (np.asarray(model.gust_zone_x) - model.gust_reference_x) / velocity
+
+
+def output_names(model: ModalModel) -> tuple[str, ...]:
+    """``<station>_acc_Z``, the elastic coordinates by label, then the monitor loads."""
+    el = tuple(model.mode_labels[i] for i in model.elastic_indices)
+    loads = load_output_names(model) if model.n_monitors else ()
+    return tuple(f"{s}_acc_Z" for s in model.station_names) + el + loads
+
+
+def zoned_model(model: ModalModel) -> ModalModel:
+    """The fine-table model whose gust inputs are the zones (vertical gust)."""
+    _check_model(model)
+    fine = model.fine_model()
+    return fine.replace(
+        gust_gaf=fine.gust_zone_gaf,
+        gust_names=fine.gust_zone_names,
+        monitor_gust_gaf=fine.monitor_gust_zone_gaf,
+    )
+
+
+def zoned_rom(
+    model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
+) -> ReducedOrderModel:
+    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs."""
+    zm = zoned_model(model)
+    rom = build_rom(zm, density, velocity, axes="mfp", interpolation=interpolation)
+    return add_load_outputs(rom, zm, interpolation) if zm.n_monitors else rom
+
+
+def rom_gust_response(
+    model: ModalModel, rom: ReducedOrderModel, case: GustCase, velocity: float, names=None
+) -> GustResponse:
+    """Time response of the zoned ROM: zone z driven by w_g(t - tau_z)/U and its rate."""
+    from scipy.signal import lsim
+
+    t = case.time
+    tau = zone_delays(model, velocity)
+    cols, sig = [], []
+    for z, zone in enumerate(model.gust_zone_names):
+        cols += [rom.input_names.index(f"gust_{zone}"), rom.input_names.index(f"gust_{zone}_rate")]
+        sig += [
+            case.velocity_at(t, velocity, tau[z]) / velocity,
+            case.rate_at(t, velocity, tau[z]) / velocity,
+        ]
+    names = output_names(model) if names is None else tuple(names)
+    rows = [rom.index(o, "output") for o in names]
+    _, y, _ = lsim((rom.A, rom.B[:, cols], rom.C[rows], rom.D[np.ix_(rows, cols)]), np.column_stack(sig), t)
+    return GustResponse(t, names, np.reshape(y, (t.size, len(rows))))
+
+
+def exact_gust_response(
+    model: ModalModel,
+    density: float,
+    velocity: float,
+    case: GustCase,
+    record_s: float | None = None,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+) -> GustResponse:
+    """The exact frequency-domain solution on the case's time grid (module docstring).
+
+    record_s : padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+    """
+    return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=False)
+
+
+def gust_force_histories(
+    model: ModalModel,
+    density: float,
+    velocity: float,
+    case: GustCase,
+    record_s: float | None = None,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+) -> GustResponse:
+    """The gust's own forces, exactly, by frequency-domain convolution (docs/method.md §11).
+
+    The generalized forces ``force_<label>`` = qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U]
+    of every mode, and the direct aerodynamic gust loads of the monitors (load output names),
+    on the case's time grid. No states: the gust is known in advance.
+    """
+    return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=True)
+
+
+def _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only):
+    _check_model(model)
+    fm = model.fine_model()
+    t = case.time
+    nt = t.size
+    dt = case.dt_s
+    rec = max(8 * case.duration_s, 60.0) if record_s is None else record_s
+    n = int(2 ** np.ceil(np.log2(max(rec / dt, nt))))
+    w_t = case.velocity_at(np.arange(n) * dt, velocity)
+    W = np.fft.rfft(w_t)
+    omegas = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    om = omegas.copy()
+    om[0] = 1e-9 * om[1]
+    b, qbar = fm.ref_length, 0.5 * density * velocity**2
+    N = fm.n_modes
+    tau = zone_delays(fm, velocity)
+    tabs = {
+        "Q": GafTable(fm.k, fm.gaf, interpolation),
+        "Qz": GafTable(fm.k, fm.gust_zone_gaf, interpolation),
+    }
+    nm = fm.n_monitors
+    if nm:
+        tabs["QL"] = GafTable(fm.k, fm.monitor_gaf.reshape(fm.k.size, 3 * nm, N), interpolation)
+        tabs["QLz"] = GafTable(
+            fm.k, fm.monitor_gust_zone_gaf.reshape(fm.k.size, 3 * nm, fm.n_gust_zones), interpolation
+        )
+        M_L = fm.monitor_inertia.reshape(3 * nm, N)
+    zero_cols = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
+    r0 = {key: tab.lowk.R0 for key, tab in tabs.items()}
+    phi_z = fm.station_modes[:, 2, :]
+    el = fm.elastic_indices
+    if forces_only:
+        names = tuple(f"force_{lab}" for lab in fm.mode_labels) + (load_output_names(fm) if nm else ())
+    else:
+        names = output_names(fm)
+    H = np.empty((om.size, len(names)), complex)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0 : s0 + chunk]
+        kr = w * b / velocity
+        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity  # per unit W
+        F = qbar * np.einsum("wnz,wz->wn", tabs["Qz"](kr), delay)
+        direct = qbar * np.einsum("wlz,wz->wl", tabs["QLz"](kr), delay) if nm else None
+        if forces_only:
+            H[s0 : s0 + chunk] = F if not nm else np.hstack([F, direct])
+            continue
+        Q = tabs["Q"](kr)
+        if zero_cols:
+            Q[:, :, zero_cols] -= r0["Q"][None, :, zero_cols]
+        Z = -(w**2)[:, None, None] * fm.mass + 1j * w[:, None, None] * fm.damping + fm.stiffness - qbar * Q
+        e = np.linalg.solve(Z, F[:, :, None])[:, :, 0]
+        parts = [-(w**2)[:, None] * (e @ phi_z.T), e[:, el]]
+        if nm:
+            QL = tabs["QL"](kr)
+            if zero_cols:
+                QL[:, :, zero_cols] -= r0["QL"][None, :, zero_cols]
+            parts.append(qbar * np.einsum("wln,wn->wl", QL, e) + direct + (w**2)[:, None] * (e @ M_L.T))
+        H[s0 : s0 + chunk] = np.hstack(parts)
+    y = np.fft.irfft(H * W[:, None], n, axis=0)[:nt]
+    k_max = fm.k[-1] * velocity / b
+    power = np.abs(W) ** 2
+    above = float(power[omegas > k_max].sum() / max(power.sum(), np.finfo(float).tiny))
+    return GustResponse(t, names, y, above)
+
+
+def force_input_rom(
+    model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
+) -> ReducedOrderModel:
+    """The p-transform ROM (mfp axes, fine table) driven by generalized forces.
+
+    Its inputs are ``gust_force_<label>`` (per unit qbar: a unit input is a generalized force qbar on that
+    mode), with the monitor loads as outputs (their inertial part only for these inputs: the
+    direct aerodynamic gust loads come with the forces, :func:`gust_force_histories`).
+    """
+    fake = force_input_model(model)
+    rom = build_rom(fake, density, velocity, axes="mfp", interpolation=interpolation)
+    return add_load_outputs(rom, fake, interpolation) if fake.n_monitors else rom
+
+
+def force_input_model(model: ModalModel) -> ModalModel:
+    """The fine-table model whose gust inputs are unit generalized forces.
+
+    One gust column ``force_<label>`` per mode, the identity at every k (a unit input is a
+    generalized force qbar on that mode, in the model's units), no direct gust loads at the
+    monitors; the ROM built from it (any axes) is :func:`force_input_rom` or, in body axes,
+    the coupled loop's ROM on the force path (docs/method.md §7, §11).
+    """
+    fm = model.fine_model()
+    n, nk = fm.n_modes, fm.k.size
+    return fm.replace(
+        gust_gaf=np.broadcast_to(np.eye(n, dtype=complex), (nk, n, n)).copy(),
+        gust_names=tuple(f"force_{lab}" for lab in fm.mode_labels),
+        monitor_gust_gaf=np.zeros((nk, fm.n_monitors, 3, n), complex),
+    )
+
+
+def zone_force_history(
+    model: ModalModel,
+    velocity: float,
+    w_ref: np.ndarray,
+    dt_s: float,
+    pad_s: float = 10.0,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+    zone_gaf: np.ndarray | None = None,
+) -> np.ndarray:
+    """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
+
+    s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11), the
+    force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference
+    point (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot
+    by i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
+    (:meth:`ModalModel.fine_model`), interpolated in k as :func:`exact_gust_response` does.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones (``gust_zone_names``).
+    velocity : float
+        U, true airspeed (model units).
+    w_ref : numpy.ndarray, shape (nt,)
+        Vertical gust (+Z up) at the reference point at times i dt_s (model units).
+    dt_s : float
+        Sample time (s).
+    pad_s : float
+        Zeros appended (s) before the FFT, so that the response dies out before it wraps.
+    zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
+        Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
+        loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, n_modes, 3)
+        [s, s_dot, s_ddot] per mode (dimensionless, 1/s, 1/s^2), modes in model order.
+
+    Example
+    -------
+    >>> from aeroelastic_jsbsim.model.modal import load_model  # doctest: +SKIP
+    >>> m = load_model("aircraft/flex737/flex737_M060.npz")  # doctest: +SKIP
+    >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
+    (100, 26, 3)
+    """
+    _check_model(model)
+    fm = model.fine_model()
+    w_ref = np.asarray(w_ref, float).reshape(-1)
+    nt = w_ref.size
+    n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
+    W = np.fft.rfft(w_ref, n)
+    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
+    kr = om * fm.ref_length / velocity
+    kr[0] = 1e-9 * kr[1]
+    tau = zone_delays(fm, velocity)
+    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
+    n_out = tab.table.shape[1]
+    S = np.empty((om.size, n_out), complex)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0 : s0 + chunk]
+        delay = np.exp(-1j * w[:, None] * tau[None, :]) * (W[s0 : s0 + chunk, None] / velocity)
+        S[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
+    iw = (1j * om)[:, None]
+    iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
+    out = np.empty((nt, n_out, 3))
+    for j, spec in enumerate((S, iw * S, iw * iw * S)):
+        out[:, :, j] = np.fft.irfft(spec, n, axis=0)[:nt]
+    return out
+
+
+def convolution_gust_response(
+    model: ModalModel,
+    rom: ReducedOrderModel,
+    forces: GustResponse,
+    density: float,
+    velocity: float,
+    names=None,
+) -> GustResponse:
+    """Response of :func:`force_input_rom` to the gust forces of :func:`gust_force_histories`.
+
+    The motion-induced aerodynamics from the ROM, the gust's own forces and direct loads exact.
+    """
+    from scipy.signal import lsim
+
+    qbar = 0.5 * density * velocity**2
+    t = forces.time
+    labels = model.mode_labels
+    cols = [rom.input_names.index(f"gust_force_{lab}") for lab in labels]
+    u = np.column_stack([forces.output(f"force_{lab}") / qbar for lab in labels])
+    names = output_names(model) if names is None else tuple(names)
+    rows = [rom.index(o, "output") for o in names]
+    _, y, _ = lsim((rom.A, rom.B[:, cols], rom.C[rows], rom.D[np.ix_(rows, cols)]), u, t)
+    y = np.reshape(y, (t.size, len(rows))).copy()
+    for j, name in enumerate(names):
+        if name in forces.names:  # direct aerodynamic gust loads
+            y[:, j] += forces.output(name)
+    return GustResponse(t, names, y)
+
+
+def compare(rom: GustResponse, exact: GustResponse) -> dict:
+    """Peak and largest errors of every output, relative to the exact peak.
+
+    peak_error is signed, (max|rom| - max|exact|)/max|exact|; largest_error is
+    max|rom - exact| / max|exact|.
+    """
+    out = {"peak_error": {}, "largest_error": {}}
+    for name in exact.names:
+        ref, y = exact.output(name), rom.output(name)
+        peak = max(np.max(np.abs(ref)), np.finfo(float).tiny)
+        out["peak_error"][name] = float((np.max(np.abs(y)) - peak) / peak)
+        out["largest_error"][name] = float(np.max(np.abs(y - ref)) / peak)
+    return out
+
+
+def loop_increment_reference(
+    rom: ReducedOrderModel,
+    increments,
+    model: ModalModel,
+    inputs: np.ndarray,
+    input_names,
+    time_s: np.ndarray,
+    stations,
+) -> np.ndarray:
+    """The linear counterpart of the coupled loop's flexible-minus-rigid station accelerations.
+
+    The body-axis ROM's response (its ``<station>_acc_Z`` rows) to the inputs, minus the
+    rigid-body accelerations at the stations of its quasi-steady system (A_QS, B_QS,
+    docs/method.md §7: the elastic states residualized, rigid-body motion only, as the rigid
+    run publishes), both integrated exactly for inputs linear between samples.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        Body-axis ROM (states u v w p q r phi theta and the elastic ones).
+    increments : increments.Increments
+        ``dynamic_increments(rom)``.
+    model : ModalModel
+        The modal model (station translations of the rigid modes).
+    inputs : numpy.ndarray, shape (nt, n_in)
+        Static input histories (for the force path: the generalized forces per unit qbar).
+    input_names : sequence of str
+        The ROM inputs they drive.
+    time_s : numpy.ndarray, shape (nt,)
+        Uniform time grid (s), from 0.
+    stations : sequence of str
+        Station names.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nt, n_stations)
+        Vertical acceleration increments (paper Z up, model units per s^2).
+    """
+    from scipy.signal import lsim
+
+    f = np.asarray(inputs, float)
+    t = np.asarray(time_s, float)
+    cols = [rom.input_names.index(n) for n in input_names]
+    rows = [rom.index(f"{s}_acc_Z", "output") for s in stations]
+    _, y_full, _ = lsim((rom.A, rom.B[:, cols], rom.C[rows], rom.D[np.ix_(rows, cols)]), f, t)
+    inc = increments
+    s_pos = [list(inc.s_idx).index(c) for c in cols]
+    b_qs = inc.B_QS[:, s_pos]
+    nr = inc.r_idx.size
+    _, _, z_r = lsim((inc.A_QS, b_qs, np.eye(nr), np.zeros((nr, len(cols)))), f, t)
+    z_r = np.reshape(z_r, (t.size, nr))
+    zdot = z_r @ inc.A_QS.T + f @ b_qs.T
+    rn = [rom.state_names[i] for i in inc.r_idx]
+    u = rom.velocity
+
+    def col(a, name):
+        return a[:, rn.index(name)] if name in rn else np.zeros(t.size)
+
+    # rigid-mode accelerations (docs/method.md §6): f = u', g = v' - U r, h = w' + U q; rotations p', q', r'
+    acc = {
+        "f": col(zdot, "u"),
+        "g": col(zdot, "v") - u * col(z_r, "r"),
+        "h": col(zdot, "w") + u * col(z_r, "q"),
+        "phi": col(zdot, "p"),
+        "theta": col(zdot, "q"),
+        "psi": col(zdot, "r"),
+    }
+    names = list(model.station_names)
+    y_qs = np.zeros((t.size, len(rows)))
+    for j, s in enumerate(stations):
+        for lab, a in acc.items():
+            i = model.index_of(lab)
+            if i is not None:
+                y_qs[:, j] += model.station_modes[names.index(s), 2, i] * a
+    return np.reshape(y_full, (t.size, len(rows))) - y_qs

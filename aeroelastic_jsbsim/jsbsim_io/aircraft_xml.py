@@ -1,0 +1,345 @@
+"""The augmented JSBSim aircraft: the stock XML patched at run time, script names, command gains.
+
+The JSBSim aircraft is read from JSBSim's installed data and written, patched, into a scratch
+folder (:func:`build_augmented_aircraft`): one BODY-frame external force at the CG and one
+BODY-frame external moment are added (JSBSim reads only the first ``<external_reactions>``),
+network inputs and outputs are removed (a second instance would fail to bind its sockets), and
+the ``aeroelastic/`` properties this package publishes are declared so that JSBSim outputs and
+script conditions can use them. No copy of JSBSim's aircraft data is kept in the repository.
+Pure XML: nothing here runs JSBSim.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from aeroelastic_jsbsim import units
+
+FORCE_NAME = "aeroelastic_force"
+MOMENT_NAME = "aeroelastic_moment"
+PUBLISH_ROOT = "aeroelastic"
+
+_NETWORK_OUTPUT_TYPES = {"SOCKET", "FLIGHTGEAR", "QTJSBSIM", "UDP", "TCP"}
+
+
+class JSBSimLinkError(RuntimeError):
+    """A JSBSim model, property or run problem, with a one-line message."""
+
+
+# ---------------------------------------------------------------------------------------
+# 1. The augmented aircraft
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class AugmentedAircraft:
+    """A patched copy of one JSBSim aircraft definition in a scratch folder.
+
+    ``aircraft_path`` is what ``FGFDMExec.set_aircraft_path`` takes (a folder holding
+    ``<model_name>/<model_name>.xml``); every other entry of the original aircraft folder
+    (init files, Systems/, Engines/ ...) is linked there (symlink; copied only where the
+    platform refuses symlinks). Engines and systems still come from the JSBSim root.
+
+    Attributes
+    ----------
+    model_name : str
+        The aircraft's name (unchanged, so scripts load the augmented one).
+    aircraft_path : Path
+        The folder for ``FGFDMExec.set_aircraft_path``.
+    xml_path : Path
+        The patched aircraft XML.
+    source_xml : Path
+        The original aircraft XML.
+    root_dir : Path
+        The JSBSim root (engines, systems).
+    force_name, moment_name : str
+        Names of the added external force and moment.
+    removed : tuple of str
+        Descriptions of the network inputs and outputs removed.
+    notes : tuple of str
+        Other changes made.
+    """
+
+    model_name: str
+    aircraft_path: Path
+    xml_path: Path
+    source_xml: Path
+    root_dir: Path
+    force_name: str = FORCE_NAME
+    moment_name: str = MOMENT_NAME
+    removed: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+    _tmp: tempfile.TemporaryDirectory | None = field(default=None, repr=False)
+
+    def cleanup(self) -> None:
+        """Delete the scratch folder (if this object created it)."""
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+
+def _sub(parent: ET.Element, tag: str, text: str | None = None, **attrib: str) -> ET.Element:
+    el = ET.SubElement(parent, tag, attrib)
+    if text is not None:
+        el.text = text
+    return el
+
+
+def _triplet(parent: ET.Element, tag: str, xyz: Sequence[float], **attrib: str) -> ET.Element:
+    el = _sub(parent, tag, **attrib)
+    for k, v in zip("xyz", xyz, strict=True):
+        _sub(el, k, f" {float(v)!r} ")
+    return el
+
+
+def augment_aircraft_tree(
+    root: ET.Element,
+    force_name: str = FORCE_NAME,
+    moment_name: str = MOMENT_NAME,
+    location_in: Sequence[float] | None = None,
+    published_properties: Iterable[str] = (),
+) -> tuple[list[str], list[str]]:
+    """Patch a parsed ``<fdm_config>`` in place; pure XML, no JSBSim.
+
+    - strips every top-level ``<input>`` (JSBSim's telnet/socket inputs) and every
+      ``<output>`` of a network type or with a ``port`` (a second instance would fail to bind);
+    - adds to the *first* ``<external_reactions>`` (created if absent: JSBSim reads only the
+      first) a BODY-frame ``<force name=force_name>`` at ``location_in`` (structural frame,
+      inches; default: the ``<mass_balance>`` CG, moved to the actual CG at run time) with
+      direction (1, 0, 0), and a BODY-frame ``<moment name=moment_name>`` with direction
+      (1, 0, 0). Their magnitudes default to 0: the stock aircraft's behaviour is unchanged;
+    - declares ``aeroelastic/<name>`` for each of ``published_properties`` (``<property
+      value="0">`` in that block): JSBSim resolves ``<output>`` properties and script
+      conditions when it loads them, so a property created later is not logged.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>`` element, changed in place.
+    force_name, moment_name : str
+        Names of the external force and moment added.
+    location_in : sequence of float, shape (3,), optional
+        Where the force acts (in, JSBSim structural frame: x aft, y right, z up); default
+        the ``<mass_balance>`` CG.
+    published_properties : iterable of str
+        Names to declare under ``aeroelastic/``.
+
+    Returns
+    -------
+    removed : list of str
+        Descriptions of the elements removed.
+    notes : list of str
+        Other changes made.
+
+    Raises
+    ------
+    JSBSimLinkError
+        When the root is not ``<fdm_config>``, or an external reaction of that name exists.
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> root = ET.fromstring('<fdm_config><input port="1137"/></fdm_config>')
+    >>> augment_aircraft_tree(root, location_in=(0.0, 0.0, 0.0))
+    (['<input port=1137 type=SOCKET>'], [])
+    >>> [el.get("name") for el in root.iter("force")], [el.get("name") for el in root.iter("moment")]
+    (['aeroelastic_force'], ['aeroelastic_moment'])
+    """
+    if root.tag != "fdm_config":
+        raise JSBSimLinkError(f"not a JSBSim aircraft definition (root element <{root.tag}>)")
+    removed: list[str] = []
+    notes: list[str] = []
+    for el in list(root):
+        if el.tag == "input":
+            removed.append(f"<input port={el.get('port', '?')} type={el.get('type', 'SOCKET')}>")
+            root.remove(el)
+        elif el.tag == "output":
+            kind = (el.get("type") or "").upper()
+            if kind in _NETWORK_OUTPUT_TYPES or el.get("port") is not None:
+                removed.append(f"<output name={el.get('name', '?')} type={kind or '?'}>")
+                root.remove(el)
+    blocks = root.findall("external_reactions")
+    if blocks:
+        er = blocks[0]
+        if len(blocks) > 1:
+            notes.append(f"{len(blocks) - 1} further <external_reactions> block(s) left: JSBSim ignores them")
+        for el in er:
+            if el.get("name") in (force_name, moment_name):
+                raise JSBSimLinkError(f"aircraft already has an external reaction named {el.get('name')!r}")
+        notes.append("merged into the existing <external_reactions>")
+    else:
+        er = _sub(root, "external_reactions")
+    if location_in is None:
+        cg = root.find("mass_balance/location[@name='CG']")
+        if cg is None:
+            location_in = (0.0, 0.0, 0.0)
+            notes.append("no <mass_balance> CG: force location (0, 0, 0) in until moved at run time")
+        else:
+            unit = (cg.get("unit") or "IN").upper()
+            scale = {"IN": 1.0, "FT": units.IN_PER_FT, "M": units.IN_PER_FT * units.FT_PER_M}[unit]
+            location_in = tuple(float(cg.findtext(k, "0")) * scale for k in "xyz")
+    for name in published_properties:
+        _sub(er, "property", f"{PUBLISH_ROOT}/{name}", value="0")
+    force = _sub(er, "force", name=force_name, frame="BODY")
+    _triplet(force, "location", location_in, unit="IN")
+    _triplet(force, "direction", (1.0, 0.0, 0.0))
+    moment = _sub(er, "moment", name=moment_name, frame="BODY")
+    _triplet(moment, "direction", (1.0, 0.0, 0.0))
+    return removed, notes
+
+
+def build_augmented_aircraft(
+    model_name: str,
+    root_dir: str | os.PathLike | None = None,
+    source_aircraft_dir: str | os.PathLike | None = None,
+    scratch_dir: str | os.PathLike | None = None,
+    force_name: str = FORCE_NAME,
+    moment_name: str = MOMENT_NAME,
+    published_properties: Iterable[str] = (),
+) -> AugmentedAircraft:
+    """Write the augmented aircraft ``model_name`` into a scratch folder.
+
+    ``source_aircraft_dir`` is the folder holding ``<model_name>/<model_name>.xml``
+    (default: JSBSim's installed ``aircraft/``). ``scratch_dir``: where to write (default a
+    new temporary folder, deleted by :meth:`AugmentedAircraft.cleanup`). The model keeps its
+    name, so scripts with ``<use aircraft="737">`` load the augmented one.
+    ``published_properties``: names to declare under ``aeroelastic/`` (see
+    :func:`augment_aircraft_tree`).
+
+    Parameters
+    ----------
+    model_name : str
+        The JSBSim aircraft (e.g. ``"737"``).
+    root_dir : str or path-like, optional
+        The JSBSim root (default: the installed JSBSim data).
+    source_aircraft_dir : str or path-like, optional
+        The folder holding ``<model_name>/<model_name>.xml``.
+    scratch_dir : str or path-like, optional
+        Where to write (default a new temporary folder).
+    force_name, moment_name : str
+        Names of the external force and moment added.
+    published_properties : iterable of str
+        Names to declare under ``aeroelastic/``.
+
+    Returns
+    -------
+    AugmentedAircraft
+        The patched copy (call :meth:`AugmentedAircraft.cleanup` when done).
+
+    Raises
+    ------
+    JSBSimLinkError
+        Naming the file, when the aircraft does not exist or cannot be parsed.
+    """
+    import jsbsim
+
+    root = Path(root_dir or jsbsim.get_default_root_dir()).resolve()
+    src_parent = Path(source_aircraft_dir).resolve() if source_aircraft_dir else root / "aircraft"
+    src_dir = src_parent / model_name
+    src_xml = src_dir / f"{model_name}.xml"
+    if not src_xml.is_file():
+        raise JSBSimLinkError(f"no JSBSim aircraft {model_name!r}: {src_xml} does not exist")
+    tmp = None
+    if scratch_dir is None:
+        tmp = tempfile.TemporaryDirectory(prefix="aeroelastic-jsbsim-")
+        base = Path(tmp.name)
+    else:
+        base = Path(scratch_dir).resolve()
+    dst_dir = base / "aircraft" / model_name
+    dst_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        tree = ET.parse(src_xml)
+    except ET.ParseError as exc:
+        raise JSBSimLinkError(f"cannot parse {src_xml}: {exc}") from exc
+    removed, notes = augment_aircraft_tree(
+        tree.getroot(), force_name, moment_name, published_properties=published_properties
+    )
+    for entry in src_dir.iterdir():
+        if entry.name == src_xml.name:
+            continue
+        target = dst_dir / entry.name
+        if target.exists() or target.is_symlink():
+            continue
+        try:
+            target.symlink_to(entry, target_is_directory=entry.is_dir())
+        except OSError:
+            if entry.is_dir():
+                shutil.copytree(entry, target)
+            else:
+                shutil.copy2(entry, target)
+    xml_path = dst_dir / src_xml.name
+    tree.write(xml_path, xml_declaration=True, encoding="utf-8")
+    return AugmentedAircraft(
+        model_name=model_name,
+        aircraft_path=base / "aircraft",
+        xml_path=xml_path,
+        source_xml=src_xml,
+        root_dir=root,
+        force_name=force_name,
+        moment_name=moment_name,
+        removed=tuple(removed),
+        notes=tuple(notes),
+        _tmp=tmp,
+    )
+
+
+def script_aircraft_name(script_path: str | os.PathLike) -> str:
+    """The aircraft name of a JSBSim script's ``<use aircraft="...">``.
+
+    Parameters
+    ----------
+    script_path : str or path-like
+        The JSBSim script (XML).
+
+    Returns
+    -------
+    str
+        The aircraft name.
+
+    Raises
+    ------
+    JSBSimLinkError
+        Naming the script, when it cannot be read or has no ``<use aircraft=...>``.
+    """
+    try:
+        use = ET.parse(script_path).getroot().find("use")
+    except (ET.ParseError, OSError) as exc:
+        raise JSBSimLinkError(f"cannot read JSBSim script {script_path}: {exc}") from exc
+    if use is None or not use.get("aircraft"):
+        raise JSBSimLinkError(f"JSBSim script {script_path} has no <use aircraft=...>")
+    return use.get("aircraft")
+
+
+def surface_command_gains(xml_path: str | os.PathLike, position_props: Sequence[str]) -> dict[str, float]:
+    """Gain from normalised command to surface position for each position property.
+
+    Half the range, (max - min) / 2, of the ``<aerosurface_scale>`` whose output it is (its
+    input runs -1..1).
+
+    Parameters
+    ----------
+    xml_path : str or path-like
+        The JSBSim aircraft XML.
+    position_props : sequence of str
+        Surface position properties (e.g. ``"fcs/elevator-pos-rad"``).
+
+    Returns
+    -------
+    dict of str to float
+        d(surface position, rad) / d(normalised command) per property found.
+    """
+    root = ET.parse(xml_path).getroot()
+    gains = {}
+    for el in root.iter("aerosurface_scale"):
+        out = (el.findtext("output") or "").strip()
+        if out in position_props:
+            rmax = float(el.findtext("range/max", "1"))
+            rmin = float(el.findtext("range/min", "-1"))
+            gains[out] = 0.5 * (rmax - rmin)
+    return gains

@@ -1,0 +1,626 @@
+"""A thin wrapper of JSBSim's ``FGFDMExec``: bound property nodes, initial conditions, trim,
+mass properties, the external force and moment, silenced C++ output.
+
+Units: JSBSim works in ft, slug, lbf, rad, s; every conversion is in :mod:`units`.
+Verified on JSBSim 1.3.3 (tests/test_jsbsim_link.py pins each item): external-reaction
+properties ``external_reactions/NAME/{x,y,z,magnitude,location-[xyz]-in}`` and
+``.../{l,m,n,magnitude-lbsft}``, force = magnitude * (x, y, z) not normalised at run time;
+only the first ``<external_reactions>`` block is read; ``accelerations/{u,v,w}dot-ft_sec2``
+and ``{p,q,r}dot-rad_sec2`` are body-axis derivatives (``{u,v,w}idot`` are inertial-frame
+components), so an injected force changes them by exactly F/m and J^-1 M on the same frame.
+JSBSim's ``run()`` first integrates the state with the derivatives of the previous frame, then
+evaluates all forces at the new state: a force written after reading the state at t_k acts on
+the derivatives at t_{k+1} (:mod:`coupler` predicts for that).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import io
+import os
+import re
+import sys
+import tempfile
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import (
+    PUBLISH_ROOT,
+    AugmentedAircraft,
+    JSBSimLinkError,
+    build_augmented_aircraft,
+    script_aircraft_name,
+)
+from aeroelastic_jsbsim.model.rigid import MassProperties
+
+try:  # jsbsim is a hard dependency of the package, but keep import errors readable.
+    import jsbsim
+except ImportError as exc:  # pragma: no cover
+    raise ImportError("aeroelastic_jsbsim.jsbsim_io.link needs the 'jsbsim' package (>= 1.3.3)") from exc
+
+__all__ = ["JSBSimLinkError", "TrimError", "JSBSimLink"]
+
+
+class TrimError(JSBSimLinkError):
+    """JSBSim's trim did not converge."""
+
+
+# ---------------------------------------------------------------------------------------
+# 2. The FGFDMExec wrapper
+# ---------------------------------------------------------------------------------------
+
+TRIM_MODES = {
+    "longitudinal": jsbsim.TrimMode.LONGITUDINAL,
+    "level": jsbsim.TrimMode.FULL,
+    "full": jsbsim.TrimMode.FULL,
+    "ground": jsbsim.TrimMode.GROUND,
+    "pullup": jsbsim.TrimMode.PULLUP,
+    "pull-up": jsbsim.TrimMode.PULLUP,
+    "turn": jsbsim.TrimMode.TURN,
+}
+"""Trim mode names -> ``jsbsim.TrimMode`` (LONGITUDINAL=0, FULL=1, GROUND=2, PULLUP=3, TURN=5)."""
+
+BODY_STATE_PROPERTIES = (
+    "velocities/u-fps",
+    "velocities/v-fps",
+    "velocities/w-fps",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "aero/alpha-rad",
+    "aero/beta-rad",
+)
+BODY_ACCEL_PROPERTIES = (
+    "accelerations/udot-ft_sec2",
+    "accelerations/vdot-ft_sec2",
+    "accelerations/wdot-ft_sec2",
+    "accelerations/pdot-rad_sec2",
+    "accelerations/qdot-rad_sec2",
+    "accelerations/rdot-rad_sec2",
+    "velocities/phidot-rad_sec",
+    "velocities/thetadot-rad_sec",
+)
+"""Body-axis derivatives: ``{u,v,w}dot`` are d/dt in the body frame of the ground-relative
+velocity in body axes (ft/s^2), ``{p,q,r}dot`` likewise (rad/s^2); then Euler angle rates."""
+WIND_BODY_PROPERTIES = (
+    ("velocities/u-fps", "velocities/u-aero-fps"),
+    ("velocities/v-fps", "velocities/v-aero-fps"),
+    ("velocities/w-fps", "velocities/w-aero-fps"),
+)
+
+
+@dataclass(frozen=True)
+class BodyState:
+    """JSBSim body-axis state (x fwd, y right, z down). Velocities relative to the ground."""
+
+    u_fps: float
+    v_fps: float
+    w_fps: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+    phi_rad: float
+    theta_rad: float
+    psi_rad: float
+    alpha_rad: float
+    beta_rad: float
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """What the trim found. Angles rad; throttles and trim commands normalised (-1..1/0..1)."""
+
+    mode: str
+    altitude_ft: float
+    kcas: float
+    mach: float
+    vtrue_fps: float
+    qbar_psf: float
+    alpha_rad: float
+    beta_rad: float
+    theta_rad: float
+    phi_rad: float
+    elevator_rad: float
+    pitch_trim_norm: float
+    aileron_cmd_norm: float
+    rudder_cmd_norm: float
+    throttle_norm: tuple[float, ...]
+    nz_g: float
+    p_rad_s: float
+    q_rad_s: float
+    r_rad_s: float
+
+
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+_REASON_PATTERNS = ("could not open", "unable to open", "not found", "error", "cannot", "failed")
+
+
+class CapturedOutput:
+    """What JSBSim wrote while silenced (:func:`silenced_output`); ``text`` is filled on exit."""
+
+    text: str = ""
+
+    def reason(self, patterns: Sequence[str] = _REASON_PATTERNS) -> str | None:
+        """The first line naming JSBSim's reason for a failure (ANSI colours stripped)."""
+        lines = [_ANSI.sub("", ln).strip() for ln in self.text.splitlines()]
+        for pat in patterns:
+            for ln in lines:
+                if pat.lower() in ln.lower():
+                    return ln
+        return None
+
+
+@contextlib.contextmanager
+def silenced_output(enabled: bool = True, stderr: bool = False):
+    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file:
+    JSBSim writes its banner, trim reports, errors and the 737's socket messages with C++
+    streams, whatever the debug level. Yields a :class:`CapturedOutput` whose ``text`` holds
+    what was written (for JSBSim's own reason when a call fails).
+    """
+    captured = CapturedOutput()
+    if not enabled:
+        yield captured
+        return
+    libc = None
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        fd = 1
+    fds = [fd, 2] if stderr else [fd]
+    saved = [os.dup(f) for f in fds]
+    py = io.StringIO()  # JSBSim's Python module also writes some messages through sys.stdout
+    try:
+        with tempfile.TemporaryFile() as sink:
+            for f in fds:
+                os.dup2(sink.fileno(), f)
+            try:
+                with (
+                    contextlib.redirect_stdout(py),
+                    contextlib.redirect_stderr(py) if stderr else contextlib.nullcontext(),
+                ):
+                    yield captured
+            finally:
+                if libc is not None:
+                    libc.fflush(None)
+                for f, sv in zip(fds, saved, strict=True):
+                    os.dup2(sv, f)
+                sink.seek(0)
+                captured.text = sink.read(1 << 20).decode("utf-8", "replace") + py.getvalue()
+    finally:
+        for sv in saved:
+            os.close(sv)
+
+
+def read_mass_properties(fdm) -> MassProperties:
+    """JSBSim's current mass properties, as :class:`rigid.MassProperties`.
+
+    Parameters
+    ----------
+    fdm : jsbsim.FGFDMExec
+        With a model loaded (and usually trimmed).
+
+    Returns
+    -------
+    MassProperties
+        ``mass`` slug; ``cg`` (3,) structural frame (x aft, y right, z up), inches;
+        ``inertia`` (3, 3) JSBSim's body-axis inertia matrix J about the CG (``M = J w_dot``,
+        x fwd, y right, z down), slug ft^2 (:func:`units.inertia_jsbsim_to_paper` for paper
+        axes).
+    """
+    with warnings.catch_warnings():  # get_J returns an np.matrix
+        warnings.simplefilter("ignore", PendingDeprecationWarning)
+        j = np.asarray(fdm.get_mass_balance().get_J(), dtype=float)
+    return MassProperties(
+        mass=fdm["inertia/mass-slugs"],
+        cg=np.array([fdm[f"inertia/cg-{k}-in"] for k in "xyz"]),
+        inertia=np.array(j),
+    )
+
+
+def trimmed_mass_properties(fdm, altitude_ft: float = 20000.0, kcas: float = 280.0) -> MassProperties:
+    """Trim JSBSim level at ``altitude_ft`` (ft) and ``kcas`` (kt) with its engines running
+    (``do_trim(1)``, JSBSim's output silenced) and read its mass properties there.
+
+    ``fdm`` is a ``jsbsim.FGFDMExec`` with the model loaded; it is left trimmed. Returns
+    :func:`read_mass_properties`. Raises ``jsbsim.TrimFailureError`` if the trim fails.
+
+    Example
+    -------
+    >>> import jsbsim
+    >>> fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())  # doctest: +SKIP
+    >>> fdm.load_model("737")  # doctest: +SKIP
+    >>> round(trimmed_mass_properties(fdm).mass, 1)  # doctest: +SKIP
+    3325.7
+    """
+    fdm["ic/h-sl-ft"] = float(altitude_ft)
+    fdm["ic/vc-kts"] = float(kcas)
+    fdm["ic/gamma-deg"] = 0.0
+    with silenced_output(stderr=True):
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm.do_trim(1)
+    return read_mass_properties(fdm)
+
+
+_TRIM_AXIS = re.compile(
+    r"^\s*(?P<control>[A-Za-z][A-Za-z ]*?)\s*:\s*(?P<value>\S+)\s+(?P<axis>\w+)\s*:\s*(?P<residual>\S+)"
+    r"\s+Tolerance:\s*(?P<tol>\S+)\s+Failed"
+)
+
+
+def trim_failure_reason(text: str) -> str:
+    """JSBSim's trim report (debug level 1) condensed to one line: the axes it could not
+    trim ("Sorry, udot doesn't appear to be trimmable") and each failed axis with its
+    control's value and the residual against the tolerance.
+    """
+    text = _ANSI.sub("", text)
+    sorry = sorted({m.group(1) for m in re.finditer(r"Sorry, (\w+) doesn't appear to be trimmable", text)})
+    failed = [m.groupdict() for ln in text.splitlines() if (m := _TRIM_AXIS.match(ln))]
+    parts = []
+    if sorry:
+        parts.append(f"{', '.join(sorry)} not trimmable")
+    if failed:
+        seen = {}
+        for d in failed:  # the last report of each axis
+            seen[d["axis"]] = d
+        parts.append(
+            "failed axes: "
+            + ", ".join(
+                f"{d['axis']} {d['residual']} (tolerance {d['tol']}; {d['control']} at {d['value']})"
+                for d in seen.values()
+            )
+        )
+    return "; ".join(parts) if parts else "JSBSim gave no reason"
+
+
+class JSBSimLink:
+    """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
+
+    Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
+    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``quiet``
+    (no JSBSim banner or trim chatter), ``output_dir`` (JSBSim's output path; default the
+    current folder: JSBSim's own default is its installed data root).
+
+    ``load_model`` is False when the caller loads a script instead (:meth:`load_script`).
+    """
+
+    def __init__(
+        self,
+        aircraft: AugmentedAircraft | str,
+        dt_s: float = units.SEC_PER_FRAME_120HZ,
+        quiet: bool = True,
+        output_dir: str | os.PathLike | None = None,
+        load_model: bool = True,
+    ):
+        self._owns_aircraft = isinstance(aircraft, str)
+        self.aircraft = build_augmented_aircraft(aircraft) if isinstance(aircraft, str) else aircraft
+        self.quiet = quiet
+        previous = os.environ.get("JSBSIM_DEBUG")
+        if quiet:
+            os.environ["JSBSIM_DEBUG"] = "0"
+        try:
+            self.fdm = jsbsim.FGFDMExec(str(self.aircraft.root_dir))
+        finally:
+            if quiet:
+                if previous is None:
+                    os.environ.pop("JSBSIM_DEBUG", None)
+                else:
+                    os.environ["JSBSIM_DEBUG"] = previous
+        if quiet:
+            self.fdm.set_debug_level(0)
+        self.fdm.set_aircraft_path(str(self.aircraft.aircraft_path))
+        self.fdm.set_output_path(str(Path(output_dir or os.getcwd()).resolve()))
+        self._pm = self.fdm.get_property_manager()
+        self._nodes: dict[str, object] = {}
+        self.dt_s = float(dt_s)
+        self.frames_since_cg_update = 0
+        self.cg_update_interval_frames = 120
+        if load_model:
+            with silenced_output(quiet):
+                ok = self.fdm.load_model(self.aircraft.model_name)
+            if not ok:
+                raise JSBSimLinkError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
+            self.fdm.set_dt(self.dt_s)
+            self._bind()
+
+    # -- setup ---------------------------------------------------------------------------
+    def load_script(self, script_path: str | os.PathLike, dt_s: float = 0.0) -> None:
+        """Load a JSBSim script (its aircraft must be this one's model name)."""
+        name = script_aircraft_name(script_path)
+        if name != self.aircraft.model_name:
+            raise JSBSimLinkError(f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}")
+        with silenced_output(self.quiet) as out:
+            ok = self.fdm.load_script(str(Path(script_path).resolve()), dt_s)
+        if not ok:
+            why = out.reason()
+            raise JSBSimLinkError(f"JSBSim could not load script {script_path}" + (f": {why}" if why else ""))
+        self.dt_s = self.fdm.get_delta_t()
+        self._bind()
+
+    def _bind(self) -> None:
+        base_f = f"external_reactions/{self.aircraft.force_name}"
+        base_m = f"external_reactions/{self.aircraft.moment_name}"
+        self._force_nodes = [self.node(f"{base_f}/{k}") for k in "xyz"]
+        self._moment_nodes = [self.node(f"{base_m}/{k}") for k in "lmn"]
+        self._loc_nodes = [self.node(f"{base_f}/location-{k}-in") for k in "xyz"]
+        self._cg_nodes = [self.node(f"inertia/cg-{k}-in") for k in "xyz"]
+        self.node(f"{base_f}/magnitude").set_double_value(1.0)
+        self.node(f"{base_m}/magnitude-lbsft").set_double_value(1.0)
+        self._state_nodes = [self.node(n) for n in BODY_STATE_PROPERTIES]
+        self._accel_nodes = [self.node(n) for n in BODY_ACCEL_PROPERTIES]
+        self._wind_nodes = [(self.node(a), self.node(b)) for a, b in WIND_BODY_PROPERTIES]
+        self.set_external_force_lbf((0.0, 0.0, 0.0))
+        self.set_external_moment_lbft((0.0, 0.0, 0.0))
+
+    def close(self) -> None:
+        """Drop the JSBSim instance and the scratch aircraft folder if this link built it."""
+        self._nodes.clear()
+        self.fdm = None
+        if self._owns_aircraft:
+            self.aircraft.cleanup()
+
+    # -- properties ----------------------------------------------------------------------
+    def node(self, name: str, create: bool = False):
+        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error."""
+        n = self._nodes.get(name)
+        if n is None:
+            n = self._pm.get_node(name, create)
+            if n is None:
+                raise JSBSimLinkError(f"unknown JSBSim property {name!r}")
+            self._nodes[name] = n
+        return n
+
+    def get(self, name: str) -> float:
+        """Value of a property through its bound node."""
+        return self.node(name).get_double_value()
+
+    def set(self, name: str, value: float) -> None:
+        """Write a property through its bound node (it must exist)."""
+        self.node(name).set_double_value(float(value))
+
+    def publish(self, name: str, value: float) -> None:
+        """Write ``aeroelastic/<name>`` (created on first use), e.g. ``publish('eta-1', x)``
+        or ``publish('pilot/nz', n)``: visible to JSBSim outputs and script conditions.
+        """
+        self.node(f"{PUBLISH_ROOT}/{name}", create=True).set_double_value(float(value))
+
+    def declare(self, names: Iterable[str]) -> None:
+        """Create ``aeroelastic/<name>`` nodes now (value 0): call before :meth:`load_script`
+        or ``set_output_directive`` so that JSBSim's outputs and events can use them.
+        """
+        for n in names:
+            self.node(f"{PUBLISH_ROOT}/{n}", create=True)
+
+    def publisher(self, names: Iterable[str]) -> Publisher:
+        """Bound writers for many ``aeroelastic/<name>`` properties at once."""
+        return Publisher([self.node(f"{PUBLISH_ROOT}/{n}", create=True) for n in names])
+
+    # -- initial conditions and trim -----------------------------------------------------
+    def set_initial_conditions(
+        self,
+        altitude_ft: float,
+        mach: float | None = None,
+        kcas: float | None = None,
+        bank_deg: float = 0.0,
+        gamma_deg: float = 0.0,
+        heading_deg: float = 0.0,
+        load_factor: float | None = None,
+        engines_running: bool = True,
+        latitude_deg: float | None = None,
+        longitude_deg: float | None = None,
+    ) -> None:
+        """Set JSBSim's ``ic/`` properties and run the initial condition. Exactly one of
+        ``mach``, ``kcas``. ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
+        """
+        if (mach is None) == (kcas is None):
+            raise JSBSimLinkError("give exactly one of mach, kcas")
+        f = self.fdm
+        f["ic/h-sl-ft"] = float(altitude_ft)
+        if mach is not None:
+            f["ic/mach"] = float(mach)
+        else:
+            f["ic/vc-kts"] = float(kcas)
+        f["ic/gamma-deg"] = float(gamma_deg)
+        f["ic/phi-deg"] = float(bank_deg)
+        f["ic/psi-true-deg"] = float(heading_deg)
+        f["ic/beta-deg"] = 0.0
+        if latitude_deg is not None:
+            f["ic/lat-geod-deg"] = float(latitude_deg)
+        if longitude_deg is not None:
+            f["ic/long-gc-deg"] = float(longitude_deg)
+        if load_factor is not None:
+            f["ic/targetNlf"] = float(load_factor)
+        with silenced_output(self.quiet):
+            if not f.run_ic():
+                raise JSBSimLinkError("JSBSim's run_ic failed")
+        if engines_running:
+            f.get_propulsion().init_running(-1)
+        self.update_force_location()
+
+    def trim(self, mode: str = "level") -> TrimResult:
+        """JSBSim's own trim (``FGFDMExec.do_trim``). Modes: 'level'/'full' (all axes),
+        'longitudinal', 'turn' (coordinated turn at the bank of the initial condition),
+        'pullup' (``load_factor`` of the initial condition), 'ground'. Raises
+        :class:`TrimError` on failure. The external force and moment are left as they are
+        (trim sees them).
+        """
+        key = mode.lower()
+        if key not in TRIM_MODES:
+            raise JSBSimLinkError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
+        out = CapturedOutput()
+        try:
+            with silenced_output(self.quiet, stderr=True) as out:
+                if self.quiet:  # the trim report (which axes failed) is printed from debug level 1
+                    self.fdm.set_debug_level(1)
+                try:
+                    self.fdm.do_trim(int(TRIM_MODES[key]))
+                finally:
+                    if self.quiet:
+                        self.fdm.set_debug_level(0)
+        except jsbsim.TrimFailureError as exc:
+            raise TrimError(
+                f"JSBSim trim ({key}) failed at h = {self.fdm['ic/h-sl-ft']:.0f} ft, "
+                f"vc = {self.fdm['ic/vc-kts']:.1f} kt: {exc}: {trim_failure_reason(out.text)}"
+            ) from exc
+        self.update_force_location()
+        return self.trim_result(key)
+
+    def trim_result(self, mode: str = "") -> TrimResult:
+        """The current state described as a trim point."""
+        f = self.fdm
+        n_eng = f.get_propulsion().get_num_engines()
+        return TrimResult(
+            mode=mode,
+            altitude_ft=f["position/h-sl-ft"],
+            kcas=f["velocities/vc-kts"],
+            mach=f["velocities/mach"],
+            vtrue_fps=f["velocities/vt-fps"],
+            qbar_psf=f["aero/qbar-psf"],
+            alpha_rad=f["aero/alpha-rad"],
+            beta_rad=f["aero/beta-rad"],
+            theta_rad=f["attitude/theta-rad"],
+            phi_rad=f["attitude/phi-rad"],
+            elevator_rad=f["fcs/elevator-pos-rad"] if self._pm.hasNode("fcs/elevator-pos-rad") else np.nan,
+            pitch_trim_norm=f["fcs/pitch-trim-cmd-norm"],
+            aileron_cmd_norm=f["fcs/aileron-cmd-norm"],
+            rudder_cmd_norm=f["fcs/rudder-cmd-norm"],
+            throttle_norm=tuple(f[f"fcs/throttle-cmd-norm[{i}]"] for i in range(n_eng)),
+            nz_g=f["accelerations/Nz"],
+            p_rad_s=f["velocities/p-rad_sec"],
+            q_rad_s=f["velocities/q-rad_sec"],
+            r_rad_s=f["velocities/r-rad_sec"],
+        )
+
+    def state_as_ic(self) -> dict[str, float]:
+        """The current JSBSim state as ``ic/`` values (body velocities and rates, attitude,
+        position), for :meth:`reinitialise`.
+        """
+        f = self.fdm
+        ic = {
+            "ic/h-sl-ft": f["position/h-sl-ft"],
+            "ic/lat-geod-rad": f["position/lat-geod-rad"],
+            "ic/long-gc-rad": f["position/long-gc-rad"],
+            "ic/psi-true-rad": f["attitude/psi-rad"],
+            "ic/phi-rad": f["attitude/phi-rad"],
+            "ic/theta-rad": f["attitude/theta-rad"],
+        }
+        for k in "uvw":
+            ic[f"ic/{k}-fps"] = f[f"velocities/{k}-fps"]
+        for k in "pqr":
+            ic[f"ic/{k}-rad_sec"] = f[f"velocities/{k}-rad_sec"]
+        return ic
+
+    def reinitialise(self, ic: Mapping[str, float]) -> None:
+        """Set ``ic/`` values (e.g. from :meth:`state_as_ic`) and ``run_ic()`` there (all
+        models evaluated with dt = 0, integrator histories reset).
+        """
+        f = self.fdm
+        for k, v in ic.items():
+            f[k] = v
+        f.run_ic()
+
+    # -- reading -------------------------------------------------------------------------
+    def body_state(self) -> BodyState:
+        """Body-axis state (JSBSim axes, ft/s, rad/s, rad)."""
+        return BodyState(*(n.get_double_value() for n in self._state_nodes))
+
+    def body_state_array(self) -> np.ndarray:
+        """(u, v, w, p, q, r, phi, theta, psi, alpha, beta) as an array (fast path)."""
+        return np.array([n.get_double_value() for n in self._state_nodes])
+
+    def body_accelerations(self) -> np.ndarray:
+        """(udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]),
+        body axes, as computed at the end of the last frame.
+        """
+        return np.array([n.get_double_value() for n in self._accel_nodes])
+
+    def mass_properties(self) -> MassProperties:
+        """Current mass properties (:func:`read_mass_properties`)."""
+        return read_mass_properties(self.fdm)
+
+    def surface_positions_rad(self, surfaces: Mapping[str, str]) -> dict[str, float]:
+        """Surface positions (rad) by name, from ``{name: JSBSim property}`` (the aircraft
+        folder's ``[controls]``).
+        """
+        return {k: self.get(p) for k, p in surfaces.items()}
+
+    def wind_body_fps(self) -> np.ndarray:
+        """Air-mass velocity in JSBSim body axes (ft/s): ``u-fps - u-aero-fps`` etc. (steady
+        wind plus gusts and turbulence). A downward gust has a positive z component.
+        """
+        return np.array([a.get_double_value() - b.get_double_value() for a, b in self._wind_nodes])
+
+    # -- writing -------------------------------------------------------------------------
+    def set_external_force_lbf(self, force_body_lbf: Sequence[float]) -> None:
+        """Body-axis force (JSBSim axes, lbf) applied at the CG from the next frame on."""
+        for n, v in zip(self._force_nodes, force_body_lbf, strict=True):
+            n.set_double_value(float(v))
+
+    def set_external_moment_lbft(self, moment_body_lbft: Sequence[float]) -> None:
+        """Body-axis moment (JSBSim axes, lbf ft) from the next frame on."""
+        for n, v in zip(self._moment_nodes, moment_body_lbft, strict=True):
+            n.set_double_value(float(v))
+
+    def wrench_setters(self) -> list:
+        """The six bound writers of (Fx, Fy, Fz [lbf], L, M, N [lbf ft]) (JSBSim body axes),
+        for a frame loop that writes them without any lookup.
+        """
+        return [n.set_double_value for n in self._force_nodes + self._moment_nodes]
+
+    def set_external_wrench(self, force_moment_body: Sequence[float]) -> None:
+        """(Fx, Fy, Fz [lbf], L, M, N [lbf ft]) in JSBSim body axes, at the CG."""
+        f = self._force_nodes
+        m = self._moment_nodes
+        f[0].set_double_value(force_moment_body[0])
+        f[1].set_double_value(force_moment_body[1])
+        f[2].set_double_value(force_moment_body[2])
+        m[0].set_double_value(force_moment_body[3])
+        m[1].set_double_value(force_moment_body[4])
+        m[2].set_double_value(force_moment_body[5])
+
+    def update_force_location(self) -> None:
+        """Move the force's point of application to the current CG (no moment arm)."""
+        for loc, cg in zip(self._loc_nodes, self._cg_nodes, strict=True):
+            loc.set_double_value(cg.get_double_value())
+        self.frames_since_cg_update = 0
+
+    def step(self, frames: int = 1) -> bool:
+        """Run ``frames`` JSBSim frames; False when JSBSim asks to stop (script end)."""
+        ok = True
+        run = self.fdm.run
+        for _ in range(frames):
+            ok = run()
+            self.frames_since_cg_update += 1
+            if self.frames_since_cg_update >= self.cg_update_interval_frames:
+                self.update_force_location()
+            if not ok:
+                break
+        return ok
+
+    @property
+    def sim_time_s(self) -> float:
+        return self.fdm.get_sim_time()
+
+
+class Publisher:
+    """Writes a vector of values to pre-bound property nodes (no lookups per frame)."""
+
+    def __init__(self, nodes: list):
+        self._nodes = nodes
+
+    def __call__(self, values: Iterable[float]) -> None:
+        for n, v in zip(self._nodes, values, strict=True):
+            n.set_double_value(float(v))
