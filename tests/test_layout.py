@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "aeroelastic_jsbsim"
 # Layers, lowest first. A module may import from its own subpackage and from any lower layer;
 # two subpackages of one layer do not import each other.
 LAYERS = [
-    {"units", "outputs", "errors"},
+    {"units", "outputs", "errors", "_lazy"},
     {"model"},
     {"sources", "method"},
     {"gusts", "jsbsim_io"},
@@ -24,7 +24,7 @@ LAYERS = [
     {"cli"},
     {"__main__"},
 ]
-TOP_MODULES = {"__init__", "__main__", "cli", "units", "outputs", "errors"}
+TOP_MODULES = {"__init__", "__main__", "_lazy", "cli", "units", "outputs", "errors"}
 SUBPACKAGES = {"model", "sources", "method", "gusts", "jsbsim_io", "aircraft", "coupling", "campaigns"}
 RANK = {name: i for i, layer in enumerate(LAYERS) for name in layer}
 

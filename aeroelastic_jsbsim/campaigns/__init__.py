@@ -4,6 +4,8 @@
 (the CS-25 gust sweep), ``report`` (the paper's validation report), ``plotting`` (matplotlib).
 """
 
+from aeroelastic_jsbsim._lazy import lazy_public
+
 _PUBLIC = {
     "ManeuverCase": ".maneuvers",
     "ManeuverResult": ".maneuvers",
@@ -15,17 +17,4 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
-
-def __getattr__(name):
-    """Import the public names lazily, so that importing one module does not import them all."""
-    if name in _PUBLIC:
-        import importlib
-
-        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_public(__name__, _PUBLIC)

@@ -5,6 +5,8 @@ gust field fed to JSBSim and to every ROM gust input), ``response`` (the zoned R
 exact solution), ``loads`` (force summation at the monitor stations, §12).
 """
 
+from aeroelastic_jsbsim._lazy import lazy_public
+
 _PUBLIC = {
     "one_minus_cosine": ".fields",
     "synthesize_von_karman": ".fields",
@@ -13,17 +15,4 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
-
-def __getattr__(name):
-    """Import the public names lazily, so that importing one module does not import them all."""
-    if name in _PUBLIC:
-        import importlib
-
-        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_public(__name__, _PUBLIC)

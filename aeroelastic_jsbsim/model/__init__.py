@@ -6,6 +6,8 @@ that the structure, the JSBSim link and the coupler share. Nothing here imports 
 package.
 """
 
+from aeroelastic_jsbsim._lazy import lazy_public
+
 _PUBLIC = {
     "ModalModel": ".modal",
     "ModelError": ".modal",
@@ -17,17 +19,4 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
-
-def __getattr__(name):
-    """Import the public names lazily, so that importing one module does not import them all."""
-    if name in _PUBLIC:
-        import importlib
-
-        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_public(__name__, _PUBLIC)

@@ -6,6 +6,8 @@ deck with the package's doublet lattice (``dlm``, PanelAero), ``beam`` is the st
 a :class:`~aeroelastic_jsbsim.model.ModalModel`; none imports the method.
 """
 
+from aeroelastic_jsbsim._lazy import lazy_public
+
 _PUBLIC = {
     "import_nastran": ".nastran",
     "NastranError": ".nastran",
@@ -16,17 +18,4 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
-
-def __getattr__(name):
-    """Import the public names lazily, so that importing one module does not import them all."""
-    if name in _PUBLIC:
-        import importlib
-
-        value = getattr(importlib.import_module(_PUBLIC[name], __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_public(__name__, _PUBLIC)
