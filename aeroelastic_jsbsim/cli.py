@@ -215,7 +215,7 @@ def cmd_freqresp(args) -> int:
     print(
         f"frequency response ({args.method}) of {args.model} to {args.input}: {rom.axes} axes, "
         f"velocity {args.velocity:g}, "
-        f"density {args.density:g}{', static correction' if args.static_correction else ''}"
+        f"density {args.density:g}{', static correction' if rom.filter_states.size else ''}"
     )
     for j, o in enumerate(outputs):
         peak = float(np.max(np.abs(h_dir[:, j])))
@@ -329,8 +329,13 @@ def cmd_import_nastran(args) -> int:
 
 
 def _check_lags(args, option: str = "aero") -> None:
-    """``--lags`` only with an RFA ``--aero``/``--method``, and positive."""
+    """``--lags`` only with an RFA ``--aero``/``--method``, and positive; ``--no-static-correction``
+    only with the p-transform."""
     method = getattr(args, option)
+    if not args.static_correction and method != "ptransform":
+        raise UsageError(
+            f"--no-static-correction applies to --{option} ptransform (an RFA has no static correction)"
+        )
     if args.lags is not None and method == "ptransform":
         raise UsageError(f"--lags applies to --{option} roger or minimum-state")
     if args.lags is not None and args.lags < 1:
@@ -340,14 +345,12 @@ def _check_lags(args, option: str = "aero") -> None:
 def _rom_by_method(args, model):
     """The ROM of ``rom`` and ``freqresp`` by ``--method``: (rom, RationalFit or None).
 
-    Checks ``--lags`` and ``--static-correction`` against the method first.
+    Checks ``--lags`` and ``--no-static-correction`` against the method first.
     """
     from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.method.rfa import build_rfa_rom
 
     _check_lags(args, "method")
-    if args.static_correction and args.method != "ptransform":
-        raise UsageError("--static-correction applies to --method ptransform")
     if args.method == "ptransform":
         rom = build_rom(
             model,
@@ -361,6 +364,16 @@ def _rom_by_method(args, model):
     return build_rfa_rom(model, args.density, args.velocity, args.method, args.lags, axes=args.axes)
 
 
+def _add_static_correction_arg(p) -> None:
+    p.add_argument(
+        "--no-static-correction",
+        dest="static_correction",
+        action="store_false",
+        help="the paper's pure p-transform: no 0 Hz correction (default: the elastic response "
+        "exact at 0 Hz, input-filter states and a refitted elastic input force, docs/method.md §10)",
+    )
+
+
 def _add_aero_args(p, option: str = "--aero") -> None:
     p.add_argument(
         option,
@@ -371,6 +384,7 @@ def _add_aero_args(p, option: str = "--aero") -> None:
     p.add_argument(
         "--lags", type=int, default=None, help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))"
     )
+    _add_static_correction_arg(p)
 
 
 def _trim_kw(args) -> dict:
@@ -415,6 +429,8 @@ def _case_values(args) -> dict:
     }
     if args.lags is not None:
         vals["lags"] = args.lags
+    if not args.static_correction:  # only when asked: batch files may set it per case
+        vals["static_correction"] = False
     if getattr(args, "gust_feed", False):  # only when asked: batch files may set them per case
         vals["gust_feed"] = True
     if getattr(args, "loads", False):
@@ -660,6 +676,7 @@ def cmd_linearize(args) -> int:
         allow_mass_mismatch=args.allow_mass_mismatch,
         aero=args.aero,
         n_lags=args.lags,
+        static_correction=args.static_correction,
     )
     try:
         sim.trim(**_trim_kw(args))
@@ -757,6 +774,7 @@ def cmd_run(args) -> int:
             couple_above_kcas=args.couple_above_kcas,
             all_elastic=args.all_elastic,
             allow_mass_mismatch=args.allow_mass_mismatch,
+            static_correction=args.static_correction,
         ).to_json()
     _warn(out["warnings"])
     if args.json:
@@ -902,11 +920,12 @@ def cmd_gust(args) -> int:
         case = gr.GustCase(args.gradient, args.amplitude, args.duration_s, args.dt_s, args.start_s)
     except ValueError as exc:
         raise UsageError(f"gust: {exc}") from None
+    sc = {"static_correction": args.static_correction}
     if args.method == "zones":
-        rom = gr.zoned_rom(model, args.density, args.velocity)
+        rom = gr.zoned_rom(model, args.density, args.velocity, **sc)
         r = gr.rom_gust_response(model, rom, case, args.velocity)
     else:
-        rom = gr.force_input_rom(model, args.density, args.velocity)
+        rom = gr.force_input_rom(model, args.density, args.velocity, **sc)
         forces = gr.gust_force_histories(model, args.density, args.velocity, case)
         r = gr.convolution_gust_response(model, rom, forces, args.density, args.velocity)
     e = gr.exact_gust_response(model, args.density, args.velocity, case)
@@ -1009,11 +1028,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--lags", type=int, help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))")
     r.add_argument("--json", action="store_true")
     r.add_argument("-o", "--output", help="write the ROM to this file: .npz (every field) or .mat (MATLAB)")
-    r.add_argument(
-        "--static-correction",
-        action="store_true",
-        help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)",
-    )
+    _add_static_correction_arg(r)
     r.set_defaults(func=cmd_rom)
 
     fr = sub.add_parser("freqresp", help="ROM frequency response against the direct solution")
@@ -1025,11 +1040,6 @@ def build_parser() -> argparse.ArgumentParser:
     fr.add_argument("--frequencies-hz", type=float, nargs="+", required=True)
     fr.add_argument("--axes", choices=("mfp", "body"), default="mfp")
     fr.add_argument("--interpolation", choices=("linear", "smooth"), default="linear")
-    fr.add_argument(
-        "--static-correction",
-        action="store_true",
-        help="make the 0 Hz elastic response exact (input-filter states, docs/method.md §10)",
-    )
     fr.add_argument("--json", action="store_true", help="write one JSON object to stdout")
     fr.add_argument("--plot", help="PNG of magnitude and phase, ROM against direct (needs matplotlib)")
     _add_aero_args(fr, "--method")
@@ -1184,6 +1194,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="attach the flexible model only airborne at or above this KCAS (default 100)",
     )
     ru.add_argument("--all-elastic", action="store_true", help="log every elastic coordinate")
+    _add_static_correction_arg(ru)
     _add_mass_arg(ru)
     ru.set_defaults(func=cmd_run)
 
@@ -1234,6 +1245,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="ROM gust path: the gust's forces exactly by frequency-domain convolution into "
         "the ROM (default), or one delayed first-order gust input per zone",
     )
+    _add_static_correction_arg(g)
     g.add_argument(
         "--json",
         action="store_true",

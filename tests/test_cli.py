@@ -149,7 +149,6 @@ def test_freqresp_json_against_the_direct_solution(flap_file, capsys):
         *map(str, f),
         "--interpolation",
         "smooth",
-        "--static-correction",
         "--json",
     ]
     assert main(args) == 0
@@ -170,7 +169,7 @@ def test_freqresp_json_against_the_direct_solution(flap_file, capsys):
         assert np.max(np.abs(rom - direct)) < 0.05 * np.max(np.abs(direct))
 
 
-def test_freqresp_plot_and_rom_flag(flap_file, tmp_path, capsys):
+def test_freqresp_plot_and_rom_static_correction(flap_file, tmp_path, capsys):
     pytest.importorskip("matplotlib")
     png = tmp_path / "fr.png"
     args = [
@@ -201,15 +200,20 @@ def test_freqresp_plot_and_rom_flag(flap_file, tmp_path, capsys):
                 "1.225",
                 "--velocity",
                 "15.7",
-                "--static-correction",
                 "--json",
             ]
         )
         == 0
     )
-    out = json.loads(capsys.readouterr().out)
+    out = json.loads(capsys.readouterr().out)  # the static correction without a flag
     assert out["filter_states"] == ["flap_static_filter", "gust_vertical_static_filter"]
     assert out["n_states"] == 6 and len(out["roots"]) == 2
+    rom = ["rom", str(flap_file), "--density", "1.225", "--velocity", "15.7"]
+    assert main([*rom, "--no-static-correction", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)  # the paper's pure form: no filter states
+    assert out["filter_states"] == [] and out["n_states"] == 4
+    assert main([*rom, "--no-static-correction", "--method", "roger"]) == 2
+    assert "--no-static-correction applies to --method ptransform" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
@@ -241,7 +245,10 @@ def test_rom_method_json(section_file, capsys, method, lags, n_lag):
     out = json.loads(capsys.readouterr().out)
     assert out["method"] == method
     assert out["n_lag_states"] == n_lag
-    assert out["n_states"] == 4 + n_lag == len(out["states"])
+    # the p-transform's static correction: one filter state per static input (flap, gust)
+    n_filter = len(out["filter_states"])
+    assert n_filter == (2 if method == "ptransform" else 0)
+    assert out["n_states"] == 4 + n_lag + n_filter == len(out["states"])
     assert sum(s.startswith("lag") for s in out["states"]) == n_lag
     assert (out["fit_error"] is None) == (method == "ptransform")
     if out["fit_error"] is not None:

@@ -346,9 +346,10 @@ def production_run(predict: bool, tmp_path, seconds: float = 10.0) -> dict:
         "units": cfg.units,
         "raw_props": list(sim.coupler.raw_props),
         "elastic_labels": list(sim.elastic_labels),
-        "disp_sel": [
-            [sim.increments.state_names[i] for i in sim.increments.d_idx].index(lab)
-            for lab in sim.elastic_labels
+        # the ROM's elastic-coordinate output rows on the dynamic states: the elastic states
+        # and the static correction's filter states (their Delta x, docs/method.md §10)
+        "disp_rows": sim.rom.C[
+            np.ix_([sim.rom.output_names.index(lab) for lab in sim.elastic_labels], sim.increments.d_idx)
         ],
         "dt": sim.link.dt_s,
         "raw": np.array(raws),
@@ -370,7 +371,8 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
     differences. Prediction: z, s extrapolated linearly to the next frame and eta advanced to
     it. Rigid rows (R): accelerations u v w p q r (paper stability axes, model units) ->
     JSBSim body force m T (a_u, a_v, a_w) and moment J T (a_p, a_q, a_r), T = T_bs P.
-    Returns the wrench (frames, 6) and the elastic displacements x_D (frames, n_q).
+    Returns the wrench (frames, 6) and the published elastic displacements, the ROM's
+    elastic-coordinate output rows on x_D (frames, n_q).
     """
     inc, trim, dt = run["increments"], run["trim"], run["dt"]
     names = list(inc.state_names)
@@ -458,9 +460,7 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
             w_out.append(wrench(z, x, s, sd, sdd))
         x_out.append(x)
         z_prev, s_prev2, s_prev, u_prev = z, s_prev, s, u
-    disp = [names[i] for i in d]
-    sel = [disp.index(lab) for lab in run["elastic_labels"]]
-    return np.array(w_out), np.array(x_out)[:, sel]
+    return np.array(w_out), np.array(x_out) @ run["disp_rows"].T
 
 
 def _wrench_difference(a, b):
@@ -511,7 +511,7 @@ def test_coupler_frame_publishes_reference_displacements(doublet_runs):
         run["controls"],
         model_units=run["units"],
         gust_axes=run["gust_axes"],
-        disp_sel=run["disp_sel"],
+        disp_rows=run["disp_rows"],
     )
     assert sim_like.raw_props == run["raw_props"][: sim_like.n_raw]
     sim_like.start()

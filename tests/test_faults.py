@@ -353,7 +353,8 @@ def test_defect11_readme_python_example_runs_in_the_models_units(tmp_path):
     assert model.units == "US"
     # the example's flight condition is flex737's (20,000 ft, Mach 0.6: ft/s and slug/ft^3)
     assert 600 < ns["velocity_fps"] < 650 and 1.2e-3 < ns["density_slug_ft3"] < 1.3e-3
-    assert rom.n_states == 48
+    # 48 aeroelastic states and the static correction's filters (elevator, aileron, rudder, 2 gusts)
+    assert rom.n_states - rom.filter_states.size == 48 and rom.filter_states.size == 5
     assert (tmp_path / "rom.mat").is_file() and not (ROOT / "rom.mat").exists()
 
 

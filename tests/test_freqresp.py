@@ -43,11 +43,15 @@ def test_machinery_exact_for_first_order_aerodynamics():
 def test_typical_section_flap_response_at_resonances():
     """Typical section with Theodorsen's flap at U = 0.5 b w_theta: at each resonance with
     damping ratio < 0.1 the station accelerations that respond there (>= 20 % of the largest)
-    are within 2 % and 3 deg of the direct solution."""
+    are within 2 % and 3 deg of the direct solution.
+
+    The paper's pure form (``static_correction=False``): the bar measures the p-transform's own
+    property, exact at its roots. The default's force refit trades some of it for the elastic
+    response (pointwise 2.4 % at the plunge resonance, docs/static_correction.md)."""
     s = HODGES_PIERCE
     model = typical_section(flap=True)
     u = 0.5 * s.b * s.omega_theta
-    rom = build_rom(model, s.rho, u, interpolation="smooth")
+    rom = build_rom(model, s.rho, u, interpolation="smooth", static_correction=False)
     outs = [n for n in rom.output_names if n.endswith("_acc_Z")]
     stations = [n[: -len("_acc_Z")] for n in outs]
     checked = 0

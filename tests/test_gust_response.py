@@ -121,7 +121,11 @@ def test_gust_command_json_and_bad_input(flex737_coarse, tmp_path, capsys):
 def test_load_rows_equal_force_summation_of_the_direct_solution_for_first_order_aerodynamics(flex737_coarse):
     """With the motion and load GAFs exactly first order in k every root's fit is exact at every
     frequency: the ROM's load rows (per-root projection, inertial sign, the steady-translation
-    columns) must equal qbar Q_L e + omega^2 M_L e of the direct solution to round-off."""
+    columns) must equal qbar Q_L e + omega^2 M_L e of the direct solution to round-off.
+
+    The paper's pure form (``static_correction=False``): the bar is the round-off of the
+    projection itself; the correction's least-squares refit adds terms of its own (2.7e-6 of
+    the peak here)."""
     _, model = flex737_coarse
     m = model.fine_model()
     j = int(np.argmin(np.abs(m.k - 0.3)))
@@ -134,7 +138,7 @@ def test_load_rows_equal_force_summation_of_the_direct_solution_for_first_order_
     l0, l1 = ml[j].real.copy(), ml[j].imag / m.k[j]
     l0[:, zero] = 0.0
     first = m.replace(gaf=q0 + 1j * kk * q1, monitor_gaf=(l0 + 1j * kk * l1).reshape(m.monitor_gaf.shape))
-    rom = gr.force_input_rom(first, RHO, V, interpolation="linear")
+    rom = gr.force_input_rom(first, RHO, V, interpolation="linear", static_correction=False)
     names = load_output_names(first)
     qbar = 0.5 * RHO * V**2
     w = np.array([2.0, 16.0, 40.0, 90.0])

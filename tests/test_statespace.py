@@ -101,7 +101,8 @@ def test_groups_are_validated():
         dataclasses.replace(rom, input_base=np.array([0, 2, 0, 3, 3]))
     with pytest.raises(ValueError, match="input_order gives one static input two columns"):
         dataclasses.replace(rom, input_order=np.array([0, 1, 1, 0, 1]))
-    with pytest.raises(ValueError, match=r"B has shape \(4, 4\), expected \(4, 5\)"):
+    # 6 states: 4 aeroelastic, 2 static-correction filters (flap, gust)
+    with pytest.raises(ValueError, match=r"B has shape \(6, 4\), expected \(6, 5\)"):
         dataclasses.replace(rom, B=rom.B[:, :4])
 
 
@@ -123,7 +124,8 @@ def test_static_input_model_response_equals_full_model_with_rates(flex_rom):
     print(f"\nstatic-input model against the full ROM with rates: max relative error {worst:.2e}")
     assert worst < 1e-10
     # the p-transform B_hat follows the change of variables: T_hat B_hat = B
-    err = np.abs(st.T_hat @ st.B_hat - st.B).max() / np.abs(st.B).max()
+    n0 = st.T_hat.shape[0]  # the aeroelastic states; the static-correction filters follow
+    err = np.abs(st.T_hat @ st.B_hat - st.B[:n0]).max() / np.abs(st.B).max()
     assert err < 1e-10
     # the outputs do need the input derivatives: station accelerations take the surfaces'
     # inertia (D_accel: a tenth of D at 10 Hz), so a plain export refuses to drop them
@@ -301,7 +303,9 @@ def test_cli_rom_mat_eigenvalues_equal_json_roots(tmp_path, monkeypatch, capsys)
     assert names["output_names"] == out["outputs"]
     assert m["B"].shape == (len(out["states"]), len(out["inputs"]))
     roots = np.array([complex(*r["eigenvalue"]) for r in out["roots"]])
-    roots = np.concatenate([roots, roots[roots.imag > 0].conj()])
+    filters = [out["states"].index(s) for s in out["filter_states"]]  # the static correction's
+    poles = np.diag(m["A"])[filters]  # filter poles -w_f, not roots (docs/method.md §10)
+    roots = np.concatenate([roots, roots[roots.imag > 0].conj(), poles])
     eig = np.linalg.eigvals(m["A"])
     assert eig.size == roots.size == len(out["states"])
     scale = np.abs(eig).max()
@@ -320,7 +324,8 @@ def test_cli_rom_output_extension(tmp_path, capsys):
     assert not (tmp_path / "rom.txt").exists()
     assert main([*args, "-o", str(tmp_path / "rom.npz")]) == 0
     rom = load_rom(tmp_path / "rom.npz")
-    assert rom.axes == "body" and rom.rigid_states.size == 8 and dynamic_increments(rom).dGA.shape == (48, 48)
+    # 48 aeroelastic states and the static correction's 5 filter states
+    assert rom.axes == "body" and rom.rigid_states.size == 8 and dynamic_increments(rom).dGA.shape == (53, 53)
 
 
 # ----------------------------------------------------------------- Mach interpolation
@@ -349,16 +354,19 @@ def test_mach_interpolated_rom_is_consistent():
     phi = m6.station_modes.reshape(-1, m6.n_modes)
     acc = [i for i, n in enumerate(rom.output_names) if "_acc_" in n]
     disp = [i for i, n in enumerate(rom.output_names) if "_acc_" not in n]
-    c_err = np.abs(rom.C[acc] - phi @ (S @ rom.A + K)).max() / np.abs(rom.C[acc]).max()
-    d_err = np.abs(rom.D[acc] - phi @ S @ rom.B).max() / np.abs(rom.D[acc]).max()
+    n0 = rom.n_states - rom.filter_states.size  # the static correction's filters are the last states
+    assert not rom.C[acc][:, n0:].any() and not rom.A[:n0, n0:].any()
+    c_err = np.abs(rom.C[acc][:, :n0] - phi @ (S @ rom.A[:n0, :n0] + K)).max() / np.abs(rom.C[acc]).max()
+    d_err = np.abs(rom.D[acc] - phi @ S @ rom.B[:n0]).max() / np.abs(rom.D[acc]).max()
     sel = [rom.state_names.index(rom.output_names[i]) for i in disp]
-    assert np.array_equal(rom.C[disp], np.eye(rom.n_states)[sel]) and not rom.D[disp].any()
+    assert np.array_equal(rom.C[disp][:, :n0], np.eye(rom.n_states)[sel][:, :n0]) and not rom.D[disp].any()
     print(f"\nMach 0.65 blend: roots {root_err:.1e}, C rows {c_err:.1e}, D rows {d_err:.1e}")
     assert max(root_err, c_err, d_err) < 1e-12
     # the old construction, for contrast
     r0 = build_rom(m6, RHO_20KFT, velocity, axes="body")
-    old = dataclasses.replace(r0, A=rom.A, B=rom.B, C=rom.C, D=rom.D, roots=rom.roots)
-    stale = np.linalg.norm(old.T_hat @ old.A_hat @ np.linalg.inv(old.T_hat) - old.A) / np.linalg.norm(old.A)
+    old = dataclasses.replace(r0, A=rom.A, B=rom.B, C=rom.C, D=rom.D)
+    a0 = old.A[:n0, :n0]  # T_hat, A_hat cover the aeroelastic states, not the static-correction filters
+    stale = np.linalg.norm(old.T_hat @ old.A_hat @ np.linalg.inv(old.T_hat) - a0) / np.linalg.norm(a0)
     print(f"old construction: ||T A_hat T^-1 - A|| / ||A|| = {stale:.2e}")
     assert stale > 1e-4
     # the blend's end points are the models themselves

@@ -33,13 +33,45 @@ def _exact_static(model, speed):
     return np.linalg.solve(model.stiffness - qbar * q0[:2, :2], qbar * q0[:2, 2])
 
 
-# U/(b omega_theta) = 1.5 and 2.0 are in the issue's list too; on this branch the flap
-# section's ROM does not build there (the root bookkeeping of issue 12 item 1).
+@pytest.mark.parametrize("speed_index", [0.5, 1.0, 1.5, 2.0])
+def test_flap_section_static_gain_by_default(flap_model, speed_index):
+    """0 Hz with no flag: within 0.5 % of the static aeroelastic solution (measured 0.09-0.17 %
+    in plunge, 0.28-0.36 % in pitch). The paper's pure form is asked for explicitly because
+    its 39-42 % error in plunge is what the correction is measured against."""
+    u = speed_index * S.b * S.omega_theta
+    exact = _exact_static(flap_model, u)
+    h0 = rom_response(build_rom(flap_model, S.rho, u, interpolation="smooth"), "flap", [1e-4], OUTS)[0]
+    assert np.max(np.abs(h0 / exact - 1)) < 0.005
+    pure = build_rom(flap_model, S.rho, u, interpolation="smooth", static_correction=False)
+    assert np.abs(rom_response(pure, "flap", [1e-4], OUTS)[0][0] / exact[0] - 1) > 0.3
+
+
+@pytest.mark.parametrize("speed_index", [1.5, 2.0])
+def test_flap_section_resonances_near_flutter_no_worse(flap_model, speed_index):
+    """Near flutter the p-transform's own mismatch at the resonances grows (pure form 7.7 % and
+    26 % of the peak at 1.5 and 2.0); the correction does not add to it anywhere (measured
+    2.5 % and 17.5 %: the 2 % of the lower speeds is not reached there, docs/static_correction.md).
+    The pure form is asked for explicitly: it is the reference of this comparison."""
+    u = speed_index * S.b * S.omega_theta
+    pure = build_rom(flap_model, S.rho, u, interpolation="smooth", static_correction=False)
+    rom = build_rom(flap_model, S.rho, u, interpolation="smooth")
+    w = np.array([r.imag for r in pure.roots if r.imag > 0])
+    band = np.geomspace(0.005, 2.0, 300) * S.omega_theta
+    peak = np.max(np.abs(direct_outputs(flap_model, S.rho, u, "flap", band, OUTS, "smooth")), axis=0)
+    h_dir = direct_outputs(flap_model, S.rho, u, "flap", w, OUTS, "smooth")
+    err = np.max(np.abs(rom_response(rom, "flap", w, OUTS) - h_dir) / peak)
+    err_pure = np.max(np.abs(rom_response(pure, "flap", w, OUTS) - h_dir) / peak)
+    assert err < err_pure
+
+
 @pytest.mark.parametrize("speed_index", [0.5, 1.0])
 def test_flap_section_static_gain_and_band(flap_model, speed_index):
+    """The corrected ROM (the default) against the paper's pure form, asked for explicitly
+    (``static_correction=False``) because the test compares the two: same roots, and at the
+    resonances within 2 % of each output's peak."""
     u = speed_index * S.b * S.omega_theta
-    plain = build_rom(flap_model, S.rho, u, interpolation="smooth")
-    rom = build_rom(flap_model, S.rho, u, interpolation="smooth", static_correction=True)
+    plain = build_rom(flap_model, S.rho, u, interpolation="smooth", static_correction=False)
+    rom = build_rom(flap_model, S.rho, u, interpolation="smooth")
     exact = _exact_static(flap_model, u)
 
     # 0 Hz: within 0.5 % of the static aeroelastic solution (plain ROM: 39-42 % off in plunge)
@@ -86,7 +118,7 @@ def test_constant_feedthrough_is_exact_at_0hz_but_spoils_resonances(flap_model):
     size at the resonances (measured at U = b omega_theta: plunge 11.5 % of its peak; through
     the filter alone 2.2 %)."""
     u = S.b * S.omega_theta
-    plain = build_rom(flap_model, S.rho, u, interpolation="smooth")
+    plain = build_rom(flap_model, S.rho, u, interpolation="smooth", static_correction=False)  # to correct
     aero = Aerodynamics(flap_model, "smooth")
     rom = correct_static(flap_model, aero, S.rho, u, plain, refit_force=False)
     delta = rom.C[:2, rom.filter_states[0]]
@@ -115,7 +147,7 @@ def test_inertia_relieved_static_solution_free_free():
     ref = np.linalg.solve(m.stiffness[np.ix_(el, el)] - qbar * aero.motion.lowk.R0[np.ix_(el, el)], f0)
     assert np.allclose(static_solution(m, aero, rho, u)[:, 0], ref, rtol=1e-10, atol=1e-14)
 
-    plain = build_rom(m, rho, u, axes="body")
+    plain = build_rom(m, rho, u, axes="body", static_correction=False)  # the form it corrects
     rom = correct_static(m, aero, rho, u, plain)
     a, b = dynamic_increments(plain), dynamic_increments(rom)
     assert np.allclose(a.A_QS, b.A_QS)
@@ -138,7 +170,7 @@ def test_inertia_relieved_static_solution_free_free():
 
 
 def test_bad_corner_ratio(flap_model):
-    rom = build_rom(flap_model, S.rho, 0.5 * S.b * S.omega_theta)
+    rom = build_rom(flap_model, S.rho, 0.5 * S.b * S.omega_theta, static_correction=False)
     with pytest.raises(ValueError, match="corner_ratio"):
         correct_static(flap_model, Aerodynamics(flap_model), S.rho, 0.5 * S.b * S.omega_theta, rom, 1.5)
 
@@ -153,8 +185,8 @@ def test_flex737_resonances_keep_their_accuracy():
 
     m = load_model(Path(__file__).resolve().parents[1] / "aircraft/flex737/flex737_M060.npz")
     rho, u = 0.0012673, 622.14
-    plain = build_rom(m, rho, u, axes="body")
-    rom = build_rom(m, rho, u, axes="body", static_correction=True)
+    plain = build_rom(m, rho, u, axes="body", static_correction=False)  # the comparison's reference
+    rom = build_rom(m, rho, u, axes="body")
     outs = ["pilot_acc_Z", "cg_acc_Z"]
     band = 2 * np.pi * np.geomspace(0.05, 25.0, 150)
     peak = np.max(np.abs(direct_outputs(m, rho, u, "elevator", band, outs, "linear")), axis=0)

@@ -203,6 +203,7 @@ def rom_at(
     aero: str = "ptransform",
     n_lags: int | None = None,
     gust_forces: bool = False,
+    static_correction: bool = True,
 ):
     """Body-axis ROM at (density, velocity) in the model's units, from the Mach table.
 
@@ -224,6 +225,9 @@ def rom_at(
         ``gust_force_<label>`` instead of its gust columns
         (:func:`gust_response.force_input_model`: the coupled loop's force path for a known
         gust, docs/method.md §11); the models need gust zones.
+    static_correction : bool
+        The p-transform ROMs with the 0 Hz correction of docs/method.md §10 (default); False:
+        the paper's pure form. An RFA has none (no effect there).
 
     Returns
     -------
@@ -271,13 +275,13 @@ def rom_at(
         )
         return rom, nearest, note
     if len(weights) == 1:
-        rom = build_rom(rom_model(j), density, velocity, axes="body")
+        rom = build_rom(rom_model(j), density, velocity, axes="body", static_correction=static_correction)
         note = f"model of Mach {machs[j]:g} (nearest to {mach:.3f})"
         return rom, nearest, note
     (i, _), (i1, w) = weights
     m0, m1 = machs[i], machs[i1]
-    r0 = build_rom(rom_model(i), density, velocity, axes="body")
-    r1 = build_rom(rom_model(i1), density, velocity, axes="body")
+    r0 = build_rom(rom_model(i), density, velocity, axes="body", static_correction=static_correction)
+    r1 = build_rom(rom_model(i1), density, velocity, axes="body", static_correction=static_correction)
     if r0.state_names != r1.state_names or r0.input_names != r1.input_names:
         raise AircraftConfigError(f"models of Mach {m0:g} and {m1:g} have different states or inputs")
     rom = interpolate(r0, r1, w)  # consistent: roots of the interpolated A, no p-transform fields

@@ -75,6 +75,7 @@ class ManeuverCase:
     aero: str = "ptransform"  # aerodynamic model: 'ptransform', 'roger', 'minimum-state' (aircraft.rom_at)
     lags: int | None = None  # lag roots of an RFA model (None: its default)
     mach_policy: str = "interpolate"  # the p-transform's Mach table: 'interpolate' or 'nearest'
+    static_correction: bool = True  # the p-transform's 0 Hz correction (False: the paper's pure form)
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -172,6 +173,7 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         n_lags=case.lags,
         mach_policy=case.mach_policy,
         loads=case.loads,
+        static_correction=case.static_correction,
     )
     log = None
     try:
@@ -323,6 +325,7 @@ def run_script(
     couple_above_kcas: float = COUPLING_MIN_KCAS,
     all_elastic: bool = False,
     allow_mass_mismatch: bool = False,
+    static_correction: bool = True,
 ) -> ScriptResult:
     """Run a JSBSim script with the flexible model attached to its aircraft.
 
@@ -337,6 +340,7 @@ def run_script(
     returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
+    ``static_correction`` False: the p-transform's pure form (docs/method.md §10).
 
     Example
     -------
@@ -359,6 +363,7 @@ def run_script(
         publish_every=1,
         evaluate_every=1,
         allow_mass_mismatch=allow_mass_mismatch,
+        static_correction=static_correction,
     )
     f = sim.link.fdm
     done = sim.link.node("simulation/trim-completed").get_double_value
@@ -558,6 +563,12 @@ CASE_KEYS: dict[str, CaseKey] = {
             help="run although the model's mass, CG or inertia differ from JSBSim's by > 2 % (warned)",
         ),
         _K("lags", "lags", int, 1, 64, help="lag roots of an RFA aero model (default: the method's)"),
+        _K(
+            "static_correction",
+            "static_correction",
+            bool,
+            help="the p-transform's 0 Hz correction (default true; false: the paper's pure form)",
+        ),
     )
 }
 """Batch keys (also the command-line options, ``--altitude-ft`` for ``altitude_ft``) and
@@ -633,6 +644,10 @@ def case_from_values(
         kw["mach"] = None
     if kw.get("lags") is not None and kw.get("aero", "ptransform") == "ptransform":
         raise ValueError("lags: apply to aero roger or minimum-state, not the p-transform")
+    if kw.get("static_correction") is False and kw.get("aero", "ptransform") != "ptransform":
+        raise ValueError(
+            "static_correction: false applies to aero ptransform (an RFA has no static correction)"
+        )
     if kw.get("load_factor") is not None and kw.get("bank_deg", 0.0) != 0.0:
         raise ValueError(
             "give load_factor (a pull-up) or bank_deg (a steady turn, load factor 1/cos(bank)), not both"

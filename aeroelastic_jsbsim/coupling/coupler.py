@@ -410,8 +410,11 @@ class Coupler:
         (n_q, 3 n_s): the B columns of those rows for [s, s_dot, s_ddot] (:func:`input_columns`).
     station_modes_el : ndarray, optional
         (n_st, 3, n_q) station translations per elastic coordinate (paper axes, model units).
-    disp_sel : sequence of int, optional
-        Which elastic states are the published displacements (default all).
+    disp_rows : ndarray, optional
+        (n_q, nD): the published elastic displacements on the dynamic states x_D, the ROM's
+        elastic-coordinate output rows (:func:`increments.displacement_rows`: the elastic
+        states plus, with the static correction, its filter states' Delta x); default the
+        identity (every dynamic state).
     station_arms_ft : ndarray, optional
         (n_st, 3) station positions relative to the CG, JSBSim body axes, ft.
     gust_feed : bool
@@ -451,7 +454,7 @@ class Coupler:
         accel_rows: tuple[np.ndarray, np.ndarray] | None = None,
         accel_cols_b: np.ndarray | None = None,
         station_modes_el: np.ndarray | None = None,
-        disp_sel: Sequence[int] | None = None,
+        disp_rows: np.ndarray | None = None,
         station_arms_ft: np.ndarray | None = None,
         gust_feed: bool = False,
     ):
@@ -543,13 +546,12 @@ class Coupler:
             wrench = c.W_R @ z + c.W_D @ x_d + c.W_s @ np.vstack([s, sd, sdd])
         self.F = np.ascontiguousarray(np.vstack([eta, z, s, s_prev, wrench]))
         self.n_out = na + 6
-        # Published: elastic displacements q(t_k) = x_D[disp_sel], then per station the
+        # Published: elastic displacements q(t_k) = disp_rows x_D, then per station the
         # specific force (ax, ay, az: JSBSim body axes, ft/s^2) and nz = -az / g0. Rigid
         # part: F_total / m + w_dot x r + w x (w x r), the last linearised about the trim
         # rates w0 (exact in level flight; in a 30 deg turn |w0| = 0.03 rad/s and the
         # neglected term is below 1e-6 g). Elastic part: Phi_s eps_ddot rotated to body axes.
-        sel_d = np.arange(nd) if disp_sel is None else np.asarray(disp_sel, int)
-        q_rows = x_d[sel_d]
+        q_rows = x_d if disp_rows is None else np.asarray(disp_rows, float) @ x_d
         self.n_stations = 0
         p_el = [q_rows]
         p_rig = [np.zeros_like(q_rows)]

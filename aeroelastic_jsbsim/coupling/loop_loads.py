@@ -16,8 +16,9 @@ coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
 - inertia of the elastic motion: ``-M_L[elastic] eps_ddot`` with eps_ddot the body-axis
   ROM's elastic accelerations (the rows the station accelerations use);
 - aerodynamics of the elastic motion: for each root, the first-order fit of the load GAF at
-  that root's fit frequency applied to the root's part of the ROM state (as
-  :func:`loads.add_load_outputs` does; quasi-steady, k -> 0, for a ROM without ``T_hat``);
+  that root's fit frequency applied to the root's part of the ROM state, and the quasi-steady
+  load of the static correction's elastic displacement (:func:`loads.root_load_rows`, as
+  :func:`loads.add_load_outputs`; quasi-steady, k -> 0, for a ROM without ``T_hat``);
 - aerodynamics of the rigid motion: quasi-steady, ``qbar (b / U) I1_L`` on the body rates
   (u v w p q r for f g h phi theta psi; the steady columns of the angles cancel against the
   climb they cause, docs/method.md §5);
@@ -30,9 +31,8 @@ coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
 
 Not included: the unsteady lag of the rigid motion's aerodynamic load (JSBSim's own
 aerodynamics carry the rigid aircraft; its distribution over the span is taken
-quasi-steady), the rotation inertia of the control surfaces about their hinges, the
-w x (w x r) terms of the rigid motion, and the static correction of the elastic
-aerodynamics (docs/method.md §10).
+quasi-steady), the rotation inertia of the control surfaces about their hinges and the
+w x (w x r) terms of the rigid motion.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.gusts.loads import load_output_names, trim_loads
+from aeroelastic_jsbsim.gusts.loads import load_output_names, root_load_rows, trim_loads
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.body_axes import RATE_NAME
 from aeroelastic_jsbsim.model.modal import RIGID_LABELS, ModalModel
@@ -172,35 +172,10 @@ def loop_load_map(
         return out
     el = np.asarray(model.elastic_indices, int)
     out -= M_L[:, el] @ maps["eps_dd"]
-    # elastic aerodynamics: each root's first-order fit on its part of the ROM state
-    el_labels = [labels[i] for i in el]
-    rate_rows = [names.index(f"{lab}_rate") for lab in el_labels]
-    disp_rows = [names.index(lab) for lab in el_labels]
+    # elastic aerodynamics: each root's first-order fit on its part of the ROM state, and
+    # the static correction's displacement (loads.root_load_rows)
     tab = GafTable(model.load_k, np.asarray(model.monitor_gaf).reshape(model.n_load_k, nl, n))
-    if rom.T_hat is None or rom.fit_omegas is None or rom.block_sizes is None:
-        groups = [(0.0, np.eye(rom.n_states))]
-    else:
-        T, Tinv = rom.T_hat, np.linalg.inv(rom.T_hat)
-        starts = np.concatenate([[0], np.cumsum(rom.block_sizes)[:-1]]).astype(int)
-        omegas = np.asarray(rom.fit_omegas, float)
-        groups = []
-        for om in np.unique(omegas):
-            cols = np.concatenate(
-                [
-                    np.arange(c, c + s)
-                    for c, s, w in zip(starts, rom.block_sizes, omegas, strict=True)
-                    if w == om
-                ]
-            )
-            groups.append((float(om), np.real(T[:, cols] @ Tinv[cols, :])))
-    c_el = np.zeros((nl, rom.n_states))
-    for om, P in groups:
-        if om == 0.0:
-            alpha, beta = tab.lowk.R0, tab.lowk.I1 * (b / velocity)
-        else:
-            q = tab(om * b / velocity)
-            alpha, beta = q.real, q.imag / om
-        c_el += qbar * (beta[:, el] @ P[rate_rows] + alpha[:, el] @ P[disp_rows])
+    c_el = root_load_rows(rom, model, tab, el)
     return out + c_el @ Z
 
 

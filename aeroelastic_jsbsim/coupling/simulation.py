@@ -118,6 +118,10 @@ class FlexibleSimulation:
     loads_rigid_inertia : str
         The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
+    static_correction : bool
+        The p-transform ROM with the 0 Hz correction (default, docs/method.md §10: its filter
+        states are dynamic states of the increments and the published elastic displacements
+        and loads carry its Delta x); False: the paper's pure form. No effect on an RFA.
 
     Example
     -------
@@ -148,6 +152,7 @@ class FlexibleSimulation:
         gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
+        static_correction: bool = True,
     ):
         from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
@@ -156,6 +161,7 @@ class FlexibleSimulation:
             raise AircraftConfigError(f"aero model must be one of {AERO_METHODS}, not {aero!r}")
         self.aero = aero
         self.n_lags = n_lags
+        self.static_correction = bool(static_correction)
 
         self.config = config
         self.rigid = rigid
@@ -273,6 +279,7 @@ class FlexibleSimulation:
             self.aero,
             self.n_lags,
             gust_forces=self.gust_forces,
+            static_correction=self.static_correction,
         )
         if self.gust_forces:
             from aeroelastic_jsbsim.aircraft.config import mach_weights
@@ -291,7 +298,7 @@ class FlexibleSimulation:
                 f"Mach {mach:.3f} is outside the model table (Mach {min(machs):g} to {max(machs):g}): "
                 f"the ROM uses the end model, {note}"
             )
-        from aeroelastic_jsbsim.method.increments import dynamic_increments
+        from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
 
         self.increments = dynamic_increments(rom)
         channels = input_channels(self.increments)
@@ -306,7 +313,6 @@ class FlexibleSimulation:
         bcols = input_columns(rom.B[rate_rows], channels)
         st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
         phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
-        d_names = [names[i] for i in d_idx]
         arms = np.array(
             [units.structural_to_body_arm_ft(p, mp.cg) for p in self.config.stations_in.values()]
         ).reshape(-1, 3)
@@ -322,7 +328,7 @@ class FlexibleSimulation:
             accel_rows=(a[:, r_idx], a[:, d_idx]),
             accel_cols_b=np.hstack(bcols),
             station_modes_el=phi_el,
-            disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
+            disp_rows=displacement_rows(rom, self.increments, self.elastic_labels),
             station_arms_ft=arms,
             gust_feed=self.gust_feed,
         )

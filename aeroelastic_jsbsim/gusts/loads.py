@@ -22,6 +22,11 @@ As output rows of the p-transform ROM (mean-flight-path axes, state z = [e_dot; 
 - the input columns (controls, gusts) take the quasi-steady fit (the k -> 0 limit), as do the
   real (rigid-body) roots' input rows of the ROM: the unsteady lag of a gust's direct load
   (Sears) is not represented without states, which is why short gusts come out high.
+- the static correction's filter states (docs/method.md §10) carry the elastic displacement
+  Delta x the ROM misses at 0 Hz: its load is the quasi-steady one, qbar Re Q_L(0) Delta x.
+
+:func:`root_load_rows` is that projection, once: these output rows and the coupled loop's
+loads (:mod:`aeroelastic_jsbsim.coupling.loop_loads`) both use it.
 
 The 1 g loads: the rigid-body trim of lift and pitching moment at the reference point with the
 elastic deformation it causes (:func:`trim_loads`), and gravity g along -Z on every mass.
@@ -79,6 +84,88 @@ def _first_order(tab: GafTable, omega: float, velocity: float, b: float):
     return q.real, q.imag / omega
 
 
+def root_load_rows(
+    rom: ReducedOrderModel,
+    model: ModalModel,
+    table: GafTable,
+    modes,
+    zero_cols=(),
+) -> np.ndarray:
+    """Aerodynamic loads of the modes' motion as rows on the ROM's states (docs/method.md §12).
+
+    For each group of roots fitted at one frequency omega (``rom.fit_omegas``), the load GAF's
+    first-order fit there, alpha + beta s with alpha = Re Q_L(k), beta = Im Q_L(k) / omega
+    (the k -> 0 limit at omega = 0), applied to that group's part of the state,
+    P z with P = T_hat[:, g] T_hat^-1[g, :]; the same approximation the ROM makes of the
+    generalized forces. A ROM without ``T_hat`` (one interpolated in Mach) takes the
+    quasi-steady fit on the whole state. The static correction's filter states get the
+    quasi-steady load of the elastic displacement they add, qbar Re Q_L(0) Delta (Delta: the
+    elastic-coordinate output rows' filter columns, docs/method.md §10).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        A p-transform ROM of ``model`` (any axes), its states named ``<label>_rate`` and
+        ``<label>`` for every mode of ``modes``.
+    model : ModalModel
+        The model it was built from.
+    table : GafTable
+        Load GAF on the model's modes, shape (nk, n_loads, N) (e.g. ``monitor_gaf``).
+    modes : sequence of int
+        The modes whose motion is taken (model order).
+    zero_cols : sequence of int
+        Modes whose k = 0 force is taken as zero (their R0 is subtracted, ``ZERO_STEADY_FORCE``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_loads, rom.n_states)
+        Loads per unit state, model units.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> from aeroelastic_jsbsim.method.ptransform import build_rom
+    >>> m = typical_section(flap=True)
+    >>> rom = build_rom(m, 1.225, 15.7)
+    >>> root_load_rows(rom, m, GafTable(m.k, m.gaf), [0, 1]).shape   # the generalized forces
+    (2, 6)
+    """
+    U, b, qbar = rom.velocity, model.ref_length, rom.qbar
+    names = list(rom.state_names)
+    labels = [model.mode_labels[i] for i in modes]
+    modes = np.asarray(modes, int)
+    rate_rows = [names.index(f"{lab}_rate") for lab in labels]
+    disp_rows = [names.index(lab) for lab in labels]
+    zero = [i for i, j in enumerate(modes) if j in set(zero_cols)]
+    n_f = rom.filter_states.size
+    n0 = rom.n_states - n_f
+    if rom.T_hat is None or rom.fit_omegas is None or rom.block_sizes is None:
+        groups = [(0.0, np.eye(n0))]
+    else:
+        T, Tinv = rom.T_hat, np.linalg.inv(rom.T_hat)
+        starts = np.concatenate([[0], np.cumsum(rom.block_sizes)[:-1]]).astype(int)
+        omegas = np.asarray(rom.fit_omegas, float)
+        groups = []
+        for om in np.unique(omegas):
+            sizes = zip(starts, rom.block_sizes, omegas, strict=True)
+            cols = np.concatenate([np.arange(c, c + s) for c, s, w in sizes if w == om])
+            groups.append((float(om), np.real(T[:, cols] @ Tinv[cols, :])))
+    rows = np.zeros((table.table.shape[1], rom.n_states))
+    r0 = table.lowk.R0[:, modes]
+    for om, P in groups:
+        alpha, beta = _first_order(table, om, U, b)
+        alpha, beta = alpha[:, modes].copy(), beta[:, modes]
+        if zero:
+            alpha[:, zero] -= r0[:, zero]
+        rows[:, :n0] += qbar * (beta @ P[rate_rows] + alpha @ P[disp_rows])
+    if n_f:
+        el = list(model.elastic_indices)
+        outs = [rom.output_names.index(model.mode_labels[i]) for i in el]
+        delta = rom.C[np.ix_(outs, rom.filter_states)]  # (n_elastic, n_static)
+        rows[:, rom.filter_states] += qbar * table.lowk.R0[:, el] @ delta
+    return rows
+
+
 def add_load_outputs(
     rom: ReducedOrderModel,
     model: ModalModel,
@@ -115,27 +202,14 @@ def add_load_outputs(
     if rom.T_hat is None or rom.fit_omegas is None or rom.block_sizes is None:
         raise ValueError("load outputs need the ROM's T_hat, block sizes and fit frequencies")
     n = model.n_modes
-    if rom.n_states != 2 * n:
-        raise ValueError(f"ROM has {rom.n_states} states, the model 2N = {2 * n}")
+    if rom.n_states - rom.filter_states.size != 2 * n:
+        raise ValueError(f"ROM has {rom.n_states} states, the model 2N = {2 * n} (and its filter states)")
     gg = model.monitor_gust_gaf if monitor_gust_gaf is None else monitor_gust_gaf
     tab_m, tab_c, tab_g = _tables(model, gg, interpolation)
     U, b, qbar = rom.velocity, model.ref_length, rom.qbar
     zero_cols = [i for i in (model.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
-    T, Tinv = rom.T_hat, np.linalg.inv(rom.T_hat)
-    starts = np.concatenate([[0], np.cumsum(rom.block_sizes)[:-1]]).astype(int)
     nl = 3 * model.n_monitors
-    C_aero = np.zeros((nl, rom.n_states))
-    omegas = np.asarray(rom.fit_omegas, float)
-    for om in np.unique(omegas):
-        cols = np.concatenate(
-            [np.arange(c, c + s) for c, s, w in zip(starts, rom.block_sizes, omegas, strict=True) if w == om]
-        )
-        P = T[:, cols] @ Tinv[cols, :]
-        alpha, beta = _first_order(tab_m, float(om), U, b)
-        alpha = alpha.copy()
-        if zero_cols:
-            alpha[:, zero_cols] -= tab_m.lowk.R0[:, zero_cols]
-        C_aero += qbar * (beta @ P[:n] + alpha @ P[n:])
+    C_aero = root_load_rows(rom, model, tab_m, range(n), zero_cols)
     M_L = np.asarray(model.monitor_inertia).reshape(nl, n)
     C = C_aero - M_L @ rom.A[:n]
     D = -M_L @ rom.B[:n]

@@ -144,11 +144,18 @@ def zoned_model(model: ModalModel) -> ModalModel:
 
 
 def zoned_rom(
-    model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
+    model: ModalModel,
+    density: float,
+    velocity: float,
+    interpolation: str = "smooth",
+    static_correction: bool = True,
 ) -> ReducedOrderModel:
-    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs."""
+    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs.
+
+    ``static_correction``: :func:`~aeroelastic_jsbsim.method.ptransform.build_rom`'s.
+    """
     zm = zoned_model(model)
-    rom = build_rom(zm, density, velocity, axes="mfp", interpolation=interpolation)
+    rom = build_rom(zm, density, velocity, "mfp", interpolation, static_correction=static_correction)
     return add_load_outputs(rom, zm, interpolation) if zm.n_monitors else rom
 
 
@@ -272,16 +279,21 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
 
 
 def force_input_rom(
-    model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
+    model: ModalModel,
+    density: float,
+    velocity: float,
+    interpolation: str = "smooth",
+    static_correction: bool = True,
 ) -> ReducedOrderModel:
     """The p-transform ROM (mfp axes, fine table) driven by generalized forces.
 
     Its inputs are ``gust_force_<label>`` (per unit qbar: a unit input is a generalized force qbar on that
     mode), with the monitor loads as outputs (their inertial part only for these inputs: the
     direct aerodynamic gust loads come with the forces, :func:`gust_force_histories`).
+    ``static_correction``: :func:`~aeroelastic_jsbsim.method.ptransform.build_rom`'s.
     """
     fake = force_input_model(model)
-    rom = build_rom(fake, density, velocity, axes="mfp", interpolation=interpolation)
+    rom = build_rom(fake, density, velocity, "mfp", interpolation, static_correction=static_correction)
     return add_load_outputs(rom, fake, interpolation) if fake.n_monitors else rom
 
 

@@ -59,7 +59,9 @@ class Increments:
     dGA, dGB : numpy.ndarray, shape (n, n), (n, n_inputs)
         Dynamic increments: the full matrices minus the quasi-steady part.
     r_idx, d_idx : numpy.ndarray of int
-        State indices of the rigid (nR) and elastic (nD) states.
+        State indices of the rigid (nR) and the dynamic (nD) states: the elastic states, then
+        the static correction's filter states (docs/method.md §10; their rows and columns of
+        the rigid-body rows are zero, so they do not change the quasi-steady part).
     s_idx, y_idx : numpy.ndarray of int
         Input indices of the static (nS) and dynamic (rate, acceleration) inputs.
     state_names, input_names : tuple of str
@@ -166,6 +168,36 @@ def split_rigid_lags(A: np.ndarray, r: np.ndarray, lags: np.ndarray) -> np.ndarr
     return A2
 
 
+def displacement_rows(rom: ReducedOrderModel, increments: Increments, labels) -> np.ndarray:
+    """The ROM's elastic-coordinate output rows on the dynamic states x_D (docs/method.md §7, §10).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The ROM (its outputs named by the elastic modes' labels).
+    increments : Increments
+        Its dynamic increments (``d_idx``).
+    labels : sequence of str
+        Elastic mode labels, the rows' order.
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(labels), nD)
+        The elastic displacements per unit x_D: the elastic states, plus, with the static
+        correction, Delta on its filter states.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import strip_aircraft
+    >>> from aeroelastic_jsbsim.method.ptransform import build_rom
+    >>> rom = build_rom(strip_aircraft("symmetric", n_elastic=2, n_k=20), 1.225, 60.0, axes="body")
+    >>> displacement_rows(rom, dynamic_increments(rom), ["sym1", "sym2"]).shape
+    (2, 6)
+    """
+    rows = [rom.index(lab, "output") for lab in labels]
+    return rom.C[np.ix_(rows, np.asarray(increments.d_idx, int))]
+
+
 def dynamic_increments(rom: ReducedOrderModel, lag_split: str = "rigid-quasi-static") -> Increments:
     """Delta_G_A, Delta_G_B and the quasi-steady part of a body-axis ROM (docs/method.md §7).
 
@@ -211,7 +243,7 @@ def dynamic_increments(rom: ReducedOrderModel, lag_split: str = "rigid-quasi-sta
         raise ValueError(f"lag_split must be one of {LAG_SPLITS}, got {lag_split!r}")
     A, B = rom.A, rom.B
     r = np.asarray(rom.rigid_states, int)
-    d = np.asarray(rom.elastic_states, int)
+    d = np.r_[np.asarray(rom.elastic_states, int), np.asarray(rom.filter_states, int)]
     if r.size == 0:
         raise ValueError("the ROM has no rigid-body states: build it in body axes from a free-free model")
     lags = lag_states(rom)

@@ -264,7 +264,7 @@ def build_rom(
     tol: float = 1e-11,
     *,
     from_velocity: float | None = None,
-    static_correction: bool = False,
+    static_correction: bool = True,
 ) -> ReducedOrderModel:
     """Build the p-transform reduced-order model at one flight condition (docs/method.md §4-6).
 
@@ -290,7 +290,8 @@ def build_rom(
     static_correction : bool
         Add the 0 Hz correction of docs/method.md §10
         (:func:`~.static_correction.correct_static`: one input-filter state per static input;
-        the eigenvalues of the aeroelastic part stay the p-k roots). Off by default.
+        the eigenvalues of the aeroelastic part stay the p-k roots). On by default; False
+        gives the paper's pure form (Eq. 8-11).
 
     Returns
     -------

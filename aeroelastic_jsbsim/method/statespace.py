@@ -438,7 +438,8 @@ class ReducedOrderModel:
         D1, D2 = np.zeros((self.n_outputs, ms)), np.zeros((self.n_outputs, ms))
         Bh1 = Bh2 = None
         if self.B_hat is not None and self.A_hat is not None:
-            Bh1, Bh2 = np.zeros((n, ms)), np.zeros((n, ms))
+            nh = self.B_hat.shape[0]  # the aeroelastic states (no static-filter states)
+            Bh1, Bh2 = np.zeros((nh, ms)), np.zeros((nh, ms))
         pos = {int(j): k for k, j in enumerate(s)}
         for j in self.dynamic_inputs:
             k, o = pos[int(self.input_base[j])], int(self.input_order[j])
