@@ -18,7 +18,9 @@ build-aircraft  aircraft folder (modal models + TOML) from a spec file (the gene
 gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
 new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
 
-Exit status 0 on success, 2 on bad input (one line on stderr, no traceback).
+Exit status 0 on success, 2 on bad input (one line on stderr, no traceback: the errors of
+``aeroelastic_jsbsim.errors.InputError`` and the files the system refuses, ``OSError``); a bug
+shows as one, a traceback and exit status 1.
 Units are the model's own (SI: m/s, kg/m^3; US: ft/s, slug/ft^3).
 """
 
@@ -33,12 +35,11 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import __version__
-from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLinkError
-from aeroelastic_jsbsim.method.flutter import ConvergenceError, damping_ratio
-from aeroelastic_jsbsim.model.modal import ModelError
+from aeroelastic_jsbsim.errors import InputError
+from aeroelastic_jsbsim.method.flutter import damping_ratio
 
 
-class UsageError(Exception):
+class UsageError(InputError):
     """Bad command-line input."""
 
 
@@ -1287,10 +1288,9 @@ def main(argv=None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError, JSBSimLinkError) as exc:
+    except (InputError, OSError) as exc:  # bad input (errors.py) or a file the system refused;
+        # anything else is a bug and shows as one (a traceback, exit status 1)
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if isinstance(exc, KeyError):
-            msg = str(exc.args[0]) if exc.args else msg
         print(f"aeroelastic-jsbsim: error: {msg}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -22,11 +22,13 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
+from aeroelastic_jsbsim.errors import InputError
+
 STDOUT = "-"
 PARTIAL_SUFFIX = ".partial"
 
 
-class OutputPathError(ValueError):
+class OutputPathError(InputError):
     """An output path that cannot be written safely (names the option and the path)."""
 
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
+
 FT_PER_M = 1.0 / 0.3048
 M_PER_FT = 0.3048
 IN_PER_FT = 12.0
@@ -357,7 +359,7 @@ def velocity_scale_to_model(units: str) -> float:
         return 1.0
     if key == "SI":
         return M_PER_FT
-    raise ValueError(f"unknown unit system {units!r}: expected 'US' or 'SI'")
+    raise InputError(f"unknown unit system {units!r}: expected 'US' or 'SI'")
 
 
 ISA_TROPOPAUSE_FT = 36089.24
@@ -391,7 +393,7 @@ def isa_density_ratio(altitude_ft: float) -> float:
     """
     h = float(altitude_ft)
     if not (-1000.0 <= h <= 65617.0):
-        raise ValueError(f"altitude_ft {h:g} is outside the ISA model used here (-1000 to 65617 ft)")
+        raise InputError(f"altitude_ft {h:g} is outside the ISA model used here (-1000 to 65617 ft)")
     theta = lambda z: 1.0 - 0.00356616 * z / 518.67  # noqa: E731
     if h <= ISA_TROPOPAUSE_FT:
         return theta(h) ** 4.2558797

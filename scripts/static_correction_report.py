@@ -8,7 +8,7 @@ aeroelastic solution with Theodorsen's Q at k = 0 exactly; over 0.005-2 omega_th
 pointwise error |H_rom/H - 1| and the worst error relative to each output's peak |H|; and at
 the roots with damping ratio < 0.1 the error relative to the peak. Four forms: the plain ROM,
 a constant feedthrough, the input filter alone, and the filter with the elastic input force
-refitted (what ``build_rom(..., static_correction=True)`` does).
+refitted (what ``build_rom`` does by default).
 
 flex737 (aircraft/flex737/flex737_M060.npz, body axes, Mach 0.6, 20,000 ft: 0.0012673 slug/ft^3,
 622.14 ft/s): elevator to pilot and CG Z acceleration (paper axes) at the roots with damping
@@ -78,7 +78,8 @@ def flap_section() -> list[dict]:
         qbar = 0.5 * S.rho * u**2
         exact = np.linalg.solve(model.stiffness - qbar * q0[:2, :2], qbar * q0[:2, 2])
         try:
-            rom = build_rom(model, S.rho, u, interpolation="smooth")
+            # the base of the forms: the pure p-transform
+            rom = build_rom(model, S.rho, u, interpolation="smooth", static_correction=False)
         except ValueError as exc:
             rows.append({"speed_index": si, "error": str(exc)})
             continue
@@ -112,7 +113,7 @@ def flex737() -> dict:
     model = load_model(ROOT / "aircraft/flex737/flex737_M060.npz")
     rho, u = 0.0012673, 622.14
     aero = Aerodynamics(model, "linear")
-    rom = build_rom(model, rho, u, axes="body")
+    rom = build_rom(model, rho, u, axes="body", static_correction=False)  # the forms' base
     outs = ["pilot_acc_Z", "cg_acc_Z"]
     band = 2 * np.pi * np.geomspace(0.05, 25.0, 600)
     h_dir_band = direct_outputs(model, rho, u, "elevator", band, outs, "linear")

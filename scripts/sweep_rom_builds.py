@@ -95,9 +95,13 @@ def flex737_points(machs=FLEX737_MACHS, altitudes=ISA_FT, axes=("mfp", "body")):
 
 
 def check_point(model, density, velocity, axes):
-    """(ok, message, distance, conditioning-limited roots) for one point."""
+    """(ok, message, distance, conditioning-limited roots) for one point.
+
+    The p-transform's own roots: the pure form (``static_correction=False``), whose states are
+    all filled by roots (the correction's filter poles are not roots, docs/method.md §10).
+    """
     try:
-        rom = build_rom(model, density, velocity, axes=axes)
+        rom = build_rom(model, density, velocity, axes=axes, static_correction=False)
     except Exception as exc:  # noqa: BLE001 - every failure is reported, with its message
         return False, f"build: {exc}", np.inf, 0
     if int(np.sum(rom.block_sizes)) != rom.n_states:

@@ -114,6 +114,51 @@ def test_console_script_bad_model_file(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("error", ["KeyError('bug')", "ValueError('bug')", "IndexError('bug')"])
+def test_a_bug_shows_as_a_bug_not_as_bad_input(tmp_path, error):
+    """cli.main maps only the errors that mean bad input (errors.InputError, and the files the
+    system refuses) to one line and exit 2: a KeyError or ValueError from the code itself is a
+    bug and must show as one, a traceback and exit status 1. The same command on a bad file:
+    one line, exit 2 (test_console_script_bad_model_file)."""
+    from aeroelastic_jsbsim.sources.examples import typical_section
+
+    good = tmp_path / "flap.npz"
+    typical_section(flap=True).save(good)
+    code = (
+        "import sys\n"
+        "import aeroelastic_jsbsim.method.ptransform as p\n"
+        "from aeroelastic_jsbsim import cli\n"
+        "def broken(*a, **k):\n"
+        f"    raise {error}\n"
+        "p.build_rom = broken\n"
+        f"sys.exit(cli.main(['rom', {str(good)!r}, '--density', '1.225', '--velocity', '15']))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "Traceback (most recent call last)" in proc.stderr and "in broken" in proc.stderr
+    assert "aeroelastic-jsbsim: error" not in proc.stderr
+
+
+def test_bad_input_errors_share_one_base():
+    """Every error that means bad input derives from errors.InputError (what cli.main catches)."""
+    from aeroelastic_jsbsim.aircraft.config import AircraftConfigError
+    from aeroelastic_jsbsim.aircraft.generator.spec import SpecError
+    from aeroelastic_jsbsim.cli import UsageError
+    from aeroelastic_jsbsim.errors import InputError, InputKeyError
+    from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLinkError, TrimError
+    from aeroelastic_jsbsim.method.roots import ConvergenceError
+    from aeroelastic_jsbsim.method.statespace import RomFileError
+    from aeroelastic_jsbsim.model.modal import ModelError
+    from aeroelastic_jsbsim.sources.nastran import NastranError
+
+    for cls in (ModelError, NastranError, AircraftConfigError, SpecError, UsageError, RomFileError):
+        assert issubclass(cls, InputError), cls
+    for cls in (JSBSimInputError, TrimError, ConvergenceError, InputKeyError):
+        assert issubclass(cls, InputError), cls
+    assert not issubclass(JSBSimLinkError, InputError)  # the link used in the wrong order: a bug
+    assert str(InputKeyError("no output named 'x'")) == "no output named 'x'"  # no KeyError quotes
+
+
 @pytest.fixture(scope="module")
 def flap_file(tmp_path_factory):
     from aeroelastic_jsbsim.sources.examples import typical_section

@@ -14,7 +14,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "aeroelastic_jsbsim"
 # Layers, lowest first. A module may import from its own subpackage and from any lower layer;
 # two subpackages of one layer do not import each other.
 LAYERS = [
-    {"units", "outputs", "errors", "_lazy"},
+    {"errors"},  # the one base class of bad input: every layer's errors derive from it
+    {"units", "outputs", "_lazy"},
     {"model"},
     {"sources", "method"},
     {"gusts", "jsbsim_io"},

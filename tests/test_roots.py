@@ -45,7 +45,10 @@ def goland():
 
 
 def _one_root_per_mode(rom, n_modes):
-    """A clamped model: each mode fills its two states with a pair or with two real roots."""
+    """A clamped model: each mode fills its two states with a pair or with two real roots.
+
+    Of the pure form (``static_correction=False``): the bookkeeping of the roots, without the
+    static correction's filter states (not roots, docs/method.md §10)."""
     pairs = int(np.sum(rom.block_sizes == 2))
     reals = int(np.sum(rom.block_sizes == 1))
     assert 2 * pairs + reals == rom.n_states == 2 * n_modes
@@ -61,7 +64,7 @@ def test_typical_section_builds_near_and_above_flutter(flap, speed_index):
     ok, msg, d, _ = sweep.check_point(m, rho, v, axes)
     assert ok, msg
     assert d <= 1e-8
-    rom = build_rom(model, rho, v)
+    rom = build_rom(model, rho, v, static_correction=False)  # the roots' bookkeeping (see above)
     _one_root_per_mode(rom, 2)
     # above the flutter point the unstable root is among them
     unstable = [z for z in rom.roots if z.real > 0 and z.imag > 0]
@@ -69,12 +72,15 @@ def test_typical_section_builds_near_and_above_flutter(flap, speed_index):
 
 
 def test_section_rom_roots_are_the_sweep_roots():
-    """The ROM at each speed (built on its own) has the roots of a p-k sweep through them."""
+    """The ROM at each speed (built on its own) has the roots of a p-k sweep through them.
+
+    The pure form (``static_correction=False``): its eigenvalues are the roots and nothing else
+    (the correction adds its filter poles, which are not roots, docs/method.md §10)."""
     model = typical_section()
     idx = np.array([0.5, 1.0, 1.5, 2.0, 2.2])
     res = pk_sweep(model, S.rho, np.concatenate([np.linspace(0.1, 0.45, 8), idx]) * U_REF)
     for a, si in enumerate(idx):
-        rom = build_rom(model, S.rho, si * U_REF)
+        rom = build_rom(model, S.rho, si * U_REF, static_correction=False)
         row = res.roots[8 + a]
         assert root_distance(rom.eigenvalues(), row) < 1e-8
 
@@ -83,7 +89,7 @@ def test_section_rom_roots_are_the_sweep_roots():
 def test_goland_builds_where_counting_failed(goland, ratio, density):
     ok, msg, d, _ = sweep.check_point(goland, density, ratio * GOLAND_FLUTTER_SPEED, "mfp")
     assert ok, msg
-    _one_root_per_mode(build_rom(goland, density, ratio * GOLAND_FLUTTER_SPEED), 8)
+    _one_root_per_mode(build_rom(goland, density, ratio * GOLAND_FLUTTER_SPEED, static_correction=False), 8)
 
 
 def test_goland_flutter_point_against_goland_1945(goland):

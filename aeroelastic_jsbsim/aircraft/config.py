@@ -39,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
+
 
 @dataclass(frozen=True)
 class ControlSpec:
@@ -51,7 +53,7 @@ class ControlSpec:
     command: str | None = None
 
 
-class AircraftConfigError(ValueError):
+class AircraftConfigError(InputError):
     """Missing or inconsistent aircraft folder (one-line message)."""
 
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.model.modal import UNKNOWN_RIGID, ModalModel
 
 DEFAULT_TOLERANCE = 0.02
@@ -33,7 +34,7 @@ DEFAULT_TOLERANCE = 0.02
 the reference chord (2 %)."""
 
 
-class MassMismatchError(ValueError):
+class MassMismatchError(InputError):
     """The model's rigid-body properties differ from JSBSim's beyond the tolerance."""
 
 
@@ -250,7 +251,7 @@ def loading_rigid_properties(loading: dict) -> RigidBodyProperties | None:
     j = loading.get("inertia_about_cg_slugft2", {})
     inertia = np.array([float(j.get(k, np.nan)) for k in ("xx", "yy", "zz")])
     if cg.shape != (3,):
-        raise ValueError(f"[loading] cg: expected 3 values, got {cg.tolist()}")
+        raise InputError(f"[loading] cg: expected 3 values, got {cg.tolist()}")
     return RigidBodyProperties(float(loading["mass_slug"]), cg, inertia)
 
 
@@ -325,16 +326,16 @@ def compare_aircraft(
     ref = config.raw.get("reference", {})
     where = f"{config.folder.name}'s TOML"
     if "point_ft" not in ref:
-        raise ValueError(
+        raise InputError(
             f"{where}: [reference] point_ft (the point the rigid modes are about, ft) is "
             "missing: the rigid-body check against JSBSim needs it"
         )
     point = np.asarray(ref["point_ft"], float)
     chord = float(ref.get("ref_chord_ft", ref_chord_ft or np.nan))
     if point.shape != (3,) or not np.all(np.isfinite(point)):
-        raise ValueError(f"{where}: [reference] point_ft must be 3 finite numbers, got {ref['point_ft']!r}")
+        raise InputError(f"{where}: [reference] point_ft must be 3 finite numbers, got {ref['point_ft']!r}")
     if not chord > 0:
-        raise ValueError(f"{where}: [reference] ref_chord_ft must be > 0 (the CG tolerance's chord)")
+        raise InputError(f"{where}: [reference] ref_chord_ft must be > 0 (the CG tolerance's chord)")
     models = [(path.name, load_model(path)) for _, path in config.models]
     loading = loading_rigid_properties(config.raw.get("loading", {}))
     what = f"{config.folder.name} ({{sides}}) on JSBSim's {config.jsbsim_aircraft}"

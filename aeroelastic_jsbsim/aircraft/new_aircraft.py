@@ -50,6 +50,7 @@ from aeroelastic_jsbsim.aircraft.mass_check import (
     jsbsim_rigid_properties,
     model_rigid_properties,
 )
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.model.modal import RIGID_LABELS, UNKNOWN_RIGID, ModalModel, load_model
 
 DEFAULT_CONTROLS = {
@@ -85,7 +86,7 @@ SIGN_RATIO = 1e-3
 generalized force for its sign to be inferred."""
 
 
-class NewAircraftError(ValueError):
+class NewAircraftError(InputError):
     """The model files cannot make an aircraft folder (one-line message naming the file)."""
 
 

@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.outputs import check_output_path, partial_path, write_text
 
 SUMMARY_CSV = "summary.csv"
@@ -43,7 +44,7 @@ WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for its first worker,
 SUMMARY_JSON = "summary.json"
 
 
-class BatchSetupError(ValueError):
+class BatchSetupError(InputError):
     """The cluster cannot be reached or has no workers (names the scheduler address)."""
 
 
@@ -455,13 +456,13 @@ def run_batch(
     names = [n for n, _ in cases]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        raise ValueError(f"duplicate case names {dup}: each case writes its own CSV")
+        raise InputError(f"duplicate case names {dup}: each case writes its own CSV")
     if not cases:
-        raise ValueError("no cases to run")
+        raise InputError("no cases to run")
     if scheduler and n_workers is not None:
-        raise ValueError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
+        raise InputError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
     if n_workers is not None and n_workers < 1:
-        raise ValueError(f"--jobs {n_workers}: must be at least 1")
+        raise InputError(f"--jobs {n_workers}: must be at least 1")
     out = check_output_path(Path(output_dir) / SUMMARY_JSON, "output folder", make_parents=True).parent
     out = out.resolve()
     t0 = time.perf_counter()

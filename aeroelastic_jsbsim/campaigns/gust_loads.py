@@ -24,6 +24,7 @@ import numpy as np
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult, run_maneuver
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import design_gust_velocity_eas_fps, flight_profile_alleviation
 
 DEFAULT_GRADIENTS_FT = (30.0, 50.0, 75.0, 100.0, 130.0, 170.0, 210.0, 250.0, 300.0, 350.0)
@@ -121,7 +122,7 @@ def gust_cases(
     hs = [float(h) for h in gradients_ft]
     bad = [h for h in hs if not 30.0 <= h <= 350.0]
     if bad or not hs:
-        raise ValueError(f"gradients_ft must be between 30 and 350 ft (CS-25.341(a)), got {bad or hs}")
+        raise InputError(f"gradients_ft must be between 30 and 350 ft (CS-25.341(a)), got {bad or hs}")
     from aeroelastic_jsbsim.model.modal import load_model
 
     w = certification_from_config(config)

@@ -29,8 +29,9 @@ from aeroelastic_jsbsim.coupling.disturbances import (
 )
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
-from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLinkError, TrimResult
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, TrimResult
 
 FIG3_INPUT = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
 """The paper's Fig. 3 input: horizontal-tail doublet +-2 deg, 5 s period, from 2.5 s."""
@@ -155,7 +156,7 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         )
     feed = case.gust_feed or case.von_karman_sigma_fps > 0.0
     if feed and case.turbulence_severity:
-        raise ValueError(
+        raise InputError(
             "turbulence (JSBSim's Milspec) and the Python-fed gust (gust_feed, von_karman_sigma_fps) "
             "would count the turbulence twice: give one"
         )
@@ -380,7 +381,7 @@ def run_script(
                 going = sim.step()
             except jsbsim.BaseError as exc:  # JSBSim's own exceptions (e.g. LogExceptionError)
                 msg = f"JSBSim stopped {Path(script).name} at t = {sim.time_s:.3f} s: {exc}"
-                raise JSBSimLinkError(msg) from None
+                raise JSBSimInputError(msg) from None
             if not going:
                 break
             if not sim.coupled and (done() > 0.5 or not trims) and wow() < 0.5 and vc() >= couple_above_kcas:
@@ -453,12 +454,12 @@ class CaseKey:
         """
         if self.kind is bool:
             if not isinstance(value, bool):
-                raise ValueError(f"expected true or false, got {value!r}")
+                raise InputError(f"expected true or false, got {value!r}")
             return value
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"expected a number, got {value!r}")
+            raise InputError(f"expected a number, got {value!r}")
         if self.kind is int and not float(value).is_integer():
-            raise ValueError(f"expected an integer, got {value!r}")
+            raise InputError(f"expected an integer, got {value!r}")
         v = self.kind(value) if math.isfinite(value) else float(value)
         bad = not math.isfinite(v)
         if self.lo is not None:
@@ -466,7 +467,7 @@ class CaseKey:
         if self.hi is not None:
             bad |= v >= self.hi if self.hi_open else v > self.hi
         if bad:
-            raise ValueError(f"{value!r} is out of range: must be {self.describe_range()}")
+            raise InputError(f"{value!r} is out of range: must be {self.describe_range()}")
         return v
 
 
@@ -600,9 +601,9 @@ def option_type(key: str) -> Callable[[str], float]:
 
 def _parse_inputs(value) -> list[InputSignal]:
     if isinstance(value, str):
-        raise ValueError(f"'input' must be a list of input specs, e.g. [{value!r}], not a string")
+        raise InputError(f"'input' must be a list of input specs, e.g. [{value!r}], not a string")
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise ValueError(f"'input' must be a list of input spec strings, got {value!r}")
+        raise InputError(f"'input' must be a list of input spec strings, got {value!r}")
     return [parse_input(v) for v in value]
 
 
@@ -623,33 +624,33 @@ def case_from_values(
             continue
         if key == "aero":
             if v not in AERO_METHODS:
-                raise ValueError(f"aero: must be one of {', '.join(AERO_METHODS)}, got {v!r}")
+                raise InputError(f"aero: must be one of {', '.join(AERO_METHODS)}, got {v!r}")
             kw["aero"] = v
             continue
         spec = CASE_KEYS.get(key)
         if spec is None:
             near = difflib.get_close_matches(key, BATCH_KEYS, n=1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
-            raise ValueError(f"unknown key {key!r}{hint}; expected one of {', '.join(BATCH_KEYS)}")
+            raise InputError(f"unknown key {key!r}{hint}; expected one of {', '.join(BATCH_KEYS)}")
         if v is None and key in ("mach", "kcas", "load_factor", "lags"):
             kw[spec.field] = None
             continue
         try:
             kw[spec.field] = spec.check(v)
         except ValueError as exc:
-            raise ValueError(f"{key}: {exc}") from None
+            raise InputError(f"{key}: {exc}") from None
     if kw.get("mach") is not None and kw.get("kcas") is not None:
-        raise ValueError("give mach or kcas, not both")
+        raise InputError("give mach or kcas, not both")
     if kw.get("kcas") is not None:
         kw["mach"] = None
     if kw.get("lags") is not None and kw.get("aero", "ptransform") == "ptransform":
-        raise ValueError("lags: apply to aero roger or minimum-state, not the p-transform")
+        raise InputError("lags: apply to aero roger or minimum-state, not the p-transform")
     if kw.get("static_correction") is False and kw.get("aero", "ptransform") != "ptransform":
-        raise ValueError(
+        raise InputError(
             "static_correction: false applies to aero ptransform (an RFA has no static correction)"
         )
     if kw.get("load_factor") is not None and kw.get("bank_deg", 0.0) != 0.0:
-        raise ValueError(
+        raise InputError(
             "give load_factor (a pull-up) or bank_deg (a steady turn, load factor 1/cos(bank)), not both"
         )
     return ManeuverCase(aircraft_dir=str(aircraft_dir), csv=csv, output_dir=output_dir, **kw)
@@ -696,29 +697,29 @@ def load_batch(
     try:
         spec = json.loads(p.read_text())
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{p}: not JSON: {exc}") from None
+        raise InputError(f"{p}: not JSON: {exc}") from None
     file_defaults: dict = {}
     if isinstance(spec, dict):
         if not spec:
-            raise ValueError(f'{p}: empty object; expected a list of cases or {{"cases": [...]}}')
+            raise InputError(f'{p}: empty object; expected a list of cases or {{"cases": [...]}}')
         extra = sorted(set(spec) - {"cases", "defaults"})
         if extra or "cases" not in spec:
-            raise ValueError(
+            raise InputError(
                 f"{p}: an object needs a 'cases' list (and optional 'defaults'); unexpected keys {extra}"
                 if extra
                 else f"{p}: no 'cases' list"
             )
         file_defaults = spec.get("defaults", {})
         if not isinstance(file_defaults, dict):
-            raise ValueError(f"{p}: 'defaults' must be an object of case keys")
+            raise InputError(f"{p}: 'defaults' must be an object of case keys")
         spec = spec["cases"]
     if not isinstance(spec, list):
-        raise ValueError(f"{p}: expected a list of case objects, got {type(spec).__name__}")
+        raise InputError(f"{p}: expected a list of case objects, got {type(spec).__name__}")
     if not spec:
-        raise ValueError(f"{p}: the case list is empty")
+        raise InputError(f"{p}: the case list is empty")
     base = {**(defaults or {}), **file_defaults}
     if "name" in file_defaults:
-        raise ValueError(f"{p}: 'defaults' cannot set 'name'")
+        raise InputError(f"{p}: 'defaults' cannot set 'name'")
     errors: list[str] = []
     out: list[tuple[str, ManeuverCase]] = []
     seen: dict[str, int] = {}
@@ -753,7 +754,7 @@ def load_batch(
         out.append((name, case))
     if errors:
         more = f" (and {len(errors) - 3} more)" if len(errors) > 3 else ""
-        raise ValueError(f"{p}: " + "; ".join(errors[:3]) + more)
+        raise InputError(f"{p}: " + "; ".join(errors[:3]) + more)
     return out
 
 

@@ -61,6 +61,7 @@ import scipy.linalg
 
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import ControlSpec
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.feed import feed_names
 from aeroelastic_jsbsim.jsbsim_io.link import BODY_STATE_PROPERTIES, WIND_BODY_PROPERTIES
 from aeroelastic_jsbsim.model.rigid import skew
@@ -461,7 +462,7 @@ class Coupler:
         c = self.discretisation = discretise_increments(system, dt_s, trim, model_units, gust_axes)
         missing = [ch.name for ch in c.channels if ch.kind == "control" and ch.name not in controls]
         if missing:
-            raise ValueError(f"no ControlSpec (JSBSim property) for ROM control input(s) {missing}")
+            raise InputError(f"no ControlSpec (JSBSim property) for ROM control input(s) {missing}")
         self.predict = bool(predict)
         self.channels = c.channels
         self.rigid_names = c.rigid_names

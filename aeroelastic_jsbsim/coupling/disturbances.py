@@ -8,6 +8,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
 INPUT_KINDS = ("step", "pulse", "doublet", "sweep")
@@ -54,7 +55,7 @@ class InputSignal:
                 return 0.0
             k = (self.f1_hz - self.f0_hz) / self.duration_s
             return a * math.sin(2 * math.pi * (self.f0_hz * tau + 0.5 * k * tau * tau))
-        raise ValueError(f"unknown input kind {self.kind!r}")
+        raise InputError(f"unknown input kind {self.kind!r}")
 
 
 INPUT_LIMITS = {  # option: (lowest, strictly above it?) - every value must be finite
@@ -97,13 +98,13 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
     -1.0
     """
     if not isinstance(text, str):
-        raise ValueError(f"bad input {text!r}: expected a string CHANNEL-KIND[:key=value,...]")
+        raise InputError(f"bad input {text!r}: expected a string CHANNEL-KIND[:key=value,...]")
     head, _, opts = text.partition(":")
     chan, _, kind = head.partition("-")
     known = None if channels is None else sorted(channels)
     if not chan or kind not in INPUT_KINDS or (known is not None and chan not in known):
         expect = f"CHANNEL in {known}" if known is not None else "CHANNEL a control of the aircraft"
-        raise ValueError(
+        raise InputError(
             f"bad input {text!r}: expected CHANNEL-KIND with {expect} and KIND step, pulse, doublet or sweep"
         )
     kw: dict[str, float] = {}
@@ -111,18 +112,18 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
     for item in filter(None, opts.split(",")):
         k, eq, v = item.partition("=")
         if k not in names:
-            raise ValueError(f"bad input option {k!r} in {text!r}; expected one of {sorted(names)}")
+            raise InputError(f"bad input option {k!r} in {text!r}; expected one of {sorted(names)}")
         try:
             x = float(v)
         except ValueError:
             got = "no value" if not v.strip() else repr(v)
-            raise ValueError(f"bad input {text!r}: {k} needs a number, got {got}") from None
+            raise InputError(f"bad input {text!r}: {k} needs a number, got {got}") from None
         lo, strict = INPUT_LIMITS[k]
         if not math.isfinite(x) or (lo is not None and (x <= lo if strict else x < lo)):
             rule = "finite" if lo is None else f"{'>' if strict else '>='} {lo:g}"
-            raise ValueError(f"bad input {text!r}: {k} = {v} must be {rule}")
+            raise InputError(f"bad input {text!r}: {k} = {v} must be {rule}")
         if k in kw:
-            raise ValueError(f"bad input {text!r}: {k} given twice")
+            raise InputError(f"bad input {text!r}: {k} given twice")
         kw[k] = x
     return InputSignal(channel=chan, kind=kind, **kw)
 

@@ -37,11 +37,12 @@ from aeroelastic_jsbsim.gusts.feed import (
     gust_input_offsets,
 )
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
-from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink, JSBSimLinkError, TrimResult
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
 
 
-class SimulationDiverged(JSBSimLinkError):
-    """NaN or an elastic response beyond the bound during a run."""
+class SimulationDiverged(JSBSimInputError):
+    """NaN or an elastic response beyond the bound during a run: the case given diverges
+    (e.g. above its flutter speed), an answer about the input, not a bug."""
 
 
 def published_names(
@@ -207,7 +208,7 @@ class FlexibleSimulation:
         if script is not None:
             self.link.load_script(script)
             if not self.link.fdm.run_ic():
-                raise JSBSimLinkError(f"JSBSim's run_ic failed for script {script}")
+                raise JSBSimInputError(f"JSBSim's run_ic failed for script {script}")
         for name, spec in config.controls.items():
             try:
                 self.link.node(spec.prop)

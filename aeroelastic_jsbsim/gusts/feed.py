@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import FrozenField, one_minus_cosine
 
 FEED_PREFIX = "feed:"
@@ -37,7 +38,7 @@ FEED_SLOTS = ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")
 frame just run (t_k) and at the next frame (t_k + dt), for the coupler's predictor."""
 
 
-class GustFeedError(ValueError):
+class GustFeedError(InputError):
     """A gust feed that cannot be built (the message names what is wrong)."""
 
 

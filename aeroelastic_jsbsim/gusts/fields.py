@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
+
 VON_KARMAN_SCALE_FT = 2500.0
 """CS-25 Appendix G / 25.341(b) scale of turbulence L (ft)."""
 
@@ -33,7 +35,7 @@ _USIGMA_ALT_FT = np.array([0.0, 24000.0, 60000.0])
 _USIGMA_TAS_FPS = np.array([90.0, 79.0, 79.0])
 
 
-class GustInputError(ValueError):
+class GustInputError(InputError):
     """A gust or turbulence parameter out of its range (the message names it)."""
 
 

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
 from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
@@ -196,7 +197,7 @@ def add_load_outputs(
     >>> # rom = add_load_outputs(build_rom(model, rho, V), model)   # model with monitors
     """
     if not model.n_monitors:
-        raise ValueError(f"{model.source}: the model has no monitor stations (monitor_names)")
+        raise InputError(f"{model.source}: the model has no monitor stations (monitor_names)")
     if rom.axes != "mfp":
         raise ValueError("load outputs need a ROM in mean-flight-path axes (axes='mfp')")
     if rom.T_hat is None or rom.fit_omegas is None or rom.block_sizes is None:
@@ -283,9 +284,9 @@ def trim_loads(
     """
     ih, it = model.index_of("h"), model.index_of("theta")
     if ih is None or it is None:
-        raise ValueError(f"{model.source}: trim loads need the rigid modes h and theta")
+        raise InputError(f"{model.source}: trim loads need the rigid modes h and theta")
     if elevator not in model.control_names:
-        raise ValueError(f"{model.source}: no control named {elevator!r} to trim with")
+        raise InputError(f"{model.source}: no control named {elevator!r} to trim with")
     qbar = 0.5 * density * velocity**2
     q0 = GafTable(model.k, model.gaf).lowk.R0
     qc0 = GafTable(model.k, model.control_gaf).lowk.R0[:, model.control_names.index(elevator)]

@@ -8,6 +8,7 @@ from aeroelastic_jsbsim._lazy import lazy_public
 
 _PUBLIC = {
     "JSBSimLink": ".link",
+    "JSBSimInputError": ".link",
     "JSBSimLinkError": ".link",
     "TrimResult": ".link",
     "trimmed_mass_properties": ".link",

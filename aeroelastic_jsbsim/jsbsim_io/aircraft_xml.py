@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.errors import InputError
 
 FORCE_NAME = "aeroelastic_force"
 MOMENT_NAME = "aeroelastic_moment"
@@ -29,7 +30,16 @@ _NETWORK_OUTPUT_TYPES = {"SOCKET", "FLIGHTGEAR", "QTJSBSIM", "UDP", "TCP"}
 
 
 class JSBSimLinkError(RuntimeError):
-    """A JSBSim model, property or run problem, with a one-line message."""
+    """A JSBSim model, property or run problem, with a one-line message.
+
+    The cases that come from the user's input (an aircraft, script or property that is not
+    there or does not load, a condition JSBSim cannot trim) are :class:`JSBSimInputError`;
+    the others (the link used in the wrong order) are bugs.
+    """
+
+
+class JSBSimInputError(JSBSimLinkError, InputError):
+    """A JSBSim problem caused by the input: the file, property or condition named."""
 
 
 # ---------------------------------------------------------------------------------------
@@ -152,7 +162,7 @@ def augment_aircraft_tree(
     (['aeroelastic_force'], ['aeroelastic_moment'])
     """
     if root.tag != "fdm_config":
-        raise JSBSimLinkError(f"not a JSBSim aircraft definition (root element <{root.tag}>)")
+        raise JSBSimInputError(f"not a JSBSim aircraft definition (root element <{root.tag}>)")
     removed: list[str] = []
     notes: list[str] = []
     for el in list(root):
@@ -171,7 +181,7 @@ def augment_aircraft_tree(
             notes.append(f"{len(blocks) - 1} further <external_reactions> block(s) left: JSBSim ignores them")
         for el in er:
             if el.get("name") in (force_name, moment_name):
-                raise JSBSimLinkError(f"aircraft already has an external reaction named {el.get('name')!r}")
+                raise JSBSimInputError(f"aircraft already has an external reaction named {el.get('name')!r}")
         notes.append("merged into the existing <external_reactions>")
     else:
         er = _sub(root, "external_reactions")
@@ -244,7 +254,7 @@ def build_augmented_aircraft(
     src_dir = src_parent / model_name
     src_xml = src_dir / f"{model_name}.xml"
     if not src_xml.is_file():
-        raise JSBSimLinkError(f"no JSBSim aircraft {model_name!r}: {src_xml} does not exist")
+        raise JSBSimInputError(f"no JSBSim aircraft {model_name!r}: {src_xml} does not exist")
     tmp = None
     if scratch_dir is None:
         tmp = tempfile.TemporaryDirectory(prefix="aeroelastic-jsbsim-")
@@ -256,7 +266,7 @@ def build_augmented_aircraft(
     try:
         tree = ET.parse(src_xml)
     except ET.ParseError as exc:
-        raise JSBSimLinkError(f"cannot parse {src_xml}: {exc}") from exc
+        raise JSBSimInputError(f"cannot parse {src_xml}: {exc}") from exc
     removed, notes = augment_aircraft_tree(
         tree.getroot(), force_name, moment_name, published_properties=published_properties
     )
@@ -310,9 +320,9 @@ def script_aircraft_name(script_path: str | os.PathLike) -> str:
     try:
         use = ET.parse(script_path).getroot().find("use")
     except (ET.ParseError, OSError) as exc:
-        raise JSBSimLinkError(f"cannot read JSBSim script {script_path}: {exc}") from exc
+        raise JSBSimInputError(f"cannot read JSBSim script {script_path}: {exc}") from exc
     if use is None or not use.get("aircraft"):
-        raise JSBSimLinkError(f"JSBSim script {script_path} has no <use aircraft=...>")
+        raise JSBSimInputError(f"JSBSim script {script_path} has no <use aircraft=...>")
     return use.get("aircraft")
 
 

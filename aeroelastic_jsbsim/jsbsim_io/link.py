@@ -33,6 +33,7 @@ from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import (
     PUBLISH_ROOT,
     AugmentedAircraft,
+    JSBSimInputError,
     JSBSimLinkError,
     build_augmented_aircraft,
     script_aircraft_name,
@@ -44,10 +45,10 @@ try:  # jsbsim is a hard dependency of the package, but keep import errors reada
 except ImportError as exc:  # pragma: no cover
     raise ImportError("aeroelastic_jsbsim.jsbsim_io.link needs the 'jsbsim' package (>= 1.3.3)") from exc
 
-__all__ = ["JSBSimLinkError", "TrimError", "JSBSimLink"]
+__all__ = ["JSBSimInputError", "JSBSimLinkError", "TrimError", "JSBSimLink"]
 
 
-class TrimError(JSBSimLinkError):
+class TrimError(JSBSimInputError):
     """JSBSim's trim did not converge."""
 
 
@@ -332,7 +333,7 @@ class JSBSimLink:
             with silenced_output(quiet):
                 ok = self.fdm.load_model(self.aircraft.model_name)
             if not ok:
-                raise JSBSimLinkError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
+                raise JSBSimInputError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
             self.fdm.set_dt(self.dt_s)
             self._bind()
 
@@ -341,12 +342,16 @@ class JSBSimLink:
         """Load a JSBSim script (its aircraft must be this one's model name)."""
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
-            raise JSBSimLinkError(f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}")
+            raise JSBSimInputError(
+                f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}"
+            )
         with silenced_output(self.quiet) as out:
             ok = self.fdm.load_script(str(Path(script_path).resolve()), dt_s)
         if not ok:
             why = out.reason()
-            raise JSBSimLinkError(f"JSBSim could not load script {script_path}" + (f": {why}" if why else ""))
+            raise JSBSimInputError(
+                f"JSBSim could not load script {script_path}" + (f": {why}" if why else "")
+            )
         self.dt_s = self.fdm.get_delta_t()
         self._bind()
 
@@ -379,7 +384,7 @@ class JSBSimLink:
         if n is None:
             n = self._pm.get_node(name, create)
             if n is None:
-                raise JSBSimLinkError(f"unknown JSBSim property {name!r}")
+                raise JSBSimInputError(f"unknown JSBSim property {name!r}")
             self._nodes[name] = n
         return n
 
@@ -445,7 +450,7 @@ class JSBSimLink:
             f["ic/targetNlf"] = float(load_factor)
         with silenced_output(self.quiet):
             if not f.run_ic():
-                raise JSBSimLinkError("JSBSim's run_ic failed")
+                raise JSBSimInputError("JSBSim's run_ic failed")
         if engines_running:
             f.get_propulsion().init_running(-1)
         self.update_force_location()

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.model.modal import ModalModel
 
 INTERPOLATION_METHODS = ("linear", "smooth")
@@ -316,7 +317,7 @@ class Aerodynamics:
         True
         """
         if velocity <= 0:
-            raise ValueError(f"velocity must be positive, got {velocity}")
+            raise InputError(f"velocity must be positive, got {velocity}")
         omega = abs(float(omega))
         kr = omega * self.b / velocity
         out = [tab.first_order(omega, velocity, self.b) for tab in (self.motion, self.control, self.gust)]

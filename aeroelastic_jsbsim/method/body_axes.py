@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import Aerodynamics
 from aeroelastic_jsbsim.method.flutter import input_forces_batch
 from aeroelastic_jsbsim.model.modal import RIGID_LABELS, ModalModel
@@ -101,7 +102,7 @@ def body_layout(model: ModalModel) -> BodyLayout:
     idx = {lab: model.index_of(lab) for lab in RIGID_LABELS}
     rigid = tuple(idx[lab] for lab in RIGID_LABELS if idx[lab] is not None)
     if not rigid:
-        raise ValueError(
+        raise InputError(
             f"{model.source}: body axes need rigid-body modes (labels {', '.join(RIGID_LABELS)})"
         )
     elastic = tuple(int(i) for i in model.elastic_indices)
@@ -132,7 +133,7 @@ def _check_free_free(model: ModalModel) -> None:
         scale = max(np.max(np.abs(a)), np.finfo(float).tiny)
         worst = np.max(np.abs(a[:, rig])) / scale if rig.size else 0.0
         if worst > 1e-9:
-            raise ValueError(
+            raise InputError(
                 f"{model.source}: array '{name}' must be zero on the rigid-body columns for body axes "
                 f"(free-free model); largest relative value {worst:.2e}"
             )
@@ -204,7 +205,7 @@ class BodyAxisSystem:
                     if j is not None
                     else (f"Re Q[:, {lab}]")
                 )
-                raise ValueError(
+                raise InputError(
                     f"{model.source}: array 'gaf': {what} does not vanish as k -> 0 "
                     f"(relative {np.linalg.norm(r0) / max(steady, np.finfo(float).tiny):.2e}); "
                     "the rigid-body "

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputKeyError
 from aeroelastic_jsbsim.method.freqresp import direct_response
 from aeroelastic_jsbsim.model.modal import ModalModel
 
@@ -76,7 +77,9 @@ class TimeResponse:
         try:
             return self.y[:, self.output_names.index(name)]
         except ValueError:
-            raise KeyError(f"no output named {name!r}; outputs are {', '.join(self.output_names)}") from None
+            raise InputKeyError(
+                f"no output named {name!r}; outputs are {', '.join(self.output_names)}"
+            ) from None
 
 
 def _record(u: np.ndarray, dt: float, record_s: float | None) -> int:
@@ -231,7 +234,7 @@ def rom_time_response(
     derivs = spectral_derivatives(u, dt, n)
     groups = {g.name: g for g in rom.input_derivatives()}  # the explicit input groups (§16)
     if input_name not in groups:
-        raise KeyError(f"no input named {input_name!r}; inputs are {', '.join(groups)}")
+        raise InputKeyError(f"no input named {input_name!r}; inputs are {', '.join(groups)}")
     g = groups[input_name]
     pairs = [(c, d) for c, d in ((g.col, 0), (g.col_rate, 1), (g.col_accel, 2)) if c is not None]
     cols, sig = [c for c, _ in pairs], [derivs[d] for _, d in pairs]

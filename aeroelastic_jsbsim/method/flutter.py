@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import Aerodynamics, ExtrapolationWarning, real_root_omega
 from aeroelastic_jsbsim.method.roots import (  # noqa: F401  (re-exported: the public names of the root machinery)
     REAL_ROOT_TOL,
@@ -564,15 +565,15 @@ def pk_sweep(
     """
     v = np.asarray(velocities, float)
     if v.ndim != 1 or v.size == 0 or np.any(v <= 0) or np.any(~np.isfinite(v)):
-        raise ValueError("velocities must be a non-empty list of positive, finite speeds")
+        raise InputError("velocities must be a non-empty list of positive, finite speeds")
     path = np.ndim(density) > 0
     rho = np.asarray(density, float) if path else np.full(v.size, float(density))
     if rho.shape != v.shape:
-        raise ValueError(f"density: one value, or one per velocity ({v.size}), got {rho.size} values")
+        raise InputError(f"density: one value, or one per velocity ({v.size}), got {rho.size} values")
     if np.any(~(rho > 0)) or np.any(~np.isfinite(rho)):
-        raise ValueError(f"density must be positive and finite, got {density}")
+        raise InputError(f"density must be positive and finite, got {density}")
     if not path and np.any(np.diff(v) <= 0):
-        raise ValueError("velocities must be strictly increasing")
+        raise InputError("velocities must be strictly increasing")
     aero = Aerodynamics(model, interpolation)
     n = model.n_modes
     if path:

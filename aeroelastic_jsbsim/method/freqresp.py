@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputKeyError
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
 from aeroelastic_jsbsim.model.modal import ModalModel
@@ -34,7 +35,7 @@ def input_columns(rom: ReducedOrderModel, name: str) -> tuple[list[int], list[in
     groups = {g.name: g for g in rom.input_derivatives()}
     if name not in groups:
         have = f"inputs are {', '.join(groups)}" if groups else "the model has no controls or gusts"
-        raise KeyError(f"no input named {name!r}; {have}")
+        raise InputKeyError(f"no input named {name!r}; {have}")
     g = groups[name]
     pairs = [(c, o) for c, o in ((g.col, 0), (g.col_rate, 1), (g.col_accel, 2)) if c is not None]
     return [c for c, _ in pairs], [o for _, o in pairs]
@@ -61,7 +62,7 @@ def _input_force(
     if name in gusts:
         g = gusts.index(name)
         return qbar * GafTable(model.k, model.gust_gaf[:, :, g], interpolation)(kr)
-    raise KeyError(f"no input named {name!r}; inputs are {', '.join(list(model.control_names) + gusts)}")
+    raise InputKeyError(f"no input named {name!r}; inputs are {', '.join(list(model.control_names) + gusts)}")
 
 
 def direct_modal_response(
@@ -119,7 +120,7 @@ def output_map(model: ModalModel, outputs) -> tuple[np.ndarray, np.ndarray]:
             j = accel.index(name)
             Pa[r] = model.station_modes[j // 3, j % 3]
         else:
-            raise KeyError(f"no output named {name!r}; outputs are {', '.join(elastic + accel)}")
+            raise InputKeyError(f"no output named {name!r}; outputs are {', '.join(elastic + accel)}")
     return Pd, Pa
 
 
@@ -181,6 +182,6 @@ def direct_response(
     names = list(model.station_names) if stations is None else list(stations)
     for s in names:
         if s not in model.station_names:
-            raise KeyError(f"no station named {s!r}; stations are {', '.join(model.station_names)}")
+            raise InputKeyError(f"no station named {s!r}; stations are {', '.join(model.station_names)}")
     outs = [f"{s}_acc_{ax}" for s in names for ax in "XYZ"]
     return direct_outputs(model, density, velocity, control, omegas, outs, interpolation)

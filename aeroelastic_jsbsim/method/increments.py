@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.statespace import InputGroup, ReducedOrderModel
 
 
@@ -245,7 +246,7 @@ def dynamic_increments(rom: ReducedOrderModel, lag_split: str = "rigid-quasi-sta
     r = np.asarray(rom.rigid_states, int)
     d = np.r_[np.asarray(rom.elastic_states, int), np.asarray(rom.filter_states, int)]
     if r.size == 0:
-        raise ValueError("the ROM has no rigid-body states: build it in body axes from a free-free model")
+        raise InputError("the ROM has no rigid-body states: build it in body axes from a free-free model")
     lags = lag_states(rom)
     if lags.size and lag_split == "rigid-quasi-static":
         A = split_rigid_lags(A, r, lags)

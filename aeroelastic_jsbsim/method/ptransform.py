@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import Aerodynamics, real_root_omega
 from aeroelastic_jsbsim.method.body_axes import BodyAxisSystem
 from aeroelastic_jsbsim.method.flutter import (
@@ -210,11 +211,11 @@ def converged_roots(
         cannot be filled one to one.
     """
     if axes not in AXES:
-        raise ValueError(f"axes must be one of {AXES}, got {axes!r}")
+        raise InputError(f"axes must be one of {AXES}, got {axes!r}")
     if not (density > 0 and np.isfinite(density)):
-        raise ValueError(f"density must be positive and finite, got {density}")
+        raise InputError(f"density must be positive and finite, got {density}")
     if not (velocity > 0 and np.isfinite(velocity)):
-        raise ValueError(f"velocity must be positive and finite, got {velocity}")
+        raise InputError(f"velocity must be positive and finite, got {velocity}")
     aero = Aerodynamics(model, interpolation)
     system = (_mfp_system if axes == "mfp" else _body_system)(model, aero, density, velocity)
     system_at = _system_at(model, aero, density, axes)
@@ -356,10 +357,10 @@ def build_rom(
             roots[n] = Root(complex(lam[q]), v[q], roots[n].omega, roots[n].iterations, False)
     col = int(sum(blocks))
     if col != ns:
-        raise ValueError(f"{model.source}: roots fill {col} of {ns} states")
+        raise InputError(f"{model.source}: roots fill {col} of {ns} states")
     cond = np.linalg.cond(T)
     if not np.isfinite(cond) or cond > 1e13:
-        raise ValueError(
+        raise InputError(
             f"{model.source}: the p-transform matrix T_hat is singular (condition {cond:.2e}) at "
             f"velocity {velocity:g}, {axes} axes: two roots share an eigenvector"
         )
@@ -447,7 +448,7 @@ def _real_group(A: np.ndarray, chosen, source: str):
 
     Tm, Q, sdim = scipy.linalg.schur(A, output="real", sort=select)
     if sdim != m:
-        raise ValueError(f"{source}: the real-root group has {sdim} eigenvalues, {m} expected")
+        raise InputError(f"{source}: the real-root group has {sdim} eigenvalues, {m} expected")
     T11, T12, T22 = Tm[:m, :m], Tm[:m, m:], Tm[m:, m:]
     X = scipy.linalg.solve_sylvester(T11, -T22, -T12) if m < n else np.zeros((m, 0))
     rows = np.hstack([np.eye(m), -X]) @ Q.T

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
 from aeroelastic_jsbsim.model.modal import ModalModel
@@ -241,13 +242,13 @@ def _problem(model: ModalModel, weights, constrain_k) -> tuple[_Problem, np.ndar
     if weights is not None:
         wts = np.asarray(weights, float)
         if wts.shape != k.shape or np.any(wts < 0) or not np.all(np.isfinite(wts)):
-            raise ValueError(
+            raise InputError(
                 f"weights must be >= 0 and finite, one per tabulated k ({k.size}), got {weights}"
             )
         # zero weights drop those reduced frequencies from the fit (and from the error)
         keep_w = np.asarray(weights, float) > 0
         if keep_w.sum() < 3:
-            raise ValueError("weights must keep at least 3 tabulated reduced frequencies")
+            raise InputError("weights must keep at least 3 tabulated reduced frequencies")
         model = model.replace(
             k=k[keep_w],
             gaf=model.gaf[keep_w],
@@ -260,7 +261,7 @@ def _problem(model: ModalModel, weights, constrain_k) -> tuple[_Problem, np.ndar
     kf, qf = k[keep], q[keep]
     w = np.ones(kf.size) if weights is None else np.asarray(weights, float)[keep]
     if w.shape != kf.shape or np.any(w <= 0) or not np.all(np.isfinite(w)):
-        raise ValueError(f"weights must be >= 0 and finite, one per tabulated k ({k.size}), got {weights}")
+        raise InputError(f"weights must be >= 0 and finite, one per tabulated k ({k.size}), got {weights}")
     wk = np.sqrt(np.concatenate([w, w]))
     r = qf - a0
     y = np.concatenate([r.real, r.imag], axis=0) * wk[:, None, None]
@@ -270,7 +271,7 @@ def _problem(model: ModalModel, weights, constrain_k) -> tuple[_Problem, np.ndar
     if constrain_k is not None:
         kc = float(constrain_k)
         if not (k[0] <= kc <= k[-1]) or kc <= 0:
-            raise ValueError(f"constrain_k must lie in the table (0, {k[-1]:g}], got {constrain_k}")
+            raise InputError(f"constrain_k must lie in the table (0, {k[-1]:g}], got {constrain_k}")
         qc = GafTable(k, q, "smooth")(kc) - a0
         prob.kc = kc
         prob.yc = np.stack([qc.real, qc.imag])
@@ -305,7 +306,7 @@ def initial_lags(model: ModalModel, n_lags: int, velocity: float | None = None, 
 
 def _check_lags(n_lags) -> int:
     if int(n_lags) != n_lags or n_lags < 1:
-        raise ValueError(f"number of lags must be a positive integer, got {n_lags}")
+        raise InputError(f"number of lags must be a positive integer, got {n_lags}")
     return int(n_lags)
 
 
@@ -371,7 +372,7 @@ def _lag_starts(model, n_lags, velocity, extra_k, lags, k):
     if lags is not None:
         b = np.sort(np.asarray(lags, float))
         if b.size != n_lags or np.any(b <= 0) or not np.all(np.isfinite(b)):
-            raise ValueError(f"lags must be {n_lags} positive reduced frequencies, got {lags}")
+            raise InputError(f"lags must be {n_lags} positive reduced frequencies, got {lags}")
         return [b]
     kref = modal_reduced_frequencies(model, velocity).max()
     # the modal spread, and the ZAERO-style rule 1.7 k_ref (l / (nL + 1))^2
@@ -565,7 +566,7 @@ def fit(model: ModalModel, method: str, n_lags: int | None = None, velocity: flo
         return roger_fit(model, 4 if n_lags is None else n_lags, velocity, **kw)
     if method == "minimum-state":
         return minimum_state_fit(model, n_lags, velocity, **kw)
-    raise ValueError(f"RFA method must be one of {METHODS}, got {method!r}")
+    raise InputError(f"RFA method must be one of {METHODS}, got {method!r}")
 
 
 # ----------------------------------------------------------------------------------- state space
@@ -589,12 +590,12 @@ def state_space(fit: RationalFit, model: ModalModel, density: float, velocity: f
     Inputs as :func:`rfa_input_names`. Units are the model's own.
     """
     if not (density > 0 and np.isfinite(density)):
-        raise ValueError(f"density must be positive and finite, got {density}")
+        raise InputError(f"density must be positive and finite, got {density}")
     if not (velocity > 0 and np.isfinite(velocity)):
-        raise ValueError(f"velocity must be positive and finite, got {velocity}")
+        raise InputError(f"velocity must be positive and finite, got {velocity}")
     n, nc, ng = model.n_modes, model.n_controls, model.n_gusts
     if fit.n_motion != n or fit.A0.shape[1] != n + nc + ng:
-        raise ValueError(f"{model.source}: the RFA was fitted to another model ({fit.A0.shape} columns)")
+        raise InputError(f"{model.source}: the RFA was fitted to another model ({fit.A0.shape} columns)")
     qbar = 0.5 * density * velocity**2
     tau = model.ref_length / velocity
     ee = slice(0, n)
@@ -602,7 +603,7 @@ def state_space(fit: RationalFit, model: ModalModel, density: float, velocity: f
     Cb = model.damping - qbar * tau * fit.A1[:, ee]
     Kb = model.stiffness - qbar * fit.A0[:, ee]
     if np.min(np.linalg.eigvalsh(0.5 * (Mb + Mb.T))) <= 0:
-        raise ValueError(
+        raise InputError(
             f"{model.source}: the fitted apparent mass A2 exceeds the structural mass at qbar "
             f"{qbar:g} (mu - qbar tau^2 A2 is not positive definite): the high-k points of the table "
             "drive A2; drop them from the fit (zero weights) or add lags"
@@ -699,7 +700,7 @@ def body_state_space(fit: RationalFit, model: ModalModel, density: float, veloci
             continue
         ref = np.linalg.norm(A[rest, j])
         if j != (n + ps if ps is not None else -1) or col > IDENTITY_TOL * max(ref, np.finfo(float).tiny):
-            raise ValueError(
+            raise InputError(
                 f"{model.source}: body axes: the state {names[j]} does not leave the RFA model "
                 f"(its column keeps {col / max(ref, np.finfo(float).tiny):.2e} of its force)"
             )
@@ -743,7 +744,7 @@ def build_rfa_rom(
     (12, 8)
     """
     if axes not in ("mfp", "body"):
-        raise ValueError(f"axes must be 'mfp' or 'body', got {axes!r}")
+        raise InputError(f"axes must be 'mfp' or 'body', got {axes!r}")
     f = fit(model, method, n_lags, velocity, **fit_options) if fit_result is None else fit_result
     n = model.n_modes
     if axes == "mfp":

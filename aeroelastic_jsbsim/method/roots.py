@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.model.modal import ModalModel
 
 SystemFunction = Callable[[np.ndarray], np.ndarray]
@@ -60,7 +61,7 @@ REAL_ROOT_TOL = 1e-9
 """A root is real when |Im lambda| <= REAL_ROOT_TOL * max(1, |lambda|) (rad/s)."""
 
 
-class ConvergenceError(RuntimeError):
+class ConvergenceError(InputError, RuntimeError):
     """A root did not converge; the message names the mode and the flight condition."""
 
 
@@ -541,13 +542,13 @@ def fill_real_roots(
     for i, r in enumerate(osc):
         for s in osc[:i]:
             if _same(r, s):
-                raise ValueError(
+                raise InputError(
                     f"{what}: two tracked modes converged onto the same root {r.eigenvalue:.6g} rad/s; "
                     "follow them in speed from lower speed (a sweep), or give guesses"
                 )
     needed = n_states - 2 * len(osc)
     if needed < 0:
-        raise ValueError(
+        raise InputError(
             f"{what}: {len(osc)} oscillatory roots need {2 * len(osc)} states, there are {n_states}"
         )
     if needed == 0:
@@ -591,7 +592,7 @@ def fill_real_roots(
         extra.append(r)
         left -= 2
     if left != 0:
-        raise ValueError(
+        raise InputError(
             f"{what}: the real-branch modes have {needed} states, but the real-root system offers "
             f"only {needed - left} roots associated with them"
         )

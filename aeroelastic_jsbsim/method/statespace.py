@@ -38,6 +38,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError, InputKeyError
+
 INPUT_KINDS = ("control", "gust")
 ROM_SUFFIXES = (".npz", ".mat")
 FILE_FORMAT_VERSION = 1
@@ -87,7 +89,7 @@ _INT_FIELDS = ("input_order", "input_base", "rigid_states", "elastic_states", "b
 _COMPLEX_FIELDS = ("roots",)
 
 
-class RomFileError(ValueError):
+class RomFileError(InputError):
     """A ROM file is missing, unreadable or malformed; the message names the file and the array."""
 
 
@@ -371,7 +373,7 @@ class ReducedOrderModel:
         try:
             return names.index(name)
         except ValueError:
-            raise KeyError(f"no {kind} named {name!r}; {kind}s are {', '.join(names)}") from None
+            raise InputKeyError(f"no {kind} named {name!r}; {kind}s are {', '.join(names)}") from None
 
     # -- roots ------------------------------------------------------------------------------
     def eigenvalues(self) -> np.ndarray:
@@ -496,7 +498,7 @@ class ReducedOrderModel:
         j = self.index(input, "input")
         if self.input_order[j] != 0:
             base = self.input_names[self.input_base[j]]
-            raise ValueError(
+            raise InputError(
                 f"input {input!r} is derivative {self.input_order[j]} of {base!r}: "
                 "frequency_response takes a static input"
             )
@@ -523,7 +525,7 @@ class ReducedOrderModel:
         mats = [(n, m) for n, m in (("D_rate", self.D_rate), ("D_accel", self.D_accel)) if m is not None]
         bad = sorted({self.output_names[i] for _, m in mats for i in np.flatnonzero(np.any(m != 0, axis=1))})
         if bad and not drop_derivative_feedthrough:
-            raise ValueError(
+            raise InputError(
                 f"the model's outputs {', '.join(bad[:4])}{' ...' if len(bad) > 4 else ''} take the "
                 "inputs' derivatives (D_rate/D_accel), which a state-space model cannot hold; "
                 "pass drop_derivative_feedthrough=True to leave those terms out"
@@ -675,7 +677,7 @@ class ReducedOrderModel:
 def _rom_suffix(path: Path) -> str:
     suffix = path.suffix.lower()
     if suffix not in ROM_SUFFIXES:
-        raise ValueError(f"{path}: a ROM file ends in .npz or .mat, not {path.suffix or '(no extension)'!r}")
+        raise InputError(f"{path}: a ROM file ends in .npz or .mat, not {path.suffix or '(no extension)'!r}")
     return suffix
 
 

@@ -33,6 +33,7 @@ import dataclasses
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import Aerodynamics
 from aeroelastic_jsbsim.method.flutter import input_forces_batch
 from aeroelastic_jsbsim.method.statespace import input_layout
@@ -104,7 +105,7 @@ def static_solution(model: ModalModel, aero: Aerodynamics, density: float, veloc
     Z = np.hstack([model.mass[:, rig], (model.stiffness - qbar * aero.motion.lowk.R0)[:, el]])
     cond = np.linalg.cond(Z)
     if not np.isfinite(cond) or cond > 1e12:
-        raise ValueError(
+        raise InputError(
             f"{model.source}: no static aeroelastic solution at velocity {velocity:g} "
             f"(kappa - qbar Re Q(0) is singular, condition {cond:.2e}: static divergence)"
         )
@@ -165,7 +166,7 @@ def lowest_elastic_root(model: ModalModel, rom) -> float:
         w = model.in_vacuo_frequencies()[model.elastic_indices]
         mags = mags[mags >= 0.5 * float(np.min(w))]
     if mags.size == 0 or not np.min(mags) > 0:
-        raise ValueError(f"{model.source}: the ROM has no elastic root to place the static filter below")
+        raise InputError(f"{model.source}: the ROM has no elastic root to place the static filter below")
     return float(np.min(mags))
 
 

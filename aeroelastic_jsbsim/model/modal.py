@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
+
 RIGID_LABELS = ("f", "g", "h", "phi", "theta", "psi")
 """Rigid-body coordinate labels, in the paper's axes (docs/method.md §1)."""
 
@@ -68,7 +70,7 @@ LOAD_COMPONENTS = ("shear", "bending", "torque")
 _UNITS = ("SI", "US")
 
 
-class ModelError(ValueError):
+class ModelError(InputError):
     """A model file or array is malformed. The message names the file and the array."""
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.model.rigid import MassProperties, skew
 
 
@@ -180,12 +181,12 @@ def element_frame(xyz: np.ndarray, el: BeamElement) -> tuple[np.ndarray, float]:
     d = xyz[el.n2] - xyz[el.n1]
     L = float(np.linalg.norm(d))
     if L <= 0:
-        raise ValueError(f"element {el.n1}-{el.n2} has zero length")
+        raise InputError(f"element {el.n1}-{el.n2} has zero length")
     ex = d / L
     v = np.asarray(el.yref, float)
     ey = v - (v @ ex) * ex
     if np.linalg.norm(ey) < 1e-8 * np.linalg.norm(v):
-        raise ValueError(f"element {el.n1}-{el.n2}: yref is parallel to the element axis")
+        raise InputError(f"element {el.n1}-{el.n2}: yref is parallel to the element axis")
     ey /= np.linalg.norm(ey)
     ez = np.cross(ex, ey)
     return np.vstack([ex, ey, ez]), L
@@ -508,7 +509,7 @@ def free_free_modes(
     # ~1e-2 rad^2/s^2, of either sign): judge their size by |w2|, against the first elastic mode.
     f_rigid = np.sqrt(np.abs(w2[n_rigid - 1])) / (2 * np.pi) if n_rigid else 0.0
     if n_rigid and f_rigid > 1e-2 * f[n_rigid]:
-        raise ValueError(
+        raise InputError(
             f"free_free_modes: expected {n_rigid} zero-frequency modes, found frequencies {f[: n_rigid + 1]}"
         )
     keep = np.arange(n_rigid, n)
@@ -667,7 +668,7 @@ def mirror_dofs(model: StickModel, tol: float = 1e-6) -> tuple[np.ndarray, np.nd
         dist = np.linalg.norm(xyz - mirrored[i], axis=1)
         j = int(np.argmin(dist))
         if dist[j] > tol * scale:
-            raise ValueError(f"node {i} at {xyz[i]} has no mirror node")
+            raise InputError(f"node {i} at {xyz[i]} has no mirror node")
         idx[6 * i : 6 * i + 6] = np.arange(6 * j, 6 * j + 6)
     return idx, sign
 

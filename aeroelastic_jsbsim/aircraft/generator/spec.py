@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from aeroelastic_jsbsim.errors import InputError
+
 STATION_NAMES = (
     "pilot",
     "cg",
@@ -32,7 +34,7 @@ STATION_NAMES = (
 """The stations every generated aircraft has (JSBSim's eyepoint, the CG, the tips)."""
 
 
-class SpecError(ValueError):
+class SpecError(InputError):
     """A spec file that cannot be used (the message names the file and the key)."""
 
 
