@@ -37,6 +37,7 @@ import numpy as np
 from aeroelastic_jsbsim import __version__
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.flutter import damping_ratio
+from aeroelastic_jsbsim.method.methods import AERO_METHODS
 
 
 class UsageError(InputError):
@@ -348,21 +349,19 @@ def _rom_by_method(args, model):
 
     Checks ``--lags`` and ``--no-static-correction`` against the method first.
     """
-    from aeroelastic_jsbsim.method.ptransform import build_rom
-    from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+    from aeroelastic_jsbsim.method.methods import build_by_method
 
     _check_lags(args, "method")
-    if args.method == "ptransform":
-        rom = build_rom(
-            model,
-            args.density,
-            args.velocity,
-            axes=args.axes,
-            interpolation=args.interpolation,
-            static_correction=args.static_correction,
-        )
-        return rom, None
-    return build_rfa_rom(model, args.density, args.velocity, args.method, args.lags, axes=args.axes)
+    return build_by_method(
+        model,
+        args.density,
+        args.velocity,
+        args.method,
+        axes=args.axes,
+        interpolation=args.interpolation,
+        n_lags=args.lags,
+        static_correction=args.static_correction,
+    )
 
 
 def _add_static_correction_arg(p) -> None:
@@ -378,7 +377,7 @@ def _add_static_correction_arg(p) -> None:
 def _add_aero_args(p, option: str = "--aero") -> None:
     p.add_argument(
         option,
-        choices=("ptransform", "roger", "minimum-state"),
+        choices=AERO_METHODS,
         default="ptransform",
         help="aerodynamic model: the p-transform (default) or an RFA (Roger, minimum-state)",
     )
@@ -1020,16 +1019,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--velocity", type=float, required=True)
     r.add_argument("--axes", choices=("mfp", "body"), default="mfp")
     r.add_argument("--interpolation", choices=("linear", "smooth"), default="linear")
-    r.add_argument(
-        "--method",
-        choices=("ptransform", "roger", "minimum-state"),
-        default="ptransform",
-        help="p-transform (default) or a rational-function-approximation model",
-    )
-    r.add_argument("--lags", type=int, help="lag roots of an RFA (Roger 4, minimum-state max(4, N/2))")
+    _add_aero_args(r, "--method")
     r.add_argument("--json", action="store_true")
     r.add_argument("-o", "--output", help="write the ROM to this file: .npz (every field) or .mat (MATLAB)")
-    _add_static_correction_arg(r)
     r.set_defaults(func=cmd_rom)
 
     fr = sub.add_parser("freqresp", help="ROM frequency response against the direct solution")

@@ -25,10 +25,10 @@ from pathlib import Path
 
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir, rom_at
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.method.methods import AERO_METHODS as METHODS
 from aeroelastic_jsbsim.method.rfa import n_lag_states
 
 ROOT = Path(__file__).resolve().parents[1]
-METHODS = ("ptransform", "roger", "minimum-state")
 
 
 def main(argv=None):

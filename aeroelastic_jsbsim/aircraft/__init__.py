@@ -13,7 +13,6 @@ _PUBLIC = {
     "ControlSpec": ".config",
     "load_aircraft_dir": ".config",
     "rom_at": ".config",
-    "AERO_METHODS": ".config",
     "check_mass": ".mass_check",
     "new_aircraft": ".new_aircraft",
 }

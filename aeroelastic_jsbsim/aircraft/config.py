@@ -172,10 +172,6 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     )
 
 
-AERO_METHODS = ("ptransform", "roger", "minimum-state")
-"""The aerodynamic models a simulation can run with (``maneuver --aero``)."""
-
-
 def mach_weights(
     config: AircraftConfig, mach: float, mach_policy: str = "interpolate"
 ) -> list[tuple[int, float]]:
@@ -219,7 +215,9 @@ def rom_at(
     mach_policy : str
         'interpolate' or 'nearest' (the p-transform; RFA models always use the nearest Mach).
     aero : str
-        One of :data:`AERO_METHODS`: the p-transform or an RFA model (docs/method.md §13).
+        One of :data:`~aeroelastic_jsbsim.method.methods.AERO_METHODS`: the p-transform or an
+        RFA model (docs/method.md §13), built by
+        :func:`~aeroelastic_jsbsim.method.methods.build_by_method`.
     n_lags : int, optional
         Lag roots of an RFA (:func:`rfa.build_rfa_rom`'s default when None).
     gust_forces : bool
@@ -236,7 +234,7 @@ def rom_at(
     (rom, modal model of the nearest Mach, note). See the module docstring for the
     interpolation and why RFA models are not interpolated.
     """
-    from aeroelastic_jsbsim.method.ptransform import build_rom
+    from aeroelastic_jsbsim.method.methods import AERO_METHODS, build_by_method
     from aeroelastic_jsbsim.method.statespace import interpolate
     from aeroelastic_jsbsim.model.modal import load_model
 
@@ -266,10 +264,13 @@ def rom_at(
             )
         return force_input_model(m)
 
-    if aero != "ptransform":
-        from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+    def build(m):
+        return build_by_method(
+            m, density, velocity, aero, axes="body", n_lags=n_lags, static_correction=static_correction
+        )
 
-        rom, fit = build_rfa_rom(nearest, density, velocity, aero, n_lags, axes="body")
+    if aero != "ptransform":
+        rom, fit = build(nearest)
         note = (
             f"{aero} RFA ({fit.n_lags} lag roots, {fit.n_lag_states} lag states, fit error "
             f"{fit.fit_error:.1%}) of the model of Mach {machs[j]:g} (nearest to {mach:.3f}; RFAs "
@@ -277,13 +278,12 @@ def rom_at(
         )
         return rom, nearest, note
     if len(weights) == 1:
-        rom = build_rom(rom_model(j), density, velocity, axes="body", static_correction=static_correction)
+        rom, _ = build(rom_model(j))
         note = f"model of Mach {machs[j]:g} (nearest to {mach:.3f})"
         return rom, nearest, note
     (i, _), (i1, w) = weights
     m0, m1 = machs[i], machs[i1]
-    r0 = build_rom(rom_model(i), density, velocity, axes="body", static_correction=static_correction)
-    r1 = build_rom(rom_model(i1), density, velocity, axes="body", static_correction=static_correction)
+    (r0, _), (r1, _) = build(rom_model(i)), build(rom_model(i1))
     if r0.state_names != r1.state_names or r0.input_names != r1.input_names:
         raise AircraftConfigError(f"models of Mach {m0:g} and {m1:g} have different states or inputs")
     rom = interpolate(r0, r1, w)  # consistent: roots of the interpolated A, no p-transform fields

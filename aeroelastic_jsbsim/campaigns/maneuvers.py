@@ -20,7 +20,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
-from aeroelastic_jsbsim.aircraft.config import AERO_METHODS, AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
 from aeroelastic_jsbsim.coupling.disturbances import (
     InputSignal,
     parse_input,
@@ -32,6 +32,7 @@ from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, TrimResult
+from aeroelastic_jsbsim.method.methods import AERO_METHODS
 
 FIG3_INPUT = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
 """The paper's Fig. 3 input: horizontal-tail doublet +-2 deg, 5 s period, from 2.5 s."""
@@ -574,7 +575,7 @@ CASE_KEYS: dict[str, CaseKey] = {
 }
 """Batch keys (also the command-line options, ``--altitude-ft`` for ``altitude_ft``) and
 their limits; ``name``, ``input`` (a list of input specs) and ``aero`` (one of
-:data:`aircraft.AERO_METHODS`) are the other batch keys."""
+:data:`method.methods.AERO_METHODS`) are the other batch keys."""
 
 BATCH_KEYS = ("name", "input", "aero", *CASE_KEYS)
 

@@ -223,7 +223,7 @@ def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from aeroelastic_jsbsim.aircraft.config import AERO_METHODS as MODELS
+    from aeroelastic_jsbsim.method.methods import AERO_METHODS as MODELS
 
     out = Path(out)
     figs: dict = {}

@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroelastic_jsbsim.aircraft.config import AERO_METHODS as MODELS
 from aeroelastic_jsbsim.method.flutter import damping_ratio
+from aeroelastic_jsbsim.method.methods import AERO_METHODS as MODELS
+from aeroelastic_jsbsim.method.methods import LABELS
 from aeroelastic_jsbsim.model.modal import ModalModel
 
-LABELS = {"ptransform": "p-transform", "roger": "Roger", "minimum-state": "minimum-state"}
 DOUBLET = dict(amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
 """The paper's Fig. 3 input (maneuvers.FIG3_INPUT): +-2 deg, 5 s period, from 2.5 s, C2 ramps."""
 BANK_DEG = 30.0
@@ -60,22 +60,23 @@ class LinearModels:
 def build_models(
     model: ModalModel, density: float, velocity: float, roger_lags: int = 4, ms_lags: int | None = None
 ) -> LinearModels:
-    """p-transform, Roger and minimum-state ROMs (body axes when the model has rigid modes)."""
-    from aeroelastic_jsbsim.method.ptransform import build_rom
-    from aeroelastic_jsbsim.method.rfa import build_rfa_rom
+    """Every method's ROM (body axes when the model has rigid modes).
+
+    Built by :func:`~aeroelastic_jsbsim.method.methods.build_by_method`.
+    """
+    from aeroelastic_jsbsim.method.methods import build_by_method
 
     axes = "body" if model.rigid_indices.size else "mfp"
     ms_lags = max(4, -(-model.n_modes // 2)) if ms_lags is None else ms_lags
+    lags = {"ptransform": None, "roger": roger_lags, "minimum-state": ms_lags}
     roms, build_s, err, nl, nls = {}, {}, {}, {}, {}
-    t0 = time.perf_counter()
-    roms["ptransform"] = build_rom(model, density, velocity, axes=axes)
-    build_s["ptransform"] = time.perf_counter() - t0
-    err["ptransform"], nl["ptransform"], nls["ptransform"] = None, 0, 0
-    for name, lags in (("roger", roger_lags), ("minimum-state", ms_lags)):
+    for name in MODELS:
         t0 = time.perf_counter()
-        roms[name], f = build_rfa_rom(model, density, velocity, name, lags, axes=axes)
+        roms[name], f = build_by_method(model, density, velocity, name, axes=axes, n_lags=lags[name])
         build_s[name] = time.perf_counter() - t0
-        err[name], nl[name], nls[name] = f.fit_error, f.n_lags, f.n_lag_states
+        err[name], nl[name], nls[name] = (
+            (None, 0, 0) if f is None else (f.fit_error, f.n_lags, f.n_lag_states)
+        )
     return LinearModels(model, density, velocity, axes, roms, build_s, err, nl, nls)
 
 
@@ -256,7 +257,7 @@ def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=No
     pt = runs["ptransform"]
     for c in cols:
         res["increment"][c] = float(np.max(np.abs(pt.column(c) - runs["rigid"].column(c))))
-    for m in ("roger", "minimum-state"):
+    for m in MODELS[1:]:  # the RFA models against the p-transform
         res["errors"][m] = {
             c: float(np.max(np.abs(runs[m].column(c) - pt.column(c))) / res["increment"][c]) for c in cols
         }

@@ -155,7 +155,7 @@ class FlexibleSimulation:
         loads_rigid_inertia: str = "rom",
         static_correction: bool = True,
     ):
-        from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
+        from aeroelastic_jsbsim.method.methods import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
 
         if aero not in AERO_METHODS:

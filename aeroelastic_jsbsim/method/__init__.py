@@ -4,7 +4,8 @@ In the order of docs/method.md: ``aero`` (GAF interpolation, first-order fit, §
 ``flutter`` (p-k roots by identity, §3, §15), ``ptransform`` (the minimum-state p-transform,
 §4-§6), ``body_axes`` (§5), ``increments`` (quasi-steady part and dynamic increment, §7),
 ``static_correction`` (§10), ``statespace`` (the ROM object, §16), ``rfa`` (Roger and
-minimum-state baselines, §13), ``freqresp`` and ``exact`` (the direct frequency-domain and
+minimum-state baselines, §13), ``methods`` (the methods by name and the one builder by method),
+``freqresp`` and ``exact`` (the direct frequency-domain and
 time reference, §14). It knows nothing of JSBSim.
 """
 
@@ -20,6 +21,8 @@ _PUBLIC = {
     "load_rom": ".statespace",
     "interpolate": ".statespace",
     "build_rfa_rom": ".rfa",
+    "AERO_METHODS": ".methods",
+    "build_by_method": ".methods",
     "dynamic_increments": ".increments",
     "Aerodynamics": ".aero",
     "GafTable": ".aero",
