@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import load_model
+from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT
 from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response
 from aeroelastic_jsbsim.method.flutter import pk_sweep
 from aeroelastic_jsbsim.method.ptransform import build_rom
@@ -127,15 +128,6 @@ def fits_and_roots():
     return out
 
 
-def _doublet(t, amplitude, start, period, ramp):
-    def edge(x):
-        x = np.clip(x / ramp, 0.0, 1.0)
-        return x - np.sin(2 * np.pi * x) / (2 * np.pi)
-
-    h = 0.5 * period
-    return amplitude * (edge(t - start) - 2 * edge(t - start - h) + edge(t - start - 2 * h))
-
-
 def flex737_time_and_states():
     model = load_model(ROOT / "aircraft" / "flex737" / "flex737_M060.npz")
     rho, v = RHO_20KFT, U_M060
@@ -160,7 +152,7 @@ def flex737_time_and_states():
 
     def ref_at(dt, record):
         t = np.arange(0.0, t_end, dt)
-        u = _doublet(t, np.radians(2.0), 2.5, 5.0, 0.1)
+        u = np.radians(FIG3_INPUT.values_deg(t))  # the product's Fig. 3 doublet
         return t, u, time_response(model, rho, v, "elevator", u, dt, record, interpolation="smooth")
 
     dt, rec = 0.005, 160.0

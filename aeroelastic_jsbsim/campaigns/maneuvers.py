@@ -35,7 +35,8 @@ from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, TrimResult
 from aeroelastic_jsbsim.method.methods import AERO_METHODS
 
 FIG3_INPUT = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
-"""The paper's Fig. 3 input: horizontal-tail doublet +-2 deg, 5 s period, from 2.5 s."""
+"""The paper's Fig. 3 input: horizontal-tail doublet +-2 deg, 5 s period, from 2.5 s, 0.1 s C2
+ramps (the report's linear and exact references take the same input)."""
 
 
 @dataclass

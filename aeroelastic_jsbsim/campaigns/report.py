@@ -35,8 +35,6 @@ from aeroelastic_jsbsim.method.methods import AERO_METHODS as MODELS
 from aeroelastic_jsbsim.method.methods import LABELS
 from aeroelastic_jsbsim.model.modal import ModalModel
 
-DOUBLET = dict(amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
-"""The paper's Fig. 3 input (maneuvers.FIG3_INPUT): +-2 deg, 5 s period, from 2.5 s, C2 ramps."""
 BANK_DEG = 30.0
 ZETA_MAX = 0.1
 """Table 1's error figures cover the p-k roots with damping ratio below this (as rfa_compare)."""
@@ -158,17 +156,6 @@ def frequency_responses(lm: LinearModels, control: str, stations, f_hz: np.ndarr
 
 
 # ------------------------------------------------------------------------------ Fig. 3
-def doublet(t: np.ndarray, amplitude: float, start: float, period: float, ramp: float) -> np.ndarray:
-    """The doublet with C2 ramps (disturbances.InputSignal 'doublet' shape), in amplitude's units."""
-
-    def edge(x):
-        x = np.clip(x / ramp, 0.0, 1.0)
-        return x - np.sin(2 * np.pi * x) / (2 * np.pi)
-
-    h = 0.5 * period
-    return amplitude * (edge(t - start) - 2 * edge(t - start - h) + edge(t - start - 2 * h))
-
-
 def linear_time_responses(
     lm: LinearModels,
     control: str,
@@ -179,10 +166,13 @@ def linear_time_responses(
 ) -> dict:
     """The doublet's n_z by every linear model against the exact IFFT reference (docs/method.md §14).
 
-    The reference is checked by halving the step and doubling the record (``convergence``);
+    The doublet is the product's, ``maneuvers.FIG3_INPUT`` (the JSBSim runs' input, one shape:
+    :class:`~aeroelastic_jsbsim.coupling.disturbances.InputSignal`). The reference is checked by
+    halving the step and doubling the record (``convergence``);
     ``errors[model][station]`` is the largest |n_z - n_z,exact| over the window relative to
     the peak |n_z,exact| (the increment over 1 g of the linear models).
     """
+    from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT
     from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response
 
     outs = [f"{s}_acc_Z" for s in stations]
@@ -190,13 +180,7 @@ def linear_time_responses(
 
     def ref_at(dt, rec):
         t = np.arange(0.0, t_end_s, dt)
-        u = doublet(
-            t,
-            math.radians(DOUBLET["amplitude_deg"]),
-            DOUBLET["start_s"],
-            DOUBLET["period_s"],
-            DOUBLET["ramp_s"],
-        )
+        u = np.radians(FIG3_INPUT.values_deg(t))
         return t, u, time_response(lm.model, lm.density, lm.velocity, control, u, dt, rec, stations=stations)
 
     t, u, ref = ref_at(dt_s, record_s)
@@ -506,6 +490,8 @@ def markdown(rep: Report, figures: dict) -> str:
         for m in MODELS:
             L.append(f"- {LABELS[m]}: {_pct(fr['errors'][m][s])}")
     # Fig. 3
+    from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT as d
+
     li = rep.linear
     L += [
         "",
@@ -513,9 +499,9 @@ def markdown(rep: Report, figures: dict) -> str:
         "",
         f"![Fig. 3]({figures['fig3']})",
         "",
-        f"`{figures['fig3']}`: the paper's doublet (+-{DOUBLET['amplitude_deg']:g} deg, "
-        f"{DOUBLET['period_s']:g} s period, from {DOUBLET['start_s']:g} s, "
-        f"{DOUBLET['ramp_s']:g} s C2 ramps).",
+        f"`{figures['fig3']}`: the paper's doublet (+-{d.amplitude_deg:g} deg, "
+        f"{d.period_s:g} s period, from {d.start_s:g} s, "
+        f"{d.ramp_s:g} s C2 ramps), the same input in JSBSim and in the linear models.",
     ]
     if rep.jsbsim is not None:
         js = rep.jsbsim

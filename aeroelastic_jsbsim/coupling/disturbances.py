@@ -7,6 +7,8 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+import numpy as np
+
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
@@ -20,8 +22,17 @@ class InputSignal:
 
     kind: 'step' (amplitude from ``start_s``), 'pulse' (for ``duration_s``), 'doublet'
     (+amplitude for period/2, then -amplitude for period/2), 'sweep' (linear chirp from
-    ``f0_hz`` to ``f1_hz`` over ``duration_s``). Edges are ramps of ``ramp_s`` (finite rate,
-    as an actuator; 0 for ideal steps).
+    ``f0_hz`` to ``f1_hz`` over ``duration_s``). Edges are C2 ramps over ``ramp_s``
+    (:func:`smooth_edge`: position, rate and acceleration continuous, as an actuator, so the
+    ROM's surface rate and acceleration inputs stay finite; 0 for ideal steps). The one shape of
+    every input: the coupled runs and the report's linear and exact references take it from
+    here (:meth:`values_deg`).
+
+    Examples
+    --------
+    >>> d = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
+    >>> round(d.value_deg(2.525), 4), d.value_deg(3.0), d.value_deg(6.0)
+    (0.1817, 2.0, -2.0)
     """
 
     channel: str = "elevator"
@@ -34,10 +45,14 @@ class InputSignal:
     f1_hz: float = 5.0
     ramp_s: float = 0.05
 
-    def _edge(self, t: float) -> float:  # 0 before 0, 1 after ramp
+    def _edge(self, t: float) -> float:  # 0 before 0, 1 after the ramp
         if t <= 0.0:
             return 0.0
-        return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else t / self.ramp_s
+        return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else float(smooth_edge(t / self.ramp_s))
+
+    def values_deg(self, t) -> np.ndarray:
+        """:meth:`value_deg` at every time of ``t`` (s), deg."""
+        return np.array([self.value_deg(float(x)) for x in np.asarray(t, float).reshape(-1)])
 
     def value_deg(self, t: float) -> float:
         a, t0 = self.amplitude_deg, self.start_s
@@ -56,6 +71,20 @@ class InputSignal:
             k = (self.f1_hz - self.f0_hz) / self.duration_s
             return a * math.sin(2 * math.pi * (self.f0_hz * tau + 0.5 * k * tau * tau))
         raise InputError(f"unknown input kind {self.kind!r}")
+
+
+def smooth_edge(x):
+    """The C2 ramp from 0 to 1 over x in [0, 1]: x - sin(2 pi x) / (2 pi), clipped outside.
+
+    Its first and second derivatives vanish at both ends (rate 2 at mid-ramp).
+
+    Examples
+    --------
+    >>> float(smooth_edge(0.25)), float(smooth_edge(0.5)), float(smooth_edge(2.0))
+    (0.09084505690810465, 0.5, 1.0)
+    """
+    x = np.clip(np.asarray(x, float), 0.0, 1.0)
+    return x - np.sin(2.0 * np.pi * x) / (2.0 * np.pi)
 
 
 INPUT_LIMITS = {  # option: (lowest, strictly above it?) - every value must be finite
