@@ -51,7 +51,7 @@ from aeroelastic_jsbsim.method.roots import (
     in_vacuo_guesses,
     roots_from_vacuum,
 )
-from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, input_layout
+from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, input_layout, output_rows
 from aeroelastic_jsbsim.model.modal import ModalModel
 
 AXES = ("mfp", "body")
@@ -369,28 +369,22 @@ def build_rom(
     B = T @ Bhat
     coupling = _coupling(T, Tinv, mats, inv, blocks, [r.eigenvalue for r in roots])
 
-    # Outputs: elastic displacements, then station accelerations.
-    el_modes = model.elastic_indices
-    C_rows = [np.eye(ns)[system.disp_rows]]
-    D_rows = [np.zeros((len(system.disp_rows), B.shape[1]))]
-    out_names = [model.mode_labels[i] for i in el_modes]
+    # Outputs: elastic displacements, then station accelerations, e_ddot = S (A z + B d) + K z.
+    acc = (None, None)
     if model.station_names:
-        acc_A = system.accel_S @ A + system.accel_K  # e_ddot = S (A z + B d) + K z
-        acc_B = system.accel_S @ B
         phi = model.station_modes.reshape(-1, model.n_modes)
-        C_rows.append(phi @ acc_A)
-        D_rows.append(phi @ acc_B)
-        out_names += [f"{s}_acc_{ax}" for s in model.station_names for ax in "XYZ"]
+        acc = (phi @ (system.accel_S @ A + system.accel_K), phi @ system.accel_S @ B)
+    C, D, out_names = output_rows(model, ns, B.shape[1], system.disp_rows, *acc)
     uniq_roots = np.array([r.eigenvalue for r in roots])
     layout = input_layout(model)
     rom = ReducedOrderModel(
         A=A,
         B=B,
-        C=np.vstack(C_rows),
-        D=np.vstack(D_rows),
+        C=C,
+        D=D,
         state_names=system.state_names,
         input_names=layout.names,
-        output_names=tuple(out_names),
+        output_names=out_names,
         axes=axes,
         density=float(density),
         velocity=float(velocity),

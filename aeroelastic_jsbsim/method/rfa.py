@@ -784,7 +784,7 @@ def rom_from_state_space(
     ``rigid_states`` (the lag states too) is a dynamic (elastic) state. The input groups are
     :func:`rfa_input_layout`'s.
     """
-    from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
+    from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, output_rows
 
     layout = rfa_input_layout(model)
     if tuple(input_names) != layout.names:
@@ -795,23 +795,16 @@ def rom_from_state_space(
     pairs = eig[eig.imag > 1e-9 * np.maximum(1.0, np.abs(eig))]
     reals = eig[np.abs(eig.imag) <= 1e-9 * np.maximum(1.0, np.abs(eig))].real + 0j
     roots = np.concatenate([np.sort_complex(reals), pairs[np.argsort(pairs.imag)]])
-    el = model.elastic_indices
-    C_rows = [np.eye(ns)[np.asarray(disp_rows, int)]]
-    D_rows = [np.zeros((el.size, B.shape[1]))]
-    out_names = [model.mode_labels[i] for i in el]
-    if model.station_names:
-        C_rows.append(C_acc)
-        D_rows.append(D_acc)
-        out_names += [f"{s}_acc_{ax}" for s in model.station_names for ax in "XYZ"]
+    C, D, out_names = output_rows(model, ns, B.shape[1], disp_rows, C_acc, D_acc)
     rigid = np.asarray(rigid_states, int)
     return ReducedOrderModel(
         A=A,
         B=B,
-        C=np.vstack(C_rows),
-        D=np.vstack(D_rows),
+        C=C,
+        D=D,
         state_names=tuple(state_names),
         input_names=tuple(input_names),
-        output_names=tuple(out_names),
+        output_names=out_names,
         axes=axes,
         density=float(density),
         velocity=float(velocity),

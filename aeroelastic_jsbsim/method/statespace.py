@@ -185,6 +185,50 @@ def input_layout(model, gust_accel: bool = False) -> InputLayout:
     return InputLayout(tuple(names), np.array(order, int), np.array(base, int), tuple(kinds))
 
 
+def output_rows(model, n_states: int, n_inputs: int, disp_rows, C_acc=None, D_acc=None):
+    """The ROM's output rows (docs/method.md §6), the same for every method.
+
+    The elastic displacements first (the states at ``disp_rows``, named by the elastic modes'
+    labels, no feedthrough), then, when the model has stations, their accelerations
+    ``C_acc z + D_acc delta`` in paper axes, named ``<station>_acc_X``, ``_Y``, ``_Z``.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model (its elastic modes and stations).
+    n_states, n_inputs : int
+        The ROM's sizes.
+    disp_rows : sequence of int
+        The state of each elastic mode's displacement, in ``model.elastic_indices`` order.
+    C_acc, D_acc : numpy.ndarray, shape (3 n_stations, n_states), (3 n_stations, n_inputs)
+        The station-acceleration rows (needed when the model has stations).
+
+    Returns
+    -------
+    (C, D, names)
+        C (p, n_states), D (p, n_inputs) and the p output names.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> m = typical_section()
+    >>> C, D, names = output_rows(m, 4, 1, [2, 3], np.zeros((3 * len(m.station_names), 4)),
+    ...                           np.zeros((3 * len(m.station_names), 1)))
+    >>> names[:2], C[:2].tolist()
+    (('plunge', 'pitch'), [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    """
+    disp = np.asarray(disp_rows, int)
+    C_rows = [np.eye(n_states)[disp]]
+    D_rows = [np.zeros((disp.size, n_inputs))]
+    names = [model.mode_labels[i] for i in model.elastic_indices]
+    if model.station_names:
+        C_rows.append(np.asarray(C_acc, float))
+        D_rows.append(np.asarray(D_acc, float))
+        names += [f"{s}_acc_{ax}" for s in model.station_names for ax in "XYZ"]
+    return np.vstack(C_rows), np.vstack(D_rows), tuple(names)
+
+
 @dataclass(eq=False)  # arrays: compare fields explicitly
 class ReducedOrderModel:
     """State-space model z_dot = A z + B delta, y = C z + D delta (docs/method.md §6, §16).
