@@ -252,6 +252,10 @@ def test_bad_rom_files_name_the_file_and_the_array(flex_rom, tmp_path):
     np.savez(tmp_path / "old.npz", **{k: data[k] for k in keep})
     with pytest.raises(RomFileError, match="old.npz: no array 'input_order'.*older version"):
         load_rom(tmp_path / "old.npz")
+    # a file from before the static correction (no filter_states) is refused too, not patched
+    np.savez(tmp_path / "pre.npz", **{k: v for k, v in data.items() if k != "filter_states"})
+    with pytest.raises(RomFileError, match="pre.npz: no array 'filter_states'.*older version"):
+        load_rom(tmp_path / "pre.npz")
 
 
 def test_scipy_export_matches_the_response(flex_rom):

@@ -403,7 +403,6 @@ def run_batch(
     cases: Sequence[tuple[str, Any]],
     runner: Callable[[Any], dict],
     output_dir: str | os.PathLike,
-    csv_name: Callable[[str], str] = lambda name: f"{name}.csv",
     scheduler: str | None = None,
     n_workers: int | None = None,
     resume: bool = False,
@@ -415,7 +414,7 @@ def run_batch(
     Parameters
     ----------
     cases : sequence of (name, case)
-        Unique names (the CSV is ``output_dir/csv_name(name)``); ``case`` is what the
+        Unique names (the CSV is ``output_dir/<name>.csv``); ``case`` is what the
         runner takes, picklable, with its CSV path already set to that file.
     runner : callable
         ``runner(case) -> dict`` (keys 'trim', 'peaks', 'warnings'), importable by the
@@ -423,8 +422,6 @@ def run_batch(
     output_dir : path
         Folder for the CSVs and the summaries (created; on a cluster, shared by all
         workers at the same path).
-    csv_name : callable
-        ``csv_name(name)`` -> the case's CSV file name.
     scheduler : str, optional
         Address of a running Dask scheduler; default a local cluster.
     n_workers : int, optional
@@ -470,7 +467,7 @@ def run_batch(
     previous = _previous_rows(out) if resume else {}
     todo = []
     for name, case in cases:
-        path = out / csv_name(name)
+        path = out / f"{name}.csv"
         if resume and csv_is_complete(path):
             row = previous.get(name)
             if row is not None:
@@ -540,7 +537,7 @@ def run_batch(
     write_summaries(report)
     # a leftover .partial of a case that is now complete is stale: remove it
     for name in names:
-        part = partial_path(out / csv_name(name))
+        part = partial_path(out / f"{name}.csv")
         if results[name].status in ("ok", "skipped") and part.is_file() and not part.is_symlink():
             part.unlink()
     return report

@@ -74,8 +74,6 @@ class FlexibleSimulation:
         Frame time, s (default 1/120).
     output_dir : path, optional
         JSBSim's output folder (default the current one).
-    quiet : bool
-        Silence JSBSim's console output.
     publish_every : int
         Frames between updates of the ``aeroelastic/`` properties (0: never, the fastest loop).
     mach_policy : str
@@ -139,7 +137,6 @@ class FlexibleSimulation:
         rigid: bool = False,
         dt_s: float = units.SEC_PER_FRAME_120HZ,
         output_dir: str | os.PathLike | None = None,
-        quiet: bool = True,
         publish_every: int = 1,
         mach_policy: str = "interpolate",
         divergence_bound: float = 50.0,
@@ -204,7 +201,7 @@ class FlexibleSimulation:
             config.jsbsim_aircraft,
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
         )
-        self.link = JSBSimLink(self.aircraft, dt_s, quiet, output_dir, load_model=script is None)
+        self.link = JSBSimLink(self.aircraft, dt_s, output_dir, load_model=script is None)
         if script is not None:
             self.link.load_script(script)
             if not self.link.fdm.run_ic():

@@ -207,7 +207,6 @@ def augment_aircraft_tree(
 def build_augmented_aircraft(
     model_name: str,
     root_dir: str | os.PathLike | None = None,
-    source_aircraft_dir: str | os.PathLike | None = None,
     scratch_dir: str | os.PathLike | None = None,
     force_name: str = FORCE_NAME,
     moment_name: str = MOMENT_NAME,
@@ -215,9 +214,9 @@ def build_augmented_aircraft(
 ) -> AugmentedAircraft:
     """Write the augmented aircraft ``model_name`` into a scratch folder.
 
-    ``source_aircraft_dir`` is the folder holding ``<model_name>/<model_name>.xml``
-    (default: JSBSim's installed ``aircraft/``). ``scratch_dir``: where to write (default a
-    new temporary folder, deleted by :meth:`AugmentedAircraft.cleanup`). The model keeps its
+    The source is ``<root_dir>/aircraft/<model_name>/<model_name>.xml``. ``scratch_dir``:
+    where to write (default a new temporary folder, deleted by
+    :meth:`AugmentedAircraft.cleanup`). The model keeps its
     name, so scripts with ``<use aircraft="737">`` load the augmented one.
     ``published_properties``: names to declare under ``aeroelastic/`` (see
     :func:`augment_aircraft_tree`).
@@ -228,8 +227,6 @@ def build_augmented_aircraft(
         The JSBSim aircraft (e.g. ``"737"``).
     root_dir : str or path-like, optional
         The JSBSim root (default: the installed JSBSim data).
-    source_aircraft_dir : str or path-like, optional
-        The folder holding ``<model_name>/<model_name>.xml``.
     scratch_dir : str or path-like, optional
         Where to write (default a new temporary folder).
     force_name, moment_name : str
@@ -250,8 +247,7 @@ def build_augmented_aircraft(
     import jsbsim
 
     root = Path(root_dir or jsbsim.get_default_root_dir()).resolve()
-    src_parent = Path(source_aircraft_dir).resolve() if source_aircraft_dir else root / "aircraft"
-    src_dir = src_parent / model_name
+    src_dir = root / "aircraft" / model_name
     src_xml = src_dir / f"{model_name}.xml"
     if not src_xml.is_file():
         raise JSBSimInputError(f"no JSBSim aircraft {model_name!r}: {src_xml} does not exist")

@@ -161,16 +161,13 @@ class CapturedOutput:
 
 
 @contextlib.contextmanager
-def silenced_output(enabled: bool = True, stderr: bool = False):
+def silenced_output(stderr: bool = False):
     """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file:
     JSBSim writes its banner, trim reports, errors and the 737's socket messages with C++
     streams, whatever the debug level. Yields a :class:`CapturedOutput` whose ``text`` holds
     what was written (for JSBSim's own reason when a call fails).
     """
     captured = CapturedOutput()
-    if not enabled:
-        yield captured
-        return
     libc = None
     with contextlib.suppress(OSError, AttributeError):
         libc = ctypes.CDLL(None)
@@ -291,9 +288,10 @@ class JSBSimLink:
     """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
 
     Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
-    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``quiet``
-    (no JSBSim banner or trim chatter), ``output_dir`` (JSBSim's output path; default the
-    current folder: JSBSim's own default is its installed data root).
+    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``output_dir``
+    (JSBSim's output path; default the current folder: JSBSim's own default is its installed
+    data root). JSBSim's banner and trim chatter are silenced (what it wrote is kept for the
+    reason of a failure).
 
     ``load_model`` is False when the caller loads a script instead (:meth:`load_script`).
     """
@@ -302,26 +300,21 @@ class JSBSimLink:
         self,
         aircraft: AugmentedAircraft | str,
         dt_s: float = units.SEC_PER_FRAME_120HZ,
-        quiet: bool = True,
         output_dir: str | os.PathLike | None = None,
         load_model: bool = True,
     ):
         self._owns_aircraft = isinstance(aircraft, str)
         self.aircraft = build_augmented_aircraft(aircraft) if isinstance(aircraft, str) else aircraft
-        self.quiet = quiet
         previous = os.environ.get("JSBSIM_DEBUG")
-        if quiet:
-            os.environ["JSBSIM_DEBUG"] = "0"
+        os.environ["JSBSIM_DEBUG"] = "0"
         try:
             self.fdm = jsbsim.FGFDMExec(str(self.aircraft.root_dir))
         finally:
-            if quiet:
-                if previous is None:
-                    os.environ.pop("JSBSIM_DEBUG", None)
-                else:
-                    os.environ["JSBSIM_DEBUG"] = previous
-        if quiet:
-            self.fdm.set_debug_level(0)
+            if previous is None:
+                os.environ.pop("JSBSIM_DEBUG", None)
+            else:
+                os.environ["JSBSIM_DEBUG"] = previous
+        self.fdm.set_debug_level(0)
         self.fdm.set_aircraft_path(str(self.aircraft.aircraft_path))
         self.fdm.set_output_path(str(Path(output_dir or os.getcwd()).resolve()))
         self._pm = self.fdm.get_property_manager()
@@ -330,7 +323,7 @@ class JSBSimLink:
         self.frames_since_cg_update = 0
         self.cg_update_interval_frames = 120
         if load_model:
-            with silenced_output(quiet):
+            with silenced_output():
                 ok = self.fdm.load_model(self.aircraft.model_name)
             if not ok:
                 raise JSBSimInputError(f"JSBSim could not load aircraft {self.aircraft.model_name!r}")
@@ -345,7 +338,7 @@ class JSBSimLink:
             raise JSBSimInputError(
                 f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}"
             )
-        with silenced_output(self.quiet) as out:
+        with silenced_output() as out:
             ok = self.fdm.load_script(str(Path(script_path).resolve()), dt_s)
         if not ok:
             why = out.reason()
@@ -420,15 +413,13 @@ class JSBSimLink:
         mach: float | None = None,
         kcas: float | None = None,
         bank_deg: float = 0.0,
-        gamma_deg: float = 0.0,
-        heading_deg: float = 0.0,
         load_factor: float | None = None,
-        engines_running: bool = True,
         latitude_deg: float | None = None,
         longitude_deg: float | None = None,
     ) -> None:
-        """Set JSBSim's ``ic/`` properties and run the initial condition. Exactly one of
-        ``mach``, ``kcas``. ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
+        """Set JSBSim's ``ic/`` properties and run the initial condition, level (flight-path
+        angle 0), heading north, engines running. Exactly one of ``mach``, ``kcas``.
+        ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
         """
         if (mach is None) == (kcas is None):
             raise JSBSimLinkError("give exactly one of mach, kcas")
@@ -438,9 +429,9 @@ class JSBSimLink:
             f["ic/mach"] = float(mach)
         else:
             f["ic/vc-kts"] = float(kcas)
-        f["ic/gamma-deg"] = float(gamma_deg)
+        f["ic/gamma-deg"] = 0.0
         f["ic/phi-deg"] = float(bank_deg)
-        f["ic/psi-true-deg"] = float(heading_deg)
+        f["ic/psi-true-deg"] = 0.0
         f["ic/beta-deg"] = 0.0
         if latitude_deg is not None:
             f["ic/lat-geod-deg"] = float(latitude_deg)
@@ -448,11 +439,10 @@ class JSBSimLink:
             f["ic/long-gc-deg"] = float(longitude_deg)
         if load_factor is not None:
             f["ic/targetNlf"] = float(load_factor)
-        with silenced_output(self.quiet):
+        with silenced_output():
             if not f.run_ic():
                 raise JSBSimInputError("JSBSim's run_ic failed")
-        if engines_running:
-            f.get_propulsion().init_running(-1)
+        f.get_propulsion().init_running(-1)
         self.update_force_location()
 
     def trim(self, mode: str = "level") -> TrimResult:
@@ -467,14 +457,12 @@ class JSBSimLink:
             raise JSBSimLinkError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
         out = CapturedOutput()
         try:
-            with silenced_output(self.quiet, stderr=True) as out:
-                if self.quiet:  # the trim report (which axes failed) is printed from debug level 1
-                    self.fdm.set_debug_level(1)
+            with silenced_output(stderr=True) as out:
+                self.fdm.set_debug_level(1)  # the trim report (which axes failed) is printed from level 1
                 try:
                     self.fdm.do_trim(int(TRIM_MODES[key]))
                 finally:
-                    if self.quiet:
-                        self.fdm.set_debug_level(0)
+                    self.fdm.set_debug_level(0)
         except jsbsim.TrimFailureError as exc:
             raise TrimError(
                 f"JSBSim trim ({key}) failed at h = {self.fdm['ic/h-sl-ft']:.0f} ft, "

@@ -866,10 +866,11 @@ def load_rom(path) -> ReducedOrderModel:
             if name in _OPTIONAL:
                 values[name] = None
                 continue
-            if name == "filter_states":  # files written before the static correction existed
-                values[name] = np.zeros(0, int)
-                continue
-            hint = " (written by an older version? rebuild it)" if "input_order" == name else ""
+            hint = (
+                " (written by an older version? rebuild it)"
+                if name in ("input_order", "filter_states")
+                else ""
+            )
             raise RomFileError(f"{path}: no array {name!r} in the ROM file{hint}")
         try:
             values[name] = _decode(raw[name], kind, name, suffix)
