@@ -398,15 +398,7 @@ class BulkCard:
         NastranError
             Naming the file, line, card and field, when blank (no default) or not a number.
         """
-        s = self.field(i)
-        if not s:
-            if default is None:
-                raise NastranError(f"{self.where}: field {i} is blank, a real number is required")
-            return default
-        try:
-            return _float(s)
-        except ValueError:
-            raise NastranError(f"{self.where}: field {i} = {s!r} is not a real number") from None
+        return self._number(i, default, _float, "a real number")
 
     def integer(self, i: int, default: int | None = None) -> int:
         """Field ``i`` as an integer.
@@ -428,15 +420,19 @@ class BulkCard:
         NastranError
             Naming the file, line, card and field, when blank (no default) or not an integer.
         """
+        return self._number(i, default, int, "an integer")
+
+    def _number(self, i: int, default, parse, what: str):
+        """Field ``i`` by ``parse``; a blank field is ``default``, NastranError naming ``what``."""
         s = self.field(i)
         if not s:
             if default is None:
-                raise NastranError(f"{self.where}: field {i} is blank, an integer is required")
+                raise NastranError(f"{self.where}: field {i} is blank, {what} is required")
             return default
         try:
-            return int(s)
+            return parse(s)
         except ValueError:
-            raise NastranError(f"{self.where}: field {i} = {s!r} is not an integer") from None
+            raise NastranError(f"{self.where}: field {i} = {s!r} is not {what}") from None
 
 
 @dataclass(frozen=True)

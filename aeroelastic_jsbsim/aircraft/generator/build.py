@@ -264,41 +264,21 @@ def build_aircraft(
         log(f"monitor stations: {', '.join(mons.names)}")
     zone_arg = None if zones is None else (zones.zone_of_box, zones.x, np.array(GUST_DIRECTIONS["vertical"]))
     machs = machs or (spec.coarse_machs if coarse else spec.machs)
+    modes = (mot_l[:, :3], mot_j[:, :3], mot_j[:, 3:], c_trans, c_rot, gust_dirs)
+
+    def gafs_at(qjj, k_all, k, **kw):  # the GAFs at the reduced frequencies k (a subset of k_all)
+        q = qjj[np.searchsorted(k_all, k)]
+        return dlm.generalized_aero_forces(grid, q, k, b, *modes, GUST_REFERENCE_X_FT, **kw)
+
     files = []
     for mach in machs:
         k_all = np.union1d(spec.k, spec.gust_k)
         log(f"Mach {mach}: doublet-lattice AICs at {len(k_all)} reduced frequencies")
         qjj = dlm.aic_matrices(grid, mach, k_all, b, progress=lambda s: log("  " + s))
-        main_k = np.searchsorted(k_all, spec.k)
-        base = dlm.generalized_aero_forces(
-            grid,
-            qjj[main_k],
-            spec.k,
-            b,
-            mot_l[:, :3],
-            mot_j[:, :3],
-            mot_j[:, 3:],
-            c_trans,
-            c_rot,
-            gust_dirs,
-            GUST_REFERENCE_X_FT,
-        )
+        base = gafs_at(qjj, k_all, spec.k)
         load_k = spec.gust_k or spec.k
-        gafs = dlm.generalized_aero_forces(
-            grid,
-            qjj[np.searchsorted(k_all, load_k)],
-            load_k,
-            b,
-            mot_l[:, :3],
-            mot_j[:, :3],
-            mot_j[:, 3:],
-            c_trans,
-            c_rot,
-            gust_dirs,
-            GUST_REFERENCE_X_FT,
-            gust_zones=zone_arg,
-            load_weights=None if mons is None else mons.box_weights,
-        )
+        weights = None if mons is None else mons.box_weights
+        gafs = gafs_at(qjj, k_all, load_k, gust_zones=zone_arg, load_weights=weights)
         extra = {}
         if spec.gust_k:
             extra.update(
