@@ -319,7 +319,7 @@ def section_rom(models, mach=0.6, altitude_ft=20000.0):
     m = min(models, key=lambda mm: abs(mm.mach - mach))
     rho, a = isa(altitude_ft)
     v = m.mach * a
-    rom = build_rom(m, rho, v, axes="body")
+    rom = build_rom(m, rho, v, axes="body", static_correction=False)  # the paper's Table 1 form
     pk = pk_sweep(m, rho, [v])
     print(
         f"## 5. Body-axis p-transform ROM, Mach {m.mach:.2f}, {altitude_ft:,.0f} ft "

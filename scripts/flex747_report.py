@@ -122,7 +122,8 @@ def section_rom_crossing(models, mach=0.8, altitude_ft=35000.0, keas=(860.0, 880
     sigma_sqrt = np.sqrt(rho / RHO0_SLUGFT3)
     print(f"### Body-axis ROM roots near the crossing, Mach {m.mach:.2f}, {altitude_ft:,.0f} ft\n")
     for v_keas in keas:
-        rom = build_rom(m, rho, v_keas * FPS_PER_KT / sigma_sqrt, axes="body")
+        # the roots only: the pure form (no static correction, which refuses past static divergence)
+        rom = build_rom(m, rho, v_keas * FPS_PER_KT / sigma_sqrt, axes="body", static_correction=False)
         r = np.asarray(rom.roots)
         near = r[(np.abs(r.imag) > 2 * np.pi * 6.5) & (np.abs(r.imag) < 2 * np.pi * 7.0)]
         print(f"- {v_keas:.0f} KEAS: " + ", ".join(f"{z.real:+.4f} {z.imag:+.4f}i" for z in near) + " (1/s)")

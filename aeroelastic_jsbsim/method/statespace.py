@@ -285,7 +285,7 @@ class ReducedOrderModel:
     filter_states : (n_f,) int
         Input-filter states of the static correction (docs/method.md §10), the last n_f states:
         neither rigid nor elastic, their poles are no aeroelastic roots, and T_hat, A_hat, B_hat
-        cover the other n - n_f states only. Empty unless ``build_rom(..., static_correction=True)``.
+        cover the other n - n_f states only. Empty with ``build_rom(..., static_correction=False)``.
 
     Fields that do not belong to a model (the p-transform of an interpolated one) are None.
     """
