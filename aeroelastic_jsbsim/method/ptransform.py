@@ -308,8 +308,10 @@ def build_rom(
     --------
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> rom = build_rom(typical_section(), 1.225, 50.0)
-    >>> rom.n_states, rom.block_sizes.tolist()
-    (4, [2, 2])
+    >>> rom.n_states, rom.block_sizes.tolist(), [rom.state_names[i] for i in rom.filter_states]
+    (5, [2, 2], ['gust_vertical_static_filter'])
+    >>> build_rom(typical_section(), 1.225, 50.0, static_correction=False).n_states  # the paper's form
+    4
     """
     roots, system, _ = converged_roots(
         model, density, velocity, axes, interpolation, guesses, tol, from_velocity=from_velocity

@@ -595,8 +595,8 @@ class ReducedOrderModel:
         >>> from aeroelastic_jsbsim.sources.examples import typical_section
         >>> from aeroelastic_jsbsim.method.ptransform import build_rom
         >>> sys = build_rom(typical_section(flap=True), 1.225, 30.0).to_scipy()
-        >>> sys.A.shape, sys.B.shape
-        ((4, 4), (4, 5))
+        >>> sys.A.shape, sys.B.shape  # 4 aeroelastic and 2 static-correction filter states
+        ((6, 6), (6, 5))
         """
         import scipy.signal
 
@@ -956,8 +956,8 @@ def interpolate(rom0: ReducedOrderModel, rom1: ReducedOrderModel, weight: float)
     >>> from aeroelastic_jsbsim.method.ptransform import build_rom
     >>> m = typical_section(flap=True)
     >>> r = interpolate(build_rom(m, 1.225, 30.0), build_rom(m, 1.225, 30.0), 0.5)
-    >>> r.T_hat is None, r.roots.size
-    (True, 2)
+    >>> r.T_hat is None, r.roots.size  # 2 pairs and the 2 static-correction filter poles
+    (True, 4)
     """
     w = float(weight)
     if not (0.0 <= w <= 1.0):

@@ -222,7 +222,8 @@ def correct_static(
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> from aeroelastic_jsbsim.method.ptransform import build_rom
     >>> m = typical_section(flap=True)
-    >>> rom = correct_static(m, Aerodynamics(m, "smooth"), 1.225, 15.7, build_rom(m, 1.225, 15.7))
+    >>> pure = build_rom(m, 1.225, 15.7, static_correction=False)
+    >>> rom = correct_static(m, Aerodynamics(m, "smooth"), 1.225, 15.7, pure)
     >>> rom.state_names[-2:]
     ('flap_static_filter', 'gust_vertical_static_filter')
     """
