@@ -210,3 +210,67 @@ def test_flex737_resonances_keep_their_accuracy():
     x_f = rom.filter_states[rom.state_names[rom.filter_states[0] :].index("elevator_static_filter")]
     y = rom.C[np.ix_(rows, e)] @ z_e + rom.C[rows, x_f] * 1.0  # filter state at its input
     assert np.allclose(y, exact, rtol=1e-8, atol=1e-10 * np.max(np.abs(exact)))
+
+
+def test_load_rows_carry_the_static_correction():
+    """The monitor loads' rows take the static correction's displacement (gusts.loads.root_load_rows).
+
+    Truth: the static aeroelastic solution of flex737's elastic modes held clamped (the rigid
+    modes removed), e = (kappa - qbar Re Q(0))^-1 qbar Re Qc(0), and its loads
+    qbar (Re Q_L(0) e + Re Q_Lc(0)), all from the table's k -> 0 limit. At 0 Hz the corrected
+    ROM's elastic coordinates are exact and its loads within 2 % of the largest load (measured
+    1.7 %; the pure form 3.1 %): what is left is the ROM's own deflection loaded by each root's
+    first-order fit instead of Q_L(0)."""
+    from pathlib import Path
+
+    from aeroelastic_jsbsim import load_model
+    from aeroelastic_jsbsim.gusts.loads import add_load_outputs, load_output_names
+    from aeroelastic_jsbsim.method.aero import GafTable
+
+    m0 = load_model(Path(__file__).resolve().parents[1] / "aircraft/flex737/flex737_M060.npz").fine_model()
+    el = m0.elastic_indices
+    ee = np.ix_(el, el)
+    m = m0.replace(
+        mass=m0.mass[ee],
+        stiffness=m0.stiffness[ee],
+        damping=None if m0.damping is None else m0.damping[ee],
+        gaf=m0.gaf[:, el][:, :, el],
+        mode_labels=tuple(m0.mode_labels[i] for i in el),
+        control_gaf=m0.control_gaf[:, el],
+        control_mass=None if m0.control_mass is None else m0.control_mass[el],
+        gust_gaf=m0.gust_gaf[:, el],
+        station_modes=m0.station_modes[:, :, el],
+        fine_k=None,
+        fine_gaf=None,
+        fine_control_gaf=None,
+        fine_gust_gaf=None,
+        gust_zone_names=(),
+        gust_zone_x=None,
+        gust_zone_gaf=None,
+        monitor_inertia=m0.monitor_inertia[:, :, el],
+        monitor_gaf=m0.monitor_gaf[..., el],
+        monitor_gust_zone_gaf=None,
+        real_root_k=None,
+    )
+    assert m.rigid_indices.size == 0
+    rho, u = 0.0012673, 622.14
+    qbar = 0.5 * rho * u * u
+    nl = 3 * m.n_monitors
+    j = m.control_names.index("elevator")
+    r0 = GafTable(m.k, m.gaf).lowk.R0
+    rc = GafTable(m.k, m.control_gaf).lowk.R0[:, j]
+    rl = GafTable(m.load_k, m.monitor_gaf.reshape(m.n_load_k, nl, m.n_modes)).lowk.R0
+    rlc = GafTable(m.load_k, m.monitor_control_gaf.reshape(m.n_load_k, nl, -1)).lowk.R0[:, j]
+    e = np.linalg.solve(m.stiffness - qbar * r0, qbar * rc)
+    loads = qbar * (rl @ e + rlc)
+    names = load_output_names(m)
+    err = {}
+    for sc in (False, True):  # the pure form asked for: it is the comparison's reference
+        rom = add_load_outputs(build_rom(m, rho, u, axes="mfp", static_correction=sc), m)
+        h = rom.frequency_response("elevator", [1e-5], [*m.mode_labels, *names])[0]
+        err[sc] = (
+            np.max(np.abs(h[: m.n_modes] - e)) / np.max(np.abs(e)),
+            np.max(np.abs(h[m.n_modes :] - loads)) / np.max(np.abs(loads)),
+        )
+    assert err[True][0] < 1e-6 and err[False][0] > 0.01
+    assert err[True][1] < 0.02 and err[True][1] < 0.7 * err[False][1]
