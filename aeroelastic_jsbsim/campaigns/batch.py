@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.outputs import check_output_path, partial_path, write_text
 
 SUMMARY_CSV = "summary.csv"
@@ -43,7 +44,7 @@ WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for its first worker,
 SUMMARY_JSON = "summary.json"
 
 
-class BatchSetupError(ValueError):
+class BatchSetupError(InputError):
     """The cluster cannot be reached or has no workers (names the scheduler address)."""
 
 
@@ -402,7 +403,6 @@ def run_batch(
     cases: Sequence[tuple[str, Any]],
     runner: Callable[[Any], dict],
     output_dir: str | os.PathLike,
-    csv_name: Callable[[str], str] = lambda name: f"{name}.csv",
     scheduler: str | None = None,
     n_workers: int | None = None,
     resume: bool = False,
@@ -414,7 +414,7 @@ def run_batch(
     Parameters
     ----------
     cases : sequence of (name, case)
-        Unique names (the CSV is ``output_dir/csv_name(name)``); ``case`` is what the
+        Unique names (the CSV is ``output_dir/<name>.csv``); ``case`` is what the
         runner takes, picklable, with its CSV path already set to that file.
     runner : callable
         ``runner(case) -> dict`` (keys 'trim', 'peaks', 'warnings'), importable by the
@@ -422,8 +422,6 @@ def run_batch(
     output_dir : path
         Folder for the CSVs and the summaries (created; on a cluster, shared by all
         workers at the same path).
-    csv_name : callable
-        ``csv_name(name)`` -> the case's CSV file name.
     scheduler : str, optional
         Address of a running Dask scheduler; default a local cluster.
     n_workers : int, optional
@@ -455,13 +453,13 @@ def run_batch(
     names = [n for n, _ in cases]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        raise ValueError(f"duplicate case names {dup}: each case writes its own CSV")
+        raise InputError(f"duplicate case names {dup}: each case writes its own CSV")
     if not cases:
-        raise ValueError("no cases to run")
+        raise InputError("no cases to run")
     if scheduler and n_workers is not None:
-        raise ValueError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
+        raise InputError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
     if n_workers is not None and n_workers < 1:
-        raise ValueError(f"--jobs {n_workers}: must be at least 1")
+        raise InputError(f"--jobs {n_workers}: must be at least 1")
     out = check_output_path(Path(output_dir) / SUMMARY_JSON, "output folder", make_parents=True).parent
     out = out.resolve()
     t0 = time.perf_counter()
@@ -469,7 +467,7 @@ def run_batch(
     previous = _previous_rows(out) if resume else {}
     todo = []
     for name, case in cases:
-        path = out / csv_name(name)
+        path = out / f"{name}.csv"
         if resume and csv_is_complete(path):
             row = previous.get(name)
             if row is not None:
@@ -539,7 +537,7 @@ def run_batch(
     write_summaries(report)
     # a leftover .partial of a case that is now complete is stale: remove it
     for name in names:
-        part = partial_path(out / csv_name(name))
+        part = partial_path(out / f"{name}.csv")
         if results[name].status in ("ok", "skipped") and part.is_file() and not part.is_symlink():
             part.unlink()
     return report

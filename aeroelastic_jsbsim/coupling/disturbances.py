@@ -7,7 +7,10 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+import numpy as np
+
 from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
 INPUT_KINDS = ("step", "pulse", "doublet", "sweep")
@@ -19,8 +22,17 @@ class InputSignal:
 
     kind: 'step' (amplitude from ``start_s``), 'pulse' (for ``duration_s``), 'doublet'
     (+amplitude for period/2, then -amplitude for period/2), 'sweep' (linear chirp from
-    ``f0_hz`` to ``f1_hz`` over ``duration_s``). Edges are ramps of ``ramp_s`` (finite rate,
-    as an actuator; 0 for ideal steps).
+    ``f0_hz`` to ``f1_hz`` over ``duration_s``). Edges are C2 ramps over ``ramp_s``
+    (:func:`smooth_edge`: position, rate and acceleration continuous, as an actuator, so the
+    ROM's surface rate and acceleration inputs stay finite; 0 for ideal steps). The one shape of
+    every input: the coupled runs and the report's linear and exact references take it from
+    here (:meth:`values_deg`).
+
+    Examples
+    --------
+    >>> d = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, period_s=5.0, ramp_s=0.1)
+    >>> round(d.value_deg(2.525), 4), d.value_deg(3.0), d.value_deg(6.0)
+    (0.1817, 2.0, -2.0)
     """
 
     channel: str = "elevator"
@@ -33,10 +45,14 @@ class InputSignal:
     f1_hz: float = 5.0
     ramp_s: float = 0.05
 
-    def _edge(self, t: float) -> float:  # 0 before 0, 1 after ramp
+    def _edge(self, t: float) -> float:  # 0 before 0, 1 after the ramp
         if t <= 0.0:
             return 0.0
-        return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else t / self.ramp_s
+        return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else float(smooth_edge(t / self.ramp_s))
+
+    def values_deg(self, t) -> np.ndarray:
+        """:meth:`value_deg` at every time of ``t`` (s), deg."""
+        return np.array([self.value_deg(float(x)) for x in np.asarray(t, float).reshape(-1)])
 
     def value_deg(self, t: float) -> float:
         a, t0 = self.amplitude_deg, self.start_s
@@ -54,7 +70,21 @@ class InputSignal:
                 return 0.0
             k = (self.f1_hz - self.f0_hz) / self.duration_s
             return a * math.sin(2 * math.pi * (self.f0_hz * tau + 0.5 * k * tau * tau))
-        raise ValueError(f"unknown input kind {self.kind!r}")
+        raise InputError(f"unknown input kind {self.kind!r}")
+
+
+def smooth_edge(x):
+    """The C2 ramp from 0 to 1 over x in [0, 1]: x - sin(2 pi x) / (2 pi), clipped outside.
+
+    Its first and second derivatives vanish at both ends (rate 2 at mid-ramp).
+
+    Examples
+    --------
+    >>> float(smooth_edge(0.25)), float(smooth_edge(0.5)), float(smooth_edge(2.0))
+    (0.09084505690810465, 0.5, 1.0)
+    """
+    x = np.clip(np.asarray(x, float), 0.0, 1.0)
+    return x - np.sin(2.0 * np.pi * x) / (2.0 * np.pi)
 
 
 INPUT_LIMITS = {  # option: (lowest, strictly above it?) - every value must be finite
@@ -97,13 +127,13 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
     -1.0
     """
     if not isinstance(text, str):
-        raise ValueError(f"bad input {text!r}: expected a string CHANNEL-KIND[:key=value,...]")
+        raise InputError(f"bad input {text!r}: expected a string CHANNEL-KIND[:key=value,...]")
     head, _, opts = text.partition(":")
     chan, _, kind = head.partition("-")
     known = None if channels is None else sorted(channels)
     if not chan or kind not in INPUT_KINDS or (known is not None and chan not in known):
         expect = f"CHANNEL in {known}" if known is not None else "CHANNEL a control of the aircraft"
-        raise ValueError(
+        raise InputError(
             f"bad input {text!r}: expected CHANNEL-KIND with {expect} and KIND step, pulse, doublet or sweep"
         )
     kw: dict[str, float] = {}
@@ -111,18 +141,18 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
     for item in filter(None, opts.split(",")):
         k, eq, v = item.partition("=")
         if k not in names:
-            raise ValueError(f"bad input option {k!r} in {text!r}; expected one of {sorted(names)}")
+            raise InputError(f"bad input option {k!r} in {text!r}; expected one of {sorted(names)}")
         try:
             x = float(v)
         except ValueError:
             got = "no value" if not v.strip() else repr(v)
-            raise ValueError(f"bad input {text!r}: {k} needs a number, got {got}") from None
+            raise InputError(f"bad input {text!r}: {k} needs a number, got {got}") from None
         lo, strict = INPUT_LIMITS[k]
         if not math.isfinite(x) or (lo is not None and (x <= lo if strict else x < lo)):
             rule = "finite" if lo is None else f"{'>' if strict else '>='} {lo:g}"
-            raise ValueError(f"bad input {text!r}: {k} = {v} must be {rule}")
+            raise InputError(f"bad input {text!r}: {k} = {v} must be {rule}")
         if k in kw:
-            raise ValueError(f"bad input {text!r}: {k} given twice")
+            raise InputError(f"bad input {text!r}: {k} given twice")
         kw[k] = x
     return InputSignal(channel=chan, kind=kind, **kw)
 

@@ -37,11 +37,12 @@ from aeroelastic_jsbsim.gusts.feed import (
     gust_input_offsets,
 )
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
-from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink, JSBSimLinkError, TrimResult
+from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
 
 
-class SimulationDiverged(JSBSimLinkError):
-    """NaN or an elastic response beyond the bound during a run."""
+class SimulationDiverged(JSBSimInputError):
+    """NaN or an elastic response beyond the bound during a run: the case given diverges
+    (e.g. above its flutter speed), an answer about the input, not a bug."""
 
 
 def published_names(
@@ -73,8 +74,6 @@ class FlexibleSimulation:
         Frame time, s (default 1/120).
     output_dir : path, optional
         JSBSim's output folder (default the current one).
-    quiet : bool
-        Silence JSBSim's console output.
     publish_every : int
         Frames between updates of the ``aeroelastic/`` properties (0: never, the fastest loop).
     mach_policy : str
@@ -118,6 +117,10 @@ class FlexibleSimulation:
     loads_rigid_inertia : str
         The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
+    static_correction : bool
+        The p-transform ROM with the 0 Hz correction (default, docs/method.md §10: its filter
+        states are dynamic states of the increments and the published elastic displacements
+        and loads carry its Delta x); False: the paper's pure form. No effect on an RFA.
 
     Example
     -------
@@ -134,7 +137,6 @@ class FlexibleSimulation:
         rigid: bool = False,
         dt_s: float = units.SEC_PER_FRAME_120HZ,
         output_dir: str | os.PathLike | None = None,
-        quiet: bool = True,
         publish_every: int = 1,
         mach_policy: str = "interpolate",
         divergence_bound: float = 50.0,
@@ -148,14 +150,16 @@ class FlexibleSimulation:
         gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
+        static_correction: bool = True,
     ):
-        from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
+        from aeroelastic_jsbsim.method.methods import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
 
         if aero not in AERO_METHODS:
             raise AircraftConfigError(f"aero model must be one of {AERO_METHODS}, not {aero!r}")
         self.aero = aero
         self.n_lags = n_lags
+        self.static_correction = bool(static_correction)
 
         self.config = config
         self.rigid = rigid
@@ -197,11 +201,11 @@ class FlexibleSimulation:
             config.jsbsim_aircraft,
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
         )
-        self.link = JSBSimLink(self.aircraft, dt_s, quiet, output_dir, load_model=script is None)
+        self.link = JSBSimLink(self.aircraft, dt_s, output_dir, load_model=script is None)
         if script is not None:
             self.link.load_script(script)
             if not self.link.fdm.run_ic():
-                raise JSBSimLinkError(f"JSBSim's run_ic failed for script {script}")
+                raise JSBSimInputError(f"JSBSim's run_ic failed for script {script}")
         for name, spec in config.controls.items():
             try:
                 self.link.node(spec.prop)
@@ -273,6 +277,7 @@ class FlexibleSimulation:
             self.aero,
             self.n_lags,
             gust_forces=self.gust_forces,
+            static_correction=self.static_correction,
         )
         if self.gust_forces:
             from aeroelastic_jsbsim.aircraft.config import mach_weights
@@ -291,7 +296,7 @@ class FlexibleSimulation:
                 f"Mach {mach:.3f} is outside the model table (Mach {min(machs):g} to {max(machs):g}): "
                 f"the ROM uses the end model, {note}"
             )
-        from aeroelastic_jsbsim.method.increments import dynamic_increments
+        from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
 
         self.increments = dynamic_increments(rom)
         channels = input_channels(self.increments)
@@ -306,7 +311,6 @@ class FlexibleSimulation:
         bcols = input_columns(rom.B[rate_rows], channels)
         st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
         phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
-        d_names = [names[i] for i in d_idx]
         arms = np.array(
             [units.structural_to_body_arm_ft(p, mp.cg) for p in self.config.stations_in.values()]
         ).reshape(-1, 3)
@@ -322,7 +326,7 @@ class FlexibleSimulation:
             accel_rows=(a[:, r_idx], a[:, d_idx]),
             accel_cols_b=np.hstack(bcols),
             station_modes_el=phi_el,
-            disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
+            disp_rows=displacement_rows(rom, self.increments, self.elastic_labels),
             station_arms_ft=arms,
             gust_feed=self.gust_feed,
         )

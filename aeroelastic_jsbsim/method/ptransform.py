@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.method.aero import Aerodynamics, real_root_omega
 from aeroelastic_jsbsim.method.body_axes import BodyAxisSystem
 from aeroelastic_jsbsim.method.flutter import (
@@ -50,7 +51,7 @@ from aeroelastic_jsbsim.method.roots import (
     in_vacuo_guesses,
     roots_from_vacuum,
 )
-from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, input_layout
+from aeroelastic_jsbsim.method.statespace import ReducedOrderModel, input_layout, output_rows
 from aeroelastic_jsbsim.model.modal import ModalModel
 
 AXES = ("mfp", "body")
@@ -210,11 +211,11 @@ def converged_roots(
         cannot be filled one to one.
     """
     if axes not in AXES:
-        raise ValueError(f"axes must be one of {AXES}, got {axes!r}")
+        raise InputError(f"axes must be one of {AXES}, got {axes!r}")
     if not (density > 0 and np.isfinite(density)):
-        raise ValueError(f"density must be positive and finite, got {density}")
+        raise InputError(f"density must be positive and finite, got {density}")
     if not (velocity > 0 and np.isfinite(velocity)):
-        raise ValueError(f"velocity must be positive and finite, got {velocity}")
+        raise InputError(f"velocity must be positive and finite, got {velocity}")
     aero = Aerodynamics(model, interpolation)
     system = (_mfp_system if axes == "mfp" else _body_system)(model, aero, density, velocity)
     system_at = _system_at(model, aero, density, axes)
@@ -264,7 +265,7 @@ def build_rom(
     tol: float = 1e-11,
     *,
     from_velocity: float | None = None,
-    static_correction: bool = False,
+    static_correction: bool = True,
 ) -> ReducedOrderModel:
     """Build the p-transform reduced-order model at one flight condition (docs/method.md §4-6).
 
@@ -290,7 +291,8 @@ def build_rom(
     static_correction : bool
         Add the 0 Hz correction of docs/method.md §10
         (:func:`~.static_correction.correct_static`: one input-filter state per static input;
-        the eigenvalues of the aeroelastic part stay the p-k roots). Off by default.
+        the eigenvalues of the aeroelastic part stay the p-k roots). On by default; False
+        gives the paper's pure form (Eq. 8-11).
 
     Returns
     -------
@@ -306,8 +308,10 @@ def build_rom(
     --------
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> rom = build_rom(typical_section(), 1.225, 50.0)
-    >>> rom.n_states, rom.block_sizes.tolist()
-    (4, [2, 2])
+    >>> rom.n_states, rom.block_sizes.tolist(), [rom.state_names[i] for i in rom.filter_states]
+    (5, [2, 2], ['gust_vertical_static_filter'])
+    >>> build_rom(typical_section(), 1.225, 50.0, static_correction=False).n_states  # the paper's form
+    4
     """
     roots, system, _ = converged_roots(
         model, density, velocity, axes, interpolation, guesses, tol, from_velocity=from_velocity
@@ -355,10 +359,10 @@ def build_rom(
             roots[n] = Root(complex(lam[q]), v[q], roots[n].omega, roots[n].iterations, False)
     col = int(sum(blocks))
     if col != ns:
-        raise ValueError(f"{model.source}: roots fill {col} of {ns} states")
+        raise InputError(f"{model.source}: roots fill {col} of {ns} states")
     cond = np.linalg.cond(T)
     if not np.isfinite(cond) or cond > 1e13:
-        raise ValueError(
+        raise InputError(
             f"{model.source}: the p-transform matrix T_hat is singular (condition {cond:.2e}) at "
             f"velocity {velocity:g}, {axes} axes: two roots share an eigenvector"
         )
@@ -367,28 +371,22 @@ def build_rom(
     B = T @ Bhat
     coupling = _coupling(T, Tinv, mats, inv, blocks, [r.eigenvalue for r in roots])
 
-    # Outputs: elastic displacements, then station accelerations.
-    el_modes = model.elastic_indices
-    C_rows = [np.eye(ns)[system.disp_rows]]
-    D_rows = [np.zeros((len(system.disp_rows), B.shape[1]))]
-    out_names = [model.mode_labels[i] for i in el_modes]
+    # Outputs: elastic displacements, then station accelerations, e_ddot = S (A z + B d) + K z.
+    acc = (None, None)
     if model.station_names:
-        acc_A = system.accel_S @ A + system.accel_K  # e_ddot = S (A z + B d) + K z
-        acc_B = system.accel_S @ B
         phi = model.station_modes.reshape(-1, model.n_modes)
-        C_rows.append(phi @ acc_A)
-        D_rows.append(phi @ acc_B)
-        out_names += [f"{s}_acc_{ax}" for s in model.station_names for ax in "XYZ"]
+        acc = (phi @ (system.accel_S @ A + system.accel_K), phi @ system.accel_S @ B)
+    C, D, out_names = output_rows(model, ns, B.shape[1], system.disp_rows, *acc)
     uniq_roots = np.array([r.eigenvalue for r in roots])
     layout = input_layout(model)
     rom = ReducedOrderModel(
         A=A,
         B=B,
-        C=np.vstack(C_rows),
-        D=np.vstack(D_rows),
+        C=C,
+        D=D,
         state_names=system.state_names,
         input_names=layout.names,
-        output_names=tuple(out_names),
+        output_names=out_names,
         axes=axes,
         density=float(density),
         velocity=float(velocity),
@@ -446,7 +444,7 @@ def _real_group(A: np.ndarray, chosen, source: str):
 
     Tm, Q, sdim = scipy.linalg.schur(A, output="real", sort=select)
     if sdim != m:
-        raise ValueError(f"{source}: the real-root group has {sdim} eigenvalues, {m} expected")
+        raise InputError(f"{source}: the real-root group has {sdim} eigenvalues, {m} expected")
     T11, T12, T22 = Tm[:m, :m], Tm[:m, m:], Tm[m:, m:]
     X = scipy.linalg.solve_sylvester(T11, -T22, -T12) if m < n else np.zeros((m, 0))
     rows = np.hstack([np.eye(m), -X]) @ Q.T

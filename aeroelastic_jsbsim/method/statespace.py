@@ -38,6 +38,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError, InputKeyError
+
 INPUT_KINDS = ("control", "gust")
 ROM_SUFFIXES = (".npz", ".mat")
 FILE_FORMAT_VERSION = 1
@@ -87,7 +89,7 @@ _INT_FIELDS = ("input_order", "input_base", "rigid_states", "elastic_states", "b
 _COMPLEX_FIELDS = ("roots",)
 
 
-class RomFileError(ValueError):
+class RomFileError(InputError):
     """A ROM file is missing, unreadable or malformed; the message names the file and the array."""
 
 
@@ -183,6 +185,50 @@ def input_layout(model, gust_accel: bool = False) -> InputLayout:
     return InputLayout(tuple(names), np.array(order, int), np.array(base, int), tuple(kinds))
 
 
+def output_rows(model, n_states: int, n_inputs: int, disp_rows, C_acc=None, D_acc=None):
+    """The ROM's output rows (docs/method.md §6), the same for every method.
+
+    The elastic displacements first (the states at ``disp_rows``, named by the elastic modes'
+    labels, no feedthrough), then, when the model has stations, their accelerations
+    ``C_acc z + D_acc delta`` in paper axes, named ``<station>_acc_X``, ``_Y``, ``_Z``.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model (its elastic modes and stations).
+    n_states, n_inputs : int
+        The ROM's sizes.
+    disp_rows : sequence of int
+        The state of each elastic mode's displacement, in ``model.elastic_indices`` order.
+    C_acc, D_acc : numpy.ndarray, shape (3 n_stations, n_states), (3 n_stations, n_inputs)
+        The station-acceleration rows (needed when the model has stations).
+
+    Returns
+    -------
+    (C, D, names)
+        C (p, n_states), D (p, n_inputs) and the p output names.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> m = typical_section()
+    >>> C, D, names = output_rows(m, 4, 1, [2, 3], np.zeros((3 * len(m.station_names), 4)),
+    ...                           np.zeros((3 * len(m.station_names), 1)))
+    >>> names[:2], C[:2].tolist()
+    (('plunge', 'pitch'), [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    """
+    disp = np.asarray(disp_rows, int)
+    C_rows = [np.eye(n_states)[disp]]
+    D_rows = [np.zeros((disp.size, n_inputs))]
+    names = [model.mode_labels[i] for i in model.elastic_indices]
+    if model.station_names:
+        C_rows.append(np.asarray(C_acc, float))
+        D_rows.append(np.asarray(D_acc, float))
+        names += [f"{s}_acc_{ax}" for s in model.station_names for ax in "XYZ"]
+    return np.vstack(C_rows), np.vstack(D_rows), tuple(names)
+
+
 @dataclass(eq=False)  # arrays: compare fields explicitly
 class ReducedOrderModel:
     """State-space model z_dot = A z + B delta, y = C z + D delta (docs/method.md §6, §16).
@@ -239,7 +285,7 @@ class ReducedOrderModel:
     filter_states : (n_f,) int
         Input-filter states of the static correction (docs/method.md §10), the last n_f states:
         neither rigid nor elastic, their poles are no aeroelastic roots, and T_hat, A_hat, B_hat
-        cover the other n - n_f states only. Empty unless ``build_rom(..., static_correction=True)``.
+        cover the other n - n_f states only. Empty with ``build_rom(..., static_correction=False)``.
 
     Fields that do not belong to a model (the p-transform of an interpolated one) are None.
     """
@@ -371,7 +417,7 @@ class ReducedOrderModel:
         try:
             return names.index(name)
         except ValueError:
-            raise KeyError(f"no {kind} named {name!r}; {kind}s are {', '.join(names)}") from None
+            raise InputKeyError(f"no {kind} named {name!r}; {kind}s are {', '.join(names)}") from None
 
     # -- roots ------------------------------------------------------------------------------
     def eigenvalues(self) -> np.ndarray:
@@ -438,7 +484,8 @@ class ReducedOrderModel:
         D1, D2 = np.zeros((self.n_outputs, ms)), np.zeros((self.n_outputs, ms))
         Bh1 = Bh2 = None
         if self.B_hat is not None and self.A_hat is not None:
-            Bh1, Bh2 = np.zeros((n, ms)), np.zeros((n, ms))
+            nh = self.B_hat.shape[0]  # the aeroelastic states (no static-filter states)
+            Bh1, Bh2 = np.zeros((nh, ms)), np.zeros((nh, ms))
         pos = {int(j): k for k, j in enumerate(s)}
         for j in self.dynamic_inputs:
             k, o = pos[int(self.input_base[j])], int(self.input_order[j])
@@ -495,7 +542,7 @@ class ReducedOrderModel:
         j = self.index(input, "input")
         if self.input_order[j] != 0:
             base = self.input_names[self.input_base[j]]
-            raise ValueError(
+            raise InputError(
                 f"input {input!r} is derivative {self.input_order[j]} of {base!r}: "
                 "frequency_response takes a static input"
             )
@@ -522,7 +569,7 @@ class ReducedOrderModel:
         mats = [(n, m) for n, m in (("D_rate", self.D_rate), ("D_accel", self.D_accel)) if m is not None]
         bad = sorted({self.output_names[i] for _, m in mats for i in np.flatnonzero(np.any(m != 0, axis=1))})
         if bad and not drop_derivative_feedthrough:
-            raise ValueError(
+            raise InputError(
                 f"the model's outputs {', '.join(bad[:4])}{' ...' if len(bad) > 4 else ''} take the "
                 "inputs' derivatives (D_rate/D_accel), which a state-space model cannot hold; "
                 "pass drop_derivative_feedthrough=True to leave those terms out"
@@ -548,8 +595,8 @@ class ReducedOrderModel:
         >>> from aeroelastic_jsbsim.sources.examples import typical_section
         >>> from aeroelastic_jsbsim.method.ptransform import build_rom
         >>> sys = build_rom(typical_section(flap=True), 1.225, 30.0).to_scipy()
-        >>> sys.A.shape, sys.B.shape
-        ((4, 4), (4, 5))
+        >>> sys.A.shape, sys.B.shape  # 4 aeroelastic and 2 static-correction filter states
+        ((6, 6), (6, 5))
         """
         import scipy.signal
 
@@ -674,7 +721,7 @@ class ReducedOrderModel:
 def _rom_suffix(path: Path) -> str:
     suffix = path.suffix.lower()
     if suffix not in ROM_SUFFIXES:
-        raise ValueError(f"{path}: a ROM file ends in .npz or .mat, not {path.suffix or '(no extension)'!r}")
+        raise InputError(f"{path}: a ROM file ends in .npz or .mat, not {path.suffix or '(no extension)'!r}")
     return suffix
 
 
@@ -819,10 +866,11 @@ def load_rom(path) -> ReducedOrderModel:
             if name in _OPTIONAL:
                 values[name] = None
                 continue
-            if name == "filter_states":  # files written before the static correction existed
-                values[name] = np.zeros(0, int)
-                continue
-            hint = " (written by an older version? rebuild it)" if "input_order" == name else ""
+            hint = (
+                " (written by an older version? rebuild it)"
+                if name in ("input_order", "filter_states")
+                else ""
+            )
             raise RomFileError(f"{path}: no array {name!r} in the ROM file{hint}")
         try:
             values[name] = _decode(raw[name], kind, name, suffix)
@@ -908,8 +956,8 @@ def interpolate(rom0: ReducedOrderModel, rom1: ReducedOrderModel, weight: float)
     >>> from aeroelastic_jsbsim.method.ptransform import build_rom
     >>> m = typical_section(flap=True)
     >>> r = interpolate(build_rom(m, 1.225, 30.0), build_rom(m, 1.225, 30.0), 0.5)
-    >>> r.T_hat is None, r.roots.size
-    (True, 2)
+    >>> r.T_hat is None, r.roots.size  # 2 pairs and the 2 static-correction filter poles
+    (True, 4)
     """
     w = float(weight)
     if not (0.0 <= w <= 1.0):
