@@ -43,6 +43,7 @@ _OPTIONAL = (
     "gust_names",
     "station_names",
     "station_modes",
+    "station_rotations",
     "units",
     "real_root_k",
     "gust_reference_x",
@@ -101,6 +102,10 @@ class ModalModel:
     station_names : tuple of str
     station_modes : (ns, 3, N) float
         X, Y, Z translation of each station per unit modal coordinate (paper axes).
+    station_rotations : (ns, 3, N) float or None
+        Rotation (rad, right-handed about the paper's X, Y, Z) of each station per unit modal
+        coordinate: the mode slopes that a rate gyro at the station feels (docs/ase.md). None
+        when the model has none (a gyro on it is refused).
     units : str
         ``"SI"`` (kg, m, s) or ``"US"`` (slug, ft, s).
     real_root_k : float or None
@@ -161,6 +166,7 @@ class ModalModel:
     gust_names: tuple[str, ...] = ()
     station_names: tuple[str, ...] = ()
     station_modes: np.ndarray | None = None
+    station_rotations: np.ndarray | None = None
     units: str = "SI"
     real_root_k: float | None = None
     gust_reference_x: float = 0.0
@@ -348,6 +354,8 @@ class ModalModel:
                 station_names=np.array(self.station_names, dtype=str),
                 station_modes=self.station_modes,
             )
+            if self.station_rotations is not None:
+                arrays["station_rotations"] = self.station_rotations
         if self.real_root_k is not None:
             arrays["real_root_k"] = np.float64(self.real_root_k)
         if self.gust_reference_x != 0.0:
@@ -404,7 +412,8 @@ def load_model(path: str | Path) -> ModalModel:
     optional
         ``damping`` (N,N); ``mode_labels`` (N,) strings; ``control_gaf`` (nk,N,nc) with
         ``control_names`` (nc,) and ``control_mass`` (N,nc); ``gust_gaf`` (nk,N,ng) with
-        ``gust_names`` (ng,); ``station_names`` (ns,) with ``station_modes`` (ns,3,N);
+        ``gust_names`` (ng,); ``station_names`` (ns,) with ``station_modes`` (ns,3,N) and
+        ``station_rotations`` (ns,3,N);
         ``units`` ('SI' or 'US'); ``real_root_k`` (scalar); ``gust_reference_x`` (scalar);
         a finer table ``fine_k`` (nkf,) with ``fine_gaf`` (nkf,N,N), ``fine_control_gaf``
         (nkf,N,nc), ``fine_gust_gaf`` (nkf,N,ng), on which the following are then tabulated;
@@ -500,6 +509,7 @@ def load_model(path: str | Path) -> ModalModel:
         gust_names=strings("gust_names"),
         station_names=strings("station_names"),
         station_modes=real("station_modes"),
+        station_rotations=real("station_rotations"),
         units=units,
         real_root_k=real_root_k,
         gust_reference_x=scalar("gust_reference_x") if "gust_reference_x" in data else 0.0,
@@ -662,6 +672,16 @@ def validate(model: ModalModel) -> None:
         fail("station_modes", "must be real, is complex")
     if len(set(model.station_names)) != ns:
         fail("station_names", "has a duplicated name")
+    if model.station_rotations is not None:
+        sr = np.asarray(model.station_rotations)
+        if sr.shape != (ns, 3, n):
+            fail(
+                "station_rotations",
+                f"must have shape (ns,3,N) = ({ns},3,{n}) for {ns} station_names, has {sr.shape}",
+            )
+        check_finite("station_rotations", sr)
+        if np.iscomplexobj(sr):
+            fail("station_rotations", "must be real, is complex")
 
     if model.fine_k is not None:
         fk = np.asarray(model.fine_k)

@@ -68,16 +68,21 @@ def station_points(jsb: JsbsimAircraft, geo: Geometry) -> dict:
     }
 
 
-def station_modes(st: Structure, stations: dict, phi: np.ndarray) -> np.ndarray:
-    """(n_stations, 3, N) translations of each station per unit modal coordinate."""
+def station_motions(st: Structure, stations: dict, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(n_stations, 3, N) translations and (n_stations, 3, N) rotations (rad, about the
+    paper's X, Y, Z) of each station per unit modal coordinate. A station moves rigidly with
+    the nearest node of its component (:func:`beam.point_motion_matrix`): its rotation is the
+    node's, the mode slope a rate gyro there feels (docs/ase.md).
+    """
     xyz = st.model.xyz
     nd = st.model.n_dof
     out = []
     for _name, (p, comp) in stations.items():
         nodes = st.fus_nodes if comp == "fuselage" else st.chains[comp]
         node = int(nodes[np.argmin(np.linalg.norm(xyz[nodes] - p, axis=1))])
-        out.append((beam.point_motion_matrix(xyz, node, p, nd) @ phi)[:3])
-    return np.array(out)
+        out.append(beam.point_motion_matrix(xyz, node, p, nd) @ phi)
+    out = np.array(out).reshape(len(stations), 6, phi.shape[1])
+    return out[:, :3], out[:, 3:]
 
 
 def _names(names) -> str:
@@ -249,7 +254,7 @@ def build_aircraft(
     c_trans, c_rot, hinges = control_fields(grid, geo)
     mu_c = control_mass_matrix(st, control_items, hinges, ms.phi)
     stations = station_points(jsb, geo)
-    s_modes = station_modes(st, stations, ms.phi)
+    s_modes, s_rot = station_motions(st, stations, ms.phi)
     b = jsb.chord_ft / 2
     gust_dirs = np.array(list(GUST_DIRECTIONS.values()))
     zones = gust_zones(grid, spec.gust_zones, str(spec.path)) if spec.gust_zones else None
@@ -341,6 +346,7 @@ def build_aircraft(
             gust_names=tuple(GUST_DIRECTIONS),
             station_names=tuple(stations),
             station_modes=s_modes,
+            station_rotations=s_rot,
             units="US",
             source=f"build-aircraft {spec.path.name}",
             **extra,
