@@ -55,6 +55,65 @@ class AircraftConfigError(ValueError):
     """Missing or inconsistent aircraft folder (one-line message)."""
 
 
+SENSOR_KINDS = {"rate_gyro": "rad/s", "accelerometer": "ft/s^2"}
+"""Sensor kinds of ``[[sensors]]`` and the unit of their signal (docs/ase.md)."""
+SENSOR_PREFIX = "aeroelastic/sensors"
+"""JSBSim property root of the sensor signals: ``aeroelastic/sensors/<name>``."""
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """A sensor on the structure (``[[sensors]]``, docs/ase.md).
+
+    ``kind`` 'rate_gyro' (rad/s) or 'accelerometer' (specific force, ft/s^2); ``station`` a
+    ``[stations]`` name; ``axis`` the JSBSim body axis 'x', 'y' or 'z' (x forward, y right, z
+    down), '-' in front to reverse it; ``replaces`` JSBSim properties that the aircraft's flight
+    control system reads and that this sensor's signal replaces; ``lag_per_s`` an optional
+    first-order sensor filter C/(s + C) (JSBSim's ``lag_filter``, C in 1/s).
+    """
+
+    name: str
+    kind: str
+    station: str
+    axis: str
+    replaces: tuple[str, ...] = ()
+    lag_per_s: float | None = None
+
+    @property
+    def prop(self) -> str:
+        """The signal's JSBSim property."""
+        return f"{SENSOR_PREFIX}/{self.name}"
+
+    @property
+    def axis_index(self) -> int:
+        return "xyz".index(self.axis[-1])
+
+    @property
+    def axis_sign(self) -> float:
+        return -1.0 if self.axis.startswith("-") else 1.0
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    """A feedback loop of JSBSim's flight control system through sensors (``[loops.<name>]``).
+
+    ``system``: a JSBSim ``<system>`` file of the aircraft folder added to the aircraft at run
+    time (None: a loop of the stock aircraft); ``sum_into``: the aircraft's FCS component
+    (its name) that takes ``output`` (the system's output property) as one more ``<input>``;
+    ``break_component`` / ``break_input``: the loop is broken, and its gain factor applied, at
+    that ``<input>`` of that component (default its only input); ``engaged``: loaded without
+    being asked for (systems only). docs/ase.md.
+    """
+
+    name: str
+    break_component: str
+    break_input: str | None = None
+    system: Path | None = None
+    sum_into: str | None = None
+    output: str | None = None
+    engaged: bool = True
+
+
 TO_FILL = "TO FILL"
 """The value ``aeroelastic-jsbsim new-aircraft`` writes where it cannot infer an entry (a JSBSim
 property, a sign, a station position); the line also ends in ``# TO FILL``. A folder holding
@@ -95,6 +154,8 @@ class AircraftConfig:
     stations_in: dict[str, np.ndarray]  # structural frame, inches
     load_factor_stations: tuple[str, ...] = ()
     acceleration_stations: tuple[str, ...] = ()
+    sensors: tuple[SensorSpec, ...] = ()
+    loops: dict[str, LoopSpec] = field(default_factory=dict)
     raw: dict = field(repr=False, default_factory=dict)
 
 
@@ -155,6 +216,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         raise AircraftConfigError(f"{tomls[0]}: [outputs] stations {unknown} are not in [stations]")
     if model_units.upper() not in ("US", "SI"):
         raise AircraftConfigError(f"{tomls[0]}: units must be 'US' or 'SI', not {model_units!r}")
+    sensors = _sensors(tomls[0], cfg.get("sensors", []), stations)
+    loops = _loops(tomls[0], d, cfg.get("loops", {}))
     return AircraftConfig(
         folder=d.resolve(),
         name=str(cfg.get("name", d.name)),
@@ -166,8 +229,80 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         stations_in=stations,
         load_factor_stations=nz_st,
         acceleration_stations=acc_st,
+        sensors=sensors,
+        loops=loops,
         raw=cfg,
     )
+
+
+def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
+    """The ``[[sensors]]`` array of tables, checked (docs/ase.md)."""
+    if not isinstance(raw, list):
+        raise AircraftConfigError(f"{path}: sensors must be an array of tables ([[sensors]])")
+    out, seen = [], set()
+    for i, t in enumerate(raw):
+        where = f"{path}: sensors[{i}]"
+        if not isinstance(t, dict):
+            raise AircraftConfigError(f"{where} must be a table")
+        extra = sorted(set(t) - {"name", "kind", "station", "axis", "replaces", "lag_per_s"})
+        if extra:
+            raise AircraftConfigError(f"{where}: unknown key {extra[0]!r}")
+        for key in ("name", "kind", "station", "axis"):
+            if not isinstance(t.get(key), str) or not t[key]:
+                raise AircraftConfigError(f"{where}: {key} must be a non-empty string")
+        name = t["name"]
+        if name in seen or "/" in name or name.strip() != name or " " in name:
+            raise AircraftConfigError(f"{where}: name {name!r} is repeated or not a plain word")
+        seen.add(name)
+        if t["kind"] not in SENSOR_KINDS:
+            raise AircraftConfigError(f"{where}: kind must be one of {', '.join(SENSOR_KINDS)}, not {t['kind']!r}")
+        if t["station"] not in stations:
+            raise AircraftConfigError(f"{where}: station {t['station']!r} is not in [stations]")
+        if t["axis"] not in ("x", "y", "z", "-x", "-y", "-z"):
+            raise AircraftConfigError(f"{where}: axis must be x, y or z (JSBSim body axes, '-' to reverse)")
+        rep = t.get("replaces", ())
+        rep = (rep,) if isinstance(rep, str) else tuple(rep)
+        if not all(isinstance(r, str) and r for r in rep):
+            raise AircraftConfigError(f"{where}: replaces must be a JSBSim property name or a list of them")
+        lag = t.get("lag_per_s")
+        if lag is not None and not (isinstance(lag, (int, float)) and lag > 0):
+            raise AircraftConfigError(f"{where}: lag_per_s must be a positive number (1/s)")
+        out.append(SensorSpec(name, t["kind"], t["station"], t["axis"], rep, None if lag is None else float(lag)))
+    return tuple(out)
+
+
+def _loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
+    """The ``[loops.<name>]`` tables, checked (docs/ase.md)."""
+    if not isinstance(raw, dict):
+        raise AircraftConfigError(f"{path}: loops must be a table of tables ([loops.<name>])")
+    out = {}
+    keys = {"system", "sum_into", "output", "break_component", "break_input", "engaged"}
+    for name, t in raw.items():
+        where = f"{path}: loops.{name}"
+        if not isinstance(t, dict):
+            raise AircraftConfigError(f"{where} must be a table")
+        extra = sorted(set(t) - keys)
+        if extra:
+            raise AircraftConfigError(f"{where}: unknown key {extra[0]!r}")
+        if not isinstance(t.get("break_component"), str):
+            raise AircraftConfigError(f"{where}: break_component (an FCS component name) is required")
+        system = None
+        if "system" in t:
+            system = folder / str(t["system"])
+            if not system.is_file():
+                raise AircraftConfigError(f"{where}: system file {system.name} not found in {folder}")
+            if not (isinstance(t.get("sum_into"), str) and isinstance(t.get("output"), str)):
+                raise AircraftConfigError(f"{where}: a loop with a system needs sum_into and output")
+        out[name] = LoopSpec(
+            name=name,
+            break_component=t["break_component"],
+            break_input=t.get("break_input"),
+            system=system,
+            sum_into=t.get("sum_into"),
+            output=t.get("output"),
+            engaged=bool(t.get("engaged", system is None)),
+        )
+    return out
 
 
 AERO_METHODS = ("ptransform", "roger", "minimum-state")

@@ -454,6 +454,7 @@ class Coupler:
         disp_sel: Sequence[int] | None = None,
         station_arms_ft: np.ndarray | None = None,
         gust_feed: bool = False,
+        sensor_rows: Sequence[tuple[str, np.ndarray]] | None = None,
     ):
         c = self.discretisation = discretise_increments(system, dt_s, trim, model_units, gust_axes)
         missing = [ch.name for ch in c.channels if ch.kind == "control" and ch.name not in controls]
@@ -541,8 +542,25 @@ class Coupler:
             wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
         else:
             wrench = c.W_R @ z + c.W_D @ x_d + c.W_s @ np.vstack([s, sd, sdd])
-        self.F = np.ascontiguousarray(np.vstack([eta, z, s, s_prev, wrench]))
-        self.n_out = na + 6
+        sens = []
+        for kind, row in sensor_rows or ():
+            row = np.atleast_2d(np.asarray(row, float))
+            x_next = x_hat if self.predict else x_d
+            if kind == "x_d":
+                sens.append(row @ x_next)
+            elif kind == "eps_dd":
+                if accel_rows is None or accel_cols_b is None:
+                    raise ValueError("an accelerometer sensor row needs accel_rows and accel_cols_b")
+                if self.predict:
+                    z_n, s3 = z_hat, np.vstack([s_hat, sd_hat, sdd_hat])
+                else:
+                    z_n, s3 = z, np.vstack([s, sd, sdd])
+                sens.append(row @ (accel_rows[0] @ z_n + accel_rows[1] @ x_next + accel_cols_b @ s3))
+            else:
+                raise ValueError(f"sensor row kind must be 'x_d' or 'eps_dd', not {kind!r}")
+        self.n_sensors = len(sens)
+        self.F = np.ascontiguousarray(np.vstack([eta, z, s, s_prev, wrench, *sens]))
+        self.n_out = na + 6 + self.n_sensors
         # Published: elastic displacements q(t_k) = x_D[disp_sel], then per station the
         # specific force (ax, ay, az: JSBSim body axes, ft/s^2) and nz = -az / g0. Rigid
         # part: F_total / m + w_dot x r + w x (w x r), the last linearised about the trim
@@ -650,4 +668,4 @@ class Coupler:
         pub = self.P @ vec if publish else None
         out = self.F @ vec
         vec[: self.n_aug] = out[: self.n_aug]
-        return out[self.n_aug :], pub
+        return out[self.n_aug : self.n_aug + 6], pub

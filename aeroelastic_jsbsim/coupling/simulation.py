@@ -148,6 +148,9 @@ class FlexibleSimulation:
         gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
+        loops: Sequence[str] = (),
+        loop_gains: dict[str, float] | None = None,
+        open_loops: Sequence[str] = (),
     ):
         from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
@@ -193,9 +196,24 @@ class FlexibleSimulation:
                 f"({len(config.stations_in)}) and US units (the model's: {m0.units})"
             )
         self.monitor_names = list(m0.monitor_names) if self.loads_on else []
+        self.sensors, self.loops = _sensors_and_loops(config, m0, loops, loop_gains, open_loops)
+        self.loop_gains = dict(loop_gains or {})
+        self.open_loops = tuple(open_loops)
+        self.loop_returns: dict[str, str] = {}
+
+        def patch(root):
+            from aeroelastic_jsbsim.jsbsim_io.fcs_patch import patch_fcs
+
+            notes, returns = patch_fcs(
+                root, self.sensors, config.stations_in, self.loops, self.loop_gains, self.open_loops
+            )
+            self.loop_returns.update(returns)
+            return notes
+
         self.aircraft = build_augmented_aircraft(
             config.jsbsim_aircraft,
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
+            fcs_patch=patch if (self.sensors or self.loops) else None,
         )
         self.link = JSBSimLink(self.aircraft, dt_s, quiet, output_dir, load_model=script is None)
         if script is not None:
@@ -325,6 +343,7 @@ class FlexibleSimulation:
             disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
             station_arms_ft=arms,
             gust_feed=self.gust_feed,
+            sensor_rows=sensor_rows(self.sensors, model, d_names, self.elastic_labels),
         )
         self.coupler = fc
         fc.start()
@@ -365,6 +384,7 @@ class FlexibleSimulation:
         self._slots_fast = np.array([k for k, j in enumerate(raw_order) if j < n_fast])
         self._getters_pub = [self._getters_all[k] for k in self._slots_pub]
         self._wsetters = link.wrench_setters()
+        self._sensor_setters = [link.node(f"{s.prop}-elastic").set_double_value for s in self.sensors]
         self._pub_setters = [
             link.node(f"aeroelastic/{n}").set_double_value
             for n in published_names(self.config, self.elastic_labels, self.monitor_names)
@@ -423,7 +443,9 @@ class FlexibleSimulation:
         r = memoryview(self._x_raw)
         reads = [(j, self._getters_all[j]) for j in self._fast_slots]
         hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na:]
+        wrench = out[na : na + 6]
+        sens = out[na + 6 :]
+        sens_set = self._sensor_setters
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
 
         if self.gust_feed:
@@ -459,6 +481,8 @@ class FlexibleSimulation:
             set_mx(mx)
             set_my(my)
             set_mz(mz)
+            for put, v in zip(sens_set, sens.tolist(), strict=True):
+                put(v)
             return ok
 
         return frame
@@ -475,7 +499,9 @@ class FlexibleSimulation:
         r = memoryview(self._x_raw)
         reads = [(j, self._getters_all[j]) for j in self._fast_slots]
         hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na:]
+        wrench = out[na : na + 6]
+        sens = out[na + 6 :]
+        sens_set = self._sensor_setters
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
         set_n, set_e, set_d = self._gust_setters
         dst = self._feed_dst
@@ -518,6 +544,8 @@ class FlexibleSimulation:
             set_mx(mx)
             set_my(my)
             set_mz(mz)
+            for put, v in zip(sens_set, sens.tolist(), strict=True):
+                put(v)
             return ok
 
         return frame
@@ -644,7 +672,7 @@ class FlexibleSimulation:
         gets = [(j, self._getters_all[j]) for j in self._fast_slots] if reads else []
         dot = self._F.dot if product else None
         xin, out = self._x_in, self._out
-        wrench = out[self.coupler.n_aug :]
+        wrench = out[self.coupler.n_aug : self.coupler.n_aug + 6]
         puts = self._wsetters if writes else []
 
         def frame() -> bool:
@@ -803,6 +831,54 @@ class FlexibleSimulation:
     def close(self) -> None:
         self.link.close()
         self.aircraft.cleanup()
+
+
+def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
+    """The sensors and the loops a simulation patches into JSBSim (docs/ase.md): every sensor of
+    the TOML; every loop of the stock aircraft, those with a system file when engaged or named in
+    ``loops``. Refuses a rate gyro on a model without ``station_rotations``.
+    """
+    src = config.models[0][1].name
+    for s in config.sensors:
+        if s.station not in model.station_names:
+            raise AircraftConfigError(f"sensor {s.name!r}: station {s.station!r} is not in the model {src}")
+        if s.kind == "rate_gyro" and model.station_rotations is None:
+            raise AircraftConfigError(
+                f"sensor {s.name!r} is a rate gyro, but the model {src} has no array 'station_rotations' "
+                "(rotation shapes at the stations)"
+            )
+    for name in [*loops, *(loop_gains or {}), *open_loops]:
+        if name not in config.loops:
+            known = ", ".join(config.loops) or "none"
+            raise AircraftConfigError(f"no loop {name!r} in the aircraft TOML (loops: {known})")
+    chosen = [lp for lp in config.loops.values() if lp.system is None or lp.engaged or lp.name in loops]
+    return tuple(config.sensors), tuple(chosen)
+
+
+def sensor_rows(sensors, model, d_names: Sequence[str], elastic_labels: Sequence[str]) -> list:
+    """The coupler's sensor rows (:class:`Coupler` ``sensor_rows``): the elastic part of each
+    sensor in JSBSim body axes. The station shapes are fixed to the structure, so they are taken
+    from the paper's axes (X aft, Y right, Z up) to the body axes by ``PAPER_TO_JSBSIM`` alone.
+    Rate gyro: ``(axis row of PAPER_TO_JSBSIM @ station_rotations) @ q_dot`` (rad/s) on the
+    elastic rate states; accelerometer: the same of ``station_modes @ q_ddot`` (ft/s^2, model
+    lengths converted).
+    """
+    el = model.elastic_indices
+    names = list(model.station_names)
+    lv = units.velocity_scale_to_model(model.units)
+    rows = []
+    for s in sensors:
+        i = names.index(s.station)
+        t = s.axis_sign * units.PAPER_TO_JSBSIM[s.axis_index]
+        if s.kind == "rate_gyro":
+            shape = t @ np.asarray(model.station_rotations)[i][:, el]
+            row = np.zeros(len(d_names))
+            for lab, v in zip(elastic_labels, shape, strict=True):
+                row[list(d_names).index(f"{lab}_rate")] = v
+            rows.append(("x_d", row))
+        else:
+            rows.append(("eps_dd", t @ np.asarray(model.station_modes)[i][:, el] / lv))
+    return rows
 
 
 def trim_point(link: JSBSimLink, surfaces: Iterable[str] = ()) -> TrimPoint:

@@ -202,6 +202,7 @@ def build_augmented_aircraft(
     force_name: str = FORCE_NAME,
     moment_name: str = MOMENT_NAME,
     published_properties: Iterable[str] = (),
+    fcs_patch=None,
 ) -> AugmentedAircraft:
     """Write the augmented aircraft ``model_name`` into a scratch folder.
 
@@ -226,6 +227,9 @@ def build_augmented_aircraft(
         Names of the external force and moment added.
     published_properties : iterable of str
         Names to declare under ``aeroelastic/``.
+    fcs_patch : callable, optional
+        ``fcs_patch(root) -> list of notes``, run on the parsed aircraft after the patch above
+        (sensors and loops of the flight control system: :func:`fcs_patch.patch_fcs`).
 
     Returns
     -------
@@ -260,6 +264,8 @@ def build_augmented_aircraft(
     removed, notes = augment_aircraft_tree(
         tree.getroot(), force_name, moment_name, published_properties=published_properties
     )
+    if fcs_patch is not None:
+        notes = list(notes) + list(fcs_patch(tree.getroot()))
     for entry in src_dir.iterdir():
         if entry.name == src_xml.name:
             continue
