@@ -415,6 +415,10 @@ def _case_values(args) -> dict:
     }
     if args.lags is not None:
         vals["lags"] = args.lags
+    if getattr(args, "loop", None):
+        vals["loop"] = list(args.loop)
+    if getattr(args, "loop_gain", None):
+        vals["loop_gain"] = list(args.loop_gain)
     if getattr(args, "gust_feed", False):  # only when asked: batch files may set them per case
         vals["gust_feed"] = True
     if getattr(args, "loads", False):
@@ -644,6 +648,66 @@ def cmd_gust_loads(args) -> int:
         plot_gust_histories(hist, out / "critical_histories.png")
         pngs = ", peaks_vs_H.png, critical_histories.png"
     print(f"wrote {out}/: one CSV per case, peaks.csv, summary.csv{pngs}")
+    return 0
+
+
+def cmd_ase(args) -> int:
+    """Broken-loop analysis of one FCS loop (docs/ase.md)."""
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.outputs import check_output_path
+
+    try:
+        import control  # noqa: F401
+    except ImportError as exc:
+        raise UsageError(f"ase needs python-control (pip install '.[control]'): {exc}") from None
+    from aeroelastic_jsbsim.ase.loop import analyse_loop, plot_loop
+
+    if args.mach is not None and args.kcas is not None:
+        raise UsageError("give --mach or --kcas, not both")
+    if args.plot:
+        check_output_path(args.plot, "--plot")
+    cfg = load_aircraft_dir(args.aircraft_dir)
+    if args.loop not in cfg.loops:
+        raise UsageError(
+            f"--loop {args.loop!r}: not in the aircraft TOML (loops: {', '.join(cfg.loops) or 'none'})"
+        )
+    sim = FlexibleSimulation(
+        cfg, loops=[args.loop], open_loops=[args.loop], allow_mass_mismatch=args.allow_mass_mismatch
+    )
+    try:
+        sim.trim(altitude_ft=args.altitude_ft, mach=args.mach, kcas=args.kcas)
+        res = analyse_loop(sim, args.loop)
+    finally:
+        sim.close()
+    if args.plot:
+        from pathlib import Path
+
+        from aeroelastic_jsbsim.outputs import partial_path, replace_from
+
+        tmp = partial_path(args.plot).with_suffix(".partial.png")
+        plot_loop(res, tmp)
+        replace_from(tmp, Path(args.plot), "--plot")
+    out = res.to_json()
+    if args.json:
+        json.dump(out, sys.stdout, indent=1, default=str)
+        sys.stdout.write("\n")
+        return 0
+    t = out["trim"]
+    print(
+        f"loop {args.loop} ({t['sensor']} -> {t['surface']}) at h {t['altitude_ft']:.0f} ft, Mach {t['mach']:.3f}, "
+        f"{t['kcas']:.1f} KCAS"
+    )
+    for kind, m in (("flexible", out), ("rigid", out["rigid"])):
+        f_c = m["critical_frequency_hz"]
+        print(
+            f"{kind:>9}: GM {m['gain_margin_db']:.2f} dB, PM {m['phase_margin_deg']:.1f} deg, critical gain "
+            f"factor {m['critical_gain_factor']:.3f}"
+            + (f" at {f_c:.3f} Hz ({m['critical_mode']})" if f_c is not None else "")
+            + f"; MIL-F-9490D: {'met' if m['meets_criteria'] else 'NOT met'}"
+        )
+    if args.plot:
+        print(f"wrote {args.plot}")
     return 0
 
 
@@ -1063,6 +1127,19 @@ def build_parser() -> argparse.ArgumentParser:
         help="pull-up trim at this load factor, g (not with --bank-deg)",
     )
     m.add_argument(
+        "--loop",
+        action="append",
+        default=[],
+        help="engage the FCS loop NAME of the aircraft TOML ([loops.NAME] with a system file; docs/ase.md)",
+    )
+    m.add_argument(
+        "--loop-gain",
+        action="append",
+        default=[],
+        metavar="NAME=FACTOR",
+        help="scale loop NAME's nominal gain by FACTOR for the run (engages it; docs/ase.md)",
+    )
+    m.add_argument(
         "--input",
         action="append",
         default=[],
@@ -1161,6 +1238,20 @@ def build_parser() -> argparse.ArgumentParser:
     gl.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     gl.add_argument("-o", "--output", default=None, help="output folder (default gust_loads)")
     gl.set_defaults(func=cmd_gust_loads)
+
+    ase = sub.add_parser("ase", help="broken-loop margins of an FCS loop through the flexible aircraft")
+    ase.add_argument("aircraft_dir")
+    ase.add_argument("--loop", required=True, help="loop NAME of the aircraft TOML ([loops.NAME])")
+    for opt, typ, default, hlp in (
+        ("--altitude-ft", float, 20000.0, "trim altitude, ft"),
+        ("--mach", float, None, "trim Mach (default 0.65 without --kcas)"),
+        ("--kcas", float, None, "trim calibrated airspeed, kt"),
+    ):
+        ase.add_argument(opt, type=typ, default=default, help=hlp)
+    ase.add_argument("--json", action="store_true", help="print the result as JSON")
+    ase.add_argument("--plot", default=None, metavar="OUT.png", help="Nichols and Bode plot")
+    ase.add_argument("--allow-mass-mismatch", action="store_true")
+    ase.set_defaults(func=cmd_ase)
 
     li = sub.add_parser("linearize", help="coupled trim-point linearization against the ROM")
     _add_trim_args(li)

@@ -47,7 +47,9 @@ def matched_rotations(trans_new, rot_new, trans_old, tol=1e-5):
         err = np.max(np.abs(sign * a[:, i] - bj)) / np.max(np.abs(bj))
         worst = max(worst, err)
         if err > tol:
-            raise SystemExit(f"mode {j}: station translations differ by {err:.2e} (relative) from the stored ones")
+            raise SystemExit(
+                f"mode {j}: station translations differ by {err:.2e} (relative) from the stored ones"
+            )
         out[:, :, j] = sign * rot_new[:, :, i]
     return out, worst
 
@@ -81,7 +83,9 @@ def main(argv=None) -> int:
             np.savez(fh, **new)
         tmp.replace(path)
         with np.load(path, allow_pickle=False) as npz:
-            same = all(np.array_equal(npz[k], v) and npz[k].dtype == v.dtype for k, v in old.items() if k in new)
+            same = all(
+                np.array_equal(npz[k], v) and npz[k].dtype == v.dtype for k, v in old.items() if k in new
+            )
             if not same or set(npz.files) != set(new):
                 raise SystemExit(f"{path}: an array changed on rewrite")
         print(f"  wrote station_rotations {rots.shape}; every other array bit-identical")

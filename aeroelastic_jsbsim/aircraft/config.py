@@ -255,7 +255,9 @@ def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
             raise AircraftConfigError(f"{where}: name {name!r} is repeated or not a plain word")
         seen.add(name)
         if t["kind"] not in SENSOR_KINDS:
-            raise AircraftConfigError(f"{where}: kind must be one of {', '.join(SENSOR_KINDS)}, not {t['kind']!r}")
+            raise AircraftConfigError(
+                f"{where}: kind must be one of {', '.join(SENSOR_KINDS)}, not {t['kind']!r}"
+            )
         if t["station"] not in stations:
             raise AircraftConfigError(f"{where}: station {t['station']!r} is not in [stations]")
         if t["axis"] not in ("x", "y", "z", "-x", "-y", "-z"):
@@ -267,7 +269,9 @@ def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
         lag = t.get("lag_per_s")
         if lag is not None and not (isinstance(lag, (int, float)) and lag > 0):
             raise AircraftConfigError(f"{where}: lag_per_s must be a positive number (1/s)")
-        out.append(SensorSpec(name, t["kind"], t["station"], t["axis"], rep, None if lag is None else float(lag)))
+        out.append(
+            SensorSpec(name, t["kind"], t["station"], t["axis"], rep, None if lag is None else float(lag))
+        )
     return tuple(out)
 
 

@@ -75,6 +75,8 @@ class ManeuverCase:
     aero: str = "ptransform"  # aerodynamic model: 'ptransform', 'roger', 'minimum-state' (aircraft.rom_at)
     lags: int | None = None  # lag roots of an RFA model (None: its default)
     mach_policy: str = "interpolate"  # the p-transform's Mach table: 'interpolate' or 'nearest'
+    loops: tuple[str, ...] = ()  # FCS loops with a system file to engage (docs/ase.md)
+    loop_gains: dict[str, float] = field(default_factory=dict)  # loop -> factor on its nominal gain
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -172,6 +174,8 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         n_lags=case.lags,
         mach_policy=case.mach_policy,
         loads=case.loads,
+        loops=tuple(case.loops) + tuple(k for k in case.loop_gains if k not in case.loops),
+        loop_gains=case.loop_gains,
     )
     log = None
     try:
@@ -595,6 +599,22 @@ def _parse_inputs(value) -> list[InputSignal]:
     return [parse_input(v) for v in value]
 
 
+def parse_loop_gains(items) -> dict[str, float]:
+    """``["NAME=FACTOR", ...]`` -> {NAME: FACTOR} (``maneuver --loop-gain``); ValueError naming
+    the bad item."""
+    out = {}
+    for it in items:
+        name, sep, val = str(it).partition("=")
+        try:
+            factor = float(val)
+        except ValueError:
+            factor = float("nan")
+        if not sep or not name or not np.isfinite(factor):
+            raise ValueError(f"loop gain {it!r}: expected NAME=FACTOR (e.g. pitch_sas=1.1)")
+        out[name] = factor
+    return out
+
+
 def case_from_values(
     values: dict, aircraft_dir: str, csv: str | None = None, output_dir: str | None = None
 ) -> ManeuverCase:
@@ -609,6 +629,12 @@ def case_from_values(
             if v is None:
                 continue
             kw["inputs"] = v if v and isinstance(v[0], InputSignal) else _parse_inputs(v)
+            continue
+        if key == "loop":
+            kw["loops"] = tuple(str(x) for x in ([v] if isinstance(v, str) else v))
+            continue
+        if key == "loop_gain":
+            kw["loop_gains"] = parse_loop_gains([v] if isinstance(v, str) else v)
             continue
         if key == "aero":
             if v not in AERO_METHODS:
