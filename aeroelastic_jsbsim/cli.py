@@ -695,7 +695,8 @@ def cmd_ase(args) -> int:
         return 0
     t = out["trim"]
     print(
-        f"loop {args.loop} ({t['sensor']} -> {t['surface']}) at h {t['altitude_ft']:.0f} ft, Mach {t['mach']:.3f}, "
+        f"loop {args.loop} ({t['sensor']} -> {t['surface']}) at h {t['altitude_ft']:.0f} ft, "
+        f"Mach {t['mach']:.3f}, "
         f"{t['kcas']:.1f} KCAS"
     )
     for kind, m in (("flexible", out), ("rigid", out["rigid"])):

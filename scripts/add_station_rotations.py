@@ -9,7 +9,8 @@ generator's own structure and mode code (:func:`build_structure`, :func:`build_m
 :func:`station_motions`: no aerodynamics, a few seconds). Each recomputed mode is matched to the
 stored one by its station translations (the largest normalised correlation) and sign; the
 translations must agree (largest difference relative to the mode's largest station translation
-below 1e-5; measured 9e-7, the trim and eigensolver round-off) or nothing is written. The rotations of the matched, sign-corrected modes are then
+below 1e-5; measured 9e-7, the trim and eigensolver round-off) or nothing is written.
+The rotations of the matched, sign-corrected modes are then
 added as ``station_rotations`` (ns, 3, N); every other array is copied unchanged (the script
 re-reads each file and checks that all the old arrays are bit-identical).
 """

@@ -20,12 +20,13 @@ LAYERS = [
     {"gusts", "jsbsim_io"},
     {"aircraft"},
     {"coupling"},
+    {"ase"},
     {"campaigns"},
     {"cli"},
     {"__main__"},
 ]
 TOP_MODULES = {"__init__", "__main__", "_lazy", "cli", "units", "outputs", "errors"}
-SUBPACKAGES = {"model", "sources", "method", "gusts", "jsbsim_io", "aircraft", "coupling", "campaigns"}
+SUBPACKAGES = {"model", "sources", "method", "gusts", "jsbsim_io", "aircraft", "coupling", "ase", "campaigns"}
 RANK = {name: i for i, layer in enumerate(LAYERS) for name in layer}
 
 

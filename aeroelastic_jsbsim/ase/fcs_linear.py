@@ -54,8 +54,11 @@ class FCSLinearError(ValueError):
 
 @dataclass(frozen=True)
 class Component:
-    """One FCS component: its tag, name, input properties with signs, output properties and
-    transfer function ``num/den`` (numpy polynomial coefficients, highest power first)."""
+    """One FCS component and its transfer function.
+
+    Its tag, name, input properties with signs, output properties and
+    transfer function ``num/den`` (numpy polynomial coefficients, highest power first).
+    """
 
     tag: str
     name: str
@@ -114,7 +117,24 @@ def _inputs(el: ET.Element) -> tuple[tuple[float, str], ...]:
 
 
 def component(el: ET.Element, get: Callable[[str], float]) -> Component:
-    """The linear model of one component element; ``get(prop)`` reads a property at trim."""
+    """The linear model of one component element (the module note's table).
+
+    Parameters
+    ----------
+    el : xml.etree.ElementTree.Element
+        The component element.
+    get : callable
+        ``get(prop) -> float``: a JSBSim property at the trim point (coefficients, schedules).
+
+    Returns
+    -------
+    Component
+
+    Raises
+    ------
+    FCSLinearError
+        Naming the component, for a type or feature without a linear model here.
+    """
     tag, name = el.tag, el.get("name", "")
     if tag not in _LINEAR:
         raise FCSLinearError(f"FCS component <{tag} name={name!r}> has no linear model here")
@@ -162,9 +182,23 @@ def component(el: ET.Element, get: Callable[[str], float]) -> Component:
 def components(
     root: ET.Element, get: Callable[[str], float], skip_systems: Sequence[str] = ()
 ) -> list[Component]:
-    """The components of every FCS block of an aircraft (load order: systems, autopilot,
-    flight_control), except the systems named in ``skip_systems``. A component that cannot be
-    linearised is kept with empty ``num`` (an error only if a path asked for goes through it).
+    """The linear models of the components of every FCS block of an aircraft.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The (patched) ``<fdm_config>``.
+    get : callable
+        ``get(prop) -> float`` at the trim point.
+    skip_systems : sequence of str
+        Names of ``<system>`` blocks left out (the sensor system: sensors are inputs).
+
+    Returns
+    -------
+    list of Component
+        In JSBSim's load order (systems, autopilot, flight_control). A component that cannot be
+        linearised is kept with an empty ``num`` whose ``name`` is the reason (an error only if
+        a path asked for goes through it).
     """
     out = []
     blocks = [b for tag in FCS_BLOCKS for b in root.findall(tag) if b.get("name") not in skip_systems]
@@ -182,8 +216,27 @@ def components(
 
 
 def path_system(comps: Sequence[Component], inputs: Sequence[str], outputs: Sequence[str]):
-    """The python-control state-space system from the properties ``inputs`` to ``outputs``
-    through the components (``control.interconnect``); components not between them are left out.
+    """The FCS between two sets of properties, as one python-control system.
+
+    Parameters
+    ----------
+    comps : sequence of Component
+        From :func:`components`.
+    inputs : sequence of str
+        Properties taken as inputs (a component writing one is cut there).
+    outputs : sequence of str
+        Properties taken as outputs.
+
+    Returns
+    -------
+    control.StateSpace
+        Continuous-time, inputs and outputs named by the properties (``control.interconnect``
+        of the components between them; the others are left out).
+
+    Raises
+    ------
+    FCSLinearError
+        When no component writes an output, or a component on the path has no linear model.
     """
     import control
 

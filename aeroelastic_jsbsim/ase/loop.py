@@ -55,13 +55,30 @@ def _band(f_hz: float, first_elastic_hz: float) -> dict:
 def jsbsim_fd_surface(
     sim: FlexibleSimulation, command_prop: str, surface_prop: str, h: float = 0.01
 ) -> np.ndarray:
-    """d(u v w p q r phi theta derivatives)/d(surface, rad) of JSBSim at the trim point (8,):
+    """JSBSim's derivative with respect to one surface at the trim point.
+
+    d(u v w p q r phi theta derivatives)/d(surface, rad), shape (8,):
     central differences of its command ``command_prop`` (+-h, normalised), evaluated by
     ``run_ic()`` (nothing integrated) like :func:`checks.jsbsim_fd_rigid`; JSBSim is left at
     the trim state.
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed.
+    command_prop : str
+        The normalised command moving the surface (``fcs/elevator-cmd-norm``).
+    surface_prop : str
+        The surface position (rad).
+    h : float
+        Step of the command.
+
+    Returns
+    -------
+    numpy.ndarray, shape (8,)
+        JSBSim body axes and units, per radian of the surface.
     """
     f = sim.link.fdm
-    keep = {p: f[p] for p in ("ic/h-sl-ft", "ic/lat-geod-rad", "ic/long-gc-rad")}
     state = {
         "ic/u-fps": f["velocities/u-fps"],
         "ic/v-fps": f["velocities/v-fps"],
@@ -76,7 +93,6 @@ def jsbsim_fd_surface(
         "ic/lat-geod-rad": f["position/lat-geod-rad"],
         "ic/long-gc-rad": f["position/long-gc-rad"],
     }
-    del keep
     c0 = f[command_prop]
 
     def run(c):
@@ -96,8 +112,11 @@ def jsbsim_fd_surface(
 
 @dataclass
 class Plant:
-    """A linear plant ``x' = A x + b0 d + b1 d' + b2 d''``, ``y = c x`` (surface d rad, sensor y);
-    ``labels``: the state names; ``elastic``: indices of the elastic displacement states."""
+    """A linear plant from a surface to a sensor.
+
+    ``x' = A x + b0 d + b1 d' + b2 d''``, ``y = c x`` (surface d rad, sensor y);
+    ``labels``: the state names; ``elastic``: indices of the elastic displacement states.
+    """
 
     A: np.ndarray
     b: np.ndarray  # (n, 3): b0, b1, b2
@@ -106,7 +125,18 @@ class Plant:
     elastic: dict[str, int] = field(default_factory=dict)
 
     def response(self, s: np.ndarray) -> np.ndarray:
-        """P(s) at the complex frequencies ``s`` (exact in the input derivatives)."""
+        """P(s) at complex frequencies, exact in the input derivatives.
+
+        Parameters
+        ----------
+        s : numpy.ndarray
+            Complex frequencies (1/s).
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex, one per frequency (sensor units per radian of surface).
+        """
         n = self.A.shape[0]
         out = np.empty(s.size, complex)
         for k, sk in enumerate(np.ravel(s)):
@@ -115,8 +145,16 @@ class Plant:
         return out
 
     def state_space(self):
-        """python-control system with inputs (d, d_dot): states eta = x - E1 d - E2 d_dot
-        (``docs/method.md §8``, the coupler's change of variable), so that it is proper."""
+        """The plant as a proper python-control system.
+
+        Inputs (d, d_dot): states eta = x - E1 d - E2 d_dot
+        (``docs/method.md §8``, the coupler's change of variable), so that it is proper.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs (d, d_dot), one output (the sensor).
+        """
         import control
 
         a, b0, b1, b2 = self.A, self.b[:, 0], self.b[:, 1], self.b[:, 2]
@@ -128,7 +166,23 @@ class Plant:
 
 
 def coupled_plant(sim: FlexibleSimulation, surface_prop: str, sensor, rigid: bool) -> Plant:
-    """The plant of the module note (surface ``surface_prop`` -> ``sensor``), flexible or rigid."""
+    """The plant of the module note, flexible or rigid.
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed, coupled, the loop open.
+    surface_prop : str
+        The surface position the loop drives (a ``[controls]`` ``jsbsim_property``).
+    sensor : SensorSpec
+        A rate gyro.
+    rigid : bool
+        JSBSim's rigid A8 alone.
+
+    Returns
+    -------
+    Plant
+    """
     cfg = sim.config
     ctl = [k for k, c in cfg.controls.items() if c.prop == surface_prop]
     if not ctl:
@@ -183,6 +237,12 @@ class LoopAnalysis:
     notes: list = field(default_factory=list)
 
     def to_json(self) -> dict:
+        """JSON-ready dict: the flexible margins at the top level, ``rigid`` beside them.
+
+        Returns
+        -------
+        dict
+        """
         out = {"loop": self.loop, "trim": self.trim, **self.margins["flexible"]}
         out["rigid"] = self.margins["rigid"]
         out["criteria"] = {
@@ -237,8 +297,11 @@ def _margins(L: np.ndarray, w: np.ndarray, first_elastic_hz: float) -> dict:
 
 
 def _loop_ss(plant: Plant, fw, bk, dt_s: float):
-    """-bk * P * [fw; fw_dot] as python-control state space (fw_dot exact when fw is strictly
-    proper, else through s / (1 + s dt/2), the coupler's backward difference)."""
+    """The broken loop as python-control state space.
+
+    -bk * P * [fw; fw_dot] (fw_dot exact when fw is strictly
+    proper, else through s / (1 + s dt/2), the coupler's backward difference).
+    """
     import control
 
     p = plant.state_space()
@@ -260,8 +323,23 @@ def _unstable(lss, k: float) -> tuple[bool, np.ndarray]:
 
 
 def critical_gain(lss, k_max: float = 100.0) -> tuple[float, complex | None]:
-    """Smallest factor k (0 < k <= k_max) at which the loop closed with gain k has a root with
-    positive real part (bisection on a log grid); (inf, None) if none up to k_max."""
+    """The critical gain factor and the root that crosses.
+
+    Parameters
+    ----------
+    lss : control.StateSpace
+        The broken loop L (SISO, negative-feedback convention).
+    k_max : float
+        Largest factor searched.
+
+    Returns
+    -------
+    factor : float
+        Smallest k (0 < k <= k_max) at which ``feedback(k L)`` has a root with positive real
+        part (bisection on a log grid); inf if none up to k_max.
+    root : complex or None
+        The crossing root there.
+    """
     grid = np.geomspace(0.01, k_max, 400)
     prev = grid[0]
     if _unstable(lss, prev)[0]:
@@ -280,10 +358,13 @@ def critical_gain(lss, k_max: float = 100.0) -> tuple[float, complex | None]:
 
 
 def _mode_of(plant: Plant, z: complex) -> str:
-    """The plant mode that the root ``z`` comes from: among the plant's roots within 25 % of
+    """The plant mode that the root ``z`` comes from.
+
+    Among the plant's roots within 25 % of
     |z|, the one with the largest loop residue |c v_j| |u_j^H b| / |lambda_j - z| (a mode the
     loop neither moves nor sees is not it), named by the elastic displacement state dominating
-    its eigenvector; 'rigid-body' below 0.5 Hz or without elastic states."""
+    its eigenvector; 'rigid-body' below 0.5 Hz or without elastic states.
+    """
     import scipy.linalg
 
     lam, vl, vr = scipy.linalg.eig(plant.A, left=True, right=True)
@@ -305,9 +386,26 @@ def _mode_of(plant: Plant, z: complex) -> str:
 
 
 def short_period(plant: Plant, lss, k: float) -> complex | None:
-    """The closed-loop short-period root at gain factor ``k``: the plant's open-loop root between
+    """The closed-loop short-period root at gain factor ``k``.
+
+    The plant's open-loop root between
     0.5 and 10 rad/s whose eigenvector is most pitch rate (q), followed root by root along the
-    gain from 0 to ``k``."""
+    gain from 0 to ``k``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The open-loop plant (its state labels hold ``q``).
+    lss : control.StateSpace
+        The broken loop.
+    k : float
+        Gain factor.
+
+    Returns
+    -------
+    complex or None
+        The root (1/s), None without an open-loop short period.
+    """
     lam, vec = np.linalg.eig(plant.A)
     iq = plant.labels.index("q")
     cand = [j for j in range(lam.size) if 0.5 < lam[j].imag < 10.0]
@@ -326,8 +424,22 @@ def analyse_loop(
     omega: np.ndarray | None = None,
     factors: np.ndarray | None = None,
 ) -> LoopAnalysis:
-    """The loop ``loop`` at the trim point (module note). ``sim``: trimmed, built with
-    ``loops=[loop]``, ``open_loops=[loop]``.
+    """The loop ``loop`` at the trim point (module note).
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed, built with ``loops=[loop]``, ``open_loops=[loop]``.
+    loop : str
+        The loop's name.
+    omega : numpy.ndarray, optional
+        Frequencies (rad/s) of the response (default 0.005 to 25 Hz, 3000 points).
+    factors : numpy.ndarray, optional
+        Gain factors of the roots-against-gain table (default 0.1 to 10).
+
+    Returns
+    -------
+    LoopAnalysis
     """
     if loop not in sim.open_loops:
         raise ValueError(f"build the simulation with open_loops=[{loop!r}]")
@@ -400,14 +512,25 @@ def analyse_loop(
     }
     notes = [
         "other loops closed through their rigid-body sensor values only (JSBSim's A8)",
-        "FCS: continuous-time models of JSBSim's components (JSBSim runs their Tustin form at the frame rate)",
+        "FCS: continuous-time models of JSBSim's components (JSBSim runs their Tustin form at the "
+        "frame rate)",
     ]
     return LoopAnalysis(loop, trim, w, out_resp, out_m, out_roots, notes=notes)
 
 
 def plot_loop(result: LoopAnalysis, path) -> None:
-    """Nichols chart (with the MIL-F-9490D exclusion boxes around -180 deg, 0 dB) and Bode plot
-    of the broken loop, flexible and rigid, written to ``path`` (PNG)."""
+    """Nichols chart and Bode plot of a loop, written to a PNG.
+
+    Nichols chart (with the MIL-F-9490D exclusion boxes around -180 deg, 0 dB) and Bode plot
+    of the broken loop, flexible and rigid, written to ``path`` (PNG).
+
+    Parameters
+    ----------
+    result : LoopAnalysis
+        From :func:`analyse_loop`.
+    path : str or Path
+        The PNG to write.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

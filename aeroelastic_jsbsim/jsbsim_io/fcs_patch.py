@@ -66,8 +66,23 @@ _RATE_PROPS = ("velocities/p-rad_sec", "velocities/q-rad_sec", "velocities/r-rad
 
 
 def component_property(el: ET.Element) -> str:
-    """The property a component writes (FGFCSComponent::bind): ``fcs/<name>`` lower case,
-    spaces as '-', or the name itself when it holds a '/'.
+    """The property a component writes (FGFCSComponent::bind).
+
+    Parameters
+    ----------
+    el : xml.etree.ElementTree.Element
+        The component element.
+
+    Returns
+    -------
+    str
+        ``fcs/<name>`` lower case with spaces as '-', or the name itself when it holds a '/'.
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> component_property(ET.fromstring('<summer name="Rudder Sum"/>'))
+    'fcs/rudder-sum'
     """
     name = el.get("name", "")
     if "/" in name:
@@ -91,6 +106,11 @@ def sensor_system(sensors, stations_in: Mapping[str, Iterable[float]]) -> ET.Ele
         ...: JSBSim body axes), ``lag_per_s`` (None or the lag C, 1/s), ``prop``.
     stations_in : mapping
         Station name -> position (structural frame, inches) for the accelerometers.
+
+    Returns
+    -------
+    xml.etree.ElementTree.Element
+        The ``<system name="aeroelastic sensors">`` element.
     """
     sys_el = ET.Element("system", name=SENSOR_SYSTEM)
     for s in sensors:
@@ -124,7 +144,22 @@ def _fcs_blocks(root: ET.Element, skip: Iterable[ET.Element] = ()) -> list[ET.El
 
 
 def reroute_inputs(root: ET.Element, old: str, new: str, skip: Iterable[ET.Element] = ()) -> int:
-    """Every FCS ``<input>`` reading ``old`` (or ``-old``) reads ``new`` instead; returns how many."""
+    """Every FCS ``<input>`` reading ``old`` (or ``-old``) reads ``new`` instead.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>``, changed in place.
+    old, new : str
+        Property names.
+    skip : iterable of Element
+        FCS blocks left alone (the sensor system itself).
+
+    Returns
+    -------
+    int
+        How many inputs were re-routed.
+    """
     n = 0
     for block in _fcs_blocks(root, skip):
         for inp in block.iter("input"):
@@ -136,7 +171,25 @@ def reroute_inputs(root: ET.Element, old: str, new: str, skip: Iterable[ET.Eleme
 
 
 def find_component(root: ET.Element, name: str) -> tuple[ET.Element, ET.Element]:
-    """(channel, component) of the FCS component called ``name`` (its name or its property)."""
+    """The FCS component called ``name`` (its name or its property) and its channel.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>``.
+    name : str
+        Component name (``Rudder Sum``) or property (``fcs/rudder-sum``).
+
+    Returns
+    -------
+    (Element, Element)
+        The ``<channel>`` and the component element.
+
+    Raises
+    ------
+    JSBSimLinkError
+        When there is none.
+    """
     for block in _fcs_blocks(root):
         for ch in block.iter("channel"):
             for el in ch:
@@ -146,7 +199,17 @@ def find_component(root: ET.Element, name: str) -> tuple[ET.Element, ET.Element]
 
 
 def insert_system(root: ET.Element, system: ET.Element, after: ET.Element | None = None) -> None:
-    """Insert a ``<system>`` before every FCS block (or right after ``after``)."""
+    """Insert a ``<system>`` before every FCS block (or right after ``after``).
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>``, changed in place.
+    system : xml.etree.ElementTree.Element
+        The ``<system>`` to insert.
+    after : xml.etree.ElementTree.Element, optional
+        A child of ``root`` to insert it after.
+    """
     kids = list(root)
     if after is not None:
         root.insert(kids.index(after) + 1, system)
@@ -156,7 +219,22 @@ def insert_system(root: ET.Element, system: ET.Element, after: ET.Element | None
 
 
 def read_system(path: str | Path) -> ET.Element:
-    """The ``<system>`` root of a JSBSim system file."""
+    """The ``<system>`` root of a JSBSim system file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    xml.etree.ElementTree.Element
+
+    Raises
+    ------
+    JSBSimLinkError
+        Naming the file, when it cannot be read or is not a ``<system>``.
+    """
     try:
         el = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as exc:
@@ -173,11 +251,28 @@ def add_loop(
     open_loop: bool = False,
     after: ET.Element | None = None,
 ) -> tuple[ET.Element | None, str]:
-    """Add one loop (module note, item 3). Returns the inserted system element (or None) and
-    the property the loop returns at its break (the break gain's input when closed).
+    """Add one loop (module note, item 3).
 
-    ``loop``: a LoopSpec-like (``name``, ``system`` path or None, ``sum_into``, ``output``,
-    ``break_component``, ``break_input``).
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>``, changed in place.
+    loop : LoopSpec-like
+        ``name``, ``system`` (path or None), ``sum_into``, ``output``, ``break_component``,
+        ``break_input``.
+    factor : float
+        The gain factor at the break (``aeroelastic/loops/<loop>/gain-factor``).
+    open_loop : bool
+        Break the loop: the break gain reads ``aeroelastic/loops/<loop>/inject``.
+    after : xml.etree.ElementTree.Element, optional
+        Where to insert the loop's system (default before every FCS block).
+
+    Returns
+    -------
+    system : Element or None
+        The inserted system element.
+    returned : str
+        The property the loop returns at its break (the break gain's input when closed).
     """
     inserted = None
     if loop.system is not None:
@@ -190,14 +285,16 @@ def add_loop(
     if loop.break_input is None:
         if len(inputs) != 1:
             raise JSBSimLinkError(
-                f"loop {loop.name!r}: component {loop.break_component!r} has {len(inputs)} inputs; name one (break_input)"
+                f"loop {loop.name!r}: component {loop.break_component!r} has {len(inputs)} inputs; "
+                "name one (break_input)"
             )
         inp = inputs[0]
     else:
         hits = [el for el in inputs if (el.text or "").strip().lstrip("-") == loop.break_input]
         if len(hits) != 1:
             raise JSBSimLinkError(
-                f"loop {loop.name!r}: component {loop.break_component!r} has no single input {loop.break_input!r}"
+                f"loop {loop.name!r}: component {loop.break_component!r} has no single input "
+                f"{loop.break_input!r}"
             )
         inp = hits[0]
     t = (inp.text or "").strip()
@@ -225,8 +322,29 @@ def patch_fcs(
     gain_factors: Mapping[str, float] | None = None,
     open_loops: Iterable[str] = (),
 ) -> tuple[list[str], dict[str, str]]:
-    """All of the module note on ``root`` (in place); returns notes on what was changed and,
-    per loop, the property it returns at its break (:func:`add_loop`).
+    """Sensors, re-routing and loops on ``root`` (in place): the module note.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>``, changed in place.
+    sensors : sequence of SensorSpec-like
+        See :func:`sensor_system`; ``replaces`` the properties to re-route.
+    stations_in : mapping, optional
+        Station positions (inches) for accelerometers.
+    loops : sequence of LoopSpec-like
+        The loops to add (:func:`add_loop`).
+    gain_factors : mapping, optional
+        Loop name -> gain factor (default 1).
+    open_loops : iterable of str
+        Loops to break.
+
+    Returns
+    -------
+    notes : list of str
+        What was changed.
+    returns : dict
+        Loop name -> the property it returns at its break.
 
     Raises
     ------

@@ -69,7 +69,9 @@ def station_points(jsb: JsbsimAircraft, geo: Geometry) -> dict:
 
 
 def station_motions(st: Structure, stations: dict, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(n_stations, 3, N) translations and (n_stations, 3, N) rotations (rad, about the
+    """Translations and rotations of the stations per unit modal coordinate.
+
+    (n_stations, 3, N) translations and (n_stations, 3, N) rotations (rad, about the
     paper's X, Y, Z) of each station per unit modal coordinate. A station moves rigidly with
     the nearest node of its component (:func:`beam.point_motion_matrix`): its rotation is the
     node's, the mode slope a rate gyro there feels (docs/ase.md).

@@ -1,0 +1,162 @@
+"""Sensors on the structure, loops through JSBSim's FCS, the FCS's linear model (docs/ase.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.model.modal import ModelError, load_model
+
+AIRCRAFT = "aircraft/flex737"
+
+
+def test_station_rotations_validated():
+    m = load_model(f"{AIRCRAFT}/flex737_M060.npz")
+    assert m.station_rotations.shape == m.station_modes.shape
+    with pytest.raises(ModelError, match="station_rotations"):
+        m.replace(station_rotations=np.zeros((2, 3, m.n_modes)))
+
+
+def test_gyro_refused_without_station_rotations():
+    from aeroelastic_jsbsim.coupling.simulation import _sensors_and_loops
+
+    cfg = load_aircraft_dir(AIRCRAFT)
+    m = load_model(cfg.models[0][1]).replace(station_rotations=None)
+    with pytest.raises(AircraftConfigError, match="'station_rotations'"):
+        _sensors_and_loops(cfg, m, (), None, ())
+
+
+def test_rotation_is_the_slope_of_the_fuselage_and_nose_up_reads_positive_q():
+    """First principles: a rotation theta about the paper's +Y moves a point ahead (-X) of the
+    node up (+Z): theta x r with r = (-1, 0, 0) is (0, 0, theta), nose-up. The stick model's
+    nodal rotation equals -dZ/dX of the fuselage translations (Euler-Bernoulli beam), and the
+    gyro on the body y axis reads +theta_dot (JSBSim's q is nose-up positive)."""
+    from aeroelastic_jsbsim.aircraft.generator.build import station_motions, station_points
+    from aeroelastic_jsbsim.aircraft.generator.geometry import build_geometry
+    from aeroelastic_jsbsim.aircraft.generator.jsbsim_data import read_jsbsim_aircraft
+    from aeroelastic_jsbsim.aircraft.generator.modes import build_modes
+    from aeroelastic_jsbsim.aircraft.generator.spec import load_spec
+    from aeroelastic_jsbsim.aircraft.generator.structure import build_structure
+    from aeroelastic_jsbsim.coupling.simulation import sensor_rows
+
+    assert np.allclose(np.cross([0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]), [0.0, 0.0, 1.0])
+    spec = load_spec(f"{AIRCRAFT}/spec.toml")
+    jsb = read_jsbsim_aircraft(spec)
+    geo = build_geometry(spec, jsb)
+    st, _ = build_structure(spec, jsb, geo)
+    ms = build_modes(st, jsb.cg_ft, spec.max_frequency_hz, spec.min_elastic_modes, spec.modal_damping_ratio)
+    j = ms.labels.index("e04_sym_fuselage_vertical_1")
+    nodes = np.asarray(st.fus_nodes)
+    x = st.model.xyz[nodes, 0]
+    order = np.argsort(x)
+    nodes, x = nodes[order], x[order]
+    z = ms.phi[6 * nodes + 2, j]
+    ry = ms.phi[6 * nodes + 4, j]
+    slope = np.gradient(z, x)
+    inner = slice(2, -2)
+    assert np.max(np.abs(ry[inner] + slope[inner])) < 0.15 * np.max(np.abs(ry))
+    _, rot = station_motions(st, station_points(jsb, geo), ms.phi)
+    cfg = load_aircraft_dir(AIRCRAFT)
+    model = load_model(cfg.models[0][1])
+    gyro = next(s for s in cfg.sensors if s.name == "fwd_pitch_gyro")
+    labels = [model.mode_labels[i] for i in model.elastic_indices]
+    d_names = [f"{lab}_rate" for lab in labels]
+    ((_, row),) = sensor_rows([gyro], model, d_names, labels)
+    i = model.station_names.index(gyro.station)
+    k = labels.index("e04_sym_fuselage_vertical_1")
+    assert row[k] == pytest.approx(model.station_rotations[i, 1, model.elastic_indices[k]])
+    assert units.PAPER_TO_JSBSIM[1, 1] == 1.0
+    assert abs(rot[i, 1, j]) == pytest.approx(abs(model.station_rotations[i, 1, j]), rel=1e-4)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+
+    cfg = load_aircraft_dir(AIRCRAFT)
+    out = {}
+    for rigid in (True, False):
+        sim = FlexibleSimulation(cfg, rigid=rigid)
+        sim.trim(altitude_ft=20000, kcas=280)
+        sim.set_inputs(
+            [
+                InputSignal("elevator", "doublet", 1.0, 0.2, 0.5),
+                InputSignal("rudder", "doublet", 1.0, 0.2, 0.5),
+            ]
+        )
+        f = sim.link.fdm
+        rows = []
+        while sim.time_s < 1.5:
+            sim.step()
+            rows.append(
+                [
+                    f["aeroelastic/sensors/fwd_pitch_gyro"],
+                    f["velocities/q-rad_sec"],
+                    f["aeroelastic/sensors/fwd_pitch_gyro-elastic"],
+                    f["aeroelastic/sensors/yaw_gyro"],
+                    f["velocities/r-rad_sec"],
+                    f["aeroelastic/sensors/yaw_gyro-elastic"],
+                ]
+            )
+        out[rigid] = np.array(rows)
+        sim.close()
+    return out
+
+
+def test_rigid_sensors_equal_jsbsim_rates(runs):
+    r = runs[True]
+    assert np.max(np.abs(r[:, 0] - r[:, 1])) < 1e-9
+    assert np.max(np.abs(r[:, 3] - r[:, 4])) < 1e-9
+    assert np.max(np.abs(r[:, 1])) > 1e-3
+
+
+def test_flexible_sensor_is_rigid_plus_elastic_part(runs):
+    r = runs[False]
+    # the elastic part written after frame k is what JSBSim's FCS reads in frame k + 1
+    assert np.max(np.abs(r[1:, 0] - r[1:, 1] - r[:-1, 2])) < 1e-12
+    assert np.max(np.abs(r[1:, 3] - r[1:, 4] - r[:-1, 5])) < 1e-12
+    assert np.max(np.abs(r[:, 2])) > 0.05 * np.max(np.abs(r[:, 1]))
+
+
+def test_fcs_linear_model_matches_jsbsim_response():
+    """The FCS's linear model (fcs_linear) in Tustin form at the frame dt against JSBSim's own
+    run of the notched pitch SAS, opened at its break: injection -> elevator and sensor -> the
+    return."""
+    control = pytest.importorskip("control")
+    import xml.etree.ElementTree as ET
+
+    from aeroelastic_jsbsim.ase.fcs_linear import components, path_system
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.jsbsim_io.fcs_patch import SENSOR_SYSTEM
+
+    cfg = load_aircraft_dir(AIRCRAFT)
+    loop = "pitch_sas_notch"
+    sim = FlexibleSimulation(cfg, loops=[loop], open_loops=[loop])
+    try:
+        sim.trim(altitude_ft=20000, kcas=280)
+        f = sim.link.fdm
+        comps = components(ET.parse(sim.aircraft.xml_path).getroot(), lambda p: f[p], [SENSOR_SYSTEM])
+        inject = f"aeroelastic/loops/{loop}/inject"
+        fw = path_system(comps, [inject], ["fcs/elevator-pos-rad"])
+        bk = path_system(comps, ["aeroelastic/sensors/fwd_pitch_gyro"], [sim.loop_returns[loop]])
+        rng = np.random.default_rng(3)
+        n = 240
+        u = 0.02 * rng.standard_normal(n)
+        e0 = f["fcs/elevator-pos-rad"]
+        rec = []
+        for k in range(n):
+            f[inject] = u[k]
+            sim.step()
+            ret = f[sim.loop_returns[loop]]
+            rec.append([f["fcs/elevator-pos-rad"] - e0, f["aeroelastic/sensors/fwd_pitch_gyro"], ret])
+        rec = np.array(rec)
+    finally:
+        sim.close()
+    dt = units.SEC_PER_FRAME_120HZ
+    y_fw = control.forced_response(control.sample_system(fw, dt, "bilinear"), U=u).outputs
+    y_bk = control.forced_response(control.sample_system(bk, dt, "bilinear"), U=rec[:, 1]).outputs
+    assert np.max(np.abs(y_fw - rec[:, 0])) < 1e-9 * max(1.0, np.max(np.abs(rec[:, 0]))) + 1e-12
+    assert np.max(np.abs(y_bk - rec[:, 2])) < 1e-9 * np.max(np.abs(rec[:, 2])) + 1e-12
