@@ -160,3 +160,50 @@ def test_fcs_linear_model_matches_jsbsim_response():
     y_bk = control.forced_response(control.sample_system(bk, dt, "bilinear"), U=rec[:, 1]).outputs
     assert np.max(np.abs(y_fw - rec[:, 0])) < 1e-9 * max(1.0, np.max(np.abs(rec[:, 0]))) + 1e-12
     assert np.max(np.abs(y_bk - rec[:, 2])) < 1e-9 * np.max(np.abs(rec[:, 2])) + 1e-12
+
+
+def test_ase_cli_pitch_sas(capsys, tmp_path):
+    """The broken pitch SAS: the frequency-response gain margin (python-control on frd) and the
+    root-locus critical factor (eigenvalues) agree; a symmetric loop is limited by a symmetric
+    mode; the rigid loop has more margin; the SAS damps the short period."""
+    pytest.importorskip("control")
+    import json
+
+    from cli_helpers import run_cli
+
+    png = tmp_path / "pitch.png"
+    rc, out, err = run_cli(
+        ["ase", AIRCRAFT, "--loop", "pitch_sas", "--kcas", "280", "--json", "--plot", png], capsys
+    )
+    assert rc == 0, err
+    res = json.loads(out)
+    for key in (
+        "gain_margin_db",
+        "phase_margin_deg",
+        "critical_gain_factor",
+        "critical_frequency_hz",
+        "critical_mode",
+    ):
+        assert key in res and key in res["rigid"]
+    assert res["frequency_response_gain_margin_db"] == pytest.approx(
+        20 * np.log10(res["critical_gain_factor"]), abs=1e-3
+    )
+    assert "_sym_" in res["critical_mode"]
+    assert res["rigid"]["critical_gain_factor"] > res["critical_gain_factor"]
+    assert res["short_period_damping_ratio"] > res["short_period_damping_ratio_open"]
+    assert png.stat().st_size > 10000
+
+
+def test_ase_cli_refuses_unknown_loop(capsys):
+    from cli_helpers import one_line_error, run_cli
+
+    rc, _, err = run_cli(["ase", AIRCRAFT, "--loop", "nope"], capsys)
+    one_line_error(rc, err, "nope")
+
+
+def test_loop_gain_parsed_and_refused():
+    from aeroelastic_jsbsim.campaigns.maneuvers import parse_loop_gains
+
+    assert parse_loop_gains(["pitch_sas=1.1"]) == {"pitch_sas": 1.1}
+    with pytest.raises(ValueError, match="NAME=FACTOR"):
+        parse_loop_gains(["pitch_sas"])

@@ -101,8 +101,10 @@ class LoopSpec:
     time (None: a loop of the stock aircraft); ``sum_into``: the aircraft's FCS component
     (its name) that takes ``output`` (the system's output property) as one more ``<input>``;
     ``break_component`` / ``break_input``: the loop is broken, and its gain factor applied, at
-    that ``<input>`` of that component (default its only input); ``engaged``: loaded without
-    being asked for (systems only). docs/ase.md.
+    that ``<input>`` of that component (default its only input); ``reroute``: JSBSim property ->
+    sensor name, the FCS inputs reading the property read the sensor while the loop is engaged;
+    ``engaged``: patched in without being asked for (``maneuver --loop``, ``ase --loop``).
+    docs/ase.md.
     """
 
     name: str
@@ -111,7 +113,8 @@ class LoopSpec:
     system: Path | None = None
     sum_into: str | None = None
     output: str | None = None
-    engaged: bool = True
+    reroute: dict[str, str] = field(default_factory=dict)
+    engaged: bool = False
 
 
 TO_FILL = "TO FILL"
@@ -218,6 +221,11 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         raise AircraftConfigError(f"{tomls[0]}: units must be 'US' or 'SI', not {model_units!r}")
     sensors = _sensors(tomls[0], cfg.get("sensors", []), stations)
     loops = _loops(tomls[0], d, cfg.get("loops", {}))
+    names = {s.name for s in sensors}
+    for lp in loops.values():
+        bad = [v for v in lp.reroute.values() if v not in names]
+        if bad:
+            raise AircraftConfigError(f"{tomls[0]}: loops.{lp.name}.reroute names no sensor {bad[0]!r}")
     return AircraftConfig(
         folder=d.resolve(),
         name=str(cfg.get("name", d.name)),
@@ -280,7 +288,7 @@ def _loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
     if not isinstance(raw, dict):
         raise AircraftConfigError(f"{path}: loops must be a table of tables ([loops.<name>])")
     out = {}
-    keys = {"system", "sum_into", "output", "break_component", "break_input", "engaged"}
+    keys = {"system", "sum_into", "output", "break_component", "break_input", "engaged", "reroute"}
     for name, t in raw.items():
         where = f"{path}: loops.{name}"
         if not isinstance(t, dict):
@@ -304,7 +312,8 @@ def _loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
             system=system,
             sum_into=t.get("sum_into"),
             output=t.get("output"),
-            engaged=bool(t.get("engaged", system is None)),
+            reroute={str(k): str(v) for k, v in dict(t.get("reroute", {})).items()},
+            engaged=bool(t.get("engaged", False)),
         )
     return out
 

@@ -495,6 +495,17 @@ def analyse_loop(
         m["critical_frequency_hz"] = None if z is None else float(abs(z.imag) / 2 / np.pi)
         m["critical_mode"] = None if z is None else _mode_of(plant, z)
         m["nominal_stable"] = not _unstable(lss, 1.0)[0]
+        # the gain margin is the critical factor's (negative when the nominal loop is unstable):
+        # the frequency-response crossings alone miss the side the instability comes from when
+        # the loop is improper (a static forward path); docs/ase.md
+        m["frequency_response_gain_margin_db"] = m["gain_margin_db"]
+        m["gain_margin_db"] = (
+            float(20 * np.log10(kc)) if 0 < kc < np.inf else (float("inf") if kc else -np.inf)
+        )
+        if z is not None:
+            need = _band(m["critical_frequency_hz"], first_el)["gain_margin_db"]
+            m["meets_criteria"] = bool(m["meets_criteria"] and m["gain_margin_db"] >= need)
+        m["meets_criteria"] = bool(m["meets_criteria"] and m["nominal_stable"])
         sp = short_period(plant, lss, 1.0)
         sp0 = short_period(plant, lss, 1e-6)
         m["short_period_damping_ratio"] = None if sp is None else float(-sp.real / abs(sp))

@@ -835,8 +835,8 @@ class FlexibleSimulation:
 
 def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
     """The sensors and the loops a simulation patches into JSBSim (docs/ase.md): every sensor of
-    the TOML; every loop of the stock aircraft, those with a system file when engaged or named in
-    ``loops``. Refuses a rate gyro on a model without ``station_rotations``.
+    the TOML; the loops engaged in the TOML or named in ``loops``, ``loop_gains`` or
+    ``open_loops``. Refuses a rate gyro on a model without ``station_rotations``.
     """
     src = config.models[0][1].name
     for s in config.sensors:
@@ -851,7 +851,8 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
         if name not in config.loops:
             known = ", ".join(config.loops) or "none"
             raise AircraftConfigError(f"no loop {name!r} in the aircraft TOML (loops: {known})")
-    chosen = [lp for lp in config.loops.values() if lp.system is None or lp.engaged or lp.name in loops]
+    asked = {*loops, *(loop_gains or {}), *open_loops}
+    chosen = [lp for lp in config.loops.values() if lp.engaged or lp.name in asked]
     return tuple(config.sensors), tuple(chosen)
 
 

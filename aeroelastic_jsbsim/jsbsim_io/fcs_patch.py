@@ -333,7 +333,8 @@ def patch_fcs(
     stations_in : mapping, optional
         Station positions (inches) for accelerometers.
     loops : sequence of LoopSpec-like
-        The loops to add (:func:`add_loop`).
+        The loops to add (:func:`add_loop`); each one's ``reroute`` (property -> sensor name)
+        re-routes the FCS inputs reading the property to the sensor.
     gain_factors : mapping, optional
         Loop name -> gain factor (default 1).
     open_loops : iterable of str
@@ -368,7 +369,15 @@ def patch_fcs(
                 notes.append(f"{n} FCS input(s) {old} -> {s.prop}")
     after = sens_el
     returns = {}
+    by_name = {s.name: s for s in sensors}
     for loop in loops:
+        for old, sname in getattr(loop, "reroute", {}).items():
+            n = reroute_inputs(root, old, by_name[sname].prop, skip=[sens_el])
+            if n == 0:
+                raise JSBSimLinkError(
+                    f"loop {loop.name!r} reroutes {old!r}, but no flight control <input> reads it"
+                )
+            notes.append(f"loop {loop.name}: {n} FCS input(s) {old} -> {by_name[sname].prop}")
         el, returns[loop.name] = add_loop(
             root, loop, gain_factors.get(loop.name, 1.0), loop.name in open_loops, after
         )
