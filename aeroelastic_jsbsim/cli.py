@@ -726,8 +726,19 @@ def cmd_linearize(args) -> int:
         aero=args.aero,
         n_lags=args.lags,
     )
+    if args.output:
+        from aeroelastic_jsbsim.method.statespace import ROM_SUFFIXES
+        from aeroelastic_jsbsim.outputs import check_output_path
+
+        if not str(args.output).endswith(ROM_SUFFIXES):
+            raise UsageError(f"-o/--output {args.output}: give a .npz or .mat file")
+        check_output_path(args.output, "-o/--output")
     try:
         sim.trim(**_trim_kw(args))
+        if args.output:
+            from aeroelastic_jsbsim.ase.linear_model import coupled_linear_model
+
+            coupled_linear_model(sim).save(args.output)
         out = linearize_coupled(sim).to_json()
         out["integration_fidelity"] = integration_fidelity(sim).to_json()
         out["warnings"] = list(sim.warnings)
@@ -1257,6 +1268,13 @@ def build_parser() -> argparse.ArgumentParser:
     li = sub.add_parser("linearize", help="coupled trim-point linearization against the ROM")
     _add_trim_args(li)
     li.add_argument("--json", action="store_true")
+    li.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="LIN.npz|LIN.mat",
+        help="write the coupled linear model (rigid body, elastic states, sensors; docs/ase.md)",
+    )
     _add_aero_args(li)
     li.set_defaults(func=cmd_linearize)
 

@@ -207,3 +207,42 @@ def test_loop_gain_parsed_and_refused():
     assert parse_loop_gains(["pitch_sas=1.1"]) == {"pitch_sas": 1.1}
     with pytest.raises(ValueError, match="NAME=FACTOR"):
         parse_loop_gains(["pitch_sas"])
+
+
+def test_exported_coupled_model(tmp_path, capsys):
+    """linearize -o: the exported model's eigenvalues are the coupled linearization's roots, and
+    its frequency response at the forward gyro is the ase plant's (two evaluations: the ROM's
+    frequency_response with the input-derivative columns, the ase plant's own solve)."""
+    pytest.importorskip("control")
+    from cli_helpers import run_cli
+
+    from aeroelastic_jsbsim.ase.linear_model import coupled_linear_model
+    from aeroelastic_jsbsim.ase.loop import coupled_plant
+    from aeroelastic_jsbsim.coupling.checks import linearize_coupled
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+    from aeroelastic_jsbsim.method.statespace import load_rom
+
+    out = tmp_path / "lin.npz"
+    rc, _, err = run_cli(["linearize", AIRCRAFT, "--kcas", "280", "--json", "-o", out], capsys)
+    assert rc == 0, err
+    lin = load_rom(out)
+    assert "sensor_fwd_pitch_gyro" in lin.output_names and "elevator_rate" in lin.input_names
+    cfg = load_aircraft_dir(AIRCRAFT)
+    sim = FlexibleSimulation(cfg)
+    try:
+        sim.trim(altitude_ft=20000, kcas=280)
+        model = coupled_linear_model(sim)
+        roots = linearize_coupled(sim).coupled_roots
+        gyro = next(s for s in sim.sensors if s.name == "fwd_pitch_gyro")
+        plant = coupled_plant(sim, "fcs/elevator-pos-rad", gyro, rigid=False)
+    finally:
+        sim.close()
+    lam = np.linalg.eigvals(lin.A)
+    dist = max(np.min(np.abs(lam - z)) / max(abs(z), 1e-3) for z in roots)
+    assert dist < 1e-8
+    w = 2 * np.pi * np.array([0.1, 1.0, 5.3, 12.0])
+    h_rom = model.frequency_response("elevator", w, outputs=["sensor_fwd_pitch_gyro"]).reshape(-1)
+    h_ase = plant.response(1j * w)
+    assert np.max(np.abs(h_rom - h_ase) / np.abs(h_ase)) < 1e-8
+    h_file = lin.frequency_response("elevator", w, outputs=["sensor_fwd_pitch_gyro"]).reshape(-1)
+    assert np.max(np.abs(h_file - h_ase) / np.abs(h_ase)) < 1e-6  # another trim of the same point

@@ -213,7 +213,8 @@ def linearize_coupled(sim: FlexibleSimulation, min_elastic_hz: float = 1.0) -> L
     r = np.asarray(inc.r_idx)
     a_c = np.array(inc.dGA, float)
     a_c[np.ix_(r, r)] += a_r
-    rom_roots = np.linalg.eigvals(sim.rom.A)
+    # the increments' own matrix (an RFA's, docs/method.md §13), not the ROM's A
+    rom_roots = np.linalg.eigvals(inc.A if inc.A is not None else sim.rom.A)
     cpl_roots = np.linalg.eigvals(a_c)
     w_min = 2 * np.pi * min_elastic_hz
     el = sorted((z for z in rom_roots if z.imag > w_min), key=lambda z: z.imag)
