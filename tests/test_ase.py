@@ -246,3 +246,50 @@ def test_exported_coupled_model(tmp_path, capsys):
     assert np.max(np.abs(h_rom - h_ase) / np.abs(h_ase)) < 1e-8
     h_file = lin.frequency_response("elevator", w, outputs=["sensor_fwd_pitch_gyro"]).reshape(-1)
     assert np.max(np.abs(h_file - h_ase) / np.abs(h_ase)) < 1e-6  # another trim of the same point
+
+
+def test_accelerometer_sensor_against_the_station_acceleration():
+    """An accelerometer at the pilot station (z axis) against the package's own station
+    specific force (F/m + w_dot x r + w x (w x r) from JSBSim's forces, plus the ROM's elastic
+    part): JSBSim's <accelerometer> reads the previous frame's accelerations, so sensor[k]
+    matches station[k-1]."""
+    import dataclasses
+
+    from aeroelastic_jsbsim.aircraft.config import SensorSpec
+    from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+
+    cfg = load_aircraft_dir(AIRCRAFT)
+    acc = SensorSpec("pilot_acc", "accelerometer", "pilot", "z")
+    cfg = dataclasses.replace(cfg, sensors=(*cfg.sensors, acc))
+    ist = list(cfg.stations_in).index("pilot")
+    for rigid, tol in ((True, 2e-3), (False, 0.02)):
+        sim = FlexibleSimulation(cfg, rigid=rigid, evaluate_every=1)
+        try:
+            sim.trim(altitude_ft=20000, kcas=280)
+            sim.set_inputs([InputSignal("elevator", "doublet", 1.0, 0.2, 0.5)])
+            f = sim.link.fdm
+            rows = []
+            while sim.time_s < 1.5:
+                sim.step()
+                rows.append(
+                    [f[acc.prop], f[f"{acc.prop}-rigid"], f[f"{acc.prop}-elastic"], sim.station_accel[ist, 2]]
+                )
+        finally:
+            sim.close()
+        r = np.array(rows)
+        pert = np.max(np.abs(r[:, 3] - r[0, 3]))
+        assert np.max(np.abs(r[1:, 0] - r[:-1, 3])) < tol * pert, rigid
+        assert np.max(np.abs(r[1:, 0] - r[1:, 1] - r[:-1, 2])) < 1e-12
+
+
+def test_maneuver_loop_gain(tmp_path, capsys):
+    from cli_helpers import one_line_error, run_cli
+
+    out = tmp_path / "m.csv"
+    args = ["maneuver", AIRCRAFT, "--kcas", "280", "--duration-s", "1", "-o", out]
+    rc, _, err = run_cli([*args, "--loop-gain", "pitch_sas=1.1"], capsys)
+    assert rc == 0, err
+    assert out.stat().st_size > 0
+    rc, _, err = run_cli([*args, "--loop-gain", "nope=1.1"], capsys)
+    one_line_error(rc, err, "nope")

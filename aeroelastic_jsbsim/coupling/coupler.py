@@ -551,11 +551,10 @@ class Coupler:
             elif kind == "eps_dd":
                 if accel_rows is None or accel_cols_b is None:
                     raise ValueError("an accelerometer sensor row needs accel_rows and accel_cols_b")
-                if self.predict:
-                    z_n, s3 = z_hat, np.vstack([s_hat, sd_hat, sdd_hat])
-                else:
-                    z_n, s3 = z, np.vstack([s, sd, sdd])
-                sens.append(row @ (accel_rows[0] @ z_n + accel_rows[1] @ x_next + accel_cols_b @ s3))
+                # at t_k, not predicted: JSBSim's <accelerometer> (the rigid part) reads the
+                # accelerations of the previous frame (FGAccelerations runs after the FCS)
+                s3 = np.vstack([s, sd, sdd])
+                sens.append(row @ (accel_rows[0] @ z + accel_rows[1] @ x_d + accel_cols_b @ s3))
             else:
                 raise ValueError(f"sensor row kind must be 'x_d' or 'eps_dd', not {kind!r}")
         self.n_sensors = len(sens)
