@@ -244,7 +244,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
 
 
 def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
-    """The ``[[sensors]]`` array of tables, checked (docs/ase.md)."""
+    """The ``[[sensors]]`` array of tables, checked (docs/ase.md); their stations are checked
+    against ``[stations]`` and the model by the simulation that uses them."""
     if not isinstance(raw, list):
         raise AircraftConfigError(f"{path}: sensors must be an array of tables ([[sensors]])")
     out, seen = [], set()
@@ -266,8 +267,6 @@ def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
             raise AircraftConfigError(
                 f"{where}: kind must be one of {', '.join(SENSOR_KINDS)}, not {t['kind']!r}"
             )
-        if t["station"] not in stations:
-            raise AircraftConfigError(f"{where}: station {t['station']!r} is not in [stations]")
         if t["axis"] not in ("x", "y", "z", "-x", "-y", "-z"):
             raise AircraftConfigError(f"{where}: axis must be x, y or z (JSBSim body axes, '-' to reverse)")
         rep = t.get("replaces", ())
@@ -300,9 +299,7 @@ def _loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
             raise AircraftConfigError(f"{where}: break_component (an FCS component name) is required")
         system = None
         if "system" in t:
-            system = folder / str(t["system"])
-            if not system.is_file():
-                raise AircraftConfigError(f"{where}: system file {system.name} not found in {folder}")
+            system = folder / str(t["system"])  # checked when the loop is engaged
             if not (isinstance(t.get("sum_into"), str) and isinstance(t.get("output"), str)):
                 raise AircraftConfigError(f"{where}: a loop with a system needs sum_into and output")
         out[name] = LoopSpec(

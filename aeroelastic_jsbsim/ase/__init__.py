@@ -2,7 +2,7 @@
 
 ``fcs_linear`` (the FCS's linear model from its own XML), ``loop`` (the broken loop at a trim
 point: frequency response, margins against MIL-F-9490D, critical gain, roots against gain),
-docs/ase.md.
+``linear_model`` (the coupled linear model exported for control design), docs/ase.md.
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public
@@ -13,6 +13,7 @@ _PUBLIC = {
     "FCSLinearError": ".fcs_linear",
     "analyse_loop": ".loop",
     "LoopAnalysis": ".loop",
+    "coupled_linear_model": ".linear_model",
 }
 __all__ = sorted(_PUBLIC)
 

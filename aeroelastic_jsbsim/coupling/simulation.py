@@ -840,6 +840,10 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
     """
     src = config.models[0][1].name
     for s in config.sensors:
+        if s.station not in config.stations_in:
+            raise AircraftConfigError(
+                f"sensor {s.name!r}: station {s.station!r} is not in the TOML's [stations]"
+            )
         if s.station not in model.station_names:
             raise AircraftConfigError(f"sensor {s.name!r}: station {s.station!r} is not in the model {src}")
         if s.kind == "rate_gyro" and model.station_rotations is None:
@@ -853,6 +857,9 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
             raise AircraftConfigError(f"no loop {name!r} in the aircraft TOML (loops: {known})")
     asked = {*loops, *(loop_gains or {}), *open_loops}
     chosen = [lp for lp in config.loops.values() if lp.engaged or lp.name in asked]
+    for lp in chosen:
+        if lp.system is not None and not lp.system.is_file():
+            raise AircraftConfigError(f"loop {lp.name!r}: system file {lp.system} not found")
     return tuple(config.sensors), tuple(chosen)
 
 
