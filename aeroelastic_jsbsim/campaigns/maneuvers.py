@@ -568,7 +568,7 @@ CASE_KEYS: dict[str, CaseKey] = {
 their limits; ``name``, ``input`` (a list of input specs) and ``aero`` (one of
 :data:`aircraft.AERO_METHODS`) are the other batch keys."""
 
-BATCH_KEYS = ("name", "input", "aero", *CASE_KEYS)
+BATCH_KEYS = ("name", "input", "aero", "loop", "loop_gain", *CASE_KEYS)
 
 
 def option_type(key: str) -> Callable[[str], float]:
