@@ -293,3 +293,93 @@ def test_maneuver_loop_gain(tmp_path, capsys):
     assert out.stat().st_size > 0
     rc, _, err = run_cli([*args, "--loop-gain", "nope=1.1"], capsys)
     one_line_error(rc, err, "nope")
+
+
+@pytest.fixture(scope="module")
+def pitch_sas_analysis():
+    pytest.importorskip("control")
+    from aeroelastic_jsbsim.ase.loop import analyse_loop
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+
+    sim = FlexibleSimulation(load_aircraft_dir(AIRCRAFT), loops=["pitch_sas"], open_loops=["pitch_sas"])
+    try:
+        sim.trim(altitude_ft=20000, kcas=280)
+        return analyse_loop(sim, "pitch_sas")
+    finally:
+        sim.close()
+
+
+def _pitch_sas_sim(factor=1.0, open_loop=False):
+    from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+
+    sim = FlexibleSimulation(
+        load_aircraft_dir(AIRCRAFT),
+        loops=["pitch_sas"],
+        open_loops=["pitch_sas"] if open_loop else [],
+        loop_gains={"pitch_sas": factor},
+    )
+    sim.trim(altitude_ft=20000, kcas=280)
+    return sim
+
+
+def test_broken_loop_matches_a_sine_dwell_in_the_coupled_run(pitch_sas_analysis):
+    """JSBSim's coupled run, the loop opened at its break, a sine at the critical frequency
+    injected there: -returned/injected within 1 dB and 5 deg of ase's L(jw)."""
+    res = pitch_sas_analysis
+    f_hz = res.margins["flexible"]["critical_frequency_hz"]
+    w = 2 * np.pi * f_hz
+    sim = _pitch_sas_sim(open_loop=True)
+    try:
+        f = sim.link.fdm
+        inj, ret = "aeroelastic/loops/pitch_sas/inject", sim.loop_returns["pitch_sas"]
+        dt, t0, r0 = sim.link.dt_s, sim.time_s, f[ret]
+        t, u, y = [], [], []
+        while sim.time_s - t0 < 8.0:
+            tk = sim.time_s + dt - t0
+            f[inj] = 1e-3 * np.sin(w * tk)
+            sim.step()
+            t.append(tk)
+            u.append(f[inj])
+            y.append(f[ret] - r0)
+    finally:
+        sim.close()
+    t, u, y = map(np.array, (t, u, y))
+    m = t > 4.0
+    basis = np.column_stack([np.sin(w * t[m]), np.cos(w * t[m]), np.ones(m.sum()), t[m]])
+    cy, cu = (np.linalg.lstsq(basis, v[m], rcond=None)[0] for v in (y, u))
+    measured = -complex(cy[0], cy[1]) / complex(cu[0], cu[1])
+    L = res.response["flexible"]
+    linear = np.interp(w, res.omega, L.real) + 1j * np.interp(w, res.omega, L.imag)
+    assert abs(20 * np.log10(abs(measured / linear))) < 1.0
+    assert abs(np.degrees(np.angle(measured / linear))) < 5.0
+
+
+def test_critical_gain_found_in_the_coupled_run(pitch_sas_analysis):
+    """The loop closed in JSBSim at 0.9 and 1.1 times ase's critical factor: after a pulse the
+    oscillation at the critical frequency (band-passed +-25 %, log of its Hilbert envelope
+    fitted from 2 s) decays at 0.9 and grows at 1.1."""
+    import scipy.signal
+
+    from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+
+    res = pitch_sas_analysis
+    kc = res.margins["flexible"]["critical_gain_factor"]
+    fc = res.margins["flexible"]["critical_frequency_hz"]
+    slopes = []
+    for factor in (0.9 * kc, 1.1 * kc):
+        sim = _pitch_sas_sim(factor)
+        try:
+            sim.set_inputs([InputSignal("elevator", "pulse", 0.2, 0.5, duration_s=0.1, ramp_s=0.02)])
+            x = []
+            while sim.time_s < 8.0:
+                sim.step()
+                x.append(sim.link.fdm["aeroelastic/sensors/fwd_pitch_gyro"])
+            dt = sim.link.dt_s
+        finally:
+            sim.close()
+        sos = scipy.signal.butter(4, [0.75 * fc, 1.25 * fc], btype="band", fs=1 / dt, output="sos")
+        env = np.abs(scipy.signal.hilbert(scipy.signal.sosfiltfilt(sos, np.array(x))))
+        tt = dt * np.arange(1, env.size + 1)
+        m = (tt > 2.0) & (tt < tt[-1] - 0.5)
+        slopes.append(np.polyfit(tt[m], np.log(env[m]), 1)[0])
+    assert slopes[0] < -0.05 and slopes[1] > 0.05, slopes
