@@ -383,3 +383,24 @@ def test_critical_gain_found_in_the_coupled_run(pitch_sas_analysis):
         m = (tt > 2.0) & (tt < tt[-1] - 0.5)
         slopes.append(np.polyfit(tt[m], np.log(env[m]), 1)[0])
     assert slopes[0] < -0.05 and slopes[1] > 0.05, slopes
+
+
+def test_generator_carries_sensors_and_loops(tmp_path):
+    """The spec's [[sensors]] and [loops] are checked and written into the aircraft TOML as the
+    aircraft loader reads them (the committed flex737.toml holds the same)."""
+    from pathlib import Path
+
+    from aeroelastic_jsbsim.aircraft.generator.build import _ase_lines
+    from aeroelastic_jsbsim.aircraft.generator.spec import SpecError, load_spec
+
+    spec = load_spec(f"{AIRCRAFT}/spec.toml")
+    assert "\n".join(_ase_lines(spec)) in Path(f"{AIRCRAFT}/flex737.toml").read_text()
+    cfg = load_aircraft_dir(AIRCRAFT)
+    assert [s.name for s in cfg.sensors] == [t["name"] for t in spec.sensors]
+    assert cfg.loops["yaw_damper"].reroute == {"velocities/r-aero-rad_sec": "yaw_gyro"}
+    bad = tmp_path / "spec.toml"
+    bad.write_text(
+        Path(f"{AIRCRAFT}/spec.toml").read_text().replace('station = "pilot"', 'station = "nowhere"', 1)
+    )
+    with pytest.raises(SpecError, match="nowhere"):
+        load_spec(bad)

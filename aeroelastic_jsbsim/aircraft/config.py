@@ -219,8 +219,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         raise AircraftConfigError(f"{tomls[0]}: [outputs] stations {unknown} are not in [stations]")
     if model_units.upper() not in ("US", "SI"):
         raise AircraftConfigError(f"{tomls[0]}: units must be 'US' or 'SI', not {model_units!r}")
-    sensors = _sensors(tomls[0], cfg.get("sensors", []), stations)
-    loops = _loops(tomls[0], d, cfg.get("loops", {}))
+    sensors = parse_sensors(tomls[0], cfg.get("sensors", []), None)
+    loops = parse_loops(tomls[0], d, cfg.get("loops", {}))
     names = {s.name for s in sensors}
     for lp in loops.values():
         bad = [v for v in lp.reroute.values() if v not in names]
@@ -243,9 +243,28 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     )
 
 
-def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
-    """The ``[[sensors]]`` array of tables, checked (docs/ase.md); their stations are checked
-    against ``[stations]`` and the model by the simulation that uses them."""
+def parse_sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
+    """The ``[[sensors]]`` array of tables, checked (docs/ase.md).
+
+    Parameters
+    ----------
+    path : Path
+        The TOML file (for messages).
+    raw : list
+        The parsed array of tables.
+    stations : collection of str or None
+        Station names a sensor's station must be among (the generator's); None: checked later,
+        against ``[stations]`` and the model, by the simulation that uses the sensor.
+
+    Returns
+    -------
+    tuple of SensorSpec
+
+    Raises
+    ------
+    AircraftConfigError
+        Naming the file, the entry and the key.
+    """
     if not isinstance(raw, list):
         raise AircraftConfigError(f"{path}: sensors must be an array of tables ([[sensors]])")
     out, seen = [], set()
@@ -267,6 +286,10 @@ def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
             raise AircraftConfigError(
                 f"{where}: kind must be one of {', '.join(SENSOR_KINDS)}, not {t['kind']!r}"
             )
+        if stations is not None and t["station"] not in stations:
+            raise AircraftConfigError(
+                f"{where}: station {t['station']!r} is not one of {', '.join(stations)}"
+            )
         if t["axis"] not in ("x", "y", "z", "-x", "-y", "-z"):
             raise AircraftConfigError(f"{where}: axis must be x, y or z (JSBSim body axes, '-' to reverse)")
         rep = t.get("replaces", ())
@@ -282,8 +305,27 @@ def _sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
     return tuple(out)
 
 
-def _loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
-    """The ``[loops.<name>]`` tables, checked (docs/ase.md)."""
+def parse_loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
+    """The ``[loops.<name>]`` tables, checked (docs/ase.md).
+
+    Parameters
+    ----------
+    path : Path
+        The TOML file (for messages).
+    folder : Path
+        The aircraft folder (a loop's system file is relative to it).
+    raw : dict
+        The parsed table of tables.
+
+    Returns
+    -------
+    dict of str to LoopSpec
+
+    Raises
+    ------
+    AircraftConfigError
+        Naming the file, the loop and the key.
+    """
     if not isinstance(raw, dict):
         raise AircraftConfigError(f"{path}: loops must be a table of tables ([loops.<name>])")
     out = {}

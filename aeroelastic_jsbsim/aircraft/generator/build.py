@@ -96,6 +96,31 @@ def _toml_string(s: str) -> str:
     return '"' + str(s).replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+def _toml_value(v) -> str:
+    """A TOML value: string, bool, number, list or (inline) table."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{_toml_string(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"no TOML form for {v!r}")
+
+
+def _ase_lines(spec: AircraftSpec) -> list[str]:
+    """The spec's ``[[sensors]]`` and ``[loops.<name>]`` tables for the aircraft TOML."""
+    lines = []
+    for t in spec.sensors:
+        lines += ["[[sensors]]", *(f"{k} = {_toml_value(v)}" for k, v in t.items()), ""]
+    for name, t in spec.loops:
+        lines += [f"[loops.{name}]", *(f"{k} = {_toml_value(v)}" for k, v in t.items()), ""]
+    return lines
+
+
 def _vec(v, nd=4) -> str:
     return "[" + ", ".join(f"{x:.{nd}f}" for x in v) + "]"
 
@@ -191,6 +216,7 @@ def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, s
         "elastic_frequency_hz = " + _vec(ms.frequency_hz, 3),
         "",
     ]
+    lines += _ase_lines(spec)
     return "\n".join(lines)
 
 

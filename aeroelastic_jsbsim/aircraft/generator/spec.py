@@ -197,6 +197,8 @@ class AircraftSpec:
     gust_zones: tuple[GustZoneSpec, ...] = ()
     monitors: tuple[MonitorSpec, ...] = ()
     certification: dict | None = None  # [certification]: mtow_lb, mlw_lb, mzfw_lb, zmo_ft, source
+    sensors: tuple = ()  # [[sensors]] tables, copied into the aircraft TOML (docs/ase.md)
+    loops: tuple = ()  # [loops.<name>] as (name, table), copied into the aircraft TOML
 
 
 def _fail(path: Path, key: str, what: str):
@@ -303,6 +305,8 @@ def load_spec(path: str | Path) -> AircraftSpec:
         "gust_zones",
         "monitors",
         "certification",
+        "sensors",
+        "loops",
     }
     unknown = sorted(set(raw) - known)
     if unknown:
@@ -485,7 +489,28 @@ def load_spec(path: str | Path) -> AircraftSpec:
         gust_zones=gust_zones,
         monitors=monitors,
         certification=cert,
+        **_ase_tables(path, raw),
     )
+
+
+def _ase_tables(path: Path, raw: dict) -> dict:
+    """The spec's ``[[sensors]]`` and ``[loops.<name>]``, kept for the aircraft TOML.
+
+    Checked as the aircraft TOML checks them (:mod:`aircraft.config`), against the generator's
+    stations.
+    """
+    from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, parse_loops, parse_sensors
+
+    sensors, loops = raw.get("sensors", []), raw.get("loops", {})
+    try:
+        parse_sensors(path, sensors, STATION_NAMES)
+        parse_loops(path, path.parent, loops)
+    except AircraftConfigError as exc:
+        raise SpecError(str(exc)) from None
+    return {
+        "sensors": tuple(dict(t) for t in sensors),
+        "loops": tuple((str(k), dict(v)) for k, v in loops.items()),
+    }
 
 
 def _strings(path: Path, key: str, v) -> tuple[str, ...]:
