@@ -243,8 +243,19 @@ class LoopAnalysis:
         -------
         dict
         """
+
+        def locus(kind):  # per gain factor the 6 least-stable closed-loop roots (Im >= 0), 1/s
+            factors, roots = self.roots_vs_gain[kind]
+            rows = []
+            for k, r in zip(factors, roots, strict=True):
+                r = r[r.imag >= 0]
+                r = r[np.argsort(-r.real)][:6]
+                rows.append({"factor": float(k), "roots": [[float(z.real), float(z.imag)] for z in r]})
+            return rows
+
         out = {"loop": self.loop, "trim": self.trim, **self.margins["flexible"]}
-        out["rigid"] = self.margins["rigid"]
+        out["roots_vs_gain"] = locus("flexible")
+        out["rigid"] = {**self.margins["rigid"], "roots_vs_gain": locus("rigid")}
         out["criteria"] = {
             "source": "MIL-F-9490D 3.1.3.6 as quoted by secondary sources",
             "table": list(self.criteria),
