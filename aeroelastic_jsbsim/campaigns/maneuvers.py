@@ -79,6 +79,8 @@ class ManeuverCase:
     lags: int | None = None  # lag roots of an RFA model (None: its default)
     mach_policy: str = "interpolate"  # the p-transform's Mach table: 'interpolate' or 'nearest'
     static_correction: bool = True  # the p-transform's 0 Hz correction (False: the paper's pure form)
+    loops: tuple[str, ...] = ()  # FCS loops with a system file to engage (docs/ase.md)
+    loop_gains: dict[str, float] = field(default_factory=dict)  # loop -> factor on its nominal gain
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -177,6 +179,8 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         mach_policy=case.mach_policy,
         loads=case.loads,
         static_correction=case.static_correction,
+        loops=tuple(case.loops) + tuple(k for k in case.loop_gains if k not in case.loops),
+        loop_gains=case.loop_gains,
     )
     log = None
     try:
@@ -578,7 +582,7 @@ CASE_KEYS: dict[str, CaseKey] = {
 their limits; ``name``, ``input`` (a list of input specs) and ``aero`` (one of
 :data:`method.methods.AERO_METHODS`) are the other batch keys."""
 
-BATCH_KEYS = ("name", "input", "aero", *CASE_KEYS)
+BATCH_KEYS = ("name", "input", "aero", "loop", "loop_gain", *CASE_KEYS)
 
 
 def option_type(key: str) -> Callable[[str], float]:
@@ -609,6 +613,22 @@ def _parse_inputs(value) -> list[InputSignal]:
     return [parse_input(v) for v in value]
 
 
+def parse_loop_gains(items) -> dict[str, float]:
+    """``["NAME=FACTOR", ...]`` -> {NAME: FACTOR} (``maneuver --loop-gain``); ValueError naming
+    the bad item."""
+    out = {}
+    for it in items:
+        name, sep, val = str(it).partition("=")
+        try:
+            factor = float(val)
+        except ValueError:
+            factor = float("nan")
+        if not sep or not name or not np.isfinite(factor):
+            raise ValueError(f"loop gain {it!r}: expected NAME=FACTOR (e.g. pitch_sas=1.1)")
+        out[name] = factor
+    return out
+
+
 def case_from_values(
     values: dict, aircraft_dir: str, csv: str | None = None, output_dir: str | None = None
 ) -> ManeuverCase:
@@ -623,6 +643,12 @@ def case_from_values(
             if v is None:
                 continue
             kw["inputs"] = v if v and isinstance(v[0], InputSignal) else _parse_inputs(v)
+            continue
+        if key == "loop":
+            kw["loops"] = tuple(str(x) for x in ([v] if isinstance(v, str) else v))
+            continue
+        if key == "loop_gain":
+            kw["loop_gains"] = parse_loop_gains([v] if isinstance(v, str) else v)
             continue
         if key == "aero":
             if v not in AERO_METHODS:
