@@ -241,7 +241,7 @@ def _deck_with(tmp_path, name, old, new):
 @pytest.mark.parametrize(
     "name, old, new, message",
     [
-        ("aero_cards.inc", "AERO,0,1.,1.,1.", "AERO,0,1.,1.,1.,1", "AERO: SYMXZ (field 6) = 1"),
+        ("aero_cards.inc", "AERO,0,1.,1.,1.", "AERO,0,1.,1.,1.,0,1", "AERO: SYMXY (field 7) = 1"),
         ("rigid_modes.inc", "CELAS2,101,100000.,117,5", "$", "component 5 of the support grid 117 is free"),
         ("rigid_modes.inc", "SPC1,10,1246,117", "SPC1,10,1236,117", "CELAS2: spring on component 3"),
         ("rigid_modes.inc", "RBE2           1     117  123456", "RBE2           1     117     123",

@@ -48,6 +48,7 @@ __all__ = [
     "mkaero1_pairs",
     "flfact_values",
     "flutter_entries",
+    "skipped_notes",
     "RealEigenvalues",
     "read_f06_real_eigenvalues",
     "list_op2_tables",
@@ -536,10 +537,18 @@ def _logical_lines(path: Path, root: Path, depth: int = 0) -> list[tuple[str, in
     return out
 
 
+_FREE_FIELD = re.compile(r"^\s*[A-Za-z+*]?[A-Za-z0-9_+*.-]*\s*,")
+
+
 def _split_line(text: str, file: str, line: int) -> tuple[str, list[str], bool]:
-    """Split one physical bulk line: (first field, data fields, is large field)."""
+    """Split one physical bulk line: (first field, data fields, is large field).
+
+    Free-field when a comma follows the first field (``GRID,1,,0.``, ``+CONT,1.``,
+    ``,1.``); otherwise small- or large-field columns (a comma further on, as in a DEQATN
+    expression, is data).
+    """
     code = text.split("$", 1)[0].rstrip()
-    if "," in code:
+    if _FREE_FIELD.match(code):
         parts = [p.strip().upper() for p in code.split(",")]
         first = parts[0]
         large = first.endswith("*") or first.startswith("*")
@@ -644,6 +653,54 @@ def read_bulk(path: str | Path) -> BulkData:
             parts = [p.strip() for p in re.split(r"[,\s]+", text)]
             cards.append(BulkCard(name="PARAM", fields=tuple(parts[1:]), file=file, line=line))
     return BulkData(path=str(path), cards=tuple(cards), case_control=tuple(t for _, _, t in case))
+
+
+SKIPPED_KINDS = {
+    "design optimisation (SOL 200)": (
+        "DESVAR", "DVPREL1", "DVPREL2", "DVCREL1", "DVCREL2", "DVMREL1", "DVMREL2", "DVGRID", "DRESP1",
+        "DRESP2", "DRESP3", "DCONSTR", "DCONADD", "DOPTPRM", "DEQATN", "DTABLE", "DLINK", "DSCREEN",
+        "DESSUB", "DESOBJ", "DVSET", "DVAR",
+    ),
+    "static aeroelasticity (SOL 144)": (
+        "TRIM", "AESTAT", "AESURF", "AESURFS", "AELINK", "AEPARM", "AECOMP", "AECOMPL", "AEDW", "AEFORCE",
+        "AEPRESS", "CSSCHD", "DIVERG", "UXVEC", "MONPNT1", "MONPNT2", "MONPNT3", "MONDSP1", "SUPORT1",
+        "DMI", "DMIK", "DMIJ", "DMIJI",
+    ),
+    "dynamic response (SOL 146)": (
+        "GUST", "TLOAD1", "TLOAD2", "RLOAD1", "RLOAD2", "FREQ", "FREQ1", "FREQ2", "FREQ3", "FREQ4", "TABLED1",
+        "TABLED2", "TABLED3", "TABLED4", "DAREA", "TSTEP", "TSTEPNL", "DLOAD", "RANDPS", "TABRND1",
+        "TABRNDG", "ACSRCE", "LSEQ",
+    ),
+    "output or solution control": ("PARAM", "MDLPRM", "EIGC", "PLOTEL", "PAERO1", "PAERO2", "SET2"),
+}  # fmt: skip
+"""Cards the model builder skips, by kind (one note per card name)."""
+
+
+def skipped_notes(bulk: BulkData, read: set[str] | frozenset[str]) -> list[str]:
+    """One note per card name in the deck that is not in ``read``.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    read : set of str
+        The card names the caller reads.
+
+    Returns
+    -------
+    list of str
+        ``"NAME: n card(s) skipped (kind), first at FILE, line L"``, in deck order.
+    """
+    kind_of = {name: kind for kind, names in SKIPPED_KINDS.items() for name in names}
+    seen: dict[str, list[BulkCard]] = {}
+    for c in bulk.cards:
+        if c.name not in read:
+            seen.setdefault(c.name, []).append(c)
+    return [
+        f"{name}: {len(cs)} card(s) skipped ({kind_of.get(name, 'not used by the model')}), "
+        f"first at {cs[0].file}, line {cs[0].line}"
+        for name, cs in seen.items()
+    ]
 
 
 def mkaero1_pairs(bulk: BulkData) -> list[tuple[float, float]]:
@@ -1017,7 +1074,7 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
         if marker(j) != -1:
             raise NastranError(f"{path}: table {name}: expected the [-1] marker at record {j}")
         _, j = record(j + 1)  # 7-word header
-        subtables = []
+        subtables: list[bytes] | None = []
         isub = -2
         while True:
             m = marker(j)
@@ -1025,7 +1082,10 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
                 j += 1
                 break
             if m != isub or marker(j + 1) != 1 or marker(j + 2) != 0:
-                raise NastranError(f"{path}: table {name}: bad subtable markers at record {j}")
+                # a layout this reader does not follow (matrix blocks, some result tables):
+                # skip to the next table header instead of stopping (docs/nastran.md)
+                subtables, j = None, _next_table(recs, e, j)
+                break
             j += 3
             if marker(j) == 0:
                 j += 1
@@ -1033,8 +1093,24 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
             rec, j = record(j)
             subtables.append(rec)
             isub -= 1
-        tables.append((name, subtables[1:]))  # subtables[0] repeats the table name
+        tables.append((name, None if subtables is None else subtables[1:]))  # [0] repeats the name
     return tables, e
+
+
+def _next_table(recs: list[bytes], e: str, j: int) -> int:
+    """The record of the next table header ``[2] name [-1] [7]`` after j (or the end marker)."""
+
+    def one(i):
+        return struct.unpack(e + "i", recs[i])[0] if i < len(recs) and len(recs[i]) == 4 else None
+
+    while j < len(recs):
+        header = j + 3 < len(recs) and len(recs[j + 1]) == 8
+        if one(j) == 2 and header and one(j + 2) == -1 and one(j + 3) == 7:
+            return j
+        if one(j) == 0 and j + 1 == len(recs):
+            return j
+        j += 1
+    return len(recs)
 
 
 def list_op2_tables(path: str | Path) -> list[str]:
@@ -1086,6 +1162,8 @@ def read_op2_real_eigenvalues(path: str | Path) -> RealEigenvalues:
     for name, subs in tables:
         if name not in ("LAMA", "LAMAS"):
             continue
+        if subs is None:
+            raise NastranError(f"{path}: table {name}: a layout this reader does not follow")
         if len(subs) < 2:
             raise NastranError(f"{path}: table {name} has no data record")
         data = subs[1]

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +47,7 @@ from aeroelastic_jsbsim.sources.nastran import (
     mkaero1_pairs,
     read_bulk,
 )
+from aeroelastic_jsbsim.sources.nastran_fe import case_set, coordinate_systems, read_grids
 
 __all__ = [
     "COMPONENT_LABELS",
@@ -73,30 +74,48 @@ _STRUCT_CARDS = (
 # =============================================================================== aero cards
 @dataclass(frozen=True)
 class AeroReference:
-    """The AERO card: reference chord ``refc`` (b = refc / 2) and reference density ``rhoref``.
+    """The AERO (or AEROS) card: reference chord, density, aerodynamic frame and symmetry.
 
     Attributes
     ----------
     refc : float
-        Reference chord (the deck's length unit).
+        Reference chord (the deck's length unit); b = refc / 2.
     rhoref : float
         Reference density (the deck's mass/length^3).
     where : str
         The card's file and line, for messages.
+    origin : numpy.ndarray, shape (3,)
+        Origin of the aerodynamic coordinate system ACSID (basic coordinates).
+    axes : numpy.ndarray, shape (3, 3)
+        Its x (the flow direction), y, z axes as columns (basic components).
+    symxz : int
+        0 (full model), +1 (symmetric half model: the mirror image about the x-z plane of
+        ACSID moves with it) or -1 (antisymmetric half model).
     """
 
     refc: float
     rhoref: float
     where: str
+    origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    axes: np.ndarray = field(default_factory=lambda: np.eye(3))
+    symxz: int = 0
 
     @property
     def semichord(self) -> float:
         """Reference semi-chord b = REFC / 2."""
         return 0.5 * self.refc
 
+    def to_aero(self, points: np.ndarray) -> np.ndarray:
+        """Basic points (..., 3) in the aerodynamic system (x along the flow)."""
+        return (np.asarray(points, float) - self.origin) @ self.axes
+
+    def to_basic(self, points: np.ndarray) -> np.ndarray:
+        """Aerodynamic-system points (..., 3) in basic coordinates."""
+        return self.origin + np.asarray(points, float) @ self.axes.T
+
 
 def aero_reference(bulk: BulkData) -> AeroReference:
-    """REFC and RHOREF of the (last) AERO card.
+    """REFC, RHOREF, the ACSID frame and SYMXZ of the (last) AERO card, else of AEROS.
 
     Parameters
     ----------
@@ -106,38 +125,41 @@ def aero_reference(bulk: BulkData) -> AeroReference:
     Returns
     -------
     AeroReference
-        ``refc`` (length), ``rhoref`` (mass/length^3, default 1).
+        ``refc`` (length), ``rhoref`` (mass/length^3, default 1; AEROS has none: 1), the
+        aerodynamic frame (a rectangular ACSID), ``symxz``.
 
     Raises
     ------
     NastranError
-        no AERO card, a non-basic ACSID, REFC or RHOREF not positive, SYMXZ or SYMXY not 0.
+        no AERO/AEROS card, ACSID not a rectangular system, REFC or RHOREF not positive,
+        SYMXZ not -1, 0 or 1, SYMXY not 0 (ground effect is not modelled).
     """
     cards = bulk.named("AERO")
-    if not cards:
-        raise NastranError(f"{bulk.path}: no AERO card (REFC and RHOREF of the flutter analysis)")
-    c = cards[-1]
-    _basic(c, 2, "ACSID")
-    refc, rhoref = c.real(4), c.real(5, 1.0)
+    aeros = bulk.named("AEROS")
+    if not cards and not aeros:
+        raise NastranError(f"{bulk.path}: no AERO or AEROS card (REFC and RHOREF of the flutter analysis)")
+    if cards:
+        c = cards[-1]
+        acsid, refc, rhoref, fxz, fxy = c.integer(2, 0), c.real(4), c.real(5, 1.0), 6, 7
+    else:
+        c = aeros[-1]
+        acsid, refc, rhoref, fxz, fxy = c.integer(2, 0), c.real(4), 1.0, 7, 8
+    systems = coordinate_systems(bulk)
+    if acsid not in systems or systems[acsid].kind != "R":
+        raise NastranError(f"{c.where}: ACSID (field 2) = {acsid}: a rectangular coordinate system is needed")
     if not refc > 0:
         raise NastranError(f"{c.where}: REFC (field 4) must be positive, is {refc:g}")
     if not rhoref > 0:
         raise NastranError(f"{c.where}: RHOREF (field 5) must be positive, is {rhoref:g}")
-    for i, name in ((6, "SYMXZ"), (7, "SYMXY")):
-        if c.integer(i, 0) != 0:
-            raise NastranError(
-                f"{c.where}: {name} (field {i}) = {c.integer(i)}: symmetric/antisymmetric half models are "
-                "not supported (the panels are built full span); model both halves with SYMXZ = 0"
-            )
-    return AeroReference(refc, rhoref, c.where)
-
-
-def _basic(card: BulkCard, i: int, name: str) -> None:
-    if card.integer(i, 0) != 0:
+    sym = c.integer(fxz, 0)
+    if sym not in (-1, 0, 1):
+        raise NastranError(f"{c.where}: SYMXZ (field {fxz}) = {sym}: must be -1, 0 or 1")
+    if c.integer(fxy, 0) != 0:
         raise NastranError(
-            f"{card.where}: {name} (field {i}) = {card.integer(i)}: "
-            "only the basic coordinate system is supported"
+            f"{c.where}: SYMXY (field {fxy}) = {c.integer(fxy)}: ground effect / x-y symmetry is not modelled"
         )
+    cs = systems[acsid]
+    return AeroReference(refc, rhoref, c.where, cs.origin, cs.axes, sym)
 
 
 def _divisions(bulk: BulkData, card: BulkCard, n_field: int, l_field: int, what: str) -> np.ndarray:
@@ -159,11 +181,76 @@ def _divisions(bulk: BulkData, card: BulkCard, n_field: int, l_field: int, what:
     return f
 
 
-def caero1_panels(bulk: BulkData) -> tuple[dlm.PanelGrid, np.ndarray]:
-    """The boxes of every CAERO1 card, in Nastran's box order, and their box ids.
+@dataclass(frozen=True)
+class Boxes:
+    """The CAERO1 boxes of a deck in the aerodynamic frame.
 
-    Boxes are numbered from the card's EID, chordwise first (leading edge first), then
-    spanwise from side 1-2 to side 4-3, as Nastran numbers them.
+    Attributes
+    ----------
+    grid : dlm.PanelGrid
+        The boxes, corners in the aerodynamic system (x along the flow, the deck's length
+        unit), surface names ``caero<EID>``.
+    ids : numpy.ndarray of int, shape (n,)
+        Nastran box ids.
+    caero : numpy.ndarray of int, shape (n,)
+        The EID of each box's CAERO1 card.
+    """
+
+    grid: dlm.PanelGrid
+    ids: np.ndarray
+    caero: np.ndarray
+
+
+def caero1_boxes(bulk: BulkData, ref: AeroReference | None = None) -> Boxes:
+    """The boxes of every CAERO1 card in Nastran's box order, in the aerodynamic frame.
+
+    Corners P1 and P4 are in the card's CP system; the edge chords X12 and X43 run along the
+    x axis of the aerodynamic system ACSID. Boxes are numbered from the card's EID,
+    chordwise first (leading edge first), then spanwise from side 1-2 to side 4-3.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    ref : AeroReference, optional
+        :func:`aero_reference` (read when not given).
+
+    Returns
+    -------
+    Boxes
+        The panel grid (aerodynamic frame), box ids and CAERO ids.
+
+    Raises
+    ------
+    NastranError
+        no CAERO1, a missing CP system or AEFACT, non-positive edge chords.
+    """
+    ref = aero_reference(bulk) if ref is None else ref
+    cards = bulk.named("CAERO1")
+    if not cards:
+        raise NastranError(f"{bulk.path}: no CAERO1 card (the doublet-lattice panels)")
+    systems = coordinate_systems(bulk)
+    grids, ids, owner = [], [], []
+    for c in cards:
+        cp = c.integer(4, 0)
+        if cp not in systems:
+            raise NastranError(f"{c.where}: CP (field 4) = {cp}: no such coordinate system")
+        eid = c.integer(2)
+        span = _divisions(bulk, c, 5, 7, "spanwise")
+        chord = _divisions(bulk, c, 6, 8, "chordwise")
+        p1 = ref.to_aero(systems[cp].to_basic([c.real(10), c.real(11), c.real(12)]))
+        p4 = ref.to_aero(systems[cp].to_basic([c.real(14), c.real(15), c.real(16)]))
+        x12, x43 = c.real(13), c.real(17)
+        if not (x12 > 0 and x43 >= 0):
+            raise NastranError(f"{c.where}: edge chords X12 = {x12:g}, X43 = {x43:g} must be positive")
+        grids.append(dlm.surface_panels(p1, p4, x12, x43, span, chord, f"caero{eid}"))
+        ids.append(eid + np.arange(grids[-1].n))
+        owner.append(np.full(grids[-1].n, eid))
+    return Boxes(dlm.concat_grids(grids), np.concatenate(ids), np.concatenate(owner))
+
+
+def caero1_panels(bulk: BulkData) -> tuple[dlm.PanelGrid, np.ndarray]:
+    """The boxes of every CAERO1 card and their box ids (:func:`caero1_boxes`).
 
     Parameters
     ----------
@@ -173,33 +260,12 @@ def caero1_panels(bulk: BulkData) -> tuple[dlm.PanelGrid, np.ndarray]:
     Returns
     -------
     grid : PanelGrid
-        n boxes, surface names ``caero<EID>``, corners in the deck's length unit.
+        n boxes in the aerodynamic frame, surface names ``caero<EID>``.
     ids : (n,) int
         Nastran box ids.
-
-    Raises
-    ------
-    NastranError
-        no CAERO1, a non-basic CP, a missing or malformed AEFACT, non-positive edge chords.
     """
-    cards = bulk.named("CAERO1")
-    if not cards:
-        raise NastranError(f"{bulk.path}: no CAERO1 card (the doublet-lattice panels)")
-    grids, ids = [], []
-    for c in cards:
-        _basic(c, 4, "CP")
-        eid = c.integer(2)
-        span = _divisions(bulk, c, 5, 7, "spanwise")
-        chord = _divisions(bulk, c, 6, 8, "chordwise")
-        p1 = np.array([c.real(10), c.real(11), c.real(12)])
-        p4 = np.array([c.real(14), c.real(15), c.real(16)])
-        x12, x43 = c.real(13), c.real(17)
-        if not (x12 > 0 and x43 >= 0):
-            raise NastranError(f"{c.where}: edge chords X12 = {x12:g}, X43 = {x43:g} must be positive")
-        grids.append(dlm.surface_panels(p1, p4, x12, x43, span, chord, f"caero{eid}"))
-        ids.append(eid + np.arange(grids[-1].n))
-    grid = dlm.concat_grids(grids)
-    return grid, np.concatenate(ids)
+    b = caero1_boxes(bulk)
+    return b.grid, b.ids
 
 
 # =============================================================================== flutter cards
@@ -226,6 +292,9 @@ class FlutterPoints:
         True airspeed (the deck's length/s), positive.
     imeth : str
         Interpolation in k (``"L"`` linear, ``"S"`` spline).
+    reduced_frequency : numpy.ndarray, shape (nk,)
+        For the K and KE methods: the card's reduced frequencies (their points have no
+        velocity: ``velocity`` is NaN; the package solves p-k over velocities it is given).
     """
 
     sid: int
@@ -234,10 +303,15 @@ class FlutterPoints:
     mach: np.ndarray
     velocity: np.ndarray
     imeth: str
+    reduced_frequency: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 def flutter_points(bulk: BulkData, sid: int | None = None) -> FlutterPoints:
-    """The flight conditions of a FLUTTER card (PK or PKNL).
+    """The flight conditions of a FLUTTER card (PK, PKNL, K or KE).
+
+    Whatever the card's method, the package solves the p-k problem (docs/nastran.md): the
+    K and KE cards give densities and Mach numbers (their third list, reduced frequencies,
+    is kept in ``reduced_frequency``).
 
     Parameters
     ----------
@@ -254,15 +328,15 @@ def flutter_points(bulk: BulkData, sid: int | None = None) -> FlutterPoints:
     Raises
     ------
     NastranError
-        no such FLUTTER card, another method than PK/PKNL, PKNL lists of unequal length.
+        no such FLUTTER card, another method than PK/PKNL/K/KE, PKNL lists of unequal length.
     """
     entries = flutter_entries(bulk)
     if not entries:
         raise NastranError(f"{bulk.path}: no FLUTTER card")
     if sid is None:
-        fm = [t for t in bulk.case_control if t.replace(" ", "").startswith("FMETHOD=")]
-        if fm:
-            sid = int(fm[-1].split("=", 1)[1].split()[0])
+        sid = case_set(bulk, "FMETHOD")
+        if sid is not None:
+            pass
         elif len(entries) == 1:
             sid = next(iter(entries))
         else:
@@ -281,8 +355,14 @@ def flutter_points(bulk: BulkData, sid: int | None = None) -> FlutterPoints:
             )
     elif method == "PK":
         mach, rho, vel = (np.array(t) for t in zip(*itertools.product(mach, rho, vel), strict=True))
+    elif method in ("K", "KE"):
+        mach, rho = (np.array(t) for t in zip(*itertools.product(mach, rho), strict=True))
+        kred = np.sort(np.abs(vel))
+        return FlutterPoints(sid, method, rho * rhoref, mach, np.full(rho.size, np.nan), e["imeth"], kred)
     else:
-        raise NastranError(f"{bulk.path}: FLUTTER {sid} method {method!r}: only PK and PKNL points are read")
+        raise NastranError(
+            f"{bulk.path}: FLUTTER {sid} method {method!r}: the methods read are PK, PKNL, K and KE"
+        )
     return FlutterPoints(sid, method, rho * rhoref, mach, np.abs(vel), e["imeth"])
 
 
@@ -380,11 +460,8 @@ def rigid_motions(points: np.ndarray, origin: np.ndarray, components: Sequence[i
 
 
 def _grids(bulk: BulkData) -> dict[int, np.ndarray]:
-    out = {}
-    for g in bulk.named("GRID"):
-        _basic(g, 3, "CP")
-        out[g.integer(2)] = np.array([g.real(4, 0.0), g.real(5, 0.0), g.real(6, 0.0)])
-    return out
+    g = read_grids(bulk)
+    return {int(i): x for i, x in zip(g.ids, g.xyz, strict=True)}
 
 
 def _components(card: BulkCard, i: int) -> set[int]:
@@ -529,46 +606,243 @@ def rigid_support(bulk: BulkData) -> RigidSupport:
 
 
 # =============================================================================== the model
-def dlm_model(
+def mirror_grid(grid: dlm.PanelGrid) -> dlm.PanelGrid:
+    """The mirror image of boxes about the x-z plane (y -> -y).
+
+    Corners are reordered so that box i of the image is the image of box i and its normal is
+    the image of box i's normal.
+
+    Parameters
+    ----------
+    grid : PanelGrid
+        The boxes (aerodynamic frame).
+
+    Returns
+    -------
+    PanelGrid
+        The image, surface names with ``_image`` appended.
+    """
+    c = np.array(grid.corners, float)
+    c[..., 1] *= -1.0
+    names = np.array([f"{n}_image" for n in grid.surface], dtype=object)
+    return dlm.PanelGrid(c[:, [3, 2, 1, 0]], names)
+
+
+_POLAR = np.array([1.0, -1.0, 1.0])  # reflection of a translation about the x-z plane
+
+
+def half_model_gaf(
+    grid: dlm.PanelGrid,
+    mach: float,
+    k: np.ndarray,
+    b: float,
+    trans_l: np.ndarray,
+    trans_j: np.ndarray,
+    rot_j: np.ndarray,
+    symxz: int,
+) -> np.ndarray:
+    """Motion GAF (nk, N, N) of boxes with their mirror image moving (anti)symmetrically.
+
+    ``symxz`` = 0: the boxes alone. +1 / -1: the image about the x-z plane moves with the
+    mirror (anti-mirror) image of each mode, translations (x, -y, z), rotations (-x, y, -z),
+    times +1 / -1; the forces are those on the modelled half (Nastran's SYMXZ half model:
+    docs/nastran.md).
+
+    Parameters
+    ----------
+    grid : PanelGrid
+        The modelled boxes (aerodynamic frame).
+    mach : float
+        Mach number.
+    k : numpy.ndarray, shape (nk,)
+        Reduced frequencies (b = ``b``).
+    b : float
+        Reference semi-chord.
+    trans_l, trans_j, rot_j : numpy.ndarray, shape (n, 3, N)
+        Mode translations at the load and downwash points, rotations at the downwash points.
+    symxz : int
+        -1, 0 or +1.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nk, N, N)
+        Q(k) per unit dynamic pressure (the modelled half).
+    """
+    none = np.zeros((grid.n, 3, 0))
+    if symxz:
+        s = float(symxz)
+        full = dlm.concat_grids([grid, mirror_grid(grid)])
+        tl = np.concatenate([trans_l, np.zeros_like(trans_l)])
+        tj = np.concatenate([trans_j, s * _POLAR[None, :, None] * trans_j])
+        rj = np.concatenate([rot_j, -s * _POLAR[None, :, None] * rot_j])
+        grid, none = full, np.zeros((full.n, 3, 0))
+    else:
+        tl, tj, rj = trans_l, trans_j, rot_j
+    qjj = dlm.aic_matrices(grid, mach, k, b)
+    gaf = dlm.generalized_aero_forces(grid, qjj, k, b, tl, tj, rj, none, none, np.zeros((0, 3)), 0.0)
+    return gaf.motion
+
+
+def _to_aero(ref: AeroReference, v: np.ndarray) -> np.ndarray:
+    """Basic vectors (np, 3, N) in aerodynamic-frame components."""
+    return np.einsum("ba,pbn->pan", ref.axes, v)
+
+
+def modal_damping(bulk: BulkData, frequency_hz: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Viscous modal damping (N, N) of the TABDMP1 table that SDAMP selects (zero without).
+
+    b_i = g(f_i) m_i omega_i for TYPE G (Nastran's PK equivalent viscous damping at each
+    mode's natural frequency), 2 zeta m omega for CRIT, m omega / Q for Q; the table is
+    interpolated linearly in f and held constant beyond its ends.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    frequency_hz, mass : numpy.ndarray, shape (N,)
+        Natural frequencies and generalized masses of the modes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, N)
+        Diagonal damping matrix (the deck's units).
+
+    Raises
+    ------
+    NastranError
+        SDAMP naming a table that is not a TABDMP1 of the deck, a TYPE not G/CRIT/Q.
+    """
+    n = len(frequency_hz)
+    sid = case_set(bulk, "SDAMP(?:ING)?")
+    if sid is None:
+        return np.zeros((n, n))
+    tabs = [t for t in bulk.named("TABDMP1") if t.integer(2) == sid]
+    if not tabs:
+        raise NastranError(f"{bulk.path}: SDAMP = {sid} but no TABDMP1 {sid} in the deck")
+    t = tabs[-1]
+    kind = t.field(3) or "G"
+    vals = []
+    for i in range(10, 2 + len(t.fields)):
+        if t.field(i) == "ENDT":
+            break
+        if t.field(i):
+            vals.append(t.real(i))
+    f, g = np.array(vals[0::2]), np.array(vals[1::2])
+    if f.size == 0 or f.size != g.size:
+        raise NastranError(f"{t.where}: the table needs (frequency, damping) pairs ending in ENDT")
+    val = np.interp(frequency_hz, f, g)
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    m = np.asarray(mass, float)
+    if kind == "G":
+        b = val * m * w
+    elif kind == "CRIT":
+        b = 2 * val * m * w
+    elif kind == "Q":
+        b = np.where(val > 0, m * w / np.where(val > 0, val, 1.0), 0.0)
+    else:
+        raise NastranError(f"{t.where}: TYPE (field 3) = {kind!r}: G, CRIT or Q")
+    return np.diag(b)
+
+
+@dataclass(frozen=True)
+class DeckModel:
+    """A model built from a deck's structure, splines and boxes, and what went into it.
+
+    Attributes
+    ----------
+    model : ModalModel
+        The modal model.
+    modes : nastran_fe.StructureModes
+        The structure's modes (frequencies, shapes at the grids).
+    boxes : Boxes
+        The boxes.
+    notes : tuple of str
+        Everything read approximately or skipped (one line each).
+    """
+
+    model: ModalModel
+    modes: object
+    boxes: Boxes
+    notes: tuple[str, ...]
+
+
+def deck_model(
     deck: str | Path | BulkData,
     mach: float | None = None,
     k: Sequence[float] | None = None,
     units: str = "SI",
-) -> ModalModel:
-    """Build the model of a rigid surface on springs from its Nastran deck.
+    n_modes: int | None = None,
+) -> DeckModel:
+    """A modal model from a deck's structure (its own modes) and boxes (the package's DLM).
 
-    A :class:`~aeroelastic_jsbsim.model.modal.ModalModel` with GAFs from the package's doublet lattice
-    (module docstring).
+    The structure's modes from :func:`~.nastran_fe.structure_modes`, carried to the boxes by
+    the deck's splines (:mod:`~.nastran_spline`), GAFs with the doublet lattice on the
+    CAERO1 boxes in the aerodynamic frame (ACSID), the SYMXZ image included
+    (:func:`half_model_gaf`), structural damping from SDAMP/TABDMP1.
 
     Parameters
     ----------
     deck : str, Path or BulkData
-        The input deck (INCLUDEs followed), or its bulk data from
-        :func:`~aeroelastic_jsbsim.sources.nastran.read_bulk`.
+        The input deck (INCLUDEs followed) or its bulk data.
     mach : float, optional
-        Mach number of the GAFs; default the Mach number of the FLUTTER card's points (one
-        value required then).
+        Mach number; default the FLUTTER card's (one value required).
     k : sequence of float, optional
-        Reduced frequencies k = omega b / U (b = REFC / 2); default the deck's MKAERO1/MKAERO2
-        list at ``mach`` (or at every Mach, when ``mach`` is not on the cards).
+        Reduced frequencies; default the MKAERO list at ``mach``.
     units : str
-        ``"SI"`` or ``"US"``: the deck's unit system (the deck cannot say).
+        ``"SI"`` or ``"US"``: the deck's unit system.
+    n_modes : int, optional
+        Number of modes (default: the EIGR/EIGRL selection, capped by PARAM LMODES).
 
     Returns
     -------
-    ModalModel
-        Modes: the free components of the support grid (labels :data:`COMPONENT_LABELS`),
-        mass and stiffness from :func:`rigid_support`, ``gaf`` (nk, N, N) per unit dynamic
-        pressure, ``ref_length`` = REFC / 2, no structural damping.
+    DeckModel
+        The model (generalized mass and stiffness diagonal, labels ``rigid<j>``/``mode<i>``),
+        the modes, the boxes and the notes.
 
-    Examples
-    --------
-    >>> model = dlm_model("tests/data/two_mode_plate/0012_flutter.bdf")  # doctest: +SKIP
-    >>> model.mode_labels                                               # doctest: +SKIP
-    ('plunge', 'pitch')
+    Raises
+    ------
+    NastranError
+        Naming the file, line, card and field of what cannot be read.
     """
+    from aeroelastic_jsbsim.sources.nastran import _mode_labels
+    from aeroelastic_jsbsim.sources.nastran_fe import structure_modes
+    from aeroelastic_jsbsim.sources.nastran_spline import box_motion_maps
+
     bulk = deck if isinstance(deck, BulkData) else read_bulk(deck)
     ref = aero_reference(bulk)
+    mach, kk = _mach_and_k(bulk, mach, k)
+    boxes = caero1_boxes(bulk, ref)
+    modes = structure_modes(bulk, n_modes)
+    grid = boxes.grid
+    pts = ref.to_basic(np.stack([grid.load_point, grid.downwash_point], axis=1))
+    normal = grid.normal @ ref.axes.T
+    xaxis = np.repeat(ref.axes[:, 0][None, :], grid.n, axis=0)
+    maps = box_motion_maps(
+        bulk, modes.grids, coordinate_systems(bulk), boxes.ids, boxes.caero, normal, xaxis, pts
+    )
+    phi = modes.shapes.reshape(-1, modes.shapes.shape[-1])
+    t = _to_aero(ref, maps.translation @ phi)
+    r = _to_aero(ref, maps.rotation @ phi)
+    b = ref.semichord
+    gaf = half_model_gaf(grid, mach, kk, b, t[0::2], t[1::2], r[1::2], ref.symxz)
+    mass = np.diag(modes.generalized_mass)
+    stiff = np.diag(modes.generalized_stiffness)
+    model = ModalModel(
+        mass=mass,
+        stiffness=stiff,
+        k=kk,
+        gaf=gaf,
+        ref_length=b,
+        mach=float(mach),
+        damping=modal_damping(bulk, modes.frequency_hz, modes.generalized_mass),
+        mode_labels=_mode_labels(modes.generalized_mass, modes.generalized_stiffness),
+        units=units,
+        source=f"{bulk.path} (structure and doublet lattice, Mach {mach:g})",
+    )
+    return DeckModel(model, modes, boxes, modes.notes + maps.notes)
+
+
+def _mach_and_k(bulk: BulkData, mach, k) -> tuple[float, np.ndarray]:
     if mach is None:
         pts = flutter_points(bulk)
         machs = np.unique(pts.mach)
@@ -590,20 +864,68 @@ def dlm_model(
         raise NastranError(
             f"k: need at least two positive, strictly increasing reduced frequencies, got {kk}"
         )
-    grid, _ = caero1_panels(bulk)
+    return float(mach), kk
+
+
+def dlm_model(
+    deck: str | Path | BulkData,
+    mach: float | None = None,
+    k: Sequence[float] | None = None,
+    units: str = "SI",
+) -> ModalModel:
+    """Build a modal model from a Nastran deck alone, with the package's doublet lattice.
+
+    A deck whose structure is bars, beams, rods, masses, springs and rigid elements goes
+    through :func:`deck_model` (its own modes and splines). A deck of shells that is a rigid
+    surface on springs (module docstring) gives the modes of the springs: the shells are not
+    read as an elastic structure.
+
+    Parameters
+    ----------
+    deck : str, Path or BulkData
+        The input deck (INCLUDEs followed), or its bulk data from
+        :func:`~aeroelastic_jsbsim.sources.nastran.read_bulk`.
+    mach : float, optional
+        Mach number of the GAFs; default the Mach number of the FLUTTER card's points (one
+        value required then).
+    k : sequence of float, optional
+        Reduced frequencies k = omega b / U (b = REFC / 2); default the deck's MKAERO1/MKAERO2
+        list at ``mach`` (or at every Mach, when ``mach`` is not on the cards).
+    units : str
+        ``"SI"`` or ``"US"``: the deck's unit system (the deck cannot say).
+
+    Returns
+    -------
+    ModalModel
+        ``gaf`` (nk, N, N) per unit dynamic pressure, ``ref_length`` = REFC / 2.
+
+    Examples
+    --------
+    >>> model = dlm_model("tests/data/two_mode_plate/0012_flutter.bdf")  # doctest: +SKIP
+    >>> model.mode_labels                                               # doctest: +SKIP
+    ('plunge', 'pitch')
+    """
+    bulk = deck if isinstance(deck, BulkData) else read_bulk(deck)
+    shells = [n for n in ("CQUAD4", "CTRIA3") if bulk.named(n)]
+    if not shells:
+        return deck_model(bulk, mach, k, units).model
+    ref = aero_reference(bulk)
+    mach, kk = _mach_and_k(bulk, mach, k)
+    grid = caero1_boxes(bulk, ref).grid
     sup = rigid_support(bulk)
     b = ref.semichord
-    qjj = dlm.aic_matrices(grid, mach, kk, b)
-    tl, _ = sup.motions(grid.load_point)
-    tj, rj = sup.motions(grid.downwash_point)
-    none = np.zeros((grid.n, 3, 0))
-    gaf = dlm.generalized_aero_forces(grid, qjj, kk, b, tl, tj, rj, none, none, np.zeros((0, 3)), 0.0)
+    pl, pj = ref.to_basic(grid.load_point), ref.to_basic(grid.downwash_point)
+    tl, _ = sup.motions(pl)
+    tj, rj = sup.motions(pj)
+    gaf = half_model_gaf(
+        grid, mach, kk, b, _to_aero(ref, tl), _to_aero(ref, tj), _to_aero(ref, rj), ref.symxz
+    )
     n = len(sup.components)
     return ModalModel(
         mass=sup.mass,
         stiffness=sup.stiffness,
         k=kk,
-        gaf=gaf.motion,
+        gaf=gaf,
         ref_length=b,
         mach=float(mach),
         damping=np.zeros((n, n)),
