@@ -72,7 +72,10 @@ def test_unread_structure_is_named(tmp_path):
 def test_free_small_and_large_field_give_the_same_card(tmp_path):
     free = "GRID,7,0,1.126,2.286,0.,,345\n"
     small = "GRID           7       0   1.126   2.286      0.             345\n"
-    large = "GRID*                  7               0           1.126           2.286\n*             0.                             345\n"
+    large = (
+        "GRID*                  7               0           1.126           2.286\n"
+        "*             0.                             345\n"
+    )
     cards = []
     for i, text in enumerate((free, small, large)):
         p = tmp_path / f"g{i}.bdf"
