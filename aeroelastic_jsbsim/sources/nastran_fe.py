@@ -1187,14 +1187,13 @@ def structure_modes(bulk: BulkData, n_modes: int | None = None) -> StructureMode
     elif norm != "MASS":
         raise NastranError(f"{card.where}: NORM = {norm!r}: only MASS and MAX are read")
     gm = np.einsum("ij,ik,kj->j", phi_g, st.mass, phi_g)
-    gk = np.einsum("ij,ik,kj->j", phi_g, st.stiffness, phi_g)
     if norm == "MASS":
         phi_g = phi_g / np.sqrt(gm)
-        gk, gm = gk / gm, np.ones_like(gm)
+        gm = np.ones_like(gm)
+    fr = f[keep]
+    gk = np.where(fr == 0.0, 0.0, w2[keep] * gm)  # the eigenvalue itself: omega^2 m
     ng = st.grids.ids.size
     basic = np.einsum("gab,gbn->gan", _block_frames(st.grids), phi_g.reshape(ng, 6, -1))
-    fr = f[keep]
-    gk = np.where(fr == 0.0, 0.0, gk)
     return StructureModes(st.grids, fr, gm, gk, basic, st.notes)
 
 
