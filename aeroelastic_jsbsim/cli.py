@@ -311,7 +311,10 @@ def cmd_import_nastran(args) -> int:
 
         if args.op4 or args.op2 or args.f06:
             raise UsageError("import-nastran --dlm builds everything from the deck: drop --op4/--op2/--f06")
-        model = dlm_model(args.bdf, args.mach)
+        notes: list[str] = []
+        model = dlm_model(args.bdf, args.mach, units=args.units, notes=notes)
+        for line in notes:
+            print(f"note: {line}", file=sys.stderr)
     else:
         if not args.op4:
             raise UsageError("import-nastran needs --op4 (the QHH matrices), or --dlm to compute them")
@@ -319,7 +322,9 @@ def cmd_import_nastran(args) -> int:
             raise UsageError("import-nastran needs --mach (a Mach number on the MKAERO cards)")
         if not args.op2 and not args.f06:
             raise UsageError("import-nastran needs --op2 or --f06 for the generalized mass and stiffness")
-        model = import_nastran(args.bdf, args.op4, args.mach, op2_path=args.op2, f06_path=args.f06)
+        model = import_nastran(
+            args.bdf, args.op4, args.mach, op2_path=args.op2, f06_path=args.f06, units=args.units
+        )
     model.save(args.output)
     print(
         f"wrote {args.output}: {model.n_modes} modes, {model.k.size} reduced frequencies "
@@ -1043,13 +1048,20 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument(
         "--dlm",
         action="store_true",
-        help="no Nastran results: GAFs from the deck's CAERO1 panels with the package's doublet "
-        "lattice (PanelAero), mass and stiffness from a rigid surface on CELAS2 springs",
+        help="no Nastran results: the deck's own structure (bars, beams, rods, masses, springs, rigid "
+        "elements) and modes, its splines, and GAFs on its CAERO1 boxes with the package's doublet "
+        "lattice (PanelAero); a shell deck that is a rigid surface on CELAS2 springs also works",
     )
     n.add_argument(
         "--mach",
         type=float,
         help="Mach number (required without --dlm; with --dlm, default the FLUTTER card's)",
+    )
+    n.add_argument(
+        "--units",
+        choices=("SI", "US"),
+        default="SI",
+        help="the deck's unit system, which a deck cannot say: SI (kg, m, s; default) or US (slug, ft, s)",
     )
     n.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
     n.set_defaults(func=cmd_import_nastran)

@@ -5,27 +5,31 @@ builds them from the same deck with :mod:`aeroelastic_jsbsim.sources.dlm` (Panel
 can be turned into a :class:`~aeroelastic_jsbsim.model.modal.ModalModel` (docs/method.md §1) without
 a Nastran run, and so that the chain can be checked against Nastran's own flutter tables.
 
-What is read (with :func:`aeroelastic_jsbsim.sources.nastran.read_bulk`):
+What is read (with :func:`aeroelastic_jsbsim.sources.nastran.read_bulk`), docs/nastran.md:
 
-* CAERO1 panels (equal divisions, or AEFACT lists through LSPAN/LCHORD) in the basic system,
-  and the AERO card (REFC, RHOREF, symmetry flags; symmetric or antisymmetric half models
-  are refused: the grids here are full span);
-* MKAERO1/MKAERO2 for the reduced frequencies, FLUTTER/FLFACT for the flutter points;
-* the structure of a **rigid lifting surface on spring supports**: GRIDs (basic system), the
-  lumped mass of CQUAD4/CTRIA3 shells (PSHELL T and NSM, MAT1 RHO; a quarter, or a third, of
-  each element's mass at each of its grids, as Nastran's default lumped mass), an RBE2 that
-  ties every grid with mass rigidly (CM = 123456) to its independent grid, SPC1 on that grid,
-  and a CELAS2 spring on each component left free. The modal coordinates are those free
-  components (``T1 T2 T3 R1 R2 R3`` labelled ``fore_aft lateral plunge roll pitch yaw``):
-  unit rigid motions of the whole surface about the independent grid, in the deck's basic
-  axes, which are the paper's (X aft, Y starboard, Z up).
+* CAERO1 boxes (equal divisions or AEFACT lists) with P1/P4 in the card's CP system and the
+  edge chords along the x axis of the aerodynamic system; AERO (or AEROS) with its ACSID
+  frame (everything aerodynamic is expressed in it: x along the flow), REFC, RHOREF and SYMXZ:
+  a half model's mirror image about the x-z plane moves with the (anti)symmetric image of each
+  mode in the doublet lattice (:func:`half_model_gaf`); SYMXY is refused;
+* MKAERO1/MKAERO2 for the reduced frequencies, FLUTTER (PK, PKNL, K, KE: the package solves
+  p-k for all) with FLFACT for the flight conditions, SDAMP/TABDMP1 modal damping;
+* the structure: for bars, beams, rods, masses, springs and rigid elements, the deck's own
+  finite element model and modes (:mod:`~aeroelastic_jsbsim.sources.nastran_fe`), carried to
+  the boxes by SPLINE1/2/4/5 (:mod:`~aeroelastic_jsbsim.sources.nastran_spline`):
+  :func:`deck_model`. For a deck of shells (which are not read as an elastic structure), a
+  **rigid lifting surface on spring supports**: the lumped mass of CQUAD4/CTRIA3 shells
+  (PSHELL T and NSM, MAT1 RHO; a quarter, or a third, of each element's mass at each of its
+  grids, as Nastran's default lumped mass), one RBE2 that ties every grid with mass rigidly
+  (CM = 123456) to its independent grid, SPC1 on that grid, and a CELAS2 spring on each
+  component left free. Its modal coordinates are those free components (``T1 T2 T3 R1 R2
+  R3`` labelled ``fore_aft lateral plunge roll pitch yaw``): unit rigid motions of the whole
+  surface about the independent grid in the basic axes (:func:`rigid_support`).
 
-The generalized mass is ``sum_p m_p u_i(p) . u_j(p)`` over the lumped grid masses, the
-stiffness the CELAS2 constants. Mode shapes reach the boxes as exact rigid motions (a
-surface spline of a rigid structure reproduces it): translations at each box's 1/4-chord
-load point and 3/4-chord downwash point, rotations (:mod:`aeroelastic_jsbsim.sources.dlm`). Anything
-else that carries mass or stiffness raises :class:`~aeroelastic_jsbsim.sources.nastran.NastranError`
-naming the card.
+Mode motions reach the GAFs as translations at each box's 1/4-chord load point and 3/4-chord
+downwash point and rotations (:mod:`aeroelastic_jsbsim.sources.dlm`). Anything that cannot be
+read raises :class:`~aeroelastic_jsbsim.sources.nastran.NastranError` naming the file, line,
+card and field.
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ from aeroelastic_jsbsim.sources.nastran import (
     flutter_entries,
     mkaero1_pairs,
     read_bulk,
+    skipped_notes,
 )
 from aeroelastic_jsbsim.sources.nastran_fe import case_set, coordinate_systems, read_grids
 
@@ -59,6 +64,15 @@ __all__ = [
     "flutter_points",
     "rigid_support",
     "dlm_model",
+    "deck_model",
+    "DeckModel",
+    "Boxes",
+    "caero1_boxes",
+    "deck_notes",
+    "half_model_gaf",
+    "mirror_grid",
+    "modal_damping",
+    "READ_CARDS",
 ]
 
 COMPONENT_LABELS = {1: "fore_aft", 2: "lateral", 3: "plunge", 4: "roll", 5: "pitch", 6: "yaw"}
@@ -106,11 +120,33 @@ class AeroReference:
         return 0.5 * self.refc
 
     def to_aero(self, points: np.ndarray) -> np.ndarray:
-        """Basic points (..., 3) in the aerodynamic system (x along the flow)."""
+        """Basic points in the aerodynamic system (x along the flow).
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (..., 3)
+            Basic coordinates.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 3)
+            Aerodynamic-system coordinates.
+        """
         return (np.asarray(points, float) - self.origin) @ self.axes
 
     def to_basic(self, points: np.ndarray) -> np.ndarray:
-        """Aerodynamic-system points (..., 3) in basic coordinates."""
+        """Aerodynamic-system points in basic coordinates.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (..., 3)
+            Aerodynamic-system coordinates.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 3)
+            Basic coordinates.
+        """
         return self.origin + np.asarray(points, float) @ self.axes.T
 
 
@@ -867,11 +903,37 @@ def _mach_and_k(bulk: BulkData, mach, k) -> tuple[float, np.ndarray]:
     return float(mach), kk
 
 
+READ_CARDS = frozenset(
+    """AERO AEROS CAERO1 AEFACT PAERO1 MKAERO1 MKAERO2 FLUTTER FLFACT TABDMP1 SPLINE1 SPLINE2 SPLINE4
+    SPLINE5 SET1 AELIST GRID GRDSET CORD1R CORD1C CORD1S CORD2R CORD2C CORD2S MAT1 PBAR PBARL PBEAM
+    PBEAML PROD CBAR CBEAM CROD CONROD BAROR BEAMOR CONM2 CMASS1 CMASS2 PMASS CELAS1 CELAS2 PELAS
+    RBE2 RBAR RBE3 SPC SPC1 SPCADD SUPORT SUPORT1 EIGR EIGRL PARAM CQUAD4 CTRIA3 PSHELL""".split()
+)
+"""The cards the deck route reads (shells only for the rigid surface on springs)."""
+
+
+def deck_notes(bulk: BulkData) -> list[str]:
+    """One note per card name the deck route skips (:func:`~.nastran.skipped_notes`).
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+
+    Returns
+    -------
+    list of str
+        The notes, in deck order.
+    """
+    return skipped_notes(bulk, READ_CARDS)
+
+
 def dlm_model(
     deck: str | Path | BulkData,
     mach: float | None = None,
     k: Sequence[float] | None = None,
     units: str = "SI",
+    notes: list[str] | None = None,
 ) -> ModalModel:
     """Build a modal model from a Nastran deck alone, with the package's doublet lattice.
 
@@ -893,6 +955,8 @@ def dlm_model(
         list at ``mach`` (or at every Mach, when ``mach`` is not on the cards).
     units : str
         ``"SI"`` or ``"US"``: the deck's unit system (the deck cannot say).
+    notes : list of str, optional
+        When given, what was skipped or read approximately is appended (one line each).
 
     Returns
     -------
@@ -905,10 +969,17 @@ def dlm_model(
     >>> model.mode_labels                                               # doctest: +SKIP
     ('plunge', 'pitch')
     """
+    if units not in ("SI", "US"):
+        raise NastranError(f"units = {units!r}: 'SI' (kg, m, s) or 'US' (slug, ft, s)")
     bulk = deck if isinstance(deck, BulkData) else read_bulk(deck)
+    if notes is not None:
+        notes.extend(deck_notes(bulk))
     shells = [n for n in ("CQUAD4", "CTRIA3") if bulk.named(n)]
     if not shells:
-        return deck_model(bulk, mach, k, units).model
+        built = deck_model(bulk, mach, k, units)
+        if notes is not None:
+            notes.extend(built.notes)
+        return built.model
     ref = aero_reference(bulk)
     mach, kk = _mach_and_k(bulk, mach, k)
     grid = caero1_boxes(bulk, ref).grid

@@ -384,14 +384,47 @@ class Grids:
     ps: tuple[str, ...]
 
     def index(self, gid: int, card: BulkCard) -> int:
-        """Row of grid ``gid``; an error naming ``card`` if it is not in the deck."""
+        """Row of grid ``gid``.
+
+        Parameters
+        ----------
+        gid : int
+            Grid id.
+        card : BulkCard
+            The card that refers to it (named in the error).
+
+        Returns
+        -------
+        int
+            Its row (grid order).
+
+        Raises
+        ------
+        NastranError
+            When the grid is not in the deck.
+        """
         i = int(np.searchsorted(self.ids, gid))
         if i >= self.ids.size or self.ids[i] != gid:
             raise NastranError(f"{card.where}: GRID {gid} is not in the deck")
         return i
 
     def dof(self, gid: int, comp: int, card: BulkCard) -> int:
-        """Global DOF number of component ``comp`` (1-6) of grid ``gid``."""
+        """Global DOF number of a grid's component.
+
+        Parameters
+        ----------
+        gid : int
+            Grid id.
+        comp : int
+            Component 1-6 (in the grid's CD frame).
+        card : BulkCard
+            The card that refers to it (named in the error).
+
+        Returns
+        -------
+        int
+            6 row + comp - 1.
+        """
         return 6 * self.index(gid, card) + comp - 1
 
 
