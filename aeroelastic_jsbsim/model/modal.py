@@ -376,7 +376,7 @@ class ModalModel:
                 arrays["monitor_gust_zone_gaf"] = self.monitor_gust_zone_gaf
         tmp = path.with_name(path.name + ".partial")
         with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
+            np.savez_compressed(fh, **arrays)
         tmp.replace(path)
 
 

@@ -468,6 +468,70 @@ def segment_point_motion_matrix(
     return G
 
 
+def rigid_link_transformation(xyz: np.ndarray, links, n_dof: int) -> tuple[np.ndarray, np.ndarray]:
+    """The transformation u = T q that ties nodes rigidly to others (rigid joints as constraints).
+
+    Each link (a, b) makes node b move rigidly with node a: u_b = u_a + theta_a x (r_b - r_a),
+    theta_b = theta_a. Chains are resolved (a node tied to a tied node follows its master).
+    Used instead of very stiff joint elements, which make K ill-conditioned next to small
+    rotary inertias.
+
+    Parameters
+    ----------
+    xyz : numpy.ndarray, shape (nn, 3)
+        Node positions (length).
+    links : sequence of (int, int)
+        (independent node, dependent node) pairs.
+    n_dof : int
+        Number of DOFs (6 nn).
+
+    Returns
+    -------
+    T : numpy.ndarray, shape (n_dof, n_kept)
+        The transformation.
+    kept : numpy.ndarray of int, shape (n_kept,)
+        The DOFs kept (those of the nodes not dependent), in order; ``T[kept]`` is the identity.
+
+    Raises
+    ------
+    ValueError
+        A node dependent on two links, or a cycle.
+
+    Examples
+    --------
+    >>> xyz = np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    >>> T, kept = rigid_link_transformation(xyz, [(0, 1)], 12)
+    >>> (T[6:9, 3:6] @ [1.0, 0.0, 0.0]).tolist()  # a unit roll of node 0 lifts node 1 by 2
+    [0.0, 0.0, 2.0]
+    """
+    master = {}
+    for a, b in links:
+        if b in master:
+            raise ValueError(f"rigid links: node {b} is tied twice")
+        master[int(b)] = int(a)
+    dep_nodes = set(master)
+    kept_nodes = [i for i in range(n_dof // 6) if i not in dep_nodes]
+    col = {n: j for j, n in enumerate(kept_nodes)}
+    T = np.zeros((n_dof, 6 * len(kept_nodes)))
+    for n in kept_nodes:
+        T[6 * n : 6 * n + 6, 6 * col[n] : 6 * col[n] + 6] = np.eye(6)
+    for b in master:
+        root, seen = master[b], {b}
+        while root in master:
+            if root in seen:
+                raise ValueError(f"rigid links: a cycle through node {root}")
+            seen.add(root)
+            root = master[root]
+        j = 6 * col[root]
+        T[6 * b : 6 * b + 3, j : j + 3] = np.eye(3)
+        T[6 * b : 6 * b + 3, j + 3 : j + 6] = -skew(xyz[b] - xyz[root])
+        T[6 * b + 3 : 6 * b + 6, j + 3 : j + 6] = np.eye(3)
+    kept = (
+        np.concatenate([np.arange(6 * n, 6 * n + 6) for n in kept_nodes]) if kept_nodes else np.zeros(0, int)
+    )
+    return T, kept
+
+
 # ---------------------------------------------------------------------------- modes
 def free_free_modes(
     K: np.ndarray, M: np.ndarray, n_elastic: int, n_rigid: int = 6, max_frequency_hz: float | None = None
@@ -502,7 +566,16 @@ def free_free_modes(
     n = n_rigid + n_elastic
     ntot = K.shape[0]
     n_ask = min(ntot, max(n + 20, 2 * n))
-    w2, vec = scipy.linalg.eigh(K, M, subset_by_index=[0, n_ask - 1])
+    # Shift-invert: M v = mu (K + sigma M) v, mu = 1 / (omega^2 + sigma), with sigma the first
+    # elastic eigenvalue of a first pass. The Cholesky factor is then that of K + sigma M, not
+    # of a mass matrix whose small rotary inertias sit next to large masses: the low modes come
+    # out independent of the BLAS thread count to ~1e-11 instead of ~1e-7 (docs/generator.md).
+    first = scipy.linalg.eigh(K, M, eigvals_only=True, subset_by_index=[0, min(n_rigid, ntot - 1)])
+    sigma = max(float(first[-1]), 1e-12 * float(np.max(np.abs(np.diag(K))) / np.max(np.diag(M))))
+    sigma = float(f"{sigma:.2g}")  # the same shift whatever the first pass's round-off
+    mu, vec = scipy.linalg.eigh(M, K + sigma * M, subset_by_index=[ntot - n_ask, ntot - 1])
+    mu, vec = mu[::-1], vec[:, ::-1]
+    w2 = 1.0 / mu - sigma
     f = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
     # The rigid-body eigenvalues are zero only to the round-off of K (stiff joints make it
     # ~1e-2 rad^2/s^2, of either sign): judge their size by |w2|, against the first elastic mode.
@@ -549,7 +622,8 @@ def mean_axes(Phi_e: np.ndarray, Phi_r: np.ndarray, M: np.ndarray) -> np.ndarray
 def scale_to_max_translation(Phi: np.ndarray) -> np.ndarray:
     """Scale each column so its largest translation component is +1 (unit: length).
 
-    Sign: the largest-magnitude translation is made positive.
+    Sign: the largest-magnitude translation is made positive; of translations equal to it
+    within 1e-9 (mirror images), the first in DOF order, so the sign cannot tie.
 
     Parameters
     ----------
@@ -566,7 +640,10 @@ def scale_to_max_translation(Phi: np.ndarray) -> np.ndarray:
     for i in range(0, nd, 6):
         trans[i : i + 3] = True
     T = Phi[trans]
-    idx = np.argmax(np.abs(T), axis=0)
+    a = np.abs(T)
+    # the first translation within 1e-9 of the largest: mirror-image peaks (the two wing tips
+    # of an antisymmetric mode) tie exactly, and round-off must not choose between them
+    idx = np.argmax(a >= a.max(axis=0) * (1.0 - 1e-9), axis=0)
     peak = T[idx, np.arange(T.shape[1])]
     return Phi / peak
 

@@ -69,6 +69,7 @@ __all__ = [
     "Boxes",
     "caero1_boxes",
     "deck_notes",
+    "refined_k",
     "half_model_gaf",
     "mirror_grid",
     "modal_damping",
@@ -823,7 +824,9 @@ def deck_model(
     mach : float, optional
         Mach number; default the FLUTTER card's (one value required).
     k : sequence of float, optional
-        Reduced frequencies; default the MKAERO list at ``mach``.
+        Reduced frequencies; default the MKAERO list at ``mach`` with the geometric midpoint
+        of each interval added (:func:`refined_k`: Nastran's PK tables follow the
+        doublet-lattice curve between its tabulated k, docs/nastran.md).
     units : str
         ``"SI"`` or ``"US"``: the deck's unit system.
     n_modes : int, optional
@@ -847,6 +850,8 @@ def deck_model(
     bulk = deck if isinstance(deck, BulkData) else read_bulk(deck)
     ref = aero_reference(bulk)
     mach, kk = _mach_and_k(bulk, mach, k)
+    if k is None:
+        kk = refined_k(kk)
     boxes = caero1_boxes(bulk, ref)
     modes = structure_modes(bulk, n_modes)
     grid = boxes.grid
@@ -876,6 +881,28 @@ def deck_model(
         source=f"{bulk.path} (structure and doublet lattice, Mach {mach:g})",
     )
     return DeckModel(model, modes, boxes, modes.notes + maps.notes)
+
+
+def refined_k(k: np.ndarray) -> np.ndarray:
+    """A k table with the geometric midpoint of each interval added (2 n - 1 values).
+
+    Parameters
+    ----------
+    k : numpy.ndarray, shape (n,)
+        Positive, increasing reduced frequencies.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2 n - 1,)
+        The table and the midpoints sqrt(k_i k_i+1), increasing.
+
+    Examples
+    --------
+    >>> refined_k(np.array([0.1, 0.4, 1.6])).round(6).tolist()
+    [0.1, 0.2, 0.4, 0.8, 1.6]
+    """
+    k = np.asarray(k, float)
+    return np.sort(np.concatenate([k, np.sqrt(k[:-1] * k[1:])]))
 
 
 def _mach_and_k(bulk: BulkData, mach, k) -> tuple[float, np.ndarray]:

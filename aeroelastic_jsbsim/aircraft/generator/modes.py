@@ -64,11 +64,24 @@ def build_modes(
     st: Structure, cg: np.ndarray, max_frequency_hz: float, min_elastic: int, damping_ratio: float
 ) -> ModeSet:
     """Rigid modes about ``cg`` and at least ``min_elastic`` elastic modes up to ``max_frequency_hz``."""
-    stiff = beam.stiffness_matrix(st.model)
+    # The joints between surfaces and fuselage are rigid: constraints (the surface root moves
+    # with its fuselage node), not stiff elements, which made K ill-conditioned next to the
+    # small rotary inertias (frequencies moved by ~5e-5 with the BLAS thread count).
+    joints = [el for el in st.model.elements if el.component == "joint"]
+    elastic = beam.StickModel(
+        st.model.xyz,
+        tuple(el for el in st.model.elements if el.component != "joint"),
+        st.model.masses,
+        st.model.node_component,
+    )
+    T, _ = beam.rigid_link_transformation(st.model.xyz, [(el.n1, el.n2) for el in joints], st.model.n_dof)
+    stiff = T.T @ beam.stiffness_matrix(elastic) @ T
     mass = beam.mass_matrix(st.model)
-    modes = beam.free_free_modes(stiff, mass, n_elastic=min_elastic, max_frequency_hz=max_frequency_hz)
+    modes = beam.free_free_modes(
+        0.5 * (stiff + stiff.T), T.T @ mass @ T, n_elastic=min_elastic, max_frequency_hz=max_frequency_hz
+    )
     phi_r = rigid.rigid_body_modes(st.model.xyz, cg)
-    phi_e = beam.scale_to_max_translation(beam.mean_axes(modes.shapes, phi_r, mass))
+    phi_e = beam.scale_to_max_translation(beam.mean_axes(T @ modes.shapes, phi_r, mass))
     phi = np.hstack([phi_r, phi_e])
     mu = phi.T @ mass @ phi
     mu = 0.5 * (mu + mu.T)
