@@ -144,3 +144,45 @@ def test_wrong_rigid_mode_count_is_reported():
     K, M = beam.stiffness_matrix(model), beam.mass_matrix(model)
     with pytest.raises(ValueError):
         beam.free_free_modes(K, M, n_elastic=2, n_rigid=7)
+
+
+def test_rigid_links_match_a_stiff_joint_and_signs_cannot_tie():
+    """A two-wing stick tied to a fuselage node by rigid links (constraints) has the modes of the
+    same stick with a very stiff joint element (to the joint's flexibility, 2e-5), and the sign
+    of an antisymmetric mode follows the first of its two mirror-image peaks."""
+    from aeroelastic_jsbsim.sources import beam as bm
+
+    xyz = [[0.0, 0.0, 0.0]]
+    for side in (1, -1):
+        xyz += [[0.0, side * y, 0.0] for y in (0.5, 2.0, 4.0, 6.0)]
+    xyz = np.array(xyz)
+    inertia = ((0.05, 0, 0), (0, 0.05, 0), (0, 0, 0.05))
+    masses = tuple(bm.LumpedMass(i, 2.0 if i else 20.0, inertia=inertia) for i in range(9))
+
+    def wing(first, stiff):
+        els = [bm.BeamElement(0, first, 1e9, stiff, stiff, stiff, component="joint")]
+        els += [bm.BeamElement(first + i, first + i + 1, 1e8, 2e5, 4e6, 1e5) for i in range(3)]
+        return els
+
+    stiff = 1e11
+    joined = bm.StickModel(xyz, tuple(wing(1, stiff) + wing(5, stiff)), masses)
+    ref = bm.free_free_modes(bm.stiffness_matrix(joined), bm.mass_matrix(joined), n_elastic=6)
+    elastic = bm.StickModel(xyz, tuple(e for e in joined.elements if e.component != "joint"), masses)
+    T, kept = bm.rigid_link_transformation(xyz, [(0, 1), (0, 5)], joined.n_dof)
+    np.testing.assert_array_equal(T[kept], np.eye(kept.size))
+    K = T.T @ bm.stiffness_matrix(elastic) @ T
+    modes = bm.free_free_modes(K, T.T @ bm.mass_matrix(joined) @ T, n_elastic=6)
+    np.testing.assert_allclose(modes.frequency_hz, ref.frequency_hz, rtol=2e-5)  # joint flexibility: 6e-6
+    phi = bm.scale_to_max_translation(T @ modes.shapes)
+    trans = np.zeros(phi.shape[0], bool)
+    for n in range(9):
+        trans[6 * n : 6 * n + 3] = True
+    ties = 0
+    for j in range(phi.shape[1]):
+        a = np.where(trans, np.abs(phi[:, j]), 0.0)
+        cand = np.flatnonzero(a >= a.max() * (1 - 1e-9))
+        assert phi[cand[0], j] == pytest.approx(1.0, abs=1e-12)
+        if cand.size > 1:  # mirror-image peaks: the first (right wing, nodes 1-4) is made +1
+            ties += 1
+            assert 1 <= cand[0] // 6 <= 4
+    assert ties >= 2
