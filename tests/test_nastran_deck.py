@@ -149,12 +149,14 @@ def bah_deck_sweep():
 
 def test_bah_plane_flutter_from_the_deck_alone(bah_deck_sweep, bah_nastran_table):
     """Structure, SPLINE2 (wing; tail on RBARs), CAERO1 in CP = 2/3, AERO ACSID = 2 (x = -X
-    basic), SYMXZ = +1 (the image in the lattice): Nastran's PK table at Mach 0.2 for the
-    elastic points 3-8 (frequency 1 %, g 0.006; measured 0.63 %, 0.0045) and the crossing of
-    point 4 (394.0 m/s, 3.178 Hz; 1 %, measured -0.19 %, +0.02 %)."""
+    basic), SYMXZ = +1 (the image in the lattice), the DLM on the MKAERO k and their midpoints:
+    Nastran's PK table at Mach 0.2 for the elastic points 3-8 (frequency 0.5 %, g 0.004;
+    measured 0.16 %, 0.0018) and the crossing of point 4 (394.0 m/s, 3.178 Hz; 0.5 %, measured
+    -0.04 %, +0.01 %)."""
     built, res = bah_deck_sweep
     assert built.model.n_modes == 8
     assert built.model.mode_labels[:2] == ("rigid1", "rigid2")
+    assert built.model.k.size == 29  # 15 MKAERO k at Mach 0.2 and their 14 midpoints
     worst_f = worst_g = 0.0
     for (point, vel), (f_nas, g_nas) in bah_nastran_table.items():
         if not 3 <= point <= 8:
@@ -166,10 +168,10 @@ def test_bah_plane_flutter_from_the_deck_alone(bah_deck_sweep, bah_nastran_table
     print(
         f"bah_plane deck vs Nastran: worst frequency error {worst_f:.4%}, worst |g - g_nastran| {worst_g:.5f}"
     )
-    assert worst_f < 0.01
-    assert worst_g < 0.006
+    assert worst_f < 0.005
+    assert worst_g < 0.004
     flutter = [c for c in res.crossings if c.mode == 4 and c.kind == "flutter"]
     assert len(flutter) == 1
     print(f"bah_plane deck flutter: {flutter[0].velocity:.2f} m/s, {flutter[0].frequency_hz:.4f} Hz")
-    assert abs(flutter[0].velocity / 394.0 - 1) < 0.01
-    assert abs(flutter[0].frequency_hz / 3.178 - 1) < 0.01
+    assert abs(flutter[0].velocity / 394.0 - 1) < 0.005
+    assert abs(flutter[0].frequency_hz / 3.178 - 1) < 0.005

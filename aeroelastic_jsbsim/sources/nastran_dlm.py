@@ -1007,10 +1007,18 @@ def dlm_model(
         if notes is not None:
             notes.extend(built.notes)
         return built.model
+    try:
+        sup = rigid_support(bulk)
+    except NastranError as exc:
+        first = bulk.named(shells[0])[0]
+        raise NastranError(
+            f"{first.where}: {len(bulk.named(shells[0]))} {shells[0]} card(s): shells are not read as an "
+            f"elastic structure, only as a rigid surface on CELAS2 springs (docs/nastran.md), which this "
+            f"deck is not ({exc})"
+        ) from None
     ref = aero_reference(bulk)
     mach, kk = _mach_and_k(bulk, mach, k)
     grid = caero1_boxes(bulk, ref).grid
-    sup = rigid_support(bulk)
     b = ref.semichord
     pl, pj = ref.to_basic(grid.load_point), ref.to_basic(grid.downwash_point)
     tl, _ = sup.motions(pl)

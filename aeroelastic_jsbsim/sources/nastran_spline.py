@@ -62,12 +62,13 @@ class SplineBoxes:
 
 
 def _solve(A: np.ndarray, B: np.ndarray, where: str) -> np.ndarray:
-    try:
+    """A^-1 B; for grids that share a station (a singular A) the least-squares solution."""
+    if np.linalg.cond(A) < 1e12:
         return np.linalg.solve(A, B)
-    except np.linalg.LinAlgError:
-        raise NastranError(
-            f"{where}: the spline's grids do not define it (too few, or all at one point along its axis)"
-        ) from None
+    X, _, rank, _ = np.linalg.lstsq(A, B, rcond=1e-12)
+    if rank < 3:
+        raise NastranError(f"{where}: the spline's grids do not define it (too few, or all at one point)")
+    return X
 
 
 def beam_spline_matrix(
@@ -322,7 +323,7 @@ def box_motion_maps(
             meth = card.field(14) if card.name == "SPLINE5" else ""
             if meth not in ("", "BEAM"):
                 raise NastranError(f"{card.where}: METH = {meth!r}: only BEAM is read for SPLINE5")
-            t, r = _beam(card, grids, systems, gi, n, pts)
+            t, r = _beam(card, grids, systems, gi, n, pts, notes)
         else:
             meth = card.field(8) or "IPS"
             if meth == "TPS":
@@ -343,7 +344,7 @@ def box_motion_maps(
     )
 
 
-def _beam(card, grids, systems, gi, normal, pts):
+def _beam(card, grids, systems, gi, normal, pts, notes):
     """SPLINE2/SPLINE5 maps (np, 3, 6 ng) for points ``pts`` (np, 3) in basic axes."""
     cid = card.integer(9, 0)
     if cid not in systems or systems[cid].kind != "R":
@@ -362,9 +363,8 @@ def _beam(card, grids, systems, gi, normal, pts):
     xp = (pts - o) @ ex
     dz, dtor = card.real(7, 0.0), card.real(8, 1.0)
     dthx, dthy = card.real(10, 0.0), card.real(11, 0.0)
-    order = np.argsort(yg, kind="stable")
-    if np.any(np.diff(yg[order]) <= 1e-9 * max(np.ptp(yg), 1.0)):
-        raise NastranError(f"{card.where}: two of its grids lie at the same place along the spline axis")
+    if np.unique(np.round(yg / max(np.ptp(yg), 1e-30), 9)).size < yg.size:
+        notes.append(f"{card.where}: grids share a station along the spline axis: least-squares fit there")
     W, WP, TH = beam_spline_matrix(yg, yp, dz, dthx, dthy, dtor, card.where)
     n = gi.size
     ng6 = 6 * grids.ids.size
