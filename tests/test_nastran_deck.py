@@ -175,3 +175,29 @@ def test_bah_plane_flutter_from_the_deck_alone(bah_deck_sweep, bah_nastran_table
     print(f"bah_plane deck flutter: {flutter[0].velocity:.2f} m/s, {flutter[0].frequency_hz:.4f} Hz")
     assert abs(flutter[0].velocity / 394.0 - 1) < 0.005
     assert abs(flutter[0].frequency_hz / 3.178 - 1) < 0.005
+
+
+def test_cli_import_nastran_deck_with_units(tmp_path, capsys):
+    """import-nastran --dlm on pt145 (a KE deck, in-lbf-s declared US here): the model file,
+    its units, notes on stderr; a deck of shells: exit 2 and one line naming the card."""
+    pytest.importorskip("panelaero")
+    from aeroelastic_jsbsim.cli import main
+    from aeroelastic_jsbsim.model.modal import load_model
+
+    out = tmp_path / "pt145.npz"
+    assert main(["import-nastran", str(PT145 / "pt145.bdf"), "--dlm", "--units", "US", "-o", str(out)]) == 0
+    model = load_model(out)
+    assert model.units == "US" and model.n_modes == 3 and model.mach == pytest.approx(0.45)
+    captured = capsys.readouterr()
+    assert "wrote" in captured.out
+    deck = tmp_path / "plate.bdf"
+    deck.write_text(
+        "SOL 145\nCEND\nBEGIN BULK\nGRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,1.,1.,0.\n"
+        "CTRIA3,10,1,1,2,3\nPSHELL,1,1,0.01\nMAT1,1,7.e10,,0.3,2700.\nCONM2,5,1,,1.\nENDDATA\n"
+    )
+    assert main(["import-nastran", str(deck), "--dlm", "-o", str(tmp_path / "x.npz")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        len(err) == 1
+        and "line 7: CTRIA3: 1 CTRIA3 card(s): shells are not read as an elastic structure" in err[0]
+    )
