@@ -483,8 +483,12 @@ def test_import_errors(tmp_path):
     with pytest.raises(ModelError, match=r"10 x 10 but PARAM LMODES = 8 in .*lm8\.bdf"):
         nx.import_nastran(d / "lm8.bdf", OP4, 0.2, f06_path=F06)
     (d / "damp.bdf").write_text(deck.replace("SUBCASE 2\n", "SUBCASE 2\n  SDAMP = 2001\n"))
-    with pytest.raises(ModelError, match=r"damp\.bdf: the case control selects structural damping"):
-        nx.import_nastran(d / "damp.bdf", OP4, 0.2, f06_path=F06)
+    # SDAMP = 2001 selects TABDMP1 2001 (g = 0.01 at 0 Hz, 0.005 at 100 Hz): b_i = g(f_i) m_i omega_i
+    damped = nx.import_nastran(d / "damp.bdf", OP4, 0.2, f06_path=F06)
+    f = nx.read_f06_real_eigenvalues(F06).cycles[:10]
+    np.testing.assert_allclose(
+        np.diag(damped.damping), (0.01 - 5e-5 * f) * 2 * np.pi * f, rtol=1e-6, atol=1e-12
+    )
     (d / "noaero.bdf").write_text(deck.replace("INCLUDE 'aero_bah.inc'", ""))
     with pytest.raises(ModelError, match=r"noaero\.bdf: no AERO card"):
         nx.import_nastran(d / "noaero.bdf", OP4, 0.2, f06_path=F06)

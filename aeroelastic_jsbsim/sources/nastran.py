@@ -49,6 +49,7 @@ __all__ = [
     "flfact_values",
     "flutter_entries",
     "skipped_notes",
+    "modal_damping",
     "RealEigenvalues",
     "read_f06_real_eigenvalues",
     "list_op2_tables",
@@ -835,6 +836,66 @@ def flutter_entries(bulk: BulkData) -> dict[int, dict]:
     return out
 
 
+def modal_damping(bulk: BulkData, frequency_hz: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Viscous modal damping (N, N) of the TABDMP1 table that SDAMP selects (zero without).
+
+    b_i = g(f_i) m_i omega_i for TYPE G (Nastran's PK equivalent viscous damping at each
+    mode's natural frequency), 2 zeta m omega for CRIT, m omega / Q for Q; the table is
+    interpolated linearly in f and held constant beyond its ends.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    frequency_hz, mass : numpy.ndarray, shape (N,)
+        Natural frequencies and generalized masses of the modes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, N)
+        Diagonal damping matrix (the deck's units).
+
+    Raises
+    ------
+    NastranError
+        SDAMP naming a table that is not a TABDMP1 of the deck, a TYPE not G/CRIT/Q.
+    """
+    n = len(frequency_hz)
+    sid = None
+    for text in bulk.case_control:
+        m = re.match(r"SDAMP(?:ING)?\s*(\([^)]*\))?\s*=\s*(\d+)", text)
+        if m:
+            sid = int(m.group(2))
+    if sid is None:
+        return np.zeros((n, n))
+    tabs = [t for t in bulk.named("TABDMP1") if t.integer(2) == sid]
+    if not tabs:
+        raise NastranError(f"{bulk.path}: SDAMP = {sid} but no TABDMP1 {sid} in the deck")
+    t = tabs[-1]
+    kind = t.field(3) or "G"
+    vals = []
+    for i in range(10, 2 + len(t.fields)):
+        if t.field(i) == "ENDT":
+            break
+        if t.field(i):
+            vals.append(t.real(i))
+    f, g = np.array(vals[0::2]), np.array(vals[1::2])
+    if f.size == 0 or f.size != g.size:
+        raise NastranError(f"{t.where}: the table needs (frequency, damping) pairs ending in ENDT")
+    val = np.interp(frequency_hz, f, g)
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    m = np.asarray(mass, float)
+    if kind == "G":
+        b = val * m * w
+    elif kind == "CRIT":
+        b = 2 * val * m * w
+    elif kind == "Q":
+        b = np.where(val > 0, m * w / np.where(val > 0, val, 1.0), 0.0)
+    else:
+        raise NastranError(f"{t.where}: TYPE (field 3) = {kind!r}: G, CRIT or Q")
+    return np.diag(b)
+
+
 # =============================================================================== eigenvalues
 
 
@@ -1228,9 +1289,9 @@ def import_nastran(
         modes used (the first LMODES modes; all N when there is no LMODES and no LFREQ/HFREQ;
         the f06 "ACTUAL MODES USED" table when printed), ``k`` the reduced frequencies at that
         Mach in increasing order with ``gaf`` Q(k) (per unit dynamic pressure, exp(+i omega t)),
-        ``ref_length`` = AERO REFC / 2 (the semi-chord b of k = omega b / U), ``damping`` zero
-        (structural damping TABDMP1 is not imported; an SDAMP request in the case control is
-        an error rather than silently dropped), labels ``mode<i>`` (i = 1..N, the mode's position)
+        ``ref_length`` = AERO REFC / 2 (the semi-chord b of k = omega b / U), ``damping`` from the
+        TABDMP1 table the case control's SDAMP selects (:func:`modal_damping`; zero without),
+        labels ``mode<i>`` (i = 1..N, the mode's position)
         for elastic modes and ``rigid<j>`` (j = 1, 2, ... in order) for zero-frequency ones.
 
     Raises
@@ -1244,13 +1305,6 @@ def import_nastran(
     bdf_path, op4_path = Path(bdf_path), Path(op4_path)
     matrix = matrix.upper()
     bulk = read_bulk(bdf_path)
-
-    for text in bulk.case_control:
-        if re.match(r"SDAMP(ING)?\b", text):
-            raise NastranError(
-                f"{bdf_path}: the case control selects structural damping ({text!r}); importing "
-                "TABDMP1 modal damping is not supported: remove SDAMP (damping is imported as zero)"
-            )
 
     pairs = mkaero1_pairs(bulk)
     if not pairs:
@@ -1303,7 +1357,7 @@ def import_nastran(
         gaf=gaf,
         ref_length=refc / 2.0,
         mach=float(pairs[sel[0]][0]),
-        damping=np.zeros((n, n)),
+        damping=modal_damping(bulk, eig.cycles, eig.mass),
         mode_labels=_mode_labels(eig.mass, eig.stiffness),
         units=units,
         source=f"{bdf_path} + {op4_path}",

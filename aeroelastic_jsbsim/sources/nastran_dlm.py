@@ -49,6 +49,7 @@ from aeroelastic_jsbsim.sources.nastran import (
     NastranError,
     flutter_entries,
     mkaero1_pairs,
+    modal_damping,
     read_bulk,
     skipped_notes,
 )
@@ -723,62 +724,6 @@ def half_model_gaf(
 def _to_aero(ref: AeroReference, v: np.ndarray) -> np.ndarray:
     """Basic vectors (np, 3, N) in aerodynamic-frame components."""
     return np.einsum("ba,pbn->pan", ref.axes, v)
-
-
-def modal_damping(bulk: BulkData, frequency_hz: np.ndarray, mass: np.ndarray) -> np.ndarray:
-    """Viscous modal damping (N, N) of the TABDMP1 table that SDAMP selects (zero without).
-
-    b_i = g(f_i) m_i omega_i for TYPE G (Nastran's PK equivalent viscous damping at each
-    mode's natural frequency), 2 zeta m omega for CRIT, m omega / Q for Q; the table is
-    interpolated linearly in f and held constant beyond its ends.
-
-    Parameters
-    ----------
-    bulk : BulkData
-        The deck.
-    frequency_hz, mass : numpy.ndarray, shape (N,)
-        Natural frequencies and generalized masses of the modes.
-
-    Returns
-    -------
-    numpy.ndarray, shape (N, N)
-        Diagonal damping matrix (the deck's units).
-
-    Raises
-    ------
-    NastranError
-        SDAMP naming a table that is not a TABDMP1 of the deck, a TYPE not G/CRIT/Q.
-    """
-    n = len(frequency_hz)
-    sid = case_set(bulk, "SDAMP(?:ING)?")
-    if sid is None:
-        return np.zeros((n, n))
-    tabs = [t for t in bulk.named("TABDMP1") if t.integer(2) == sid]
-    if not tabs:
-        raise NastranError(f"{bulk.path}: SDAMP = {sid} but no TABDMP1 {sid} in the deck")
-    t = tabs[-1]
-    kind = t.field(3) or "G"
-    vals = []
-    for i in range(10, 2 + len(t.fields)):
-        if t.field(i) == "ENDT":
-            break
-        if t.field(i):
-            vals.append(t.real(i))
-    f, g = np.array(vals[0::2]), np.array(vals[1::2])
-    if f.size == 0 or f.size != g.size:
-        raise NastranError(f"{t.where}: the table needs (frequency, damping) pairs ending in ENDT")
-    val = np.interp(frequency_hz, f, g)
-    w = 2 * np.pi * np.asarray(frequency_hz, float)
-    m = np.asarray(mass, float)
-    if kind == "G":
-        b = val * m * w
-    elif kind == "CRIT":
-        b = 2 * val * m * w
-    elif kind == "Q":
-        b = np.where(val > 0, m * w / np.where(val > 0, val, 1.0), 0.0)
-    else:
-        raise NastranError(f"{t.where}: TYPE (field 3) = {kind!r}: G, CRIT or Q")
-    return np.diag(b)
 
 
 @dataclass(frozen=True)
