@@ -41,7 +41,9 @@ def main(argv: list[str]) -> int:
     res = {}
     with tempfile.TemporaryDirectory() as d:
         for n in (1, 2):
-            env = dict(os.environ, OMP_NUM_THREADS=str(n), OPENBLAS_NUM_THREADS=str(n), MKL_NUM_THREADS=str(n))
+            env = dict(
+                os.environ, OMP_NUM_THREADS=str(n), OPENBLAS_NUM_THREADS=str(n), MKL_NUM_THREADS=str(n)
+            )
             out = str(Path(d) / f"m{n}.npz")
             subprocess.run([sys.executable, __file__, "--child", spec, out], check=True, env=env)
             with np.load(out) as z:

@@ -53,7 +53,7 @@ from aeroelastic_jsbsim.sources.nastran import (
     read_bulk,
     skipped_notes,
 )
-from aeroelastic_jsbsim.sources.nastran_fe import case_set, coordinate_systems, read_grids
+from aeroelastic_jsbsim.sources.nastran_grids import case_set, coordinate_systems, read_grids
 
 __all__ = [
     "COMPONENT_LABELS",

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from aeroelastic_jsbsim.sources.nastran import BulkCard, BulkData, NastranError
-from aeroelastic_jsbsim.sources.nastran_fe import CoordSystem, Grids, int_list
+from aeroelastic_jsbsim.sources.nastran_grids import CoordSystem, Grids, int_list
 
 __all__ = ["SplineBoxes", "beam_spline_matrix", "plate_spline_matrix", "box_motion_maps"]
 
