@@ -176,7 +176,9 @@ def test_swept_wing_flutter_deck_equal_api(tmp_path, api):
     from aeroelastic_jsbsim.model.modal import ModalModel
     from aeroelastic_jsbsim.sources import nastran_dlm
 
-    deck = nastran_dlm.deck_model(_bulk(tmp_path, "wing.bdf", wing_deck(0))).model
+    deck = nastran_dlm.deck_model(
+        _bulk(tmp_path, "wing.bdf", wing_deck(0)), k=K_LIST
+    ).model  # the API's table
     xyz, _, phi, w2, axes = api
     k, gaf = api_gaf(xyz, phi, axes)
     mine = ModalModel(np.eye(6), np.diag(w2), k, gaf, 0.8, MACH, source="API wing")
