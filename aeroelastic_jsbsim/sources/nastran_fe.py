@@ -780,7 +780,9 @@ def structure_modes(bulk: BulkData, n_modes: int | None = None) -> StructureMode
     w2, vec = scipy.linalg.eigh(Ka, Ma)
     lo, hi, nd, norm, card = _eig_method(bulk)
     f = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
-    rigid = np.sqrt(np.abs(w2)) / (2 * np.pi) < 1e-4 * max(float(np.max(f)), 1e-300)
+    # zero-frequency (rigid-body or mechanism) modes: |omega| below 1e-6 of the highest
+    # frequency of the model, the round-off level of its eigenvalues
+    rigid = np.abs(w2) <= 1e-12 * max(float(np.max(np.abs(w2))), 1e-300)
     f = np.where(rigid, 0.0, f)
     if n_modes is None:
         keep = np.flatnonzero((f >= (lo if lo > -math.inf else -1.0)) & (f <= hi))
