@@ -201,3 +201,39 @@ def test_cli_import_nastran_deck_with_units(tmp_path, capsys):
         len(err) == 1
         and "line 7: CTRIA3: 1 CTRIA3 card(s): shells are not read as an elastic structure" in err[0]
     )
+
+
+def test_pt145_ke_deck_solved_by_p_k_flutters_where_nastrans_k_table_crosses():
+    """pt145's FLUTTER card is KE; the package solves p-k on the deck's own model. At g = 0 the
+    K and p-k methods solve the same equation, so the p-k crossing must be where Nastran's KE
+    table of point 2 changes sign (interpolated linearly between its rows: 6004 in/s,
+    140.1 Hz; bound 1 %, measured +0.24 %, -0.3 %)."""
+    pytest.importorskip("panelaero")
+    from aeroelastic_jsbsim.method.flutter import pk_sweep
+    from aeroelastic_jsbsim.sources import nastran_dlm
+
+    lines = (PT145 / "pt145.f06").read_text().splitlines()
+    start = next(i for i, t in enumerate(lines) if "POINT =    2" in t)
+    rows = []
+    for t in lines[start + 4 :]:
+        parts = t.split()
+        if len(parts) != 7:
+            break
+        rows.append([float(p) for p in parts])
+    rows = np.array(rows)  # kfreq, 1/kfreq, velocity, damping, frequency, eigenvalue
+    j = int(np.flatnonzero(np.diff(np.sign(rows[:, 3])))[0])
+    t = rows[j, 3] / (rows[j, 3] - rows[j + 1, 3])
+    v_ref = rows[j, 2] + t * (rows[j + 1, 2] - rows[j, 2])
+    f_ref = rows[j, 4] + t * (rows[j + 1, 4] - rows[j, 4])
+    built = nastran_dlm.deck_model(PT145 / "pt145.bdf")
+    pts = nastran_dlm.flutter_points(nastran.read_bulk(PT145 / "pt145.bdf"))
+    assert pts.method == "KE" and pts.reduced_frequency.size == 9
+    res = pk_sweep(built.model, float(pts.density[0]), np.linspace(3000.0, 9000.0, 31))
+    flutter = [c for c in res.crossings if c.kind == "flutter"]
+    assert len(flutter) == 1 and flutter[0].mode == 2
+    print(
+        f"pt145: p-k {flutter[0].velocity:.1f} in/s {flutter[0].frequency_hz:.2f} Hz; "
+        f"KE {v_ref:.1f}, {f_ref:.2f}"
+    )
+    assert abs(flutter[0].velocity / v_ref - 1) < 0.01
+    assert abs(flutter[0].frequency_hz / f_ref - 1) < 0.01
