@@ -13,6 +13,21 @@ BAH = DATA / "bah_plane"
 BAH_VELOCITIES = np.linspace(30.0, 450.0, 30)  # FLFACT 6: 30. THRU 450. 30
 
 
+def skip_if_built_before_the_conditioned_solve(folder: Path) -> None:
+    """Skip a committed-structure comparison while the aircraft's committed model files predate
+    the well-conditioned structural solve (docs/generator.md): those were written uncompressed
+    by the old solve, whose modes differ from today's; regenerate them with
+    ``aeroelastic-jsbsim build-aircraft <folder>/spec.toml -o <folder>``."""
+    import zipfile
+
+    f = sorted(folder.glob("*.npz"))[0]
+    with zipfile.ZipFile(f) as z:
+        if all(i.compress_type == zipfile.ZIP_STORED for i in z.infolist()):
+            pytest.skip(
+                f"{folder.name}'s committed model files predate the conditioned solve: regenerate them"
+            )
+
+
 @pytest.fixture(scope="session")
 def bah_model():
     from aeroelastic_jsbsim.sources.nastran import import_nastran

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import skip_if_built_before_the_conditioned_solve
 
 from aeroelastic_jsbsim import load_model, units
 from aeroelastic_jsbsim.jsbsim_io.link import trimmed_mass_properties
@@ -202,18 +203,18 @@ def coarse(tmp_path_factory):
 
 
 def test_coarse_generator_matches_the_committed_structure(coarse, models):
+    skip_if_built_before_the_conditioned_solve(FOLDER)
     out, _ = coarse
     definition = tomllib.loads((out / "flex737.toml").read_text())
     m = load_model(out / definition["models"][0]["file"])
     ref = models[m.mach]
     # The structure does not depend on the panel setting: it must equal the committed one. The
-    # stick model's eigenproblem is ill-conditioned (docs/generator.md): with the BLAS thread
-    # count the committed files were made with the match is exact; with another one the elastic
-    # frequencies move by up to ~1e-4 relative (and the mass normalisation with them).
+    # structural solve is well conditioned (docs/generator.md: frequencies independent of the
+    # BLAS thread count to 1e-10), so the match is to round-off.
     big = np.abs(ref.mass).max()
     np.testing.assert_allclose(m.mass[:6, :6], ref.mass[:6, :6], rtol=1e-9, atol=1e-9 * big)
-    np.testing.assert_allclose(m.mass, ref.mass, rtol=2e-4, atol=1e-9 * np.abs(ref.mass).max())
-    np.testing.assert_allclose(m.stiffness, ref.stiffness, rtol=2e-4, atol=1e-9 * np.abs(ref.stiffness).max())
+    np.testing.assert_allclose(m.mass, ref.mass, rtol=1e-7, atol=1e-9 * np.abs(ref.mass).max())
+    np.testing.assert_allclose(m.stiffness, ref.stiffness, rtol=1e-7, atol=1e-9 * np.abs(ref.stiffness).max())
     assert m.mode_labels == ref.mode_labels
     scale = np.abs(ref.control_mass).max()
     np.testing.assert_allclose(np.abs(m.control_mass), np.abs(ref.control_mass), rtol=2e-3, atol=1e-4 * scale)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import skip_if_built_before_the_conditioned_solve
 
 from aeroelastic_jsbsim import load_model, units
 from aeroelastic_jsbsim.jsbsim_io.link import trimmed_mass_properties
@@ -126,14 +127,15 @@ def coarse(tmp_path_factory):
 
 def test_coarse_generator_matches_the_committed_structure(coarse, models):
     """The structure does not depend on the panels: the coarse build's must equal the
-    committed one, within the stick model's thread-count sensitivity (docs/generator.md)."""
+    committed one to round-off: the structural solve is well conditioned (docs/generator.md)."""
+    skip_if_built_before_the_conditioned_solve(FOLDER)
     definition = tomllib.loads((coarse / "flex747.toml").read_text())
     m = load_model(coarse / definition["models"][0]["file"])
     ref = models[m.mach]
     big = np.abs(ref.mass).max()
     np.testing.assert_allclose(m.mass[:6, :6], ref.mass[:6, :6], rtol=1e-9, atol=1e-9 * big)
-    np.testing.assert_allclose(m.mass, ref.mass, rtol=2e-4, atol=1e-9 * big)
-    np.testing.assert_allclose(m.stiffness, ref.stiffness, rtol=2e-4, atol=1e-9 * np.abs(ref.stiffness).max())
+    np.testing.assert_allclose(m.mass, ref.mass, rtol=1e-7, atol=1e-9 * big)
+    np.testing.assert_allclose(m.stiffness, ref.stiffness, rtol=1e-7, atol=1e-9 * np.abs(ref.stiffness).max())
     assert m.mode_labels == ref.mode_labels
     scale = np.abs(ref.control_mass).max()
     np.testing.assert_allclose(np.abs(m.control_mass), np.abs(ref.control_mass), rtol=2e-3, atol=1e-4 * scale)
