@@ -221,3 +221,40 @@ def test_half_models_against_the_full_model(tmp_path):
                 worst = max(worst, float(np.min(np.abs(lam - p)) / abs(p)))
     print(f"half models vs full model: worst relative root distance {worst:.2e}")
     assert worst < 1e-6
+
+
+def _free_beam_deck(extra: str) -> str:
+    lines = ["SOL 103", "CEND", "METHOD = 1", "BEGIN BULK", "EIGRL,1,,,10", "MAT1,1,7.e10,2.7e10"]
+    lines.append("PBAR,1,1,0.01,2.e-4,2.e-5,4.e-5")
+    for i in range(1, 6):
+        lines.append(f"GRID,{i},,0.,{1.5 * (i - 1)},0.")
+        lines.append(f"CONM2,{100 + i},{i},,50.,0.1,0.,0.,,+M{i}\n+M{i},1.,0.,2.,0.,0.,3.")
+    lines += [f"CBAR,{i},1,{i},{i + 1},1.,0.,0." for i in range(1, 5)]
+    return "\n".join(lines + [extra, "ENDDATA"]) + "\n"
+
+
+def test_suport_gives_exact_rigid_modes(tmp_path):
+    """A free-free beam with SUPORT on grid 1 (123456): six modes at exactly 0 Hz that store no
+    strain energy, the elastic ones as without SUPORT (1e-9)."""
+    free = nastran_fe.structure_modes(_bulk(tmp_path, "free.bdf", _free_beam_deck("")))
+    sup = nastran_fe.structure_modes(_bulk(tmp_path, "sup.bdf", _free_beam_deck("SUPORT,1,123456")))
+    np.testing.assert_array_equal(sup.frequency_hz[:6], 0.0)
+    np.testing.assert_allclose(sup.frequency_hz[6:], free.frequency_hz[6:], rtol=1e-9)
+    st = nastran_fe.read_structure(_bulk(tmp_path, "sup.bdf", _free_beam_deck("SUPORT,1,123456")))
+    phi = sup.shapes.reshape(-1, sup.shapes.shape[-1])  # basic = CD here
+    strain = np.einsum("in,ij,jn->n", phi[:, :6], st.stiffness, phi[:, :6])
+    assert np.max(np.abs(strain)) < 1e-6 * np.max(np.diag(st.stiffness))
+    np.testing.assert_allclose(np.einsum("in,ij,jm->nm", phi, st.mass, phi), np.eye(10), atol=1e-9)
+
+
+def test_rbe3_reference_is_the_least_squares_rigid_fit(tmp_path):
+    """RBE3 on two grids at x = -/+ L/2 (C = 123, equal weights), reference at the middle: its
+    plunge is the mean of theirs and its pitch (w1 - w2) / L (by hand: u_i = u_ref + theta x r_i)."""
+    text = (
+        "BEGIN BULK\nGRID,1,,-1.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,0.,0.\n"
+        "RBE3,9,,3,35,1.,123,1,2\nENDDATA\n"
+    )
+    st = nastran_fe.read_structure(_bulk(tmp_path, "rbe3.bdf", text))
+    plunge, pitch = st.dependent[6 * 2 + 2], st.dependent[6 * 2 + 4]
+    assert plunge == pytest.approx({2: 0.5, 8: 0.5})
+    assert pitch == pytest.approx({2: 0.5, 8: -0.5})  # (w1 - w2) / L with L = 2

@@ -413,14 +413,20 @@ def _rbe3(r: BulkCard, grids: Grids, dep: dict) -> None:
                 A += w * np.outer(S[c - 1], S[c - 1])
                 B.setdefault(6 * gi + c - 1, np.zeros(6))
                 B[6 * gi + c - 1] += w * S[c - 1]
-    try:
-        Ainv = np.linalg.inv(A)
-    except np.linalg.LinAlgError:
+    # A may be singular (collinear grids leave the rotation about their line free): the REFC
+    # components must not lie in its null space; the others are not used
+    lam, vec = np.linalg.eigh(A)
+    null = vec[:, lam <= 1e-12 * max(float(lam.max()), 1e-300)]
+    if any(np.max(np.abs(null[c - 1]), initial=0.0) > 1e-9 for c in refc):
         raise NastranError(
-            f"{r.where}: the independent grids do not fix the reference grid's motion"
-        ) from None
+            f"{r.where}: the independent grids do not fix components {''.join(map(str, refc))} "
+            "of the reference grid"
+        )
+    Ainv = np.linalg.pinv(A, rcond=1e-12, hermitian=True)
     for c in refc:
-        row = {d: float((Ainv @ b)[c - 1]) for d, b in B.items()}
+        coef = {d: float((Ainv @ b)[c - 1]) for d, b in B.items()}
+        big = max((abs(v) for v in coef.values()), default=0.0)
+        row = {d: v for d, v in coef.items() if abs(v) > 1e-13 * big}
         _add_equation(dep, 6 * ir + c - 1, row, r)
 
 
