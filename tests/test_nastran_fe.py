@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from aeroelastic_jsbsim.sources import beam, nastran, nastran_fe
+from aeroelastic_jsbsim.sources import beam, nastran, nastran_fe, nastran_grids
 
 SWEEP = math.radians(20.0)
 SPAN, C_ROOT, C_TIP, X_LE0 = 6.0, 2.0, 1.2, -0.6
@@ -258,3 +258,23 @@ def test_rbe3_reference_is_the_least_squares_rigid_fit(tmp_path):
     plunge, pitch = st.dependent[6 * 2 + 2], st.dependent[6 * 2 + 4]
     assert plunge == pytest.approx({2: 0.5, 8: 0.5})
     assert pitch == pytest.approx({2: 0.5, 8: -0.5})  # (w1 - w2) / L with L = 2
+
+
+def test_coordinate_systems_chain_and_cylindrical_frames(tmp_path):
+    """CORD2C on a CORD2R (RID), CORD1R on three grids given in the cylindrical system: grid
+    positions and CD frames by hand (a cylindrical grid's direction 1 is radial)."""
+    text = (
+        "BEGIN BULK\n"
+        "CORD2R,5,0,1.,2.,3.,1.,2.,4.,+R\n+R,2.,2.,3.\n"  # translated basic
+        "CORD2C,6,5,0.,0.,0.,0.,0.,1.,+C\n+C,1.,0.,0.\n"  # cylindrical about z of CID 5
+        "GRID,1,6,2.,90.,1.,6\nGRID,2,6,2.,0.,0.\nGRID,3,6,2.,180.,0.\n"
+        "CORD1R,7,2,3,1\nGRID,4,7,1.,0.,0.\nENDDATA\n"
+    )
+    bulk = _bulk(tmp_path, "cs.bdf", text)
+    grids = nastran_grids.read_grids(bulk)
+    np.testing.assert_allclose(grids.xyz[0], [1.0, 4.0, 4.0], atol=1e-12)  # r = 2 at 90 deg, z = 1
+    np.testing.assert_allclose(grids.frames[0][:, 0], [0.0, 1.0, 0.0], atol=1e-12)  # radial = +y
+    np.testing.assert_allclose(grids.frames[0][:, 1], [-1.0, 0.0, 0.0], atol=1e-12)  # theta = -x
+    # CORD1R 7: origin grid 2 (3, 2, 3), z toward grid 3 (-1, 2, 3): z = -X; x in the plane of
+    # grid 1 (1, 4, 4): (0, 2, 1) / sqrt 5
+    np.testing.assert_allclose(grids.xyz[3], [3.0, 2.0 + 2 / 5**0.5, 3.0 + 1 / 5**0.5], atol=1e-12)
