@@ -568,12 +568,18 @@ def free_free_modes(
     n_ask = min(ntot, max(n + 20, 2 * n))
     # Shift-invert: M v = mu (K + sigma M) v, mu = 1 / (omega^2 + sigma), with sigma the first
     # elastic eigenvalue of a first pass. The Cholesky factor is then that of K + sigma M, not
-    # of a mass matrix whose small rotary inertias sit next to large masses: the low modes come
-    # out independent of the BLAS thread count to ~1e-11 instead of ~1e-7 (docs/generator.md).
+    # of a mass matrix whose small rotary inertias sit next to large masses, and both sides are
+    # scaled to a unit diagonal of K + sigma M: the low modes come out independent of the BLAS
+    # thread count to ~1e-10 instead of ~1e-7 (docs/generator.md).
     first = scipy.linalg.eigh(K, M, eigvals_only=True, subset_by_index=[0, min(n_rigid, ntot - 1)])
     sigma = max(float(first[-1]), 1e-12 * float(np.max(np.abs(np.diag(K))) / np.max(np.diag(M))))
     sigma = float(f"{sigma:.2g}")  # the same shift whatever the first pass's round-off
-    mu, vec = scipy.linalg.eigh(M, K + sigma * M, subset_by_index=[ntot - n_ask, ntot - 1])
+    Ks = K + sigma * M
+    d = 1.0 / np.sqrt(np.abs(np.diag(Ks)))  # symmetric diagonal scaling: unit diagonal of K + sigma M
+    mu, vec = scipy.linalg.eigh(
+        d[:, None] * M * d[None, :], d[:, None] * Ks * d[None, :], subset_by_index=[ntot - n_ask, ntot - 1]
+    )
+    vec = d[:, None] * vec
     mu, vec = mu[::-1], vec[:, ::-1]
     w2 = 1.0 / mu - sigma
     f = np.sqrt(np.clip(w2, 0.0, None)) / (2 * np.pi)
