@@ -48,6 +48,8 @@ __all__ = [
     "mkaero1_pairs",
     "flfact_values",
     "flutter_entries",
+    "skipped_notes",
+    "modal_damping",
     "RealEigenvalues",
     "read_f06_real_eigenvalues",
     "list_op2_tables",
@@ -532,10 +534,18 @@ def _logical_lines(path: Path, root: Path, depth: int = 0) -> list[tuple[str, in
     return out
 
 
+_FREE_FIELD = re.compile(r"^\s*[A-Za-z+*]?[A-Za-z0-9_+*.-]*\s*,")
+
+
 def _split_line(text: str, file: str, line: int) -> tuple[str, list[str], bool]:
-    """Split one physical bulk line: (first field, data fields, is large field)."""
+    """Split one physical bulk line: (first field, data fields, is large field).
+
+    Free-field when a comma follows the first field (``GRID,1,,0.``, ``+CONT,1.``,
+    ``,1.``); otherwise small- or large-field columns (a comma further on, as in a DEQATN
+    expression, is data).
+    """
     code = text.split("$", 1)[0].rstrip()
-    if "," in code:
+    if _FREE_FIELD.match(code):
         parts = [p.strip().upper() for p in code.split(",")]
         first = parts[0]
         large = first.endswith("*") or first.startswith("*")
@@ -640,6 +650,54 @@ def read_bulk(path: str | Path) -> BulkData:
             parts = [p.strip() for p in re.split(r"[,\s]+", text)]
             cards.append(BulkCard(name="PARAM", fields=tuple(parts[1:]), file=file, line=line))
     return BulkData(path=str(path), cards=tuple(cards), case_control=tuple(t for _, _, t in case))
+
+
+SKIPPED_KINDS = {
+    "design optimisation (SOL 200)": (
+        "DESVAR", "DVPREL1", "DVPREL2", "DVCREL1", "DVCREL2", "DVMREL1", "DVMREL2", "DVGRID", "DRESP1",
+        "DRESP2", "DRESP3", "DCONSTR", "DCONADD", "DOPTPRM", "DEQATN", "DTABLE", "DLINK", "DSCREEN",
+        "DESSUB", "DESOBJ", "DVSET", "DVAR",
+    ),
+    "static aeroelasticity (SOL 144)": (
+        "TRIM", "AESTAT", "AESURF", "AESURFS", "AELINK", "AEPARM", "AECOMP", "AECOMPL", "AEDW", "AEFORCE",
+        "AEPRESS", "CSSCHD", "DIVERG", "UXVEC", "MONPNT1", "MONPNT2", "MONPNT3", "MONDSP1", "SUPORT1",
+        "DMI", "DMIK", "DMIJ", "DMIJI",
+    ),
+    "dynamic response (SOL 146)": (
+        "GUST", "TLOAD1", "TLOAD2", "RLOAD1", "RLOAD2", "FREQ", "FREQ1", "FREQ2", "FREQ3", "FREQ4", "TABLED1",
+        "TABLED2", "TABLED3", "TABLED4", "DAREA", "TSTEP", "TSTEPNL", "DLOAD", "RANDPS", "TABRND1",
+        "TABRNDG", "ACSRCE", "LSEQ",
+    ),
+    "output or solution control": ("PARAM", "MDLPRM", "EIGC", "PLOTEL", "PAERO1", "PAERO2", "SET2"),
+}  # fmt: skip
+"""Cards the model builder skips, by kind (one note per card name)."""
+
+
+def skipped_notes(bulk: BulkData, read: set[str] | frozenset[str]) -> list[str]:
+    """One note per card name in the deck that is not in ``read``.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    read : set of str
+        The card names the caller reads.
+
+    Returns
+    -------
+    list of str
+        ``"NAME: n card(s) skipped (kind), first at FILE, line L"``, in deck order.
+    """
+    kind_of = {name: kind for kind, names in SKIPPED_KINDS.items() for name in names}
+    seen: dict[str, list[BulkCard]] = {}
+    for c in bulk.cards:
+        if c.name not in read:
+            seen.setdefault(c.name, []).append(c)
+    return [
+        f"{name}: {len(cs)} card(s) skipped ({kind_of.get(name, 'not used by the model')}), "
+        f"first at {cs[0].file}, line {cs[0].line}"
+        for name, cs in seen.items()
+    ]
 
 
 def mkaero1_pairs(bulk: BulkData) -> list[tuple[float, float]]:
@@ -772,6 +830,66 @@ def flutter_entries(bulk: BulkData) -> dict[int, dict]:
             "eps": card.real(9, 1.0e-3),
         }
     return out
+
+
+def modal_damping(bulk: BulkData, frequency_hz: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Viscous modal damping (N, N) of the TABDMP1 table that SDAMP selects (zero without).
+
+    b_i = g(f_i) m_i omega_i for TYPE G (Nastran's PK equivalent viscous damping at each
+    mode's natural frequency), 2 zeta m omega for CRIT, m omega / Q for Q; the table is
+    interpolated linearly in f and held constant beyond its ends.
+
+    Parameters
+    ----------
+    bulk : BulkData
+        The deck.
+    frequency_hz, mass : numpy.ndarray, shape (N,)
+        Natural frequencies and generalized masses of the modes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, N)
+        Diagonal damping matrix (the deck's units).
+
+    Raises
+    ------
+    NastranError
+        SDAMP naming a table that is not a TABDMP1 of the deck, a TYPE not G/CRIT/Q.
+    """
+    n = len(frequency_hz)
+    sid = None
+    for text in bulk.case_control:
+        m = re.match(r"SDAMP(?:ING)?\s*(\([^)]*\))?\s*=\s*(\d+)", text)
+        if m:
+            sid = int(m.group(2))
+    if sid is None:
+        return np.zeros((n, n))
+    tabs = [t for t in bulk.named("TABDMP1") if t.integer(2) == sid]
+    if not tabs:
+        raise NastranError(f"{bulk.path}: SDAMP = {sid} but no TABDMP1 {sid} in the deck")
+    t = tabs[-1]
+    kind = t.field(3) or "G"
+    vals = []
+    for i in range(10, 2 + len(t.fields)):
+        if t.field(i) == "ENDT":
+            break
+        if t.field(i):
+            vals.append(t.real(i))
+    f, g = np.array(vals[0::2]), np.array(vals[1::2])
+    if f.size == 0 or f.size != g.size:
+        raise NastranError(f"{t.where}: the table needs (frequency, damping) pairs ending in ENDT")
+    val = np.interp(frequency_hz, f, g)
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    m = np.asarray(mass, float)
+    if kind == "G":
+        b = val * m * w
+    elif kind == "CRIT":
+        b = 2 * val * m * w
+    elif kind == "Q":
+        b = np.where(val > 0, m * w / np.where(val > 0, val, 1.0), 0.0)
+    else:
+        raise NastranError(f"{t.where}: TYPE (field 3) = {kind!r}: G, CRIT or Q")
+    return np.diag(b)
 
 
 # =============================================================================== eigenvalues
@@ -1013,7 +1131,7 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
         if marker(j) != -1:
             raise NastranError(f"{path}: table {name}: expected the [-1] marker at record {j}")
         _, j = record(j + 1)  # 7-word header
-        subtables = []
+        subtables: list[bytes] | None = []
         isub = -2
         while True:
             m = marker(j)
@@ -1021,7 +1139,10 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
                 j += 1
                 break
             if m != isub or marker(j + 1) != 1 or marker(j + 2) != 0:
-                raise NastranError(f"{path}: table {name}: bad subtable markers at record {j}")
+                # a layout this reader does not follow (matrix blocks, some result tables):
+                # skip to the next table header instead of stopping (docs/nastran.md)
+                subtables, j = None, _next_table(recs, e, j)
+                break
             j += 3
             if marker(j) == 0:
                 j += 1
@@ -1029,8 +1150,24 @@ def _op2_tables(path: Path) -> tuple[list[tuple[str, list[bytes]]], str]:
             rec, j = record(j)
             subtables.append(rec)
             isub -= 1
-        tables.append((name, subtables[1:]))  # subtables[0] repeats the table name
+        tables.append((name, None if subtables is None else subtables[1:]))  # [0] repeats the name
     return tables, e
+
+
+def _next_table(recs: list[bytes], e: str, j: int) -> int:
+    """The record of the next table header ``[2] name [-1] [7]`` after j (or the end marker)."""
+
+    def one(i):
+        return struct.unpack(e + "i", recs[i])[0] if i < len(recs) and len(recs[i]) == 4 else None
+
+    while j < len(recs):
+        header = j + 3 < len(recs) and len(recs[j + 1]) == 8
+        if one(j) == 2 and header and one(j + 2) == -1 and one(j + 3) == 7:
+            return j
+        if one(j) == 0 and j + 1 == len(recs):
+            return j
+        j += 1
+    return len(recs)
 
 
 def list_op2_tables(path: str | Path) -> list[str]:
@@ -1082,6 +1219,8 @@ def read_op2_real_eigenvalues(path: str | Path) -> RealEigenvalues:
     for name, subs in tables:
         if name not in ("LAMA", "LAMAS"):
             continue
+        if subs is None:
+            raise NastranError(f"{path}: table {name}: a layout this reader does not follow")
         if len(subs) < 2:
             raise NastranError(f"{path}: table {name} has no data record")
         data = subs[1]
@@ -1146,9 +1285,9 @@ def import_nastran(
         modes used (the first LMODES modes; all N when there is no LMODES and no LFREQ/HFREQ;
         the f06 "ACTUAL MODES USED" table when printed), ``k`` the reduced frequencies at that
         Mach in increasing order with ``gaf`` Q(k) (per unit dynamic pressure, exp(+i omega t)),
-        ``ref_length`` = AERO REFC / 2 (the semi-chord b of k = omega b / U), ``damping`` zero
-        (structural damping TABDMP1 is not imported; an SDAMP request in the case control is
-        an error rather than silently dropped), labels ``mode<i>`` (i = 1..N, the mode's position)
+        ``ref_length`` = AERO REFC / 2 (the semi-chord b of k = omega b / U), ``damping`` from the
+        TABDMP1 table the case control's SDAMP selects (:func:`modal_damping`; zero without),
+        labels ``mode<i>`` (i = 1..N, the mode's position)
         for elastic modes and ``rigid<j>`` (j = 1, 2, ... in order) for zero-frequency ones.
 
     Raises
@@ -1162,13 +1301,6 @@ def import_nastran(
     bdf_path, op4_path = Path(bdf_path), Path(op4_path)
     matrix = matrix.upper()
     bulk = read_bulk(bdf_path)
-
-    for text in bulk.case_control:
-        if re.match(r"SDAMP(ING)?\b", text):
-            raise NastranError(
-                f"{bdf_path}: the case control selects structural damping ({text!r}); importing "
-                "TABDMP1 modal damping is not supported: remove SDAMP (damping is imported as zero)"
-            )
 
     pairs = mkaero1_pairs(bulk)
     if not pairs:
@@ -1221,7 +1353,7 @@ def import_nastran(
         gaf=gaf,
         ref_length=refc / 2.0,
         mach=float(pairs[sel[0]][0]),
-        damping=np.zeros((n, n)),
+        damping=modal_damping(bulk, eig.cycles, eig.mass),
         mode_labels=_mode_labels(eig.mass, eig.stiffness),
         units=units,
         source=f"{bdf_path} + {op4_path}",
