@@ -415,8 +415,6 @@ def _case_values(args) -> dict:
     }
     if args.lags is not None:
         vals["lags"] = args.lags
-    if getattr(args, "gust_feed", False):  # only when asked: batch files may set them per case
-        vals["gust_feed"] = True
     if getattr(args, "loads", False):
         vals["loads"] = True
     if getattr(args, "von_karman_sigma_fps", 0.0):
@@ -1082,24 +1080,26 @@ def build_parser() -> argparse.ArgumentParser:
         default=350.0,
         help="gust gradient length H, ft (default 350)",
     )
-    m.add_argument("--gust-start-s", type=_t("gust_start_s"), default=1.0, help="gust start, s (default 1)")
     m.add_argument(
-        "--turbulence", type=_t("turbulence"), default=0, help="Milspec turbulence severity 1-7 (0 off)"
+        "--gust-start-s",
+        type=_t("gust_start_s"),
+        default=1.0,
+        help="time the gust front reaches the gust reference point (the nose), s (default 1)",
+    )
+    m.add_argument(
+        "--turbulence",
+        type=_t("turbulence"),
+        default=0,
+        help="von Karman turbulence (L = 2500 ft) of the MIL-F-8785C intensity of this "
+        "severity 1-7 at the trim altitude, synthesised from --seed and fed through the gust zones (0 off)",
     )
     m.add_argument("--seed", type=_t("seed"), default=1, help="turbulence random seed")
-    m.add_argument(
-        "--gust-feed",
-        action="store_true",
-        help="feed the 1-cosine gust from Python: JSBSim gets it at the gust reference point "
-        "(atmosphere/gust-*-fps), every ROM gust input at its own delay with exact rates "
-        "(default: JSBSim's own cosine gust)",
-    )
     m.add_argument(
         "--von-karman-sigma-fps",
         type=_t("von_karman_sigma_fps"),
         default=0.0,
         help="vertical von Karman turbulence (L = 2500 ft) of this RMS, ft/s TAS, synthesised "
-        "from --seed and fed from Python like --gust-feed (not with --turbulence)",
+        "from --seed and fed through the gust zones (not with --turbulence)",
     )
     m.add_argument(
         "--divergence-bound",

@@ -49,8 +49,7 @@ def _sim(cfg, rigid, publish_every, out, gust_feed=False):
 
 
 def _fed(cfg, publish_every, out, seconds):
-    from aeroelastic_jsbsim.gusts.feed import SampledField
-    from aeroelastic_jsbsim.gusts.fields import synthesize_von_karman
+    from aeroelastic_jsbsim.gusts.fields import SampledField, synthesize_von_karman
 
     sim = _sim(cfg, False, publish_every, out, gust_feed=True)
     u = sim.trim_point.vtrue_fps

@@ -20,7 +20,7 @@ import scipy.signal
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
 from aeroelastic_jsbsim.method.aero import Aerodynamics
 from aeroelastic_jsbsim.method.ptransform import _body_system
 

@@ -24,7 +24,7 @@ import numpy as np
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
 from aeroelastic_jsbsim.gusts.response import loop_increment_reference
 
 STATIONS = ("cg", "right_wing_tip")

@@ -23,7 +23,7 @@ import numpy as np
 
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
 from aeroelastic_jsbsim.gusts.loads import load_output_names
 from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response, rom_gust_response, zoned_rom
 

@@ -4,10 +4,11 @@ Runs the same seeded record flexible and rigid (``maneuver --von-karman-sigma-fp
 input) and prints: the PSD of the gust JSBSim applied at the reference point against von
 Karman (band averages, 0.05 to 20 Hz), the fraction of the CG n_z variance above 1.5 x the
 highest mode frequency, the flexible/rigid CG n_z standard deviation ratio and A-bar per
-output. With ``--milspec S`` the same figures for JSBSim's own Milspec turbulence instead.
+output. With ``--severity S`` the turbulence of a MIL-F-8785C severity (``maneuver
+--turbulence S``: its sigma_w at the altitude, Fig. 7) instead of ``--sigma-fps``.
 
 Usage: python scripts/turbulence_report.py [--sigma-fps 10] [--duration-s 300] [--seed 7]
-       [--png turbulence_psd.png] [--milspec SEVERITY]
+       [--png turbulence_psd.png] [--severity SEVERITY]
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.campaigns.gust_loads import psd_welch, turbulence_statistics
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
-from aeroelastic_jsbsim.gusts.fields import von_karman_psd
+from aeroelastic_jsbsim.gusts.fields import severity_sigma_fps, von_karman_psd
 
 
 def band_ratio(f, g, ref, edges):
@@ -39,9 +40,12 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--altitude-ft", type=float, default=20000.0)
     ap.add_argument("--mach", type=float, default=0.6)
-    ap.add_argument("--milspec", type=int, default=0)
+    ap.add_argument("--severity", type=int, default=0, help="MIL-F-8785C severity (instead of --sigma-fps)")
     ap.add_argument("--png", default=None)
     a = ap.parse_args()
+    if a.severity:
+        a.sigma_fps = severity_sigma_fps(a.severity, a.altitude_ft)
+        print(f"severity {a.severity} at {a.altitude_ft:g} ft: sigma_w {a.sigma_fps:.4g} ft/s (MIL-F-8785C)")
     cfg = load_aircraft_dir(a.aircraft)
     f_mode = float(max(cfg.raw["modes"]["elastic_frequency_hz"]))
     runs = {}
@@ -54,8 +58,8 @@ def main() -> None:
             duration_s=a.duration_s,
             rigid=rigid,
             turbulence_seed=a.seed,
-            von_karman_sigma_fps=0.0 if a.milspec else a.sigma_fps,
-            turbulence_severity=a.milspec,
+            von_karman_sigma_fps=0.0 if a.severity else a.sigma_fps,
+            turbulence_severity=a.severity,
         )
         runs["rigid" if rigid else "flexible"] = run_maneuver(case)
     flex, rig = runs["flexible"], runs["rigid"]
@@ -64,16 +68,15 @@ def main() -> None:
     keep = t >= 2.0
     u = float(np.mean(flex.column("vtrue_fps")))
     print(f"U = {u:.2f} ft/s, dt = {dt:.6f} s, {keep.sum()} frames analysed")
-    if not a.milspec:
-        gust = flex.column("gust_up_fps")[keep]
-        f, g = psd_welch(gust, dt, segment_s=40.0)
-        ref = von_karman_psd(f, a.sigma_fps, u)
-        edges = np.geomspace(0.05, 20.0, 13)
-        r = band_ratio(f, g, ref, edges)
-        print("JSBSim gust input PSD / von Karman, bands (Hz):")
-        for lo, hi, x in zip(edges[:-1], edges[1:], r, strict=True):
-            print(f"  {lo:7.3f}-{hi:7.3f}: {x:.4f}")
-        print(f"  largest |ratio - 1| = {np.nanmax(np.abs(r - 1)):.4f}; gust sigma {gust.std():.4f} ft/s")
+    gust = flex.column("gust_up_fps")[keep]
+    f, g = psd_welch(gust, dt, segment_s=40.0)
+    ref = von_karman_psd(f, a.sigma_fps, u)
+    edges = np.geomspace(0.05, 20.0, 13)
+    r = band_ratio(f, g, ref, edges)
+    print("JSBSim gust input PSD / von Karman, bands (Hz):")
+    for lo, hi, x in zip(edges[:-1], edges[1:], r, strict=True):
+        print(f"  {lo:7.3f}-{hi:7.3f}: {x:.4f}")
+    print(f"  largest |ratio - 1| = {np.nanmax(np.abs(r - 1)):.4f}; gust sigma {gust.std():.4f} ft/s")
     cut = 1.5 * f_mode
     curves = {}
     for name, res in runs.items():
@@ -91,26 +94,22 @@ def main() -> None:
         del df
     ratio = flex.column("nz_cg_g")[keep].std() / rig.column("nz_cg_g")[keep].std()
     print(f"flexible/rigid CG n_z sigma ratio: {ratio:.4f}")
-    sig = a.sigma_fps if not a.milspec else float(np.std(flex.column("nz_cg_g")))
-    if not a.milspec:
-        for name, res in runs.items():
-            st = turbulence_statistics(res, a.sigma_fps)
-            print(
-                f"{name} A-bar per ft/s: "
-                + ", ".join(f"{c} {v['a_bar']:.4g}" for c, v in st.items() if c.startswith(("nz_", "az_")))
-            )
-    del sig
+    for name, res in runs.items():
+        st = turbulence_statistics(res, a.sigma_fps)
+        print(
+            f"{name} A-bar per ft/s: "
+            + ", ".join(f"{c} {v['a_bar']:.4g}" for c, v in st.items() if c.startswith(("nz_", "az_")))
+        )
     if a.png:
         from aeroelastic_jsbsim.campaigns.plotting import plot_psds
 
-        if not a.milspec:
-            curves["gust at the JSBSim input ((ft/s)^2/Hz)"] = {
-                "JSBSim input": psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0),
-                "von Karman": (
-                    f := psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0)[0],
-                    von_karman_psd(f, a.sigma_fps, u),
-                ),
-            }
+        curves["gust at the JSBSim input ((ft/s)^2/Hz)"] = {
+            "JSBSim input": psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0),
+            "von Karman": (
+                f := psd_welch(flex.column("gust_up_fps")[keep], dt, segment_s=40.0)[0],
+                von_karman_psd(f, a.sigma_fps, u),
+            ),
+        }
         plot_psds(curves, a.png, marks_hz=(f_mode, cut))
         print(f"wrote {a.png}")
 

@@ -23,12 +23,16 @@ from aeroelastic_jsbsim.gusts.feed import (
     FEED_PREFIX,
     GustFeed,
     GustFeedError,
+    gust_input_offsets,
+)
+from aeroelastic_jsbsim.gusts.fields import (
+    FrozenField,
     OneMinusCosineField,
     SampledField,
     SumField,
-    gust_input_offsets,
+    synthesize_von_karman,
+    von_karman_psd,
 )
-from aeroelastic_jsbsim.gusts.fields import FrozenField, synthesize_von_karman, von_karman_psd
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 DT = 1.0 / 120.0

@@ -8,7 +8,7 @@ import pytest
 from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
 from aeroelastic_jsbsim.coupling.logs import history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
 from aeroelastic_jsbsim.gusts.response import GustCase, rom_gust_response, zoned_rom
 
 FLEX737 = "aircraft/flex737"

@@ -21,12 +21,7 @@ import jsbsim
 import numpy as np
 
 from aeroelastic_jsbsim.aircraft.config import AERO_METHODS, AircraftConfigError, load_aircraft_dir
-from aeroelastic_jsbsim.coupling.disturbances import (
-    InputSignal,
-    parse_input,
-    set_turbulence,
-    start_cosine_gust,
-)
+from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
@@ -40,11 +35,14 @@ FIG3_INPUT = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, 
 class ManeuverCase:
     """One manoeuvre run. Speeds: ``mach`` or ``kcas`` (kt); angles deg; gust ft/s, ft.
 
-    Gusts: by default JSBSim's own cosine gust (``gust_fps``) and Milspec turbulence
-    (``turbulence_severity``). With ``gust_feed`` (implied by ``von_karman_sigma_fps`` > 0)
-    the 1-cosine gust, and the von Karman turbulence synthesised from ``turbulence_seed``,
-    are fed from Python (:mod:`gust_feed`): to JSBSim at the gust reference point and to each
-    ROM gust input at its own delay, with exact rates; Milspec is then refused.
+    Gusts, every one a field fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`, the
+    gust zones' force path with exact delays; JSBSim's rigid aircraft meets the same field
+    at its aerodynamic reference point): the 1-cosine gust (``gust_fps``, ``gust_length_ft``,
+    ``gust_start_s``: its front at the gust reference point then; ``gust_lateral``), and
+    von Karman turbulence synthesised from ``turbulence_seed``, of RMS ``von_karman_sigma_fps``
+    or of the MIL-F-8785C intensity of ``turbulence_severity`` at ``altitude_ft``
+    (:func:`~aeroelastic_jsbsim.gusts.fields.severity_sigma_fps`), band-limited at
+    ``von_karman_max_hz`` (default :func:`turbulence_band_limit_hz`). docs/method.md §11.
     """
 
     aircraft_dir: str
@@ -60,11 +58,9 @@ class ManeuverCase:
     gust_length_ft: float = 350.0
     gust_start_s: float = 1.0
     gust_lateral: bool = False
-    turbulence_severity: int = 0
+    turbulence_severity: int = 0  # MIL-F-8785C severity 1-7 of von Karman turbulence (0: none)
     turbulence_seed: int = 1
-    gust_feed: bool = False  # the gust from Python (gust_feed.py), not JSBSim's cosine gust
-    von_karman_sigma_fps: float = 0.0  # vertical von Karman turbulence fed from Python (0: none)
-    von_karman_scale_ft: float = 2500.0
+    von_karman_sigma_fps: float = 0.0  # vertical von Karman turbulence of this RMS (0: none)
     von_karman_max_hz: float | None = None  # band limit (default: the GAF table's k_max, frame Nyquist)
     csv: str | None = None
     output_dir: str | None = None
@@ -152,11 +148,9 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         raise AircraftConfigError(
             f"input channel(s) {unknown} are not controls with a command_property in {cfg.folder.name}'s TOML"
         )
-    feed = case.gust_feed or case.von_karman_sigma_fps > 0.0
-    if feed and case.turbulence_severity:
+    if case.turbulence_severity and case.von_karman_sigma_fps > 0.0:
         raise ValueError(
-            "turbulence (JSBSim's Milspec) and the Python-fed gust (gust_feed, von_karman_sigma_fps) "
-            "would count the turbulence twice: give one"
+            "turbulence (a MIL-F-8785C severity) and von_karman_sigma_fps are both turbulence: give one"
         )
     sim = FlexibleSimulation(
         cfg,
@@ -166,7 +160,7 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         publish_every=0,
         divergence_bound=case.divergence_bound,
         allow_mass_mismatch=case.allow_mass_mismatch,
-        gust_feed=feed,
+        gust_feed=True,
         gust_path="columns" if case.gust_lateral else "auto",  # the force path is vertical only
         aero=case.aero,
         n_lags=case.lags,
@@ -184,26 +178,15 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         )
         sim.set_inputs(case.inputs)
         warnings = list(sim.warnings) + sim.input_saturation(case.duration_s)
-        if case.turbulence_severity:
-            set_turbulence(sim.link, case.turbulence_severity, seed=case.turbulence_seed)
-        if feed:
-            sim.set_gust_field(_fed_fields(case, sim))
+        fields, notes = case_gust_fields(case, sim)
+        sim.notes.extend(notes)
+        sim.set_gust_field(fields)
         cols, row = history_columns(sim, None if case.all_elastic else 4)
         log = CsvLog(case.csv, cols) if case.csv else None
         rows = [row()]
         if log:
             log.row(rows[0])
-        gust_done = case.gust_fps == 0.0 or feed
         while sim.time_s < case.duration_s - 1e-9:
-            if not gust_done and sim.time_s >= case.gust_start_s:
-                start_cosine_gust(
-                    sim.link,
-                    case.gust_fps,
-                    case.gust_length_ft,
-                    sim.trim_point.vtrue_fps,
-                    vertical=not case.gust_lateral,
-                )
-                gust_done = True
             sim.step()
             r = row()
             rows.append(r)
@@ -251,29 +234,51 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
     return min(0.5 / sim.link.dt_s, f_table)
 
 
-def _fed_fields(case: ManeuverCase, sim: FlexibleSimulation) -> dict:
-    """The Python-fed gust fields of a case (:mod:`gust_feed`), field x = 0 at the reference
-    point now: the 1-cosine gust's front reaches it at ``gust_start_s``; the von Karman record
-    covers the run and the distance to the rearmost gust input.
+def case_gust_fields(case: ManeuverCase, sim: FlexibleSimulation) -> tuple[dict, list[str]]:
+    """The gust fields of a case (:class:`~aeroelastic_jsbsim.gusts.fields.GustField` by
+    axis, ft and ft/s TAS), field x = 0 at the gust reference point now, and notes saying
+    what was synthesised.
+
+    The 1-cosine gust's front reaches the reference point at ``gust_start_s``. Turbulence
+    (``von_karman_sigma_fps``, or the MIL-F-8785C intensity of ``turbulence_severity`` at the
+    case altitude, :func:`~aeroelastic_jsbsim.gusts.fields.severity_sigma_fps`) is vertical
+    von Karman turbulence of scale L = 2500 ft (MIL-F-8785C §3.7.2.1 and CS-25.341(b) alike)
+    from ``turbulence_seed``: a record covering the run and the distance to the rearmost gust
+    input, band-limited at ``von_karman_max_hz`` (default :func:`turbulence_band_limit_hz`).
+    docs/method.md §11.
     """
-    from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField, SampledField, SumField
-    from aeroelastic_jsbsim.gusts.fields import synthesize_von_karman
+    from aeroelastic_jsbsim.gusts.fields import (
+        MILSPEC_VON_KARMAN_SCALE_FT,
+        OneMinusCosineField,
+        SampledField,
+        SumField,
+        severity_sigma_fps,
+        synthesize_von_karman,
+    )
 
     u = sim.trim_point.vtrue_fps
     fields: dict[str, list] = {}
+    notes: list[str] = []
     if case.gust_fps != 0.0:
         front = u * max(case.gust_start_s - sim.time_s, 0.0)
         axis = "v" if case.gust_lateral else "w"
         fields.setdefault(axis, []).append(OneMinusCosineField(case.gust_length_ft, case.gust_fps, front))
-    if case.von_karman_sigma_fps > 0.0:
-        dx = u * sim.link.dt_s / 4.0
-        length = u * (case.duration_s + 2.0) + 4.0 * case.von_karman_scale_ft
-        rec = synthesize_von_karman(
-            length, dx, case.von_karman_sigma_fps, case.turbulence_seed, case.von_karman_scale_ft
+    sigma = case.von_karman_sigma_fps
+    if case.turbulence_severity:
+        sigma = severity_sigma_fps(case.turbulence_severity, case.altitude_ft)
+        notes.append(
+            f"turbulence severity {case.turbulence_severity}: von Karman (L = 2500 ft), sigma_w "
+            f"{sigma:.3g} ft/s at {case.altitude_ft:g} ft (MIL-F-8785C Fig. 7), vertical, "
+            f"seed {case.turbulence_seed}"
         )
+    if sigma > 0.0:
+        dx = u * sim.link.dt_s / 4.0
+        scale = MILSPEC_VON_KARMAN_SCALE_FT
+        length = u * (case.duration_s + 2.0) + 4.0 * scale
+        rec = synthesize_von_karman(length, dx, sigma, case.turbulence_seed, scale)
         f_max = case.von_karman_max_hz or turbulence_band_limit_hz(sim)
         fields.setdefault("w", []).append(SampledField.from_frozen(rec, f_max / u))
-    return {k: v[0] if len(v) == 1 else SumField(tuple(v)) for k, v in fields.items()}
+    return {k: v[0] if len(v) == 1 else SumField(tuple(v)) for k, v in fields.items()}, notes
 
 
 COUPLING_MIN_KCAS = 100.0
@@ -514,14 +519,15 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K("gust_start_s", "gust_start_s", float, 0.0, unit="s", help="gust start time"),
         _K("gust_lateral", "gust_lateral", bool, help="the gust is lateral (else vertical)"),
-        _K("turbulence", "turbulence_severity", int, 0, 7, help="Milspec turbulence severity (0: off)"),
-        _K("seed", "turbulence_seed", int, 0, 2**31 - 1, help="turbulence random seed"),
         _K(
-            "gust_feed",
-            "gust_feed",
-            bool,
-            help="feed the 1-cosine gust from Python to JSBSim and to every ROM gust input at its delay",
+            "turbulence",
+            "turbulence_severity",
+            int,
+            0,
+            7,
+            help="von Karman turbulence of this MIL-F-8785C severity 1-7 at the trim altitude (0: off)",
         ),
+        _K("seed", "turbulence_seed", int, 0, 2**31 - 1, help="turbulence random seed"),
         _K(
             "von_karman_sigma_fps",
             "von_karman_sigma_fps",

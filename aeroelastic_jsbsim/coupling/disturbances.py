@@ -1,4 +1,4 @@
-"""Disturbances and inputs: surface input signals and their parser, 1-cosine gusts, turbulence."""
+"""Surface input signals and their parser (gusts are fields: :mod:`aeroelastic_jsbsim.gusts.fields`)."""
 
 from __future__ import annotations
 
@@ -6,9 +6,6 @@ import dataclasses
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-
-from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
 INPUT_KINDS = ("step", "pulse", "doublet", "sweep")
 
@@ -125,33 +122,3 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
             raise ValueError(f"bad input {text!r}: {k} given twice")
         kw[k] = x
     return InputSignal(channel=chan, kind=kind, **kw)
-
-
-def set_turbulence(link: JSBSimLink, severity: int, windspeed_20ft_kt: float = 30.0, seed: int = 1) -> None:
-    """JSBSim's MIL-F-8785C Dryden turbulence (``atmosphere/turb-type`` 3), seeded.
-    ``severity`` 1..7 (JSBSim's probability-of-exceedance table), wind at 20 ft (kt).
-    """
-    f = link.fdm
-    f["atmosphere/randomseed"] = int(seed)
-    f["atmosphere/turb-type"] = 3
-    f["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = windspeed_20ft_kt * units.FPS_PER_KT
-    f["atmosphere/turbulence/milspec/severity"] = int(severity)
-
-
-def start_cosine_gust(
-    link: JSBSimLink, amplitude_fps: float, length_ft: float, vtrue_fps: float, vertical: bool = True
-) -> None:
-    """JSBSim's 1-cosine gust of gradient length ``length_ft`` (ramp up over H, down over H:
-    full length 2 H), upward (or to the right), local frame, starting now.
-    """
-    f = link.fdm
-    h_s = length_ft / vtrue_fps
-    f["atmosphere/cosine-gust/startup-duration-sec"] = h_s
-    f["atmosphere/cosine-gust/steady-duration-sec"] = 0.0
-    f["atmosphere/cosine-gust/end-duration-sec"] = h_s
-    f["atmosphere/cosine-gust/magnitude-ft_sec"] = amplitude_fps
-    f["atmosphere/cosine-gust/frame"] = 3  # local NED
-    f["atmosphere/cosine-gust/X-velocity-ft_sec"] = 0.0
-    f["atmosphere/cosine-gust/Y-velocity-ft_sec"] = 0.0 if vertical else 1.0
-    f["atmosphere/cosine-gust/Z-velocity-ft_sec"] = -1.0 if vertical else 0.0
-    f["atmosphere/cosine-gust/start"] = 1

@@ -125,9 +125,10 @@ def history_columns(
     level); the elastic coordinates are the modal amplitudes in the model's units and axes
     (paper axes, Z up); the increments are the ROM's force and pitching moment applied to
     JSBSim in body axes (Fz positive down, My positive nose up); ``coupled`` is 1 once the
-    elastic increments act (0: rigid, e.g. a ground phase). With the gust fed from Python
-    (``sim.gust_feed``) two more columns: ``gust_up_fps`` and ``gust_east_fps``, the wind
-    JSBSim applies (``atmosphere/total-wind-*``, ft/s; up and east in the local frame).
+    elastic increments act (0: rigid, e.g. a ground phase). With a gust field set
+    (:meth:`FlexibleSimulation.set_gust_field`) two more columns: ``gust_up_fps`` and
+    ``gust_east_fps``, the wind JSBSim applies (``atmosphere/total-wind-*``, ft/s; up and
+    east in the local frame).
     With section loads (``sim.loads_on``) last ``<monitor>_shear_lbf``,
     ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` per monitor (monitor axes, 1 g trim
     loads plus increments, :mod:`loop_loads`). docs/method.md §9.
@@ -166,7 +167,8 @@ def history_columns(
     labels = sim.elastic_labels[:n_modes] if n_modes is not None else list(sim.elastic_labels)
     cols += elastic_columns(labels)
     cols += ["fz_increment_lbf", "my_increment_lbft", "coupled"]
-    fed = bool(getattr(sim, "gust_feed", False))
+    feed = getattr(sim, "feed", None)
+    fed = feed is not None and bool(feed.fields)
     if fed:
         cols += ["gust_up_fps", "gust_east_fps"]
     loads_on = bool(getattr(sim, "loads_on", False))

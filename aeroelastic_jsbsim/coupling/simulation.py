@@ -33,9 +33,9 @@ from aeroelastic_jsbsim.gusts.feed import (
     GustFeedError,
     InputHistory,
     feed_names,
-    field_extent_ft,
     gust_input_offsets,
 )
+from aeroelastic_jsbsim.gusts.fields import field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink, JSBSimLinkError, TrimResult
 

@@ -14,10 +14,8 @@ reaches a rate input. JSBSim's rigid aircraft sees the same field at the referen
 through ``atmosphere/gust-{north,east,down}-fps`` (set before each ``run()``; JSBSim's own
 cosine gust and turbulence stay off, so nothing is counted twice).
 
-Fields: :class:`OneMinusCosineField` (the CS-25 discrete gust, exact derivatives) and
-:class:`SampledField` (a frozen record, e.g. :func:`gust_fields.synthesize_von_karman`, with
-its derivatives by spectral differentiation of the periodic record, linearly interpolated
-between samples like the values).
+Fields: any :class:`~aeroelastic_jsbsim.gusts.fields.GustField` (the 1-cosine gust with exact
+derivatives, a sampled record with spectral ones, their sum).
 """
 
 from __future__ import annotations
@@ -27,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroelastic_jsbsim.gusts.fields import FrozenField, one_minus_cosine
+from aeroelastic_jsbsim.gusts.fields import GustField
 
 FEED_PREFIX = "feed:"
 """Raw-reading names of the Python-fed gust inputs in :attr:`coupler.Coupler.raw_props`."""
@@ -39,108 +37,6 @@ frame just run (t_k) and at the next frame (t_k + dt), for the coupler's predict
 
 class GustFeedError(ValueError):
     """A gust feed that cannot be built (the message names what is wrong)."""
-
-
-@dataclass(frozen=True)
-class OneMinusCosineField:
-    """The 1-cosine gust w(x) = (A/2)(1 - cos(pi (x - x_front)/H)) for x_front <= x <= x_front + 2H.
-
-    Attributes
-    ----------
-    gradient_ft : float
-        H (ft), > 0.
-    amplitude_fps : float
-        U_ds (ft/s TAS; + up for a vertical gust, + to starboard for a lateral one).
-    front_ft : float
-        Field position x of the gust front (ft): the reference point meets it at
-        t0 + front_ft / U.
-    """
-
-    gradient_ft: float
-    amplitude_fps: float
-    front_ft: float = 0.0
-
-    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The gust w (ft/s), dw/dx (1/s) and d2w/dx2 (1/(ft s)) at field positions ``x_ft`` (n,)."""
-        s = np.asarray(x_ft, float) - self.front_ft
-        h, a = float(self.gradient_ft), float(self.amplitude_fps)
-        inside = (s >= 0.0) & (s <= 2.0 * h)
-        k = np.pi / h
-        w = one_minus_cosine(s, h, a)
-        dw = np.where(inside, 0.5 * a * k * np.sin(k * s), 0.0)
-        ddw = np.where(inside, 0.5 * a * k * k * np.cos(k * s), 0.0)
-        return w, dw, ddw
-
-
-@dataclass(frozen=True)
-class SampledField:
-    """A frozen gust record with its first two x-derivatives on the same uniform grid.
-
-    Attributes
-    ----------
-    x_ft : ndarray, shape (n,)
-        Uniform positions (ft), from 0.
-    velocity, slope, curvature : ndarray, shape (n,)
-        w (ft/s), dw/dx (1/s), d2w/dx2 (1/(ft s)); zero outside the record.
-    """
-
-    x_ft: np.ndarray
-    velocity: np.ndarray
-    slope: np.ndarray
-    curvature: np.ndarray
-
-    @classmethod
-    def from_frozen(cls, field: FrozenField, max_cycles_per_ft: float | None = None) -> SampledField:
-        """Derivatives of a periodic record (:func:`gust_fields.synthesize_von_karman`) by FFT.
-
-        Exact at the samples for the trigonometric series the synthesis sums.
-
-        Parameters
-        ----------
-        field : FrozenField
-            A periodic record on a uniform grid.
-        max_cycles_per_ft : float, optional
-            Spatial frequency (cycles/ft) above which the record's lines are removed (values
-            and derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U,
-            e.g. the frame's Nyquist frequency, so that the frames do not alias the field.
-        """
-        x = np.asarray(field.x_ft, float)
-        w = np.asarray(field.velocity, float)
-        n = w.size
-        if n < 4 or x.shape != w.shape:
-            raise GustFeedError(f"a frozen field needs at least 4 samples with x_ft matching, got {n}")
-        dx = float(x[1] - x[0])
-        ik = 2j * np.pi * np.fft.rfftfreq(n, d=dx)
-        if n % 2 == 0:
-            ik[-1] = 0.0  # the Nyquist line's derivative is not real: drop it
-        spec = np.fft.rfft(w)
-        if max_cycles_per_ft is not None:
-            spec[np.fft.rfftfreq(n, d=dx) > float(max_cycles_per_ft)] = 0.0
-            w = np.fft.irfft(spec, n)
-        return cls(x, w, np.fft.irfft(ik * spec, n), np.fft.irfft(ik * ik * spec, n))
-
-    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside)."""
-        x = np.asarray(x_ft, float)
-        return tuple(  # type: ignore[return-value]
-            np.interp(x, self.x_ft, v, left=0.0, right=0.0)
-            for v in (self.velocity, self.slope, self.curvature)
-        )
-
-
-@dataclass(frozen=True)
-class SumField:
-    """The sum of several fields on one axis (a discrete gust in turbulence)."""
-
-    parts: tuple
-
-    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``."""
-        out = [np.zeros(np.shape(x_ft)) for _ in range(3)]
-        for p in self.parts:
-            for acc, v in zip(out, p.derivatives(x_ft), strict=True):
-                acc += v
-        return out[0], out[1], out[2]
 
 
 @dataclass(frozen=True)
@@ -180,20 +76,6 @@ class InputHistory:
         lo = np.where(ok[:, None, None], v[np.clip(i, 0, v.shape[0] - 1)], 0.0)
         hi = np.where(ok1[:, None, None], v[np.clip(i + 1, 0, v.shape[0] - 1)], 0.0)
         return (1.0 - a) * lo + a * hi
-
-
-def field_extent_ft(field) -> float:
-    """The field position (ft) beyond which a field is zero.
-
-    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts.
-    """
-    if isinstance(field, OneMinusCosineField):
-        return float(field.front_ft + 2.0 * field.gradient_ft)
-    if isinstance(field, SampledField):
-        return float(np.asarray(field.x_ft)[-1])
-    if isinstance(field, SumField):
-        return max((field_extent_ft(p) for p in field.parts), default=0.0)
-    raise GustFeedError(f"the extent of a {type(field).__name__} is not known: give duration_s")
 
 
 def gust_input_offsets(
@@ -247,8 +129,8 @@ class GustFeed:
     Attributes
     ----------
     fields : mapping
-        Axis 'w' (vertical, + up) and/or 'v' (lateral, + to starboard) -> a field
-        (:class:`OneMinusCosineField` or :class:`SampledField`).
+        Axis 'w' (vertical, + up) and/or 'v' (lateral, + to starboard) -> a
+        :class:`~aeroelastic_jsbsim.gusts.fields.GustField`.
     airspeed_fps : float
         U, the trim true airspeed the field is flown through (ft/s).
     t0_s : float
@@ -272,13 +154,14 @@ class GustFeed:
 
     Example
     -------
+    >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
     >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_vertical"],
     ...                 {"gust_vertical": "w"}, {"gust_vertical": 0.0})
     >>> float(feed.input_table([0.2])[0, 0]) == 10.0 / 500.0
     True
     """
 
-    fields: Mapping[str, object]
+    fields: Mapping[str, GustField]
     airspeed_fps: float
     t0_s: float
     inputs: Sequence[str]

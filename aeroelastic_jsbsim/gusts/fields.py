@@ -1,22 +1,46 @@
-"""Certification gust inputs: CS-25.341(a) tuned discrete gusts and von Karman turbulence.
+"""Gust fields: the one gust-field interface, CS-25.341 gusts, MIL-F-8785C turbulence.
+
+Every gust source of the package is a *field frozen in space* along the flight path
+(Taylor's hypothesis), w(x) with x in ft, and every consumer (the coupled loop's feed,
+:mod:`~aeroelastic_jsbsim.gusts.feed`; the linear ``gust`` command and its exact reference,
+:mod:`~aeroelastic_jsbsim.gusts.response`; ``gust-loads``; the report) takes it through one
+interface, :class:`GustField`: ``derivatives(x_ft) -> (w, dw/dx, d2w/dx2)``. The fields:
+:class:`OneMinusCosineField` (the CS-25 discrete gust; the one place its shape is written),
+:class:`SampledField` (a frozen record with spectral derivatives, e.g. von Karman turbulence)
+and :class:`SumField`.
 
 Pure functions, US units (ft, ft/s, s, Hz), as CS-25 states them. The formulas are those of
 docs/method.md §11: the 1-cosine profile, the design gust velocity U_ds with its reference
 velocity U_ref falling with altitude and the flight profile alleviation factor F_g, the von
-Karman vertical-gust spectrum with L = 2500 ft, and the turbulence intensity U_sigma of
-CS-25.341(b). Continuous turbulence is synthesised as a *frozen field* (Taylor's hypothesis):
-one record of gust velocity against distance along the flight path, by inverse FFT with exact
-spectral amplitudes and random phases, so that every gust zone of the aircraft can read the same
-field at its own position (delay by distance flown). A rational (state-space) von Karman
-filter is avoided on purpose: its fits hold only to omega L / V of about 20-30, below the
-frequencies of the wing modes.
+Karman vertical-gust spectrum with L = 2500 ft, the turbulence intensity U_sigma of
+CS-25.341(b), and the RMS intensity of a turbulence severity (MIL-F-8785C Fig. 7,
+:func:`severity_sigma_fps`; its von Karman form, L = 2500 ft above 2000 ft, §3.7.2.1).
+Continuous turbulence is synthesised by inverse FFT with exact spectral amplitudes and random
+phases, so that every gust zone of the aircraft reads the same field at its own position
+(delay by distance flown). A rational (state-space) von Karman filter is avoided on purpose:
+its fits hold only to omega L / V of about 20-30, below the frequencies of the wing modes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
+
+
+class GustField(Protocol):
+    """A gust field frozen along the flight path: what every gust consumer takes.
+
+    ``derivatives(x_ft)`` returns (w, dw/dx, d2w/dx2) at field positions ``x_ft`` (ft): the
+    gust velocity (ft/s TAS; + up for a vertical field, + to starboard for a lateral one) and
+    its first two derivatives along x (1/s, 1/(ft s)); zero outside the field.
+    """
+
+    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(w, dw/dx, d2w/dx2) at ``x_ft`` (n,): ft/s, 1/s, 1/(ft s)."""
+        ...
+
 
 VON_KARMAN_SCALE_FT = 2500.0
 """CS-25 Appendix G / 25.341(b) scale of turbulence L (ft)."""
@@ -31,6 +55,64 @@ _UREF_EAS_FPS = np.array([56.0, 44.0, 20.86])
 # CS-25.341(b)(3): U_sigma,ref (ft/s TAS) against altitude (ft), constant above 24,000 ft.
 _USIGMA_ALT_FT = np.array([0.0, 24000.0, 60000.0])
 _USIGMA_TAS_FPS = np.array([90.0, 79.0, 79.0])
+
+
+# MIL-F-8785C Fig. 7 (p. 49): RMS turbulence intensity sigma_u = sigma_v = sigma_w (ft/s TAS)
+# of the medium/high-altitude model against altitude (ft), one row per probability of
+# exceedance, severity 1..7 = 2e-1, 1e-1, 1e-2 (light), 1e-3 (moderate), 1e-4, 1e-5 (severe),
+# 1e-6; the table JSBSim's Milspec turbulence reads (atmosphere/turbulence/milspec/severity).
+_MILSPEC_ALT_FT = np.array(
+    [500.0, 1750.0, 3750.0, 7500.0, 15000.0, 25000.0, 35000.0, 45000.0, 55000.0, 65000.0, 75000.0, 80000.0]
+)
+_MILSPEC_SIGMA_FPS = np.array(
+    [
+        [3.2, 2.2, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [4.2, 3.6, 3.3, 1.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [6.6, 6.9, 7.4, 6.7, 4.6, 2.7, 0.4, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [8.6, 9.6, 10.6, 10.1, 8.0, 6.6, 5.0, 4.2, 2.7, 0.0, 0.0, 0.0],
+        [11.8, 13.0, 16.0, 15.1, 11.6, 9.7, 8.1, 8.2, 7.9, 4.9, 3.2, 2.1],
+        [15.6, 17.6, 23.0, 23.6, 22.1, 20.0, 16.0, 15.1, 12.1, 7.9, 6.2, 5.1],
+        [18.7, 21.5, 28.4, 30.2, 30.7, 31.0, 25.2, 23.1, 17.5, 10.7, 8.4, 7.2],
+    ]
+)
+
+MILSPEC_MIN_ALTITUDE_FT = 2000.0
+"""Lowest altitude (ft) of MIL-F-8785C's medium/high-altitude turbulence model (§3.7.2.1):
+below it the intensity depends on the wind at 20 ft and the scales on the height."""
+
+MILSPEC_VON_KARMAN_SCALE_FT = 2500.0
+"""MIL-F-8785C §3.7.2.1, medium/high altitude, von Karman form: L_u = L_v = L_w = 2500 ft."""
+
+
+def severity_sigma_fps(severity: int, altitude_ft: float) -> float:
+    """RMS turbulence intensity (ft/s TAS) of a severity 1-7 at an altitude, MIL-F-8785C Fig. 7.
+
+    The severity is the curve index of MIL-F-8785C Fig. 7 (probability of exceedance 2e-1,
+    1e-1, 1e-2 light, 1e-3 moderate, 1e-4, 1e-5 severe, 1e-6), the meaning JSBSim gives
+    ``atmosphere/turbulence/milspec/severity``; linear in altitude between the figure's
+    points (as JSBSim's table). docs/method.md §11.
+
+    Parameters
+    ----------
+    severity : int
+        1 to 7.
+    altitude_ft : float
+        Altitude (ft), at least :data:`MILSPEC_MIN_ALTITUDE_FT` (the medium/high-altitude model).
+
+    Returns
+    -------
+    float
+        sigma_w (= sigma_u = sigma_v), ft/s TAS; 0 where the curve is 0 (light curves high up).
+
+    Examples
+    --------
+    >>> round(severity_sigma_fps(4, 20000.0), 6)
+    7.3
+    """
+    if isinstance(severity, bool) or int(severity) != severity or not 1 <= int(severity) <= 7:
+        raise GustInputError(f"turbulence severity must be an integer 1 to 7, got {severity!r}")
+    h = _check("altitude_ft", altitude_ft, MILSPEC_MIN_ALTITUDE_FT, float(_MILSPEC_ALT_FT[-1]))
+    return float(np.interp(h, _MILSPEC_ALT_FT, _MILSPEC_SIGMA_FPS[int(severity) - 1]))
 
 
 class GustInputError(ValueError):
@@ -145,6 +227,9 @@ def design_gust_velocity_eas_fps(
 def one_minus_cosine(distance_ft: np.ndarray, gradient_ft: float, amplitude: float) -> np.ndarray:
     """The discrete gust U(s) = (U_ds / 2)(1 - cos(pi s / H)) for 0 <= s <= 2H, else 0.
 
+    The values of :class:`OneMinusCosineField` (the one place the shape is written) with its
+    front at s = 0.
+
     Parameters
     ----------
     distance_ft : array_like, shape (n,)
@@ -164,10 +249,7 @@ def one_minus_cosine(distance_ft: np.ndarray, gradient_ft: float, amplitude: flo
     >>> one_minus_cosine([-1.0, 0.0, 100.0, 200.0], 100.0, 10.0).round(12).tolist()
     [0.0, 0.0, 10.0, 0.0]
     """
-    h_g = _check("gradient_ft", gradient_ft, 1e-9)
-    s = np.asarray(distance_ft, float)
-    inside = (s >= 0.0) & (s <= 2.0 * h_g)
-    return np.where(inside, 0.5 * amplitude * (1.0 - np.cos(np.pi * s / h_g)), 0.0)
+    return OneMinusCosineField(gradient_ft, amplitude).derivatives(distance_ft)[0]
 
 
 def von_karman_psd(
@@ -318,3 +400,120 @@ def synthesize_von_karman(
     spec = 0.5 * n * amp * np.exp(1j * phase)
     w = np.fft.irfft(spec, n)
     return FrozenField(x_ft=np.arange(n) * dx, velocity=w)
+
+
+@dataclass(frozen=True)
+class OneMinusCosineField:
+    """The 1-cosine gust w(x) = (A/2)(1 - cos(pi (x - x_front)/H)) for x_front <= x <= x_front + 2H.
+
+    Attributes
+    ----------
+    gradient_ft : float
+        H (ft), > 0.
+    amplitude_fps : float
+        U_ds (ft/s TAS; + up for a vertical gust, + to starboard for a lateral one).
+    front_ft : float
+        Field position x of the gust front (ft): the reference point meets it at
+        t0 + front_ft / U.
+    """
+
+    gradient_ft: float
+    amplitude_fps: float
+    front_ft: float = 0.0
+
+    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The gust w (ft/s), dw/dx (1/s) and d2w/dx2 (1/(ft s)) at field positions ``x_ft`` (n,)."""
+        s = np.asarray(x_ft, float) - self.front_ft
+        h = _check("gradient_ft", self.gradient_ft, 1e-9)
+        a = float(self.amplitude_fps)
+        inside = (s >= 0.0) & (s <= 2.0 * h)
+        k = np.pi / h
+        w = np.where(inside, 0.5 * a * (1.0 - np.cos(k * s)), 0.0)
+        dw = np.where(inside, 0.5 * a * k * np.sin(k * s), 0.0)
+        ddw = np.where(inside, 0.5 * a * k * k * np.cos(k * s), 0.0)
+        return w, dw, ddw
+
+
+@dataclass(frozen=True)
+class SampledField:
+    """A frozen gust record with its first two x-derivatives on the same uniform grid.
+
+    Attributes
+    ----------
+    x_ft : ndarray, shape (n,)
+        Uniform positions (ft), from 0.
+    velocity, slope, curvature : ndarray, shape (n,)
+        w (ft/s), dw/dx (1/s), d2w/dx2 (1/(ft s)); zero outside the record.
+    """
+
+    x_ft: np.ndarray
+    velocity: np.ndarray
+    slope: np.ndarray
+    curvature: np.ndarray
+
+    @classmethod
+    def from_frozen(cls, field: FrozenField, max_cycles_per_ft: float | None = None) -> SampledField:
+        """Derivatives of a periodic record (:func:`synthesize_von_karman`) by FFT.
+
+        Exact at the samples for the trigonometric series the synthesis sums.
+
+        Parameters
+        ----------
+        field : FrozenField
+            A periodic record on a uniform grid.
+        max_cycles_per_ft : float, optional
+            Spatial frequency (cycles/ft) above which the record's lines are removed (values
+            and derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U,
+            e.g. the frame's Nyquist frequency, so that the frames do not alias the field.
+        """
+        x = np.asarray(field.x_ft, float)
+        w = np.asarray(field.velocity, float)
+        n = w.size
+        if n < 4 or x.shape != w.shape:
+            raise GustInputError(f"a frozen field needs at least 4 samples with x_ft matching, got {n}")
+        dx = float(x[1] - x[0])
+        ik = 2j * np.pi * np.fft.rfftfreq(n, d=dx)
+        if n % 2 == 0:
+            ik[-1] = 0.0  # the Nyquist line's derivative is not real: drop it
+        spec = np.fft.rfft(w)
+        if max_cycles_per_ft is not None:
+            spec[np.fft.rfftfreq(n, d=dx) > float(max_cycles_per_ft)] = 0.0
+            w = np.fft.irfft(spec, n)
+        return cls(x, w, np.fft.irfft(ik * spec, n), np.fft.irfft(ik * ik * spec, n))
+
+    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside)."""
+        x = np.asarray(x_ft, float)
+        return tuple(  # type: ignore[return-value]
+            np.interp(x, self.x_ft, v, left=0.0, right=0.0)
+            for v in (self.velocity, self.slope, self.curvature)
+        )
+
+
+@dataclass(frozen=True)
+class SumField:
+    """The sum of several fields on one axis (a discrete gust in turbulence)."""
+
+    parts: tuple
+
+    def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``."""
+        out = [np.zeros(np.shape(x_ft)) for _ in range(3)]
+        for p in self.parts:
+            for acc, v in zip(out, p.derivatives(x_ft), strict=True):
+                acc += v
+        return out[0], out[1], out[2]
+
+
+def field_extent_ft(field) -> float:
+    """The field position (ft) beyond which a field is zero.
+
+    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts.
+    """
+    if isinstance(field, OneMinusCosineField):
+        return float(field.front_ft + 2.0 * field.gradient_ft)
+    if isinstance(field, SampledField):
+        return float(np.asarray(field.x_ft)[-1])
+    if isinstance(field, SumField):
+        return max((field_extent_ft(p) for p in field.parts), default=0.0)
+    raise GustInputError(f"the extent of a {type(field).__name__} is not known: give duration_s")

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroelastic_jsbsim.gusts.fields import one_minus_cosine
+from aeroelastic_jsbsim.gusts.fields import GustField, OneMinusCosineField
 from aeroelastic_jsbsim.gusts.loads import add_load_outputs, load_output_names
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
@@ -53,10 +53,12 @@ from aeroelastic_jsbsim.model.modal import ModalModel
 
 @dataclass(frozen=True)
 class GustCase:
-    """A vertical 1-cosine gust.
+    """A vertical gust on a time grid: a 1-cosine gust, or any gust field.
 
-    Gradient H and peak velocity W (model units), its front at the gust reference point at
-    start_s; sampled over duration_s at dt_s.
+    Gradient H and peak velocity W (model units) of a 1-cosine gust, or ``field`` (any
+    :class:`~aeroelastic_jsbsim.gusts.fields.GustField` in model units, its x = 0 at the gust
+    reference point at start_s; gradient and amplitude are then unused); sampled over
+    duration_s at dt_s.
     """
 
     gradient: float
@@ -64,6 +66,7 @@ class GustCase:
     duration_s: float = 3.0
     dt_s: float = 0.002
     start_s: float = 0.5
+    field: GustField | None = None
 
     def __post_init__(self):
         for name in ("gradient", "duration_s", "dt_s"):
@@ -80,22 +83,23 @@ class GustCase:
             )
 
     @property
+    def gust_field(self) -> GustField:
+        """The field: ``field``, or the 1-cosine gust of (gradient, amplitude) from x = 0."""
+        return self.field if self.field is not None else OneMinusCosineField(self.gradient, self.amplitude)
+
+    @property
     def time(self) -> np.ndarray:
         """Time grid (s), 0 to duration_s in steps of dt_s."""
         return np.arange(int(round(self.duration_s / self.dt_s)) + 1) * self.dt_s
 
     def velocity_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
         """Gust velocity w_g (model units) at time t at a point delay_s behind x0."""
-        return one_minus_cosine(
-            velocity * (np.asarray(t) - self.start_s - delay_s), self.gradient, self.amplitude
-        )
+        return self.gust_field.derivatives(velocity * (np.asarray(t) - self.start_s - delay_s))[0]
 
     def rate_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """D w_g / dt at time t (model units per second)."""
-        s = velocity * (np.asarray(t) - self.start_s - delay_s)
-        h = self.gradient
-        inside = (s >= 0) & (s <= 2 * h)
-        return np.where(inside, 0.5 * self.amplitude * np.pi * velocity / h * np.sin(np.pi * s / h), 0.0)
+        """D w_g / dt at time t (model units per second): U dw/dx."""
+        x = velocity * (np.asarray(t) - self.start_s - delay_s)
+        return velocity * self.gust_field.derivatives(x)[1]
 
 
 @dataclass(frozen=True)
