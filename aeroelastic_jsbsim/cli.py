@@ -900,13 +900,9 @@ def cmd_gust(args) -> int:
         case = gr.GustCase(args.gradient, args.amplitude, args.duration_s, args.dt_s, args.start_s)
     except ValueError as exc:
         raise UsageError(f"gust: {exc}") from None
-    if args.method == "zones":
-        rom = gr.zoned_rom(model, args.density, args.velocity)
-        r = gr.rom_gust_response(model, rom, case, args.velocity)
-    else:
-        rom = gr.force_input_rom(model, args.density, args.velocity)
-        forces = gr.gust_force_histories(model, args.density, args.velocity, case)
-        r = gr.convolution_gust_response(model, rom, forces, args.density, args.velocity)
+    rom = gr.force_input_rom(model, args.density, args.velocity)
+    forces = gr.gust_force_histories(model, args.density, args.velocity, case)
+    r = gr.convolution_gust_response(model, rom, forces, args.density, args.velocity)
     e = gr.exact_gust_response(model, args.density, args.velocity, case)
     cmp = gr.compare(r, e)
     load_1g = {}
@@ -922,7 +918,7 @@ def cmd_gust(args) -> int:
             "peak_error": cmp["peak_error"],
             "largest_error": cmp["largest_error"],
             "load_1g": load_1g,
-            "method": args.method,
+            "method": "convolution",
             "zones": {z: float(x) for z, x in zip(model.gust_zone_names, model.gust_zone_x, strict=True)},
             "energy_above_table": e.energy_above_table,
         }
@@ -931,7 +927,8 @@ def cmd_gust(args) -> int:
         return 0
     print(
         f"1-cosine gust H = {args.gradient:g}, W = {args.amplitude:g} (upward) on {args.model}: "
-        f"{model.n_gust_zones} zones, ROM ({args.method}) {rom.n_states} states; exact: full Q(k), "
+        f"{model.n_gust_zones} zones, ROM (gust forces by convolution) {rom.n_states} states; "
+        f"exact: full Q(k), "
         f"input energy above the table {e.energy_above_table:.1e}"
     )
     print(f"{'output':40s} {'peak ROM':>12s} {'peak exact':>12s} {'peak err':>9s} {'largest':>9s}")
@@ -1226,13 +1223,6 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=0.5,
         help="time at which the gust front reaches the gust reference point (default 0.5 s)",
-    )
-    g.add_argument(
-        "--method",
-        choices=("convolution", "zones"),
-        default="convolution",
-        help="ROM gust path: the gust's forces exactly by frequency-domain convolution into "
-        "the ROM (default), or one delayed first-order gust input per zone",
     )
     g.add_argument(
         "--json",

@@ -12,10 +12,11 @@ every N frames, 0 = never). Prints {"rigid_steps_per_s", "flexible_steps_per_s",
 with ratio = median over the blocks of flexible time / rigid time (machine load varies from
 block to block on a shared machine: medians, and the quartiles of the per-block ratio).
 ``--profile`` adds the in-situ cost (us per frame over a rigid ``run()``) of frame functions
-with parts left out (:meth:`FlexibleSimulation.frame_variant`): ``run_only`` is the skeleton
+with parts left out (:func:`frame_variant`, written here from the frame's parts): ``run_only`` is the skeleton
 (the flexible instance's ``run()`` and the empty loops), so a part's cost is its line minus
-``run_only``; ``step`` is the real frame. ``--gust-feed`` adds a third instance in the same blocks, the
-flexible frame with the gust fed from Python (:mod:`aeroelastic_jsbsim.gusts.feed`: a 1 ft/s
+``run_only``; ``step`` is the real frame (which always sets JSBSim's gust and the fed gust readings,
+zero without a gust). ``--gust-feed`` adds a third instance in the same blocks, the
+flexible frame with a gust field (:mod:`aeroelastic_jsbsim.gusts.feed`: a 1 ft/s
 von Karman field, JSBSim's gust set before every ``run()``, the fed ROM inputs from the
 precomputed table): ``fed_steps_per_s``, ``fed_ratio`` (fed time / rigid time) and
 ``fed_us_over_flexible`` (its extra cost per frame over the flexible frame).
@@ -40,10 +41,8 @@ from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation  # noqa: E
 HERE = Path(__file__).resolve().parent.parent
 
 
-def _sim(cfg, rigid, publish_every, out, gust_feed=False):
-    sim = FlexibleSimulation(
-        cfg, rigid=rigid, publish_every=publish_every, output_dir=out, gust_feed=gust_feed
-    )
+def _sim(cfg, rigid, publish_every, out):
+    sim = FlexibleSimulation(cfg, rigid=rigid, publish_every=publish_every, output_dir=out)
     sim.trim(altitude_ft=20000.0, mach=0.65)
     return sim
 
@@ -51,11 +50,37 @@ def _sim(cfg, rigid, publish_every, out, gust_feed=False):
 def _fed(cfg, publish_every, out, seconds):
     from aeroelastic_jsbsim.gusts.fields import SampledField, synthesize_von_karman
 
-    sim = _sim(cfg, False, publish_every, out, gust_feed=True)
+    sim = _sim(cfg, False, publish_every, out)
     u = sim.trim_point.vtrue_fps
     rec = synthesize_von_karman(u * (seconds + 5.0) + 10000.0, u / 480.0, 1.0, seed=3)
     sim.set_gust_field({"w": SampledField.from_frozen(rec, 60.0 / u)})
     return sim
+
+
+def frame_variant(sim, reads: bool = True, product: bool = True, writes: bool = True):
+    """The coupled frame's parts of a trimmed flexible simulation, some left out (profiling):
+    ``run()``, then the per-frame reads, the matrix product and the six wrench writes where
+    asked, without inputs, the gust feed, the frame count or evaluation (the simulation's
+    bound internals, as :meth:`FlexibleSimulation._make_frame` binds them)."""
+    run = sim._run
+    r = memoryview(sim._x_raw)
+    gets = [(j, sim._getters_all[j]) for j in sim._fast_slots] if reads else []
+    dot = sim._F.dot if product else None
+    xin, out = sim._x_in, sim._out
+    wrench = out[sim.coupler.n_aug :]
+    puts = sim._wsetters if writes else []
+
+    def frame() -> bool:
+        ok = run()
+        for j, get in gets:
+            r[j] = get()
+        if dot is not None:
+            dot(xin, out)
+        for put, value in zip(puts, wrench.tolist(), strict=False):
+            put(value)
+        return ok
+
+    return frame
 
 
 def bench(
@@ -124,7 +149,7 @@ def bench(
             "run_writes": (False, False, True),
             "run_reads_dot_writes": (True, True, True),
         }
-        fns = {k: flex.frame_variant(*v) for k, v in parts.items()}
+        fns = {k: frame_variant(flex, *v) for k, v in parts.items()}
         acc = {k: [] for k in [*fns, "step"]}
         for _ in range(blocks):
             t0 = time.perf_counter()

@@ -50,11 +50,10 @@ def main() -> None:
                 gust_fps=a.amplitude_fps,
                 gust_length_ft=a.gradient_ft,
                 gust_start_s=START_S,
-                gust_feed=True,
             )
         )
     # the linear ROM at the same trim (the simulation's own build)
-    sim = FlexibleSimulation(load_aircraft_dir(a.aircraft), gust_feed=True)
+    sim = FlexibleSimulation(load_aircraft_dir(a.aircraft))
     sim.trim(a.altitude_ft, mach=a.mach)
     rom, inc, model = sim.rom, sim.increments, sim.model
     u = sim.trim_point.vtrue_fps

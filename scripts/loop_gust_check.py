@@ -1,7 +1,7 @@
 """A 1-cosine gust through the coupled loop (gust fed from Python) against the linear ROM.
 
 For each gradient H the same gust (front at the gust reference point 0.5 s after trim) is flown
-flexible and rigid in JSBSim (``FlexibleSimulation(gust_feed=True)``, flex737: the force path of
+flexible and rigid in JSBSim (``FlexibleSimulation.set_gust_field``, flex737: the force path of
 the gust zones, docs/method.md §11) and the increment flexible minus rigid of the vertical
 acceleration at the CG and the right wing tip (paper Z up, ft/s^2) is compared with the linear
 increment of the same ROM (the loop's body-axis ROM with its generalized-force inputs, driven by
@@ -31,16 +31,8 @@ STATIONS = ("cg", "right_wing_tip")
 START_S = 0.5
 
 
-def run_loop(cfg, h_ft, amp, duration_s, alt, mach, rigid, gust_path="auto"):
-    sim = FlexibleSimulation(
-        cfg,
-        rigid=rigid,
-        gust_feed=True,
-        evaluate_every=1,
-        publish_every=0,
-        output_dir="/tmp",
-        gust_path=gust_path,
-    )
+def run_loop(cfg, h_ft, amp, duration_s, alt, mach, rigid):
+    sim = FlexibleSimulation(cfg, rigid=rigid, evaluate_every=1, publish_every=0, output_dir="/tmp")
     try:
         sim.trim(alt, mach=mach)
         u = sim.trim_point.vtrue_fps
@@ -76,16 +68,13 @@ def main() -> None:
     ap.add_argument("--duration-s", type=float, default=4.0)
     ap.add_argument("--altitude-ft", type=float, default=20000.0)
     ap.add_argument("--mach", type=float, default=0.6)
-    ap.add_argument("--gust-path", default="auto", help="the loop's gust path: auto, forces or columns")
     a = ap.parse_args()
     cfg = load_aircraft_dir(a.aircraft)
     print("H ft | station | loop peak |d a_Z| ft/s^2 | linear peak | peak diff | largest diff / peak")
     for h in a.heights:
         args = (cfg, h, a.amplitude_fps, a.duration_s, a.altitude_ft, a.mach)
-        t, flex, sim, feed, start = run_loop(*args, False, a.gust_path)
-        _, rig, *_ = run_loop(*args, True, a.gust_path)
-        if not sim.gust_forces:  # the linear reference is the force path's ROM and forces
-            _, _, sim, feed, start = run_loop(*args, False, "forces")
+        t, flex, sim, feed, start = run_loop(*args, False)
+        _, rig, *_ = run_loop(*args, True)
         d_loop = flex - rig
         d_lin = linear_increment(sim, feed, t, start)
         for j, s in enumerate(STATIONS):

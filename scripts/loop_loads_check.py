@@ -35,7 +35,6 @@ def run_loop(cfg, h_ft, amp, duration_s, alt, mach, rigid, rigid_inertia="rom"):
     sim = FlexibleSimulation(
         cfg,
         rigid=rigid,
-        gust_feed=True,
         loads=True,
         evaluate_every=1,
         publish_every=0,

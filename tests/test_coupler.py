@@ -2,11 +2,12 @@
 
 - Its discretisation against exact solutions (FOH of x' = a x + b t, a free decay, a forced
   response through value, rate and acceleration columns against a fine-step ODE solution).
-- The coupled loop's one-frame map reproduces the elastic root; the predictor beats the lag.
+- The coupled loop's one-frame map (with its predictor) reproduces the elastic root.
 - Signs of the wrench and of the measurements; the wrench reaches JSBSim as F/m.
 - The production frame inside FlexibleSimulation (flex737, 10 s elevator doublet) against a
   reference step of the discretised equations written out below from the coupler's design note
-  (``docs/method.md §8``): to 1e-12 per frame, with the predictor on and off.
+  (``docs/method.md §8``): to 1e-12 per frame; the one-frame-late scheme, written out here
+  only, is far from it.
 
 Measured figures are printed (``pytest -s``) as well as asserted.
 """
@@ -16,18 +17,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.signal
+from synthetic_increments import SyntheticIncrements
 
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import ControlSpec, load_aircraft_dir
-from aeroelastic_jsbsim.coupling.coupler import (
-    Coupler,
-    SyntheticIncrements,
-    TrimPoint,
-    foh_discretisation,
-    input_channels,
-)
+from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, foh_discretisation, input_channels
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation, trim_point
+from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import FORCE_NAME, MOMENT_NAME, build_augmented_aircraft
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink
 
@@ -108,7 +105,7 @@ def test_input_channels_and_foh():
 
 def test_elastic_root_reproduced_at_120hz():
     inc, A, _ = elastic_system(f_hz=7.3, zeta=0.03)
-    c = Coupler(inc, DT, unit_trim(), ELEVATOR, gust_coupled=False)
+    c = Coupler(inc, DT, unit_trim(), ELEVATOR)
     lam = c.discretisation.discrete_elastic_roots()
     lam = lam[np.argmax(lam.imag)]
     wn = 2 * np.pi * 7.3
@@ -129,7 +126,7 @@ def test_forced_response_with_rate_and_accel_inputs():
     from scipy.integrate import solve_ivp
 
     inc, A, _ = elastic_system(b_rate=40.0, b_accel=0.8)
-    c = Coupler(inc, DT, unit_trim(), ELEVATOR, gust_coupled=False)
+    c = Coupler(inc, DT, unit_trim(), ELEVATOR)
     assert c.raw_props[8:] == ["fcs/elevator-pos-rad"]
     w = 2 * np.pi * 1.7
     amp = np.radians(1.0)
@@ -195,19 +192,15 @@ def test_coupled_loop_reproduces_elastic_root(k_rigid):
     inc, A, a_nl = elastic_system(k_rigid=k_rigid)
     lc = np.linalg.eigvals(A)
     target = lc[np.argmax(lc.imag)]
-    errs = {}
-    for predict in (True, False):
-        c = Coupler(inc, DT, unit_trim(), ELEVATOR, predict=predict, gust_coupled=False)
-        c.start()
-        mu = np.linalg.eigvals(one_frame_map(c, a_nl))
-        lam = np.log(mu[np.abs(mu) > 1e-12].astype(complex)) / DT
-        got = lam[np.argmin(np.abs(lam - target))]
-        zeta_err = abs(-got.real / abs(got) + target.real / abs(target))
-        errs[predict] = (float(abs(abs(got) / abs(target) - 1)), float(zeta_err))
-    print(f"\nk_rigid {k_rigid}: (freq rel err, damping err) predictor {errs[True]}, lagged {errs[False]}")
-    assert errs[True][0] < 2e-3 and errs[True][1] < 1e-3
-    if k_rigid:
-        assert errs[True][0] < errs[False][0] and errs[True][1] < errs[False][1]
+    c = Coupler(inc, DT, unit_trim(), ELEVATOR)
+    c.start()
+    mu = np.linalg.eigvals(one_frame_map(c, a_nl))
+    lam = np.log(mu[np.abs(mu) > 1e-12].astype(complex)) / DT
+    got = lam[np.argmin(np.abs(lam - target))]
+    zeta_err = abs(-got.real / abs(got) + target.real / abs(target))
+    freq_err = float(abs(abs(got) / abs(target) - 1))
+    print(f"\nk_rigid {k_rigid}: freq rel err {freq_err:.2e}, damping err {zeta_err:.2e}")
+    assert freq_err < 2e-3 and zeta_err < 1e-3
 
 
 def test_increment_signs_and_wrench():
@@ -219,10 +212,11 @@ def test_increment_signs_and_wrench():
     dGB[1, 0] = 2.0  # w row: paper Z (up) acceleration per rad of elevator
     dGB[2, 0] = -0.5  # q row: pitch acceleration (nose up positive in both axes)
     inc = SyntheticIncrements(np.zeros((4, 4)), dGB, np.arange(4), np.array([], int), names, ["elevator"])
-    c = Coupler(inc, DT, unit_trim(a0, m, J), ELEVATOR, predict=False, gust_coupled=False)
+    c = Coupler(inc, DT, unit_trim(a0, m, J), ELEVATOR)
     c.start()
     raw = np.zeros(c.n_raw)
     raw[8] = 0.01
+    c.frame(raw)  # a held deflection: from the second frame on the predicted input is 0.01
     wr = c.frame(raw)[0]
     np.testing.assert_allclose(wr[:3], m * 2.0 * 0.01 * np.array([np.sin(a0), 0.0, -np.cos(a0)]), rtol=1e-12)
     pitch = J @ units.paper_stability_to_jsbsim_body([0.0, -0.5 * 0.01, 0.0], a0)
@@ -323,14 +317,18 @@ WRENCH_PROPS = [f"external_reactions/{FORCE_NAME}/{k}" for k in "xyz"] + [
 ]
 
 
-def production_run(predict: bool, tmp_path, seconds: float = 10.0) -> dict:
+def production_run(tmp_path, seconds: float = 10.0) -> dict:
     """flex737 trimmed at 20000 ft, Mach 0.65, a 10 s elevator doublet; after every frame the
     coupler's JSBSim readings, the wrench the frame wrote, and the published displacements."""
     cfg = load_aircraft_dir(AC)
-    sim = FlexibleSimulation(cfg, output_dir=tmp_path, publish_every=0, evaluate_every=1, predict=predict)
+    sim = FlexibleSimulation(cfg, output_dir=tmp_path, publish_every=0, evaluate_every=1)
     sim.trim(20000.0, mach=0.65)
     sim.set_inputs([DOUBLET])
-    raw_nodes = [sim.link.node(p).get_double_value for p in sim.coupler.raw_props]
+    # the fed gust readings are 0 without a gust field (set_gust_field({}) at the attach)
+    raw_nodes = [
+        (lambda: 0.0) if p.startswith(FEED_PREFIX) else sim.link.node(p).get_double_value
+        for p in sim.coupler.raw_props
+    ]
     wrench_nodes = [sim.link.node(p).get_double_value for p in WRENCH_PROPS]
     raws, wrenches, q = [], [], []
     for _ in range(int(round(seconds / sim.link.dt_s))):
@@ -401,7 +399,6 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
     props = run["raw_props"]
     body = np.array([props.index(p) for p in ("velocities/u-fps", "velocities/v-fps", "velocities/w-fps")])
     rates = np.array([props.index(f"velocities/{k}-rad_sec") for k in "pqr"])
-    aero = np.array([props.index(f"velocities/{k}-aero-fps") for k in "uvw"])
     t_bp = units.stability_to_body(trim.alpha0_rad, trim.beta0_rad) @ units.PAPER_TO_JSBSIM
     rows = {s: i for i, s in enumerate(names)}
 
@@ -421,14 +418,11 @@ def reference_step(run: dict, predict: bool) -> tuple[np.ndarray, np.ndarray]:
             "theta": dtheta,
         }
         z = np.array([value[names[i]] for i in r])
-        wind = c @ ((raw[body] - raw[aero]) - trim.wind_body_fps)
-        s = np.zeros(ns)
+        s = np.zeros(ns)  # gust channels: no gust
         for k, ch in enumerate(chans):
             if ch.kind == "control":
                 spec = run["controls"][ch.name]
                 s[k] = spec.sign * (raw[props.index(spec.prop)] - trim.surfaces_rad[spec.prop])
-            else:
-                s[k] = wind["uvw".index(run["gust_axes"].get(ch.name, "w"))] / trim.vtrue_fps
         return z, s
 
     def wrench(z, x, s, sd, sdd):
@@ -473,18 +467,17 @@ def _wrench_difference(a, b):
 @pytest.fixture(scope="module")
 def doublet_runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("coupler_reference")
-    return {p: production_run(p, tmp) for p in (True, False)}
+    return production_run(tmp)
 
 
-@pytest.mark.parametrize("predict", [True, False])
-def test_production_frame_equals_reference_step(doublet_runs, predict):
+def test_production_frame_equals_reference_step(doublet_runs):
     """The wrench the production frame wrote into JSBSim, frame by frame, against the reference
     step fed with the same JSBSim readings (relative to the run's largest force and moment)."""
-    run = doublet_runs[predict]
-    w_ref, q_ref = reference_step(run, predict)
+    run = doublet_runs
+    w_ref, q_ref = reference_step(run, True)
     ew = _wrench_difference(run["wrench"], w_ref)
     print(
-        f"\npredict={predict}: {len(ew)} frames, max per-frame |wrench - reference| / max|wrench| "
+        f"\n{len(ew)} frames, max per-frame |wrench - reference| / max|wrench| "
         f"{ew.max():.2e}; largest |F| {np.linalg.norm(w_ref[:, :3], axis=1).max():.1f} lbf, "
         f"|M| {np.linalg.norm(w_ref[:, 3:], axis=1).max():.1f} lbf ft"
     )
@@ -496,14 +489,14 @@ def test_production_frame_equals_reference_step(doublet_runs, predict):
     print(f"published elastic displacements: max per-frame difference / max|x_D| {eq.max():.2e}")
     assert eq.max() < 1e-12
     # the check can fail: the other scheme's reference is far from this run's frames
-    w_other, _ = reference_step(run, not predict)
+    w_other, _ = reference_step(run, False)  # the one-frame-late scheme
     assert _wrench_difference(run["wrench"], w_other).max() > 1e-3
 
 
 def test_coupler_frame_publishes_reference_displacements(doublet_runs):
     """Coupler.frame(publish=True) on the same readings: the elastic displacements x_D(t_k)
     of the reference step (relative to their largest value), with the predictor on."""
-    run = doublet_runs[True]
+    run = doublet_runs
     sim_like = Coupler(
         run["increments"],
         run["dt"],

@@ -2,12 +2,11 @@
 
 - Field derivatives against independent formulas (finite differences of the 1-cosine, the
   derivative of a known cosine series).
-- Offsets of gust inputs from the model's zone arrays.
-- The coupler with fed gust channels equals the wind-reading coupler where the latter is exact
-  (a gust angle linear in time: backward differences and the predictor are then exact).
-- flex737 in JSBSim: the rigid gust alpha equals atan(w/V) (integrators frozen), the ROM inputs
-  equal the field at their delays to round-off, and the gust JSBSim applies has the von Karman
-  PSD line by line (a record of exactly one period, band-limited at the frame Nyquist).
+- A lateral gust, or a gust on a model without zones, is refused naming what is missing.
+- flex737 in JSBSim: the rigid gust alpha equals atan(w/V) at JSBSim's aerodynamic reference
+  point (integrators frozen), the gust JSBSim applies has the von Karman PSD line by line (a
+  record of exactly one period, band-limited at the frame Nyquist), the force path's inputs
+  and its linear reference.
 """
 
 from pathlib import Path
@@ -15,16 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
-from aeroelastic_jsbsim.coupling.coupler import Coupler, SyntheticIncrements, TrimPoint
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import (
-    FEED_PREFIX,
-    GustFeed,
-    GustFeedError,
-    gust_input_offsets,
-)
+from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX, GustFeed, GustFeedError
 from aeroelastic_jsbsim.gusts.fields import (
     FrozenField,
     OneMinusCosineField,
@@ -70,84 +62,11 @@ def test_sampled_field_spectral_derivatives_of_a_known_series():
     assert np.allclose(two, s.velocity[:5] + cut.velocity[:5])
 
 
-def test_gust_input_offsets_from_zones():
-    class Zoned:
-        gust_zone_names = ("wing_1", "wing_2", "htail_1")
-        gust_zone_x = np.array([40.0, 52.0, 98.0])
-        gust_reference_x = 2.0
-
-    off = gust_input_offsets(Zoned(), ["gust_wing_1", "wing_2", "gust_htail_1", "gust_lateral"], 1.0)
-    assert off == {"gust_wing_1": 38.0, "wing_2": 50.0, "gust_htail_1": 96.0, "gust_lateral": 0.0}
-    assert gust_input_offsets(Zoned(), ["wing_1"], 1 / 0.3048)["wing_1"] == pytest.approx(38.0 / 0.3048)
-
-    class Bad:
-        gust_zone_names = ("a", "b")
-        gust_zone_x = np.array([1.0])
-
-    with pytest.raises(GustFeedError, match="gust_zone_x"):
-        gust_input_offsets(Bad(), ["a"])
-
-
 def test_feed_rejects_bad_input():
     with pytest.raises(GustFeedError, match="airspeed_fps"):
-        GustFeed({}, 0.0, 0.0, [], {}, {})
+        GustFeed({}, 0.0, 0.0, [])
     with pytest.raises(GustFeedError, match="'w' or 'v'"):
-        GustFeed({"z": None}, 600.0, 0.0, [], {}, {})
-    with pytest.raises(GustFeedError, match="no offset"):
-        GustFeed({}, 600.0, 0.0, ["gust_vertical"], {"gust_vertical": "w"}, {})
-
-
-def _gust_system():
-    """w, q, theta and one elastic mode, driven by a gust angle and its rate (paper axes)."""
-    names = ["w", "q", "theta", "eta_rate", "eta"]
-    wn = 2 * np.pi * 3.0
-    a = np.zeros((5, 5))
-    a[0, 0], a[1, 1], a[1, 0], a[2, 1] = -1.2, -1.5, -0.01, 1.0
-    a[3, 3], a[3, 4], a[4, 3] = -2 * 0.02 * wn, -(wn**2), 1.0
-    a[0, 3], a[0, 4], a[1, 4], a[3, 0] = 0.4, 20.0, 0.2, 0.05
-    b = np.zeros((5, 2))
-    b[:, 0] = [-300.0, 2.0, 0.0, 40.0, 0.0]
-    b[:, 1] = [-15.0, 0.5, 0.0, 6.0, 0.0]
-    return SyntheticIncrements(a, b, np.array([0, 1, 2]), np.array([3, 4]), names, ["gust_w", "gust_w_rate"])
-
-
-@pytest.mark.parametrize("predict", [True, False])
-def test_fed_coupler_equals_wind_coupler_for_a_ramp(predict):
-    system = _gust_system()
-    v0, alpha0 = 650.0, 0.03
-    trim = TrimPoint(
-        np.r_[v0 * np.cos(alpha0), 0, v0 * np.sin(alpha0), np.zeros(6), alpha0, 0.0],
-        np.zeros(3),
-        {},
-        v0,
-        3000.0,
-        np.diag([6e5, 1.5e6, 2e6]),
-    )
-    wind = Coupler(system, DT, trim, {}, gust_coupled=True, predict=predict)
-    fed = Coupler(system, DT, trim, {}, gust_feed=True, predict=predict)
-    assert fed.raw_props[8:] == [
-        f"{FEED_PREFIX}gust_w:{s}" for s in ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")
-    ]
-    rate = 0.004  # rad/s of gust angle
-    up_paper = units.body_to_paper_stability_matrix(alpha0)[2]  # body wind -> paper Z
-    # a wind along paper Z of V0 s: body components from the inverse rotation
-    body_per_angle = np.linalg.solve(units.body_to_paper_stability_matrix(alpha0), [0, 0, v0])
-    assert up_paper @ body_per_angle == pytest.approx(v0)
-    wind.start()
-    fed.start()
-    o_s1 = len(wind.elastic_names) + len(wind.rigid_names)
-    for c in (wind, fed):  # the history the ramp had: s(-dt), s(-2 dt)
-        c.vec[o_s1] = -rate * DT
-        c.vec[o_s1 + 1] = -2 * rate * DT
-    rng = np.random.default_rng(3)
-    for k in range(200):
-        s = rate * k * DT
-        motion = trim.body_state[:8] + 1e-3 * rng.standard_normal(8)
-        uvw_aero = motion[:3] - s * body_per_angle
-        w_out, w_pub = wind.frame(np.r_[motion, uvw_aero], publish=True)
-        f_out, f_pub = fed.frame(np.r_[motion, s, rate, 0.0, s + rate * DT, rate, 0.0], publish=True)
-        assert np.allclose(f_out, w_out, rtol=1e-9, atol=1e-9 * np.abs(w_out).max())
-        assert np.allclose(f_pub, w_pub, rtol=1e-9, atol=1e-12)
+        GustFeed({"z": None}, 600.0, 0.0, [])
 
 
 @pytest.fixture(scope="module")
@@ -155,60 +74,52 @@ def cfg():
     return load_aircraft_dir(AC)
 
 
-def _frozen_sim(cfg, tmp_path, rigid=False, gust_path="columns"):
-    sim = FlexibleSimulation(
-        cfg,
-        rigid=rigid,
-        output_dir=tmp_path,
-        gust_feed=True,
-        evaluate_every=1,
-        publish_every=0,
-        gust_path=gust_path,
-    )
+def _frozen_sim(cfg, tmp_path, rigid=False):
+    sim = FlexibleSimulation(cfg, rigid=rigid, output_dir=tmp_path, evaluate_every=1, publish_every=0)
     sim.trim(20000.0, mach=0.6)
     for p in ("rate/rotational", "rate/translational", "position/rotational", "position/translational"):
         sim.link.fdm[f"simulation/integrator/{p}"] = 0  # the state stays at trim
     return sim
 
 
-def test_rigid_gust_alpha_and_rom_inputs_at_their_delays(cfg, tmp_path):
+def test_rigid_gust_alpha_is_the_field_at_jsbsims_reference_point(cfg, tmp_path):
+    """JSBSim's aircraft (integrators frozen) meets the 1-cosine field at its aerodynamic
+    reference point, x_rp aft of the gust reference point: alpha - alpha0 = atan(w(x - x_rp)/V)."""
     sim = _frozen_sim(cfg, tmp_path)
     try:
         f = sim.link.fdm
         u = sim.trim_point.vtrue_fps
         alpha0 = f["aero/alpha-rad"]
+        x_rp = f["metrics/aero-rp-x-in"] / 12.0  # the nose (gust reference point) at 0
         h_ft, amp, front = 60.0, 25.0, 40.0
         t0 = sim.time_s
-        feed = sim.set_gust_field({"w": OneMinusCosineField(h_ft, amp, front)})
-        assert feed.inputs == ["gust_vertical", "gust_lateral"]
-        fc = sim.coupler
-        slots = {
-            name: [
-                list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{name}:{s}"))
-                - fc.n_aug
-                - 1
-                for s in ("s", "s_dot", "s_next")
-            ]
-            for name in feed.inputs
-        }
-        worst_alpha = worst_input = 0.0
-        for _ in range(int((front + 2 * h_ft) / u / DT) + 5):
+        sim.set_gust_field({"w": OneMinusCosineField(h_ft, amp, front)})
+        worst, biggest = 0.0, 0.0
+        for _ in range(int((front + x_rp + 2 * h_ft) / u / DT) + 5):
             sim.step()
-            t = sim.time_s
-            x = u * (t - t0) - front  # distance into the gust at the reference point (offset 0)
-            inside = 0.0 <= x <= 2 * h_ft
-            w = 0.5 * amp * (1 - np.cos(np.pi * x / h_ft)) if inside else 0.0
-            w_rate = 0.5 * amp * np.pi / h_ft * np.sin(np.pi * x / h_ft) * u if inside else 0.0
-            xn = x + u * DT
-            w_next = 0.5 * amp * (1 - np.cos(np.pi * xn / h_ft)) if 0.0 <= xn <= 2 * h_ft else 0.0
-            worst_alpha = max(worst_alpha, abs(f["aero/alpha-rad"] - alpha0 - np.arctan(w / u)))
-            xr = sim._x_raw
-            got = xr[slots["gust_vertical"]]
-            worst_input = max(worst_input, *np.abs(got - [w / u, w_rate / u, w_next / u]))
-            assert np.abs(xr[slots["gust_lateral"]]).max() == 0.0
-        print(f"gust alpha - atan(w/V): {worst_alpha:.2e} rad; ROM inputs - field: {worst_input:.2e}")
-        assert worst_alpha < 1e-9
-        assert worst_input < 1e-12
+            x = u * (sim.time_s - t0) - front - x_rp  # distance into the gust at x_rp
+            w = 0.5 * amp * (1 - np.cos(np.pi * x / h_ft)) if 0.0 <= x <= 2 * h_ft else 0.0
+            worst = max(worst, abs(f["aero/alpha-rad"] - alpha0 - np.arctan(w / u)))
+            biggest = max(biggest, w)
+        print(f"gust alpha - atan(w/V): {worst:.2e} rad")
+        assert biggest > 0.99 * amp and worst < 1e-9
+    finally:
+        sim.close()
+
+
+def test_lateral_gust_and_a_model_without_zones_are_refused(cfg, tmp_path):
+    sim = _frozen_sim(cfg, tmp_path)
+    try:
+        with pytest.raises(GustFeedError, match="lateral gust zones"):
+            sim.set_gust_field({"v": OneMinusCosineField(100.0, 10.0)})
+    finally:
+        sim.close()
+    sim = FlexibleSimulation(load_aircraft_dir(AC.parent / "flex747"), output_dir=tmp_path)
+    try:
+        sim.trim(30000.0, mach=0.8)
+        sim.step()  # no gust: the hands-off frame runs
+        with pytest.raises(GustFeedError, match="no gust zones"):
+            sim.set_gust_field({"w": OneMinusCosineField(100.0, 10.0)})
     finally:
         sim.close()
 
@@ -220,13 +131,14 @@ def test_jsbsim_gust_input_has_the_von_karman_psd(cfg, tmp_path):
         n = 2400  # 20 s: lines every 0.05 Hz
         rec = synthesize_von_karman(u * n * DT, u * DT / 4, 10.0, seed=11)
         fld = SampledField.from_frozen(rec, max_cycles_per_ft=0.5 / DT / u)
-        sim.set_gust_field({"w": fld}, t0_s=sim.time_s + DT)  # frame 1 at x = 0
+        x_rp = sim.link.get("metrics/aero-rp-x-in") / 12.0  # where JSBSim meets the field
+        sim.set_gust_field({"w": fld}, t0_s=sim.time_s + DT - x_rp / u - 1e-9)  # JSBSim at x = 0+ in frame 1
         down = sim.link.node("atmosphere/total-wind-down-fps").get_double_value
         w = np.empty(n)
         for i in range(n):
             sim.step()
             w[i] = -down()
-        assert np.allclose(w, fld.velocity[::4], atol=1e-9)  # the field at the reference point
+        assert np.allclose(w, fld.velocity[::4], atol=1e-6)  # the field at JSBSim's reference point
         x = np.fft.rfft(w) / n
         freq = np.fft.rfftfreq(n, DT)
         psd = 2 * np.abs(x) ** 2 * (n * DT)
@@ -234,33 +146,6 @@ def test_jsbsim_gust_input_has_the_von_karman_psd(cfg, tmp_path):
         ratio = psd[band] / von_karman_psd(freq[band], 10.0, u)
         print(f"JSBSim input PSD / von Karman, 0.05-20 Hz: {ratio.min():.6f} to {ratio.max():.6f}")
         assert np.abs(ratio - 1).max() < 0.05
-    finally:
-        sim.close()
-
-
-def test_fed_angles_equal_what_the_wind_reading_coupler_would_read(cfg, tmp_path):
-    """Vertical and lateral at once: the fed ROM inputs equal JSBSim's own wind (u - u_aero, ...)
-    in the trim flight-path axes over V0, the default path's reading (integrators frozen)."""
-    sim = _frozen_sim(cfg, tmp_path)
-    try:
-        f, fc, tp = sim.link.fdm, sim.coupler, sim.trim_point
-        sim.set_gust_field({"v": OneMinusCosineField(100.0, 10.0, 20.0), "w": OneMinusCosineField(80.0, 7.0)})
-        c = units.body_to_paper_stability_matrix(tp.alpha0_rad, tp.beta0_rad)
-        pos = {
-            n: list(sim._order).index(fc.raw_offset + fc.raw_props.index(f"{FEED_PREFIX}{n}:s"))
-            - fc.n_aug
-            - 1
-            for n in fc.fed_inputs
-        }
-        worst, biggest = 0.0, 0.0
-        for _ in range(60):
-            sim.step()
-            wind = np.array([f[f"velocities/{a}-fps"] - f[f"velocities/{a}-aero-fps"] for a in "uvw"])
-            s_wind = c @ (wind - tp.wind_body_fps) / tp.vtrue_fps
-            fed = [sim._x_raw[pos["gust_lateral"]], sim._x_raw[pos["gust_vertical"]]]
-            worst = max(worst, abs(s_wind[1] - fed[0]), abs(s_wind[2] - fed[1]))
-            biggest = max(biggest, *np.abs(fed))
-        assert biggest > 0.01 and worst < 1e-12
     finally:
         sim.close()
 
@@ -312,11 +197,11 @@ def test_zone_force_history_equals_the_convolution_path_and_its_derivatives():
 
 
 def test_force_path_feeds_the_forces_and_a_quasi_static_gust_gives_no_rigid_increment(cfg, tmp_path):
-    """gust_feed with zones: the ROM's gust inputs are gust_force_<mode>, fed from the history,
+    """The force path: the ROM's gust inputs are gust_force_<mode>, fed from the history,
     and for a very long gust (quasi-static) the increment's force and moment are a small part
     of the rigid rows' direct gust force B_RS f that the static residualization removes
     (docs/method.md §7): JSBSim's own gust response is not counted twice."""
-    sim = _frozen_sim(cfg, tmp_path, gust_path="auto")
+    sim = _frozen_sim(cfg, tmp_path)
     try:
         fc = sim.coupler
         assert sim.gust_forces and fc.fed_inputs[0] == "gust_force_f" and len(fc.fed_inputs) == 26
@@ -373,9 +258,7 @@ def test_loop_increment_follows_the_linear_force_path_increment(cfg, tmp_path):
     idx = [list(cfg.stations_in).index(s) for s in stations]
     out = {}
     for rigid in (False, True):
-        sim = FlexibleSimulation(
-            cfg, rigid=rigid, output_dir=tmp_path, gust_feed=True, evaluate_every=1, publish_every=0
-        )
+        sim = FlexibleSimulation(cfg, rigid=rigid, output_dir=tmp_path, evaluate_every=1, publish_every=0)
         try:
             sim.trim(20000.0, mach=0.6)
             u = sim.trim_point.vtrue_fps

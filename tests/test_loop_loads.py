@@ -78,9 +78,7 @@ def test_long_gust_bending_increment_against_the_linear_rom(cfg):
     # (loads.add_load_outputs), driven by the same gust; and the physical check: peak
     # increment / 1 g bending against the peak Delta n_z at the CG (issue: within 15 %).
     h, amp, start = 350.0, 10.0, 0.5
-    sim = FlexibleSimulation(
-        cfg, gust_feed=True, loads=True, evaluate_every=1, publish_every=0, output_dir="/tmp"
-    )
+    sim = FlexibleSimulation(cfg, loads=True, evaluate_every=1, publish_every=0, output_dir="/tmp")
     try:
         sim.trim(20000.0, mach=0.6)
         u = sim.trim_point.vtrue_fps

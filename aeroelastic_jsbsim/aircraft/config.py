@@ -220,7 +220,7 @@ def rom_at(
     n_lags : int, optional
         Lag roots of an RFA (:func:`rfa.build_rfa_rom`'s default when None).
     gust_forces : bool
-        The p-transform ROM of each model's fine table with unit generalized-force inputs
+        The ROM (p-transform or RFA) of each model's fine table with unit generalized-force inputs
         ``gust_force_<label>`` instead of its gust columns
         (:func:`gust_response.force_input_model`: the coupled loop's force path for a known
         gust, docs/method.md §11); the models need gust zones.
@@ -241,8 +241,6 @@ def rom_at(
         raise AircraftConfigError(f"aero model must be one of {AERO_METHODS}, not {aero!r}")
     if n_lags is not None and aero == "ptransform":
         raise AircraftConfigError("lags apply to the RFA models (roger, minimum-state), not the p-transform")
-    if gust_forces and aero != "ptransform":
-        raise AircraftConfigError(f"the gust force path needs the p-transform, not {aero!r}")
     weights = mach_weights(config, mach, mach_policy if aero == "ptransform" else "nearest")
     dist = np.abs(machs - mach)
     j = int(np.flatnonzero(dist <= dist.min() + 1e-6)[0])  # a tie (midway) takes the lower Mach
@@ -263,7 +261,7 @@ def rom_at(
     if aero != "ptransform":
         from aeroelastic_jsbsim.method.rfa import build_rfa_rom
 
-        rom, fit = build_rfa_rom(nearest, density, velocity, aero, n_lags, axes="body")
+        rom, fit = build_rfa_rom(rom_model(j), density, velocity, aero, n_lags, axes="body")
         note = (
             f"{aero} RFA ({fit.n_lags} lag roots, {fit.n_lag_states} lag states, fit error "
             f"{fit.fit_error:.1%}) of the model of Mach {machs[j]:g} (nearest to {mach:.3f}; RFAs "

@@ -160,8 +160,6 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         publish_every=0,
         divergence_bound=case.divergence_bound,
         allow_mass_mismatch=case.allow_mass_mismatch,
-        gust_feed=True,
-        gust_path="columns" if case.gust_lateral else "auto",  # the force path is vertical only
         aero=case.aero,
         n_lags=case.lags,
         mach_policy=case.mach_policy,

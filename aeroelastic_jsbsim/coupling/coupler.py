@@ -14,9 +14,9 @@ moment to write before the next ``run()``, in one matrix product:
    phi changes sign; they are *not* rotated (their columns in dGA carry no aerodynamics,
    ``docs/method.md §5``; :class:`IncrementDiscretisation` reports the size of those columns
    so that this stays checked). Inputs: surface deflections (rad, JSBSim property times a
-   sign, minus trim), gust angles ``w_g / U0`` from the wind in body axes,
-   ``velocities/u-fps - velocities/u-aero-fps`` etc., rotated and signed like a velocity
-   (paper Z up: an upward gust is positive).
+   sign, minus trim); gust inputs are fed from Python: six readings per gust channel,
+   :func:`~aeroelastic_jsbsim.gusts.feed.feed_names` (the input and its two time derivatives
+   at t_k and at t_{k+1}, known from the gust field: no differences, no prediction).
 2. **R rows -> force and moment**: the rows u, v, w, p, q, r of the increment are
    acceleration increments. ``Delta F_b = m T_bs P (du, dv, dw)dot`` (lbf) and
    ``Delta M_b = J_b T_bs P (dp, dq, dr)dot`` (lbf ft), m and J_b from JSBSim at trim,
@@ -39,8 +39,7 @@ moment to write before the next ``run()``, in one matrix product:
    predictor-corrector: after ``run()`` it corrects eta(t_k) with the true z_R(t_k) and inputs
    (the FOH step is then exact for the true piecewise-linear inputs), predicts
    ``z_hat = 2 z_k - z_{k-1}`` and the inputs likewise, advances the elastic states to t_{k+1}
-   with them and returns the increment for t_{k+1}. ``predict=False`` gives the lagged scheme
-   (the increment at t_k), for comparison.
+   with them and returns the increment for t_{k+1}.
 5. **The alpha-dot lag**: JSBSim's aerodynamics use ``aero/alphadot-rad_sec`` from the
    previous frame's wdot, so a force increment reaches the 737's Cm_alphadot term one frame
    later. That term is part of G_NL.
@@ -62,7 +61,7 @@ import scipy.linalg
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import ControlSpec
 from aeroelastic_jsbsim.gusts.feed import feed_names
-from aeroelastic_jsbsim.jsbsim_io.link import BODY_STATE_PROPERTIES, WIND_BODY_PROPERTIES
+from aeroelastic_jsbsim.jsbsim_io.link import BODY_STATE_PROPERTIES
 from aeroelastic_jsbsim.model.rigid import skew
 
 RIGID_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
@@ -79,18 +78,6 @@ class IncrementSystemLike(Protocol):
     d_idx: np.ndarray
     state_names: Sequence[str]
     input_names: Sequence[str]
-
-
-@dataclass
-class SyntheticIncrements:
-    """A hand-made increment system with the same attributes (tests, examples)."""
-
-    dGA: np.ndarray
-    dGB: np.ndarray
-    r_idx: np.ndarray
-    d_idx: np.ndarray
-    state_names: list[str]
-    input_names: list[str]
 
 
 @dataclass(frozen=True)
@@ -110,8 +97,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
     The one place the coupler learns which input columns are a signal, its rate and its
     acceleration. A system from :func:`~.increments.dynamic_increments` carries the ROM's
     explicit input groups (``input_groups``, docs/method.md §16), and those are used as they
-    are. Only a hand-made system without groups (:class:`SyntheticIncrements` in tests) is
-    grouped by the names ``<c>``, ``<c>_rate``, ``<c>_accel``, ``gust_<g>``, ``gust_<g>_rate``.
+    are. A system without groups is grouped by the names ``<c>``, ``<c>_rate``, ``<c>_accel``,
+    ``gust_<g>``, ``gust_<g>_rate``.
 
     Parameters
     ----------
@@ -125,7 +112,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
 
     Example
     -------
-    >>> s = SyntheticIncrements(None, None, None, None, [], ["elevator", "elevator_rate", "gust_w"])
+    >>> from types import SimpleNamespace
+    >>> s = SimpleNamespace(input_names=["elevator", "elevator_rate", "gust_w"])
     >>> [(c.name, c.kind, c.col, c.col_rate) for c in input_channels(s)]
     [('elevator', 'control', 0, 1), ('gust_w', 'gust', 2, None)]
     """
@@ -374,13 +362,13 @@ class Coupler:
 
     The frame is linear in the raw JSBSim readings and its own history, so it is folded into a
     single matrix ``F`` acting on ``vec = [eta_{k-1}, z_{k-1}, s_{k-1}, s_{k-2} | raw_k | 1]``
-    where ``raw_k`` are the properties read after JSBSim's ``run()`` (:attr:`raw_props`: u v
-    w p q r phi theta, the control surface positions, then u/v/w-aero when gusts are coupled,
-    then, with stations, the total body forces and angular accelerations) and the trim offsets
-    sit in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
-    wrench_{k+1}]`` (the next history and the force/moment to write). With ``predict`` the
-    wrench is the increment at t_{k+1} from ``z_hat = 2 z_k - z_{k-1}``, ``s_hat = 2 s_k -
-    s_{k-1}`` (no acceleration reads); without, the increment at t_k. The published quantities
+    where ``raw_k`` are the readings after JSBSim's ``run()`` (:attr:`raw_props`: u v w p q r
+    phi theta, the control surface positions, the six fed readings of each gust channel, then,
+    with stations, the total body forces and angular accelerations) and the trim offsets sit
+    in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
+    wrench_{k+1}]`` (the next history and the force/moment to write): the increment at
+    t_{k+1} from ``z_hat = 2 z_k - z_{k-1}``, ``s_hat = 2 s_k - s_{k-1}`` for the controls and
+    the fed values at t_{k+1} for the gusts (no acceleration reads). The published quantities
     (elastic displacements x_D(t_k), station specific forces) are a second matrix ``P`` on the
     same vector, evaluated only when asked (:meth:`frame` with ``publish``).
     ``docs/method.md §7-9``.
@@ -399,10 +387,6 @@ class Coupler:
         'US' or 'SI'.
     gust_axes : mapping, optional
         Gust channel -> 'w' or 'v'.
-    predict : bool
-        Predictor-corrector (default) or the one-frame-late wrench.
-    gust_coupled : bool
-        Read the wind (u/v/w minus u/v/w-aero) for the gust channels.
     accel_rows : (ndarray, ndarray), optional
         Rows of A for the elastic accelerations eps_ddot: columns of the rigid and of the
         elastic states (n_q, nR), (n_q, nD).
@@ -414,12 +398,6 @@ class Coupler:
         Which elastic states are the published displacements (default all).
     station_arms_ft : ndarray, optional
         (n_st, 3) station positions relative to the CG, JSBSim body axes, ft.
-    gust_feed : bool
-        The gust channels are fed from Python (:mod:`gust_feed`): six readings per gust
-        channel named :func:`gust_feed.feed_names` (the gust angle and its two time
-        derivatives at t_k and at t_{k+1}, from the known field) replace the wind readings,
-        the backward differences and the predictor of those channels (``gust_coupled`` is
-        then ignored).
 
     Units: raw readings in JSBSim units (ft/s, rad/s, rad); wrench (Fx, Fy, Fz [lbf], L, M, N
     [lbf ft]) in JSBSim body axes; station accelerations ft/s^2 in JSBSim body axes (x fwd,
@@ -427,11 +405,12 @@ class Coupler:
 
     Example
     -------
-    >>> sys_ = SyntheticIncrements(np.zeros((3, 3)), np.zeros((3, 1)), np.array([0, 1]),
-    ...                            np.array([2]), ["w", "q", "eta"], ["elevator"])
+    >>> from types import SimpleNamespace
+    >>> sys_ = SimpleNamespace(dGA=np.zeros((3, 3)), dGB=np.zeros((3, 1)), r_idx=[0, 1], d_idx=[2],
+    ...                        state_names=["w", "q", "eta"], input_names=["elevator"])
     >>> trim = TrimPoint(np.zeros(11), np.zeros(3), {"fcs/elevator-pos-rad": 0.0}, 700.0, 1.0, np.eye(3))
     >>> ctl = {"elevator": ControlSpec("fcs/elevator-pos-rad")}
-    >>> c = Coupler(sys_, 1 / 120, trim, ctl, gust_coupled=False)
+    >>> c = Coupler(sys_, 1 / 120, trim, ctl)
     >>> c.start()
     >>> wrench, _ = c.frame(np.zeros(c.n_raw))
     >>> wrench.shape
@@ -446,20 +425,16 @@ class Coupler:
         controls: Mapping[str, ControlSpec],
         model_units: str = "US",
         gust_axes: Mapping[str, str] | None = None,
-        predict: bool = True,
-        gust_coupled: bool = True,
         accel_rows: tuple[np.ndarray, np.ndarray] | None = None,
         accel_cols_b: np.ndarray | None = None,
         station_modes_el: np.ndarray | None = None,
         disp_sel: Sequence[int] | None = None,
         station_arms_ft: np.ndarray | None = None,
-        gust_feed: bool = False,
     ):
         c = self.discretisation = discretise_increments(system, dt_s, trim, model_units, gust_axes)
         missing = [ch.name for ch in c.channels if ch.kind == "control" and ch.name not in controls]
         if missing:
             raise ValueError(f"no ControlSpec (JSBSim property) for ROM control input(s) {missing}")
-        self.predict = bool(predict)
         self.channels = c.channels
         self.rigid_names = c.rigid_names
         self.elastic_names = c.elastic_names
@@ -468,13 +443,9 @@ class Coupler:
         nd, nr, ns = c.n_d, len(c.rigid_names), c.n_s
         surf_props = sorted({controls[ch.name].prop for ch in c.channels if ch.kind == "control"})
         raw = list(BODY_STATE_PROPERTIES[:8]) + surf_props
-        gust_coupled = gust_coupled and not gust_feed
-        if gust_coupled:
-            raw += [b for _, b in WIND_BODY_PROPERTIES]
         gust_rows = [k for k, ch in enumerate(c.channels) if ch.kind == "gust"]
         o_feed = len(raw)
-        self.gust_feed = bool(gust_feed)
-        self.fed_inputs = [c.channels[k].name for k in gust_rows] if gust_feed else []
+        self.fed_inputs = [c.channels[k].name for k in gust_rows]
         raw += feed_names(self.fed_inputs)
         stations = station_arms_ft is not None and station_modes_el is not None
         if stations:
@@ -499,23 +470,16 @@ class Coupler:
         z = np.zeros((nr, nv))
         z[:, o_raw : o_raw + 8] = c.S
         z[:, o_one] = -c.S @ trim.body_state[:8]
-        # s_k: controls sign * (pos - trim); gusts: (C (uvw - uvw_aero - wind0))_axis / V0
+        # s_k: controls sign * (pos - trim); gusts: their fed reading
         s = np.zeros((ns, nv))
-        cmat = units.body_to_paper_stability_matrix(trim.alpha0_rad, trim.beta0_rad)
         for k, ch in enumerate(c.channels):
             if ch.kind == "control":
                 spec = controls[ch.name]
                 j = o_raw + raw.index(spec.prop)
                 s[k, j] = spec.sign
                 s[k, o_one] = -spec.sign * trim.surfaces_rad[spec.prop]
-            elif gust_feed:
+            else:
                 s[k, o_raw + o_feed + 6 * gust_rows.index(k)] = 1.0
-            elif gust_coupled:
-                row = cmat["uvw".index(c.gust_axes[ch.name])] / trim.vtrue_fps
-                for a in range(3):
-                    s[k, o_raw + a] += row[a]
-                    s[k, o_raw + 8 + len(surf_props) + a] -= row[a]
-                s[k, o_one] = -row @ trim.wind_body_fps
         v_prev = np.vstack([z_prev, s_prev])
         v = np.vstack([z, s])
         eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
@@ -523,24 +487,21 @@ class Coupler:
         sdd = (s - 2.0 * s_prev + s_prev2) / dt**2
 
         def fed(m, slot):  # the fed gust rows of m replaced by their readings
-            for i, k in enumerate(gust_rows if gust_feed else ()):
+            for i, k in enumerate(gust_rows):
                 m[k] = 0.0
                 m[k, o_raw + o_feed + 6 * i + slot] = 1.0
             return m
 
         sd, sdd = fed(sd, 1), fed(sdd, 2)
         x_d = eta + c.E1 @ s + c.E2 @ sd
-        if self.predict:
-            z_hat = 2.0 * z - z_prev
-            s_hat = fed(2.0 * s - s_prev, 3)
-            v_hat = np.vstack([z_hat, s_hat])
-            eta_hat = c.Phi @ eta + c.G0 @ v + c.G1 @ v_hat
-            sd_hat = fed((s_hat - s) / dt, 4)
-            sdd_hat = fed((s_hat - 2.0 * s + s_prev) / dt**2, 5)
-            x_hat = eta_hat + c.E1 @ s_hat + c.E2 @ sd_hat
-            wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
-        else:
-            wrench = c.W_R @ z + c.W_D @ x_d + c.W_s @ np.vstack([s, sd, sdd])
+        z_hat = 2.0 * z - z_prev
+        s_hat = fed(2.0 * s - s_prev, 3)
+        v_hat = np.vstack([z_hat, s_hat])
+        eta_hat = c.Phi @ eta + c.G0 @ v + c.G1 @ v_hat
+        sd_hat = fed((s_hat - s) / dt, 4)
+        sdd_hat = fed((s_hat - 2.0 * s + s_prev) / dt**2, 5)
+        x_hat = eta_hat + c.E1 @ s_hat + c.E2 @ sd_hat
+        wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
         self.F = np.ascontiguousarray(np.vstack([eta, z, s, s_prev, wrench]))
         self.n_out = na + 6
         # Published: elastic displacements q(t_k) = x_D[disp_sel], then per station the

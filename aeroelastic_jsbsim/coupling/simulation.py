@@ -27,17 +27,13 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigErr
 from aeroelastic_jsbsim.aircraft.mass_check import check_mass
 from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, input_channels, input_columns
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
-from aeroelastic_jsbsim.gusts.feed import (
-    FEED_PREFIX,
-    GustFeed,
-    GustFeedError,
-    InputHistory,
-    feed_names,
-    gust_input_offsets,
-)
+from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX, GustFeed, GustFeedError, InputHistory, feed_names
 from aeroelastic_jsbsim.gusts.fields import field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLink, JSBSimLinkError, TrimResult
+
+_FEED_CHUNK_FRAMES = 1200
+"""Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
 
 
 class SimulationDiverged(JSBSimLinkError):
@@ -85,32 +81,24 @@ class FlexibleSimulation:
         Frames between evaluations of the published vector (logs, divergence check).
     script : path, optional
         A JSBSim script to load instead of the bare aircraft.
-    predict : bool
-        The coupler's predictor (default) or the one-frame-late increment (for comparison).
     allow_mass_mismatch : bool
         Run even when the model's rigid-body mass, CG or inertia differ from JSBSim's at the
         trim beyond 2 % (:func:`mass_check.check_mass`); the mismatch is then a warning.
-    gust_feed : bool
-        Gusts fed from Python (:mod:`gust_feed`, :meth:`set_gust_field`): a known field drives
-        JSBSim's rigid aircraft at the gust reference point through
-        ``atmosphere/gust-{north,east,down}-fps`` (set before every ``run()``) and each ROM
-        gust input at its own position, with exact rates. JSBSim's own turbulence is
-        switched off at :meth:`attach`; do not start its cosine gust.
+    Gusts: every gust is a field fed from Python (:meth:`set_gust_field`,
+    :mod:`~aeroelastic_jsbsim.gusts.feed`): JSBSim's rigid aircraft meets it at its
+    aerodynamic reference point through ``atmosphere/gust-{north,east,down}-fps`` (JSBSim's
+    own turbulence is switched off at :meth:`attach`) and the ROM takes it on the force path
+    of the model's gust zones (docs/method.md §11): its gust inputs are the generalized forces
+    of every mode, precomputed from the field by FFT with the zone GAFs and their exact delays;
+    their static residualization is removed from the rigid rows like any static input
+    (docs/method.md §7), so that JSBSim's own gust response is not counted twice. A model
+    without gust zones takes no gust; the zones are vertical, so is the gust.
     aero : str
         The aerodynamic model: 'ptransform' (default), 'roger' or 'minimum-state'
         (:func:`aircraft.rom_at`; an RFA's lag states are dynamic states of the increments,
         docs/method.md §7, §13).
     n_lags : int, optional
         Lag roots of an RFA model (its default when None).
-    gust_path : str
-        How the ROM takes a fed gust: 'forces' (the model's gust zones, docs/method.md §11:
-        the ROM's inputs are the generalized forces of every mode, precomputed from the known
-        field by FFT with the zone GAFs and their exact delays at :meth:`set_gust_field`;
-        their static residualization is removed from the rigid rows like any static input,
-        docs/method.md §7, so that JSBSim's own gust response is not counted twice),
-        'columns' (the model's gust columns, referenced at the gust reference point), or
-        'auto' (default): 'forces' with ``gust_feed``, the p-transform and a model with gust
-        zones, else 'columns'. The force path takes vertical gusts only.
     loads : bool
         Section loads at the model's monitor stations (:mod:`loop_loads`: 1 g trim loads plus
         increments), published as ``aeroelastic/loads/<monitor>/{shear-lbf,bending-lbft,
@@ -140,12 +128,9 @@ class FlexibleSimulation:
         divergence_bound: float = 50.0,
         evaluate_every: int = 60,
         script: str | os.PathLike | None = None,
-        predict: bool = True,
         allow_mass_mismatch: bool = False,
-        gust_feed: bool = False,
         aero: str = "ptransform",
         n_lags: int | None = None,
-        gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
     ):
@@ -159,9 +144,7 @@ class FlexibleSimulation:
 
         self.config = config
         self.rigid = rigid
-        self.predict = bool(predict)
         self.allow_mass_mismatch = bool(allow_mass_mismatch)
-        self.gust_feed = bool(gust_feed)
         self.feed: GustFeed | None = None
         self.mach_policy = mach_policy
         self.publish_every = int(publish_every)
@@ -169,16 +152,7 @@ class FlexibleSimulation:
         self.divergence_bound = float(divergence_bound)
         m0 = load_model(config.models[0][1])
         self.elastic_labels = [m0.mode_labels[i] for i in m0.elastic_indices]
-        if gust_path not in ("auto", "forces", "columns"):
-            raise AircraftConfigError(f"gust_path must be 'auto', 'forces' or 'columns', not {gust_path!r}")
-        if gust_path == "forces" and not (self.gust_feed and aero == "ptransform" and m0.n_gust_zones):
-            raise AircraftConfigError(
-                "gust_path='forces' needs gust_feed=True, the p-transform and a model with gust zones "
-                f"({config.models[0][1].name} has {m0.n_gust_zones})"
-            )
-        self.gust_forces = gust_path == "forces" or (
-            gust_path == "auto" and self.gust_feed and aero == "ptransform" and m0.n_gust_zones > 0
-        )
+        self.gust_forces = m0.n_gust_zones > 0  # the force path of the zones (else: no gust)
         missing = [s for s in config.stations_in if s not in m0.station_names]
         if missing:
             raise AircraftConfigError(
@@ -317,14 +291,11 @@ class FlexibleSimulation:
             self.config.controls,
             model_units=self.config.units,
             gust_axes=self.config.gust_axes,
-            predict=self.predict,
-            gust_coupled=True,
             accel_rows=(a[:, r_idx], a[:, d_idx]),
             accel_cols_b=np.hstack(bcols),
             station_modes_el=phi_el,
             disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
             station_arms_ft=arms,
-            gust_feed=self.gust_feed,
         )
         self.coupler = fc
         fc.start()
@@ -353,14 +324,13 @@ class FlexibleSimulation:
         ]  # a fed reading is written by the frame itself: its getter returns what is there
         fed = [k for k, j in enumerate(raw_order) if fc.raw_props[j].startswith(FEED_PREFIX)]
         self._fast_slots = [k for k in range(len(live)) if k not in set(fed)]  # positions in x_raw
-        if self.gust_feed:
-            j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
-            self._feed_dst = np.array(fed, int)
-            self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
-            self._gust_setters = [
-                link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
-            ]
-            link.fdm["atmosphere/turb-type"] = 0
+        j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
+        self._feed_dst = np.array(fed, int)
+        self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
+        self._gust_setters = [
+            link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
+        ]
+        link.fdm["atmosphere/turb-type"] = 0
         self._slots_pub = np.array([k for k, j in enumerate(raw_order) if j >= n_fast])
         self._slots_fast = np.array([k for k, j in enumerate(raw_order) if j < n_fast])
         self._getters_pub = [self._getters_all[k] for k in self._slots_pub]
@@ -402,74 +372,23 @@ class FlexibleSimulation:
         link.set_external_wrench(np.zeros(6))
         self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
         self._next_check = self._frame + 1
-        if self.gust_feed:
-            self.set_gust_field({})
+        self.set_gust_field({})
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
 
     def _make_frame(self) -> Callable[[], bool]:
-        """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
-        the live readings into x, the frame count and, when due, :meth:`_check` (the
-        published vector is a map of the history before this frame's update), one
-        ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview slice), the six
-        wrench writes. Everything the frame touches is bound in advance (bound node
-        methods, views): no per-frame allocation beyond Python floats. Rigid mode: no
-        readings, product or writes (the readings are taken on the evaluation frames).
+        """The whole coupled frame (what :meth:`step` is once coupled): inputs, JSBSim's gust
+        at its reference point, ``run()``, the live readings and the fed gust readings (one
+        slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count and,
+        when due, :meth:`_check` (the published vector is a map of the history before this
+        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one
+        memoryview slice), the six wrench writes. Everything the frame touches is bound in
+        advance (bound node methods, views): no per-frame allocation beyond Python floats.
+        Rigid mode: no readings, product or writes (the readings are taken on the evaluation
+        frames).
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
-        x, xin, out = self._x, self._x_in, self._out
-        na = self.coupler.n_aug
-        r = memoryview(self._x_raw)
-        reads = [(j, self._getters_all[j]) for j in self._fast_slots]
-        hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na:]
-        set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
-
-        if self.gust_feed:
-            return self._make_fed_frame()
-        if self.rigid:
-
-            def frame() -> bool:
-                if sim.inputs:
-                    sim._apply_inputs()
-                ok = run()
-                n = sim._frame = sim._frame + 1
-                if n >= sim._next_check:
-                    sim._check(x)
-                return ok
-
-            return frame
-
-        def frame() -> bool:
-            if sim.inputs:
-                sim._apply_inputs()
-            ok = run()
-            for j, get in reads:
-                r[j] = get()
-            n = sim._frame = sim._frame + 1
-            if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
-                sim._check(x)
-            dot(xin, out)
-            hist[:] = out_hist
-            fx, fy, fz, mx, my, mz = wrench.tolist()
-            set_fx(fx)
-            set_fy(fy)
-            set_fz(fz)
-            set_mx(mx)
-            set_my(my)
-            set_mz(mz)
-            return ok
-
-        return frame
-
-    def _make_fed_frame(self) -> Callable[[], bool]:
-        """The frame of :meth:`_make_frame` with the gust fed from Python: before ``run()``
-        JSBSim's gust at the reference point, after it the fed gust readings (one slice of
-        the precomputed table, :meth:`set_gust_field`) next to JSBSim's readings.
-        """
-        sim, run = self, self._run
-        dot = self._F.dot
         x, xin, out = self._x, self._x_in, self._out
         na = self.coupler.n_aug
         r = memoryview(self._x_raw)
@@ -507,7 +426,7 @@ class FlexibleSimulation:
                 return ok
             for j, get in reads:
                 r[j] = get()
-            if n >= sim._next_check:
+            if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
                 sim._check(x)
             dot(xin, out)
             hist[:] = out_hist
@@ -526,50 +445,52 @@ class FlexibleSimulation:
         self,
         fields: dict,
         t0_s: float | None = None,
-        chunk_frames: int = 1200,
         duration_s: float | None = None,
     ) -> GustFeed:
-        """The known gust field from now on (needs ``gust_feed=True`` and :meth:`attach`).
+        """The gust field from now on (after :meth:`attach`; docs/method.md §11).
 
         Parameters
         ----------
         fields : dict
-            'w' (vertical, + up) and/or 'v' (lateral, + starboard) -> a field of
-            :mod:`gust_feed` (ft, ft/s TAS); {} for no gust.
+            'w' (vertical, + up) -> a :class:`~aeroelastic_jsbsim.gusts.fields.GustField`
+            (ft, ft/s TAS); {} for no gust. A lateral field ('v') needs lateral gust zones,
+            which no model has yet: refused.
         t0_s : float, optional
             Time (s) at which the gust reference point is at field position 0 (default now);
             it moves at the trim true airspeed U.
-        chunk_frames : int
-            Frames of inputs computed at a time.
         duration_s : float, optional
-            The force path (``gust_path``): how long from now (s) the generalized gust forces
-            are computed (zero after); default until the field's end has passed the rearmost
-            zone, plus 2 s.
+            How long from now (s) the generalized gust forces are computed (zero after);
+            default until the field's end has passed the rearmost zone, plus 2 s.
 
         Returns
         -------
         GustFeed
             The feed (its ``input_table`` gives what each ROM gust input receives).
         """
-        if not (self.gust_feed and self.coupled):
-            raise JSBSimLinkError("set_gust_field needs FlexibleSimulation(gust_feed=True), trimmed")
+        if not self.coupled:
+            raise JSBSimLinkError("set_gust_field needs a trimmed (attached) FlexibleSimulation")
         fc = self.coupler
         self._gust_loads = None
         lscale = 1.0 if self.config.units == "US" else float(units.si_to_us_length(1.0))
         t0 = self.time_s if t0_s is None else float(t0_s)
+        src = self.config.models[0][1].name
+        if "v" in fields:
+            raise GustFeedError(
+                f"a lateral gust needs lateral gust zones: {src}'s gust zones (gust_zone_names, "
+                "gust_zone_gaf) take a vertical gust only (docs/gusts.md)"
+            )
+        if fields and not self.gust_forces:
+            raise GustFeedError(f"{src} has no gust zones (gust_zone_names): it takes no gust")
         self.feed = GustFeed(
             fields=dict(fields),
             airspeed_fps=self.trim_point.vtrue_fps,
             t0_s=t0,
             inputs=list(fc.fed_inputs),
-            input_axes={ch: self.config.gust_axes.get(ch, "w") for ch in fc.fed_inputs},
-            offsets_ft=gust_input_offsets(self.model, fc.fed_inputs, lscale),
             heading_rad=float(self.trim_point.body_state[8]),
-            reference_offset_ft=self._jsbsim_gust_offset_ft(lscale) if self.gust_forces else 0.0,
-            history=self._force_history(fields, t0, lscale, duration_s) if self.gust_forces else None,
+            reference_offset_ft=self._jsbsim_gust_offset_ft(lscale),
+            history=self._force_history(fields, t0, lscale, duration_s) if fields else None,
         )
         self._feed_frame0, self._feed_time0 = self._frame, self.time_s
-        self._feed_chunk_frames = int(chunk_frames)
         self._feed_lo = self._feed_hi = 0
         return self.feed
 
@@ -590,8 +511,6 @@ class FlexibleSimulation:
         """
         from aeroelastic_jsbsim.gusts.response import zone_force_history
 
-        if "v" in fields:
-            raise GustFeedError("the gust force path takes vertical gusts only: give gust_path='columns'")
         names = list(self.coupler.fed_inputs)
         u = self.trim_point.vtrue_fps
         start = self.time_s
@@ -623,41 +542,12 @@ class FlexibleSimulation:
 
     def _feed_chunk(self, i: int) -> None:
         """Fed rows for frames i .. i + chunk (frame i ends at time0 + i dt)."""
-        n = self._feed_chunk_frames
+        n = _FEED_CHUNK_FRAMES
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
         ned, rows = self.feed.frame_rows(t, self.link.dt_s)
         self._feed_ned = ned.tolist()
         self._feed_rows = np.ascontiguousarray(rows[:, self._feed_src])
         self._feed_lo, self._feed_hi = i, i + n
-
-    def frame_variant(
-        self, reads: bool = True, product: bool = True, writes: bool = True
-    ) -> Callable[[], bool]:
-        """The coupled frame with parts left out, for profiling (``scripts/bench_coupling.py
-        --profile``): ``run()``, then the per-frame reads, the matrix product and the six
-        wrench writes where asked, without inputs, frame count or evaluation.
-        """
-        if not self.coupled or self.rigid:
-            raise JSBSimLinkError("frame_variant needs a trimmed flexible (not rigid) simulation")
-        run = self._run
-        r = memoryview(self._x_raw)
-        gets = [(j, self._getters_all[j]) for j in self._fast_slots] if reads else []
-        dot = self._F.dot if product else None
-        xin, out = self._x_in, self._out
-        wrench = out[self.coupler.n_aug :]
-        puts = self._wsetters if writes else []
-
-        def frame() -> bool:
-            ok = run()
-            for j, get in gets:
-                r[j] = get()
-            if dot is not None:
-                dot(xin, out)
-            for put, value in zip(puts, wrench.tolist(), strict=False):
-                put(value)
-            return ok
-
-        return frame
 
     @property
     def reads_per_frame(self) -> int:

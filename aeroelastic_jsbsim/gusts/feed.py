@@ -1,21 +1,15 @@
-"""A known gust field fed from Python: to JSBSim's rigid aircraft and to each ROM gust input.
+"""A gust field fed from Python: to JSBSim's rigid aircraft and, as generalized forces, to the ROM.
 
 ``docs/method.md §11``. The gust is a field frozen in space along the flight path, w(x) (ft/s,
-x in ft). The gust reference point (``gust_reference_x_ft`` of the model, the nose of flex737)
-is at x = U (t - t0); a gust input whose reference lies ``d`` ft aft of it (its own leading
-edge x_i - x0, :func:`gust_input_offsets`) meets the field at x = U (t - t0) - d. The ROM's
-input is the gust angle s_i(t) = w(U (t - t0) - d_i) / U, and its derivatives come from the
-field itself, not from differences between frames:
-
-    s_i' = w'(x) (dx/dt) / U = w'(x),        s_i'' = U w''(x)
-
-(``w'`` = dw/dx: for a field moving past a fixed point, d/dt = -U d/dx). No per-frame noise
-reaches a rate input. JSBSim's rigid aircraft sees the same field at the reference point
-through ``atmosphere/gust-{north,east,down}-fps`` (set before each ``run()``; JSBSim's own
-cosine gust and turbulence stay off, so nothing is counted twice).
-
-Fields: any :class:`~aeroelastic_jsbsim.gusts.fields.GustField` (the 1-cosine gust with exact
-derivatives, a sampled record with spectral ones, their sum).
+x in ft; :class:`~aeroelastic_jsbsim.gusts.fields.GustField`). The gust reference point
+(``gust_reference_x_ft`` of the model, the nose of flex737) is at x = U (t - t0). The ROM's gust
+inputs are the generalized gust forces per unit qbar of every mode
+(:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`: the gust zones' GAFs with the
+exact delay of each zone), precomputed as an :class:`InputHistory` with their two time
+derivatives from the same spectrum, not from differences between frames: no per-frame noise
+reaches a rate input. JSBSim's rigid aircraft meets the same field at its aerodynamic
+reference point through ``atmosphere/gust-{north,east,down}-fps`` (set before each ``run()``;
+JSBSim's own cosine gust and turbulence stay off, so nothing is counted twice).
 """
 
 from __future__ import annotations
@@ -78,53 +72,9 @@ class InputHistory:
         return (1.0 - a) * lo + a * hi
 
 
-def gust_input_offsets(
-    model, gust_inputs: Sequence[str], length_scale_to_ft: float = 1.0
-) -> dict[str, float]:
-    """Distance (ft) of each ROM gust input's reference aft of the gust reference point.
-
-    A gust zone (``model.gust_zone_names`` with ``gust_zone_x``, model units) is referenced at
-    its own leading edge x_z: its offset is x_z - ``model.gust_reference_x``. Any other gust
-    input (flex737 today: one vertical and one lateral column referenced at the nose) is
-    referenced at the gust reference point itself: offset 0.
-
-    Parameters
-    ----------
-    model : ModalModel
-        The modal model (its optional zone arrays).
-    gust_inputs : sequence of str
-        The ROM's gust input names (``gust_<name>`` or the zone name itself).
-    length_scale_to_ft : float
-        Feet per model length unit (1 for US models, 1/0.3048 for SI).
-
-    Returns
-    -------
-    dict
-        Input name -> offset (ft), >= 0 for a zone behind the reference point.
-
-    Example
-    -------
-    >>> class M: gust_zone_names = ("wing_1",); gust_zone_x = [40.0]; gust_reference_x = 0.0
-    >>> gust_input_offsets(M(), ["gust_wing_1", "gust_vertical"])
-    {'gust_wing_1': 40.0, 'gust_vertical': 0.0}
-    """
-    names = tuple(getattr(model, "gust_zone_names", ()) or ())
-    zx = np.asarray(getattr(model, "gust_zone_x", None) if names else [], float).reshape(-1)
-    if zx.size != len(names):
-        raise GustFeedError(f"gust_zone_x has {zx.size} values for {len(names)} gust_zone_names")
-    x0 = float(getattr(model, "gust_reference_x", 0.0) or 0.0)
-    zone_x = dict(zip(names, zx.tolist(), strict=True))
-    out = {}
-    for name in gust_inputs:
-        base = name[len("gust_") :] if name.startswith("gust_") else name
-        x = zone_x.get(name, zone_x.get(base))
-        out[name] = 0.0 if x is None else (float(x) - x0) * float(length_scale_to_ft)
-    return out
-
-
 @dataclass(frozen=True)
 class GustFeed:
-    """What a known gust field gives each frame: ROM gust inputs and JSBSim's gust at x0.
+    """What a gust field gives each frame: the ROM's fed inputs and JSBSim's gust.
 
     Attributes
     ----------
@@ -137,27 +87,22 @@ class GustFeed:
         Time at which the reference point is at field position x = 0 (s).
     inputs : sequence of str
         ROM gust input names, in the coupler's channel order.
-    input_axes : mapping
-        Input name -> 'w' or 'v'.
-    offsets_ft : mapping
-        Input name -> distance aft of the reference point (ft, :func:`gust_input_offsets`).
     heading_rad : float
         JSBSim's heading at trim (the lateral gust's direction in the local NED frame).
     reference_offset_ft : float
         Where JSBSim's rigid aircraft meets the field, ft aft of the gust reference point
-        (0: at it; the force path puts it at JSBSim's aerodynamic reference point, where its
-        quasi-steady gust lift acts, so that the rigid response is not early on the forces).
+        (JSBSim's aerodynamic reference point, where its quasi-steady gust lift acts, so that
+        the rigid response is not early on the forces).
     history : InputHistory, optional
-        Inputs whose values are precomputed histories (the force path: the generalized gust
-        forces per unit qbar, :func:`gust_response.zone_force_history`); they need no axis
-        or offset.
+        The inputs' values (the generalized gust forces per unit qbar,
+        :func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`); an input it does
+        not name, or no history, is fed 0.
 
     Example
     -------
     >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
-    >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_vertical"],
-    ...                 {"gust_vertical": "w"}, {"gust_vertical": 0.0})
-    >>> float(feed.input_table([0.2])[0, 0]) == 10.0 / 500.0
+    >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_force_h"])
+    >>> float(feed.reference_wind_ned([0.1])[0, 2]) == -10.0
     True
     """
 
@@ -165,8 +110,6 @@ class GustFeed:
     airspeed_fps: float
     t0_s: float
     inputs: Sequence[str]
-    input_axes: Mapping[str, str]
-    offsets_ft: Mapping[str, float]
     heading_rad: float = 0.0
     reference_offset_ft: float = 0.0
     history: InputHistory | None = None
@@ -177,23 +120,14 @@ class GustFeed:
         bad = sorted(set(self.fields) - {"w", "v"})
         if bad:
             raise GustFeedError(f"gust field axes must be 'w' or 'v', got {bad}")
-        known = set(self.history.names) if self.history is not None else set()
-        for name in self.inputs:
-            if name in known:
-                continue
-            if self.input_axes.get(name) not in ("w", "v"):
-                raise GustFeedError(f"gust input {name!r} has no axis 'w' or 'v'")
-            if name not in self.offsets_ft:
-                raise GustFeedError(f"gust input {name!r} has no offset")
 
     def position_ft(self, time_s: np.ndarray, offset_ft: float = 0.0) -> np.ndarray:
         """Field position met at ``time_s`` by a point ``offset_ft`` aft of the reference."""
         return self.airspeed_fps * (np.asarray(time_s, float) - self.t0_s) - offset_ft
 
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
-        """(n, 3 n_in): per input [s, s_dot, s_ddot] (rad, rad/s, rad/s^2) at each time."""
+        """(n, 3 n_in): per input [s, s_dot, s_ddot] at each time (from :attr:`history`)."""
         t = np.asarray(time_s, float)
-        u = float(self.airspeed_fps)
         out = np.zeros((t.size, 3 * len(self.inputs)))
         hist = self.history
         if hist is not None:
@@ -201,16 +135,6 @@ class GustFeed:
             for i, name in enumerate(self.inputs):
                 if name in hist.names:
                     out[:, 3 * i : 3 * i + 3] = tab[:, list(hist.names).index(name)]
-        for i, name in enumerate(self.inputs):
-            if hist is not None and name in hist.names:
-                continue
-            fld = self.fields.get(self.input_axes[name])
-            if fld is None:
-                continue
-            w, dw, ddw = fld.derivatives(self.position_ft(t, self.offsets_ft[name]))
-            out[:, 3 * i] = w / u
-            out[:, 3 * i + 1] = dw
-            out[:, 3 * i + 2] = ddw * u
         return out
 
     def reference_wind_ned(self, time_s: Sequence[float]) -> np.ndarray:
