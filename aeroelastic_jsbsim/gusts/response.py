@@ -226,17 +226,13 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
     om[0] = 1e-9 * om[1]
     b, qbar = fm.ref_length, 0.5 * density * velocity**2
     N = fm.n_modes
-    tau = zone_delays(fm, velocity)
-    tabs = {
-        "Q": GafTable(fm.k, fm.gaf, interpolation),
-        "Qz": GafTable(fm.k, fm.gust_zone_gaf, interpolation),
-    }
+    tabs = {"Q": GafTable(fm.k, fm.gaf, interpolation)}
     nm = fm.n_monitors
+    gust_f = qbar * zone_transfer(fm, velocity, om, interpolation=interpolation, chunk=chunk)
     if nm:
         tabs["QL"] = GafTable(fm.k, fm.monitor_gaf.reshape(fm.k.size, 3 * nm, N), interpolation)
-        tabs["QLz"] = GafTable(
-            fm.k, fm.monitor_gust_zone_gaf.reshape(fm.k.size, 3 * nm, fm.n_gust_zones), interpolation
-        )
+        qlz = fm.monitor_gust_zone_gaf.reshape(fm.k.size, 3 * nm, fm.n_gust_zones)
+        gust_l = qbar * zone_transfer(fm, velocity, om, qlz, interpolation, chunk)
         M_L = fm.monitor_inertia.reshape(3 * nm, N)
     zero_cols = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
     r0 = {key: tab.lowk.R0 for key, tab in tabs.items()}
@@ -250,9 +246,8 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
     for s0 in range(0, om.size, chunk):
         w = om[s0 : s0 + chunk]
         kr = w * b / velocity
-        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity  # per unit W
-        F = qbar * np.einsum("wnz,wz->wn", tabs["Qz"](kr), delay)
-        direct = qbar * np.einsum("wlz,wz->wl", tabs["QLz"](kr), delay) if nm else None
+        F = gust_f[s0 : s0 + chunk]
+        direct = gust_l[s0 : s0 + chunk] if nm else None
         if forces_only:
             H[s0 : s0 + chunk] = F if not nm else np.hstack([F, direct])
             continue
@@ -306,23 +301,107 @@ def force_input_model(model: ModalModel) -> ModalModel:
     )
 
 
+def zone_transfer(
+    model: ModalModel,
+    velocity: float,
+    omega: np.ndarray,
+    zone_gaf: np.ndarray | None = None,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+) -> np.ndarray:
+    """The zones' gust force per unit qbar and unit gust velocity: the one kernel of the force path.
+
+    H_n(omega) = sum_z Q_g,z(k) exp(-i omega tau_z) / U (docs/method.md §11): the force on mode n
+    over qbar for a unit gust velocity met at the gust reference point, each zone delayed by
+    tau_z = (x_z - x0) / U (:func:`zone_delays`) and referenced at its own leading edge; the
+    zone GAF of the fine table (:meth:`ModalModel.fine_model`) interpolated in k
+    (:class:`~aeroelastic_jsbsim.method.aero.GafTable`, linear beyond the table's k_max).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    velocity : float
+        U, true airspeed (model units).
+    omega : numpy.ndarray, shape (nw,)
+        Angular frequencies (rad/s), > 0 (k = omega b / U).
+    zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
+        Another zone GAF on the fine table in place of ``gust_zone_gaf`` (the monitors'
+        ``monitor_gust_zone_gaf`` reshaped: the direct gust loads).
+    interpolation : str
+        The GAF table's interpolation in k.
+    chunk : int
+        Frequencies evaluated at a time.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nw, n_out)
+        Complex; n_out = n_modes by default.
+    """
+    _check_model(model)
+    fm = model.fine_model()
+    om = np.asarray(omega, float)
+    tau = zone_delays(fm, velocity)
+    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
+    out = np.empty((om.size, tab.table.shape[1]), complex)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0 : s0 + chunk]
+        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity
+        out[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(w * fm.ref_length / velocity), delay)
+    return out
+
+
+@dataclass(frozen=True)
+class ZoneForceKernel:
+    """The force path's kernel on one FFT grid: sampled gust at the reference point -> forces.
+
+    ``transfer`` (n // 2 + 1, n_out) is :func:`zone_transfer` (optionally a weighted sum over
+    the Mach table's models) on the rfft frequencies of n samples of dt_s; :meth:`history`
+    applies it to a record shorter than n (zero-padded).
+    """
+
+    transfer: np.ndarray
+    n: int
+    dt_s: float
+
+    @classmethod
+    def build(cls, models_weights, velocity: float, dt_s: float, n: int, zone_gaf=None) -> ZoneForceKernel:
+        """The kernel of the models (a sequence of (ModalModel, weight)) for n samples of dt_s."""
+        om = 2 * np.pi * np.fft.rfftfreq(int(n), dt_s)
+        om[0] = 1e-9 * om[1]
+        h = sum(w * zone_transfer(m, velocity, om, zone_gaf) for m, w in models_weights)
+        return cls(np.asarray(h), int(n), float(dt_s))
+
+    def history(self, w_ref: np.ndarray) -> np.ndarray:
+        """(nt, n_out, 3): [s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before)."""
+        w_ref = np.asarray(w_ref, float).reshape(-1)
+        nt = w_ref.size
+        if nt > self.n:
+            raise ValueError(f"a record of {nt} samples is longer than the kernel's {self.n}")
+        spec = self.transfer * np.fft.rfft(w_ref, self.n)[:, None]
+        iw = (2j * np.pi * np.fft.rfftfreq(self.n, self.dt_s))[:, None]
+        iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
+        out = np.empty((nt, spec.shape[1], 3))
+        for j, sp in enumerate((spec, iw * spec, iw * iw * spec)):
+            out[:, :, j] = np.fft.irfft(sp, self.n, axis=0)[:nt]
+        return out
+
+
 def zone_force_history(
     model: ModalModel,
     velocity: float,
     w_ref: np.ndarray,
     dt_s: float,
     pad_s: float = 10.0,
-    interpolation: str = "smooth",
-    chunk: int = 1024,
     zone_gaf: np.ndarray | None = None,
 ) -> np.ndarray:
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
 
-    s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11), the
-    force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference
-    point (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot
-    by i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
-    (:meth:`ModalModel.fine_model`), interpolated in k as :func:`exact_gust_response` does.
+    s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11,
+    :func:`zone_transfer`), the force on mode n over qbar, from the vertical gust ``w_ref``
+    met at the gust reference point (zero before its first sample), by FFT on the zero-padded
+    record (:class:`ZoneForceKernel`); s_dot and s_ddot by i omega and -omega^2 on the same
+    spectrum.
 
     Parameters
     ----------
@@ -352,29 +431,9 @@ def zone_force_history(
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
     (100, 26, 3)
     """
-    _check_model(model)
-    fm = model.fine_model()
-    w_ref = np.asarray(w_ref, float).reshape(-1)
-    nt = w_ref.size
+    nt = np.asarray(w_ref).size
     n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
-    W = np.fft.rfft(w_ref, n)
-    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
-    kr = om * fm.ref_length / velocity
-    kr[0] = 1e-9 * kr[1]
-    tau = zone_delays(fm, velocity)
-    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
-    n_out = tab.table.shape[1]
-    S = np.empty((om.size, n_out), complex)
-    for s0 in range(0, om.size, chunk):
-        w = om[s0 : s0 + chunk]
-        delay = np.exp(-1j * w[:, None] * tau[None, :]) * (W[s0 : s0 + chunk, None] / velocity)
-        S[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
-    iw = (1j * om)[:, None]
-    iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-    out = np.empty((nt, n_out, 3))
-    for j, spec in enumerate((S, iw * S, iw * iw * S)):
-        out[:, :, j] = np.fft.irfft(spec, n, axis=0)[:nt]
-    return out
+    return ZoneForceKernel.build([(model, 1.0)], velocity, dt_s, n, zone_gaf).history(w_ref)
 
 
 def convolution_gust_response(
