@@ -135,3 +135,80 @@ def test_severity_turbulence_leaves_the_cg_nz_below_the_modes(tmp_path):
     frac = g[f > cut].sum() / g.sum()
     print(f"CG n_z variance above {cut:.2f} Hz: {100 * frac:.3f} %")
     assert frac < 0.02
+
+
+def _gust_script(path: Path, h_ft: float, amp: float, t_gust: float, vt_fps: float = 750.0) -> None:
+    """A JSBSim script on the stock 737 cruise (30,000 ft, 750 ft/s): engines, trim, and a
+    vertical 1-cosine gust commanded mid-run through JSBSim's own cosine-gust properties."""
+    h_s = h_ft / vt_fps
+    path.write_text(
+        f"""<?xml version="1.0"?>
+<runscript name="737 cruise with a 1-cosine gust at {t_gust} s">
+  <use aircraft="737" initialize="cruise_init"/>
+  <run start="0" end="{t_gust + 3.0}" dt="0.008333333333333333">
+    <event name="engines"><condition> simulation/sim-time-sec le 0.1 </condition>
+      <set name="propulsion/engine[0]/set-running" value="1"/>
+      <set name="propulsion/engine[1]/set-running" value="1"/></event>
+    <event name="trim"><condition> simulation/sim-time-sec gt 0.1 </condition>
+      <set name="simulation/do_simple_trim" value="1"/></event>
+    <event name="gust"><condition> simulation/sim-time-sec ge {t_gust} </condition>
+      <set name="atmosphere/cosine-gust/startup-duration-sec" value="{h_s}"/>
+      <set name="atmosphere/cosine-gust/steady-duration-sec" value="0"/>
+      <set name="atmosphere/cosine-gust/end-duration-sec" value="{h_s}"/>
+      <set name="atmosphere/cosine-gust/magnitude-ft_sec" value="{amp}"/>
+      <set name="atmosphere/cosine-gust/frame" value="3"/>
+      <set name="atmosphere/cosine-gust/X-velocity-ft_sec" value="0"/>
+      <set name="atmosphere/cosine-gust/Y-velocity-ft_sec" value="0"/>
+      <set name="atmosphere/cosine-gust/Z-velocity-ft_sec" value="-1"/>
+      <set name="atmosphere/cosine-gust/start" value="1"/></event>
+  </run>
+</runscript>
+"""
+    )
+
+
+@pytest.mark.parametrize("h_ft", [50.0, 350.0])
+def test_script_commanded_cosine_gust_equals_the_same_gust_on_the_command_line(h_ft, tmp_path, capsys):
+    """A cosine gust the script commands during ``run`` (not known in advance) reaches the zones
+    from the history seen at the reference point: its peak increments from trim equal those of
+    the same gust given as options at the same flight condition (within 5 %)."""
+    from aeroelastic_jsbsim.cli import main
+
+    amp, t_gust = 20.0, 4.0
+    script = tmp_path / "gust.xml"
+    _gust_script(script, h_ft, amp, t_gust)
+    out = tmp_path / "script.csv"
+    argv = [
+        "run",
+        str(script),
+        "--aircraft-dir",
+        str(AC),
+        "-o",
+        str(out),
+        "--jsbsim-output-dir",
+        str(tmp_path),
+    ]
+    assert main(argv) == 0
+    d = _read(out)
+    i0 = int(np.searchsorted(d["time_s"], t_gust - 0.05))
+    assert d["coupled"][i0] == 1.0
+    u, alt = d["vtrue_fps"][i0], d["altitude_ft"][i0]
+    mach = u / float(np.sqrt(1.4 * 1716.49 * (518.67 - 0.00356616 * alt)))  # ISA troposphere
+    cli = run_maneuver(
+        ManeuverCase(
+            str(AC),
+            altitude_ft=alt,
+            mach=mach,
+            inputs=[],
+            duration_s=3.5,
+            gust_fps=amp,
+            gust_length_ft=h_ft * u / 750.0,  # the script's gust lasts 2 H / 750 s
+            gust_start_s=0.5,
+            output_dir=str(tmp_path),
+        )
+    )
+    for col in ("nz_cg_g", "nz_pilot_g", "az_right_wing_tip_ft_s2"):
+        ys, yc = d[col][i0:], cli.column(col)
+        ps, pc = np.abs(ys - ys[0]).max(), np.abs(yc - yc[0]).max()
+        print(f"H {h_ft:g} {col}: script {ps:.5g}, command line {pc:.5g} ({ps / pc - 1:+.1%})")
+        assert ps == pytest.approx(pc, rel=0.05)

@@ -336,7 +336,10 @@ def run_script(
     ``do_simple_trim`` needs no trim), (2) no gear carries weight (``gear/wow`` 0) and
     (3) the calibrated airspeed is at least ``couple_above_kcas`` (kt, default
     :data:`COUPLING_MIN_KCAS`). Before that the aircraft is rigid (ground phases, take-off
-    roll); once attached the coupling stays on. The CSV's ``coupled`` column and the
+    roll); once attached the coupling stays on. A gust the script commands (JSBSim's
+    cosine gust, turbulence, ``atmosphere/gust-*-fps``) acts on JSBSim's rigid aircraft at
+    once and reaches the gust zones at their delays
+    (:meth:`FlexibleSimulation.take_jsbsim_gusts`). The CSV's ``coupled`` column and the
     returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
@@ -383,6 +386,7 @@ def run_script(
                 break
             if not sim.coupled and (done() > 0.5 or not trims) and wow() < 0.5 and vc() >= couple_above_kcas:
                 sim.attach()
+                sim.take_jsbsim_gusts()  # the script's own gusts reach the zones at their delays
                 attached_at = sim.time_s
                 sim.notes.append(f"coupling attached at t = {attached_at:.3f} s, {vc():.1f} KCAS")
             if log:

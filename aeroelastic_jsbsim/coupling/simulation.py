@@ -330,7 +330,9 @@ class FlexibleSimulation:
         self._gust_setters = [
             link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
         ]
+        self._turb_type_at_attach = link.fdm["atmosphere/turb-type"]
         link.fdm["atmosphere/turb-type"] = 0
+        self._wind_record = None  # take_jsbsim_gusts: JSBSim's wind at the reference point, per frame
         self._slots_pub = np.array([k for k, j in enumerate(raw_order) if j >= n_fast])
         self._slots_fast = np.array([k for k, j in enumerate(raw_order) if j < n_fast])
         self._getters_pub = [self._getters_all[k] for k in self._slots_pub]
@@ -402,6 +404,7 @@ class FlexibleSimulation:
         contiguous = dst.size == 0 or bool(np.all(np.diff(dst) == 1))
         x_raw = self._x_raw
         rigid = self.rigid
+        record = self._wind_record
 
         def frame() -> bool:
             if sim.inputs:
@@ -415,6 +418,8 @@ class FlexibleSimulation:
             set_e(ge)
             set_d(gd)
             ok = run()
+            if record is not None:
+                record()
             if contiguous:
                 x_raw[lo_hi[0] : lo_hi[1]] = sim._feed_rows[i]
             else:
@@ -540,14 +545,122 @@ class FlexibleSimulation:
                 values += weight * f[:, [col[n] for n in names]]
         return InputHistory(names, start, dts, values)
 
+    def take_jsbsim_gusts(self, window_s: float = 2.0) -> None:
+        """Gusts that JSBSim itself computes during the run (a script's ``atmosphere/cosine-gust/...``,
+        turbulence or ``atmosphere/gust-*-fps``), not known in advance, on the force path.
+
+        docs/method.md §11. The wind JSBSim computes is taken as the gust at the gust
+        reference point (the nose of flex737). The gust reaches each zone later,
+        tau_z = (x_z - x0) / U, so each zone's value is taken from the history already seen
+        there: after every ``run()`` the vertical gust JSBSim computed
+        (``atmosphere/total-wind-down-fps`` less the steady ``wind-down-fps`` and less what
+        is set here) is recorded, and every few frames the generalized gust forces of the
+        next frames are computed from the last ``window_s`` of that record with the zones'
+        kernel (:class:`~aeroelastic_jsbsim.gusts.response.ZoneForceKernel`, the same as for
+        a known field). They are exact while the next frames lie within the smallest zone
+        delay (flex737: 65 ms, 7.8 frames; the forces are computed 4 frames at a time and
+        reach 5 frames ahead). JSBSim's rigid aircraft meets JSBSim's cosine gust where it
+        meets a known field, at its aerodynamic reference point x_rp aft of the reference
+        point (:meth:`set_gust_field`): its cosine gust (the total wind less steady wind,
+        turbulence and what is set here) is cancelled and applied again x_rp / U later
+        through ``atmosphere/gust-*-fps`` (the cancellation uses the gust at the next frame,
+        extrapolated quadratically from the last three: smooth for a 1-cosine gust).
+        Turbulence, rough from frame to frame, is left where JSBSim applies it (at once). A
+        script's own ``atmosphere/gust-*-fps`` is then overwritten. JSBSim's turbulence
+        setting at :meth:`attach` is restored. The zones are vertical: a lateral gust
+        reaches JSBSim's rigid aircraft only.
+
+        Parameters
+        ----------
+        window_s : float
+            Record kept (s): longer than the zones' force memory.
+        """
+        from collections import deque
+
+        from aeroelastic_jsbsim.gusts.response import ZoneForceKernel, zone_delays
+
+        if not self.coupled or self.rigid or not self.gust_forces:
+            return
+        dt = self.link.dt_s
+        lv = units.velocity_scale_to_model(self.config.units)
+        u = self.trim_point.vtrue_fps * lv
+        tau_min = float(min(np.min(zone_delays(m.fine_model(), u)) for m, _ in self._force_models))
+        every = min(4, int(np.floor(tau_min / dt)) - 1)
+        if every < 1:
+            raise GustFeedError(
+                f"the first gust zone is {tau_min * 1e3:.1f} ms behind the gust reference point: a gust "
+                f"JSBSim computes needs at least 2 frames ({2e3 * dt:.1f} ms)"
+            )
+        n_win = int(np.ceil(window_s / dt))
+        n_fft = int(2 ** np.ceil(np.log2(2 * (n_win + every + 1))))
+        self._jsb_kernel = ZoneForceKernel.build(self._force_models, u, dt, n_fft)
+        self._jsb_every, self._jsb_window = every, deque([0.0] * n_win, maxlen=n_win)
+        m0 = self._force_models[0][0]
+        col = {f"gust_force_{lab}": i for i, lab in enumerate(m0.mode_labels)}
+        self._jsb_cols = [col[n] for n in self.coupler.fed_inputs]
+        node = self.link.node
+        axes = ("north", "east", "down")
+        total = [node(f"atmosphere/total-wind-{a}-fps").get_double_value for a in axes]
+        steady = [node(f"atmosphere/wind-{a}-fps").get_double_value for a in axes]
+        turb = [node(f"atmosphere/turb-{a}-fps").get_double_value for a in axes]
+        put = list(self._gust_setters)
+        delay = self._jsbsim_gust_offset_ft(1.0 if self.config.units == "US" else 1 / 0.3048) / (
+            self.trim_point.vtrue_fps * dt
+        )
+        n_keep = int(np.ceil(delay)) + 4
+        cos_hist = deque([np.zeros(3)] * n_keep, maxlen=n_keep)  # JSBSim's cosine gust, NED
+        applied = np.zeros(3)  # what gust-*-fps holds now
+        append = self._jsb_window.append
+        d0 = int(np.floor(delay))
+        frac = delay - d0
+
+        def record() -> None:
+            tot = np.array([total[a]() - steady[a]() for a in range(3)])
+            tb = np.array([turb[a]() for a in range(3)])
+            cos = tot - tb - applied
+            cos_hist.append(cos)
+            append(-(cos[2] + tb[2]) * lv)  # the gust at the reference point, + up, model units
+            h = cos_hist  # h[-1] = t_k; the next frame t_{k+1}: its value extrapolated
+            nxt = 3.0 * h[-1] - 3.0 * h[-2] + h[-3]
+            late = (
+                (1.0 - frac) * h[-d0] + frac * h[-d0 - 1] if d0 >= 1 else (1.0 - delay) * nxt + delay * h[-1]
+            )
+            applied[:] = late - nxt
+            for a in range(3):
+                put[a](float(applied[a]))
+
+        self._wind_record = record
+        self.link.fdm["atmosphere/turb-type"] = self._turb_type_at_attach
+        self._gust_setters = [lambda v: None] * 3
+        self._feed_frame0, self._feed_time0 = self._frame, self.time_s
+        self._feed_lo = self._feed_hi = 0
+        self.notes.append(
+            f"gusts JSBSim computes: zone forces from the wind at the gust reference point "
+            f"({every} frames at a time, first zone {tau_min * 1e3:.0f} ms behind it)"
+        )
+        self.step = self._make_frame()
+
     def _feed_chunk(self, i: int) -> None:
         """Fed rows for frames i .. i + chunk (frame i ends at time0 + i dt)."""
+        if self._wind_record is not None:
+            return self._jsbsim_gust_chunk(i)
         n = _FEED_CHUNK_FRAMES
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
         ned, rows = self.feed.frame_rows(t, self.link.dt_s)
         self._feed_ned = ned.tolist()
         self._feed_rows = np.ascontiguousarray(rows[:, self._feed_src])
         self._feed_lo, self._feed_hi = i, i + n
+
+    def _jsbsim_gust_chunk(self, i: int) -> None:
+        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1 from the wind
+        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i)."""
+        m = self._jsb_every
+        w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
+        f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size :, self._jsb_cols]
+        rows = np.concatenate([f[:m].reshape(m, -1, 3), f[1 : m + 1].reshape(m, -1, 3)], axis=2)
+        self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
+        self._feed_ned = [(0.0, 0.0, 0.0)] * m
+        self._feed_lo, self._feed_hi = i, i + m
 
     @property
     def reads_per_frame(self) -> int:
