@@ -549,10 +549,10 @@ def cmd_maneuver(args) -> int:
         print(f"wrote {args.output}")
     for c, (lo, hi) in main.summary().items():
         print(f"{c}: min {lo:.4f}, max {hi:.4f}", file=say)
-    if case.von_karman_sigma_fps > 0:
+    if case.gust.von_karman_sigma_fps > 0:
         from aeroelastic_jsbsim.campaigns.gust_loads import turbulence_statistics
 
-        for c, st in turbulence_statistics(main, case.von_karman_sigma_fps).items():
+        for c, st in turbulence_statistics(main, case.gust.von_karman_sigma_fps).items():
             print(f"{c}: sigma {st['sigma']:.5g}, A-bar {st['a_bar']:.5g} per ft/s", file=say)
     return 0
 
@@ -593,7 +593,7 @@ def cmd_gust_loads(args) -> int:
     )
     h0 = args.altitude_ft
     uds = ", ".join(
-        f"H {c.gust_length_ft:g}: {design_gust_tas_fps(weights, c.gust_length_ft, h0, args.at_vd):.3f}"
+        f"H {c.gust.gradient_ft:g}: {design_gust_tas_fps(weights, c.gust.gradient_ft, h0, args.at_vd):.3f}"
         for n, c in cases
         if n.endswith("_up")
     )

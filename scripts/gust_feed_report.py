@@ -20,7 +20,7 @@ import scipy.signal
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.fields import GustSpec, OneMinusCosineField
 from aeroelastic_jsbsim.method.aero import Aerodynamics
 from aeroelastic_jsbsim.method.ptransform import _body_system
 
@@ -47,9 +47,7 @@ def main() -> None:
                 inputs=[],
                 duration_s=a.duration_s,
                 rigid=rigid,
-                gust_fps=a.amplitude_fps,
-                gust_length_ft=a.gradient_ft,
-                gust_start_s=START_S,
+                gust=GustSpec(amplitude_fps=a.amplitude_fps, gradient_ft=a.gradient_ft, start_s=START_S),
             )
         )
     # the linear ROM at the same trim (the simulation's own build)

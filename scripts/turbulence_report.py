@@ -20,7 +20,7 @@ import numpy as np
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.campaigns.gust_loads import psd_welch, turbulence_statistics
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
-from aeroelastic_jsbsim.gusts.fields import severity_sigma_fps, von_karman_psd
+from aeroelastic_jsbsim.gusts.fields import GustSpec, severity_sigma_fps, von_karman_psd
 
 
 def band_ratio(f, g, ref, edges):
@@ -57,9 +57,11 @@ def main() -> None:
             inputs=[],
             duration_s=a.duration_s,
             rigid=rigid,
-            turbulence_seed=a.seed,
-            von_karman_sigma_fps=0.0 if a.severity else a.sigma_fps,
-            turbulence_severity=a.severity,
+            gust=GustSpec(
+                von_karman_sigma_fps=0.0 if a.severity else a.sigma_fps,
+                turbulence_severity=a.severity,
+                seed=a.seed,
+            ),
         )
         runs["rigid" if rigid else "flexible"] = run_maneuver(case)
     flex, rig = runs["flexible"], runs["rigid"]

@@ -62,7 +62,7 @@ def test_certification_table_errors(tmp_path):
 def test_peak_table_picks_the_larger_sense_and_the_critical_gradient(tmp_path):
     cases = gust_cases(load_aircraft_dir(AC), tmp_path, gradients_ft=(30.0, 100.0, 350.0))
     assert [n for n, _ in cases] == ["H030_up", "H030_down", "H100_up", "H100_down", "H350_up", "H350_down"]
-    assert cases[1][1].gust_fps == -cases[0][1].gust_fps < 0
+    assert cases[1][1].gust.amplitude_fps == -cases[0][1].gust.amplitude_fps < 0
     peaks = {
         "H030_up": (0.2, -0.1),
         "H030_down": (0.1, -0.25),

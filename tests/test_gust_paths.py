@@ -25,7 +25,7 @@ from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.campaigns.gust_loads import psd_welch
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, case_gust_fields, run_maneuver
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.fields import GustInputError, severity_sigma_fps, von_karman_psd
+from aeroelastic_jsbsim.gusts.fields import GustInputError, GustSpec, severity_sigma_fps, von_karman_psd
 from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
@@ -91,7 +91,12 @@ def test_severity_sigma_is_mil_f_8785c_figure_7():
 
 def test_severity_turbulence_record_has_the_von_karman_psd(tmp_path):
     case = ManeuverCase(
-        str(AC), altitude_ft=20000.0, mach=0.6, inputs=[], turbulence_severity=4, duration_s=60.0
+        str(AC),
+        altitude_ft=20000.0,
+        mach=0.6,
+        inputs=[],
+        gust=GustSpec(turbulence_severity=4),
+        duration_s=60.0,
     )
     sim = FlexibleSimulation(load_aircraft_dir(AC), output_dir=str(tmp_path))
     try:
@@ -122,8 +127,7 @@ def test_severity_turbulence_leaves_the_cg_nz_below_the_modes(tmp_path):
         altitude_ft=20000.0,
         mach=0.6,
         inputs=[],
-        turbulence_severity=4,
-        turbulence_seed=7,
+        gust=GustSpec(turbulence_severity=4, seed=7),
         duration_s=62.0,
     )
     res = run_maneuver(case)
@@ -201,9 +205,8 @@ def test_script_commanded_cosine_gust_equals_the_same_gust_on_the_command_line(h
             mach=mach,
             inputs=[],
             duration_s=3.5,
-            gust_fps=amp,
-            gust_length_ft=h_ft * u / 750.0,  # the script's gust lasts 2 H / 750 s
-            gust_start_s=0.5,
+            # the script's gust lasts 2 H / 750 s
+            gust=GustSpec(amplitude_fps=amp, gradient_ft=h_ft * u / 750.0, start_s=0.5),
             output_dir=str(tmp_path),
         )
     )

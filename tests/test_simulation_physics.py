@@ -21,6 +21,7 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraf
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_maneuver
 from aeroelastic_jsbsim.cli import main
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.fields import GustSpec
 
 AC = Path(__file__).resolve().parent.parent / "aircraft" / "flex737"
 
@@ -30,7 +31,7 @@ def _case(tmp_path, **kw):
 
 
 def test_upward_gust_load_factor_and_wing_bending_ring(tmp_path):
-    kw = dict(duration_s=4.0, gust_fps=20.0, gust_length_ft=200.0, gust_start_s=0.5)
+    kw = dict(duration_s=4.0, gust=GustSpec(amplitude_fps=20.0, gradient_ft=200.0, start_s=0.5))
     flex = run_maneuver(_case(tmp_path, **kw))
     rig = run_maneuver(_case(tmp_path, rigid=True, **kw))
     cols = flex.columns
@@ -60,10 +61,9 @@ def test_upward_gust_load_factor_and_wing_bending_ring(tmp_path):
 
 
 def test_turbulence_seeded(tmp_path):
-    kw = dict(duration_s=1.5, turbulence_severity=4)
-    a = run_maneuver(_case(tmp_path, turbulence_seed=7, **kw)).history
-    b = run_maneuver(_case(tmp_path, turbulence_seed=7, **kw)).history
-    c = run_maneuver(_case(tmp_path, turbulence_seed=8, **kw)).history
+    a = run_maneuver(_case(tmp_path, duration_s=1.5, gust=GustSpec(turbulence_severity=4, seed=7))).history
+    b = run_maneuver(_case(tmp_path, duration_s=1.5, gust=GustSpec(turbulence_severity=4, seed=7))).history
+    c = run_maneuver(_case(tmp_path, duration_s=1.5, gust=GustSpec(turbulence_severity=4, seed=8))).history
     np.testing.assert_array_equal(a, b)
     assert np.abs(a[:, 3] - c[:, 3]).max() > 1e-4  # alpha_deg differs with another seed
     assert np.abs(a[:, 3] - a[0, 3]).max() > 1e-3  # and the turbulence does act

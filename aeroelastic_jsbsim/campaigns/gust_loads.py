@@ -24,7 +24,7 @@ import numpy as np
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult, run_maneuver
-from aeroelastic_jsbsim.gusts.fields import design_gust_velocity_eas_fps, flight_profile_alleviation
+from aeroelastic_jsbsim.gusts.fields import GustSpec, design_gust_velocity_eas_fps, flight_profile_alleviation
 
 DEFAULT_GRADIENTS_FT = (30.0, 50.0, 75.0, 100.0, 130.0, 170.0, 210.0, 250.0, 300.0, 350.0)
 """Gust gradients H (ft) of the default sweep: 10 values from 30 to 350 ft (CS-25.341(a)(3))."""
@@ -144,9 +144,7 @@ def gust_cases(
                         inputs=[],
                         duration_s=GUST_START_S + 2.0 * h / v + SETTLE_S,
                         rigid=rigid,
-                        gust_fps=sign * u_ds,
-                        gust_length_ft=h,
-                        gust_start_s=GUST_START_S,
+                        gust=GustSpec(amplitude_fps=sign * u_ds, gradient_ft=h, start_s=GUST_START_S),
                         csv=str(Path(out_dir) / f"{name}.csv"),
                         loads=loads,
                     ),
@@ -241,7 +239,7 @@ def peak_table(results, cases) -> PeakTable:
     failed = [r.case for r in results if r.status not in ("ok", "skipped")]
     if failed:
         raise RuntimeError(f"gust cases {failed} did not finish: no peak table")
-    hs = sorted({c.gust_length_ft for _, c in cases})
+    hs = sorted({c.gust.gradient_ft for _, c in cases})
     outputs = sorted(
         {k[:-4] for r in results for k in r.peaks if k.endswith("_max")},
         key=lambda c: (not c.startswith("nz_"), not c.startswith("az_"), c),
@@ -249,7 +247,7 @@ def peak_table(results, cases) -> PeakTable:
     peaks = np.zeros((len(hs), len(outputs)))
     names = [["" for _ in outputs] for _ in hs]
     for name, c in cases:
-        i = hs.index(c.gust_length_ft)
+        i = hs.index(c.gust.gradient_ft)
         pk = by_name[name].peaks
         for j, o in enumerate(outputs):
             v = max(abs(pk.get(f"{o}_max", 0.0)), abs(pk.get(f"{o}_min", 0.0)))

@@ -24,6 +24,7 @@ from aeroelastic_jsbsim.aircraft.config import AERO_METHODS, AircraftConfigError
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.gusts.fields import GustSpec
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLinkError, TrimResult
 
@@ -35,14 +36,12 @@ FIG3_INPUT = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=2.5, 
 class ManeuverCase:
     """One manoeuvre run. Speeds: ``mach`` or ``kcas`` (kt); angles deg; gust ft/s, ft.
 
-    Gusts, every one a field fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`, the
-    gust zones' force path with exact delays; JSBSim's rigid aircraft meets the same field
-    at its aerodynamic reference point): the 1-cosine gust (``gust_fps``, ``gust_length_ft``,
-    ``gust_start_s``: its front at the gust reference point then; ``gust_lateral``), and
-    von Karman turbulence synthesised from ``turbulence_seed``, of RMS ``von_karman_sigma_fps``
-    or of the MIL-F-8785C intensity of ``turbulence_severity`` at ``altitude_ft``
-    (:func:`~aeroelastic_jsbsim.gusts.fields.severity_sigma_fps`), band-limited at
-    ``von_karman_max_hz`` (default :func:`turbulence_band_limit_hz`). docs/method.md §11.
+    ``gust``: the run's gusts (:class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`: a 1-cosine
+    gust, von Karman turbulence of an RMS or of a MIL-F-8785C severity at ``altitude_ft``),
+    every one a field fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`, the gust zones'
+    force path with exact delays; JSBSim's rigid aircraft meets the same field at its
+    aerodynamic reference point), turbulence band-limited by default at
+    :func:`turbulence_band_limit_hz`. docs/method.md §11, docs/gusts.md.
     """
 
     aircraft_dir: str
@@ -54,14 +53,7 @@ class ManeuverCase:
     inputs: list[InputSignal] = field(default_factory=lambda: [FIG3_INPUT])
     duration_s: float = 15.0
     rigid: bool = False
-    gust_fps: float = 0.0
-    gust_length_ft: float = 350.0
-    gust_start_s: float = 1.0
-    gust_lateral: bool = False
-    turbulence_severity: int = 0  # MIL-F-8785C severity 1-7 of von Karman turbulence (0: none)
-    turbulence_seed: int = 1
-    von_karman_sigma_fps: float = 0.0  # vertical von Karman turbulence of this RMS (0: none)
-    von_karman_max_hz: float | None = None  # band limit (default: the GAF table's k_max, frame Nyquist)
+    gust: GustSpec = field(default_factory=GustSpec)  # the run's gusts (none by default)
     csv: str | None = None
     output_dir: str | None = None
     divergence_bound: float = 50.0  # largest |elastic displacement| (model units, ft) before stopping
@@ -148,10 +140,6 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         raise AircraftConfigError(
             f"input channel(s) {unknown} are not controls with a command_property in {cfg.folder.name}'s TOML"
         )
-    if case.turbulence_severity and case.von_karman_sigma_fps > 0.0:
-        raise ValueError(
-            "turbulence (a MIL-F-8785C severity) and von_karman_sigma_fps are both turbulence: give one"
-        )
     sim = FlexibleSimulation(
         cfg,
         rigid=case.rigid,
@@ -233,50 +221,20 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
 
 
 def case_gust_fields(case: ManeuverCase, sim: FlexibleSimulation) -> tuple[dict, list[str]]:
-    """The gust fields of a case (:class:`~aeroelastic_jsbsim.gusts.fields.GustField` by
-    axis, ft and ft/s TAS), field x = 0 at the gust reference point now, and notes saying
-    what was synthesised.
-
-    The 1-cosine gust's front reaches the reference point at ``gust_start_s``. Turbulence
-    (``von_karman_sigma_fps``, or the MIL-F-8785C intensity of ``turbulence_severity`` at the
-    case altitude, :func:`~aeroelastic_jsbsim.gusts.fields.severity_sigma_fps`) is vertical
-    von Karman turbulence of scale L = 2500 ft (MIL-F-8785C §3.7.2.1 and CS-25.341(b) alike)
-    from ``turbulence_seed``: a record covering the run and the distance to the rearmost gust
-    input, band-limited at ``von_karman_max_hz`` (default :func:`turbulence_band_limit_hz`).
-    docs/method.md §11.
+    """The gust fields of a case (:meth:`~aeroelastic_jsbsim.gusts.fields.GustSpec.fields`),
+    field x = 0 at the gust reference point now, and notes saying what was synthesised: the
+    turbulence record at a quarter of a frame's flight, band-limited by default at
+    :func:`turbulence_band_limit_hz`, the severity's intensity at the case altitude.
     """
-    from aeroelastic_jsbsim.gusts.fields import (
-        MILSPEC_VON_KARMAN_SCALE_FT,
-        OneMinusCosineField,
-        SampledField,
-        SumField,
-        severity_sigma_fps,
-        synthesize_von_karman,
-    )
-
     u = sim.trim_point.vtrue_fps
-    fields: dict[str, list] = {}
-    notes: list[str] = []
-    if case.gust_fps != 0.0:
-        front = u * max(case.gust_start_s - sim.time_s, 0.0)
-        axis = "v" if case.gust_lateral else "w"
-        fields.setdefault(axis, []).append(OneMinusCosineField(case.gust_length_ft, case.gust_fps, front))
-    sigma = case.von_karman_sigma_fps
-    if case.turbulence_severity:
-        sigma = severity_sigma_fps(case.turbulence_severity, case.altitude_ft)
-        notes.append(
-            f"turbulence severity {case.turbulence_severity}: von Karman (L = 2500 ft), sigma_w "
-            f"{sigma:.3g} ft/s at {case.altitude_ft:g} ft (MIL-F-8785C Fig. 7), vertical, "
-            f"seed {case.turbulence_seed}"
-        )
-    if sigma > 0.0:
-        dx = u * sim.link.dt_s / 4.0
-        scale = MILSPEC_VON_KARMAN_SCALE_FT
-        length = u * (case.duration_s + 2.0) + 4.0 * scale
-        rec = synthesize_von_karman(length, dx, sigma, case.turbulence_seed, scale)
-        f_max = case.von_karman_max_hz or turbulence_band_limit_hz(sim)
-        fields.setdefault("w", []).append(SampledField.from_frozen(rec, f_max / u))
-    return {k: v[0] if len(v) == 1 else SumField(tuple(v)) for k, v in fields.items()}, notes
+    return case.gust.fields(
+        u,
+        sim.time_s,
+        case.duration_s,
+        u * sim.link.dt_s / 4.0,
+        case.altitude_ft,
+        turbulence_band_limit_hz(sim),
+    )
 
 
 COUPLING_MIN_KCAS = 100.0
@@ -429,7 +387,8 @@ def run_script(
 @dataclass(frozen=True)
 class CaseKey:
     """One manoeuvre setting: its batch key (the command-line option without ``--``, with
-    ``_``), the :class:`ManeuverCase` field it sets, type, limits, unit and default.
+    ``_``), the :class:`ManeuverCase` field it sets (``gust.<name>``: a field of its
+    :class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`), type, limits, unit and default.
     """
 
     key: str
@@ -502,7 +461,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         _K("rigid", "rigid", bool, help="JSBSim alone (no elastic increments)"),
         _K(
             "gust_fps",
-            "gust_fps",
+            "gust.amplitude_fps",
             float,
             -300.0,
             300.0,
@@ -511,7 +470,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K(
             "gust_length_ft",
-            "gust_length_ft",
+            "gust.gradient_ft",
             float,
             0.0,
             10000.0,
@@ -519,20 +478,20 @@ CASE_KEYS: dict[str, CaseKey] = {
             unit="ft",
             help="gust gradient length H",
         ),
-        _K("gust_start_s", "gust_start_s", float, 0.0, unit="s", help="gust start time"),
-        _K("gust_lateral", "gust_lateral", bool, help="the gust is lateral (else vertical)"),
+        _K("gust_start_s", "gust.start_s", float, 0.0, unit="s", help="gust start time"),
+        _K("gust_lateral", "gust.lateral", bool, help="the gust is lateral (else vertical)"),
         _K(
             "turbulence",
-            "turbulence_severity",
+            "gust.turbulence_severity",
             int,
             0,
             7,
             help="von Karman turbulence of this MIL-F-8785C severity 1-7 at the trim altitude (0: off)",
         ),
-        _K("seed", "turbulence_seed", int, 0, 2**31 - 1, help="turbulence random seed"),
+        _K("seed", "gust.seed", int, 0, 2**31 - 1, help="turbulence random seed"),
         _K(
             "von_karman_sigma_fps",
-            "von_karman_sigma_fps",
+            "gust.von_karman_sigma_fps",
             float,
             0.0,
             300.0,
@@ -541,7 +500,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K(
             "von_karman_max_hz",
-            "von_karman_max_hz",
+            "gust.max_hz",
             float,
             0.0,
             lo_open=True,
@@ -635,6 +594,9 @@ def case_from_values(
             kw[spec.field] = spec.check(v)
         except ValueError as exc:
             raise ValueError(f"{key}: {exc}") from None
+    gust = {f[len("gust.") :]: kw.pop(f) for f in [k for k in kw if k.startswith("gust.")]}
+    if gust:
+        kw["gust"] = GustSpec(**gust)
     if kw.get("mach") is not None and kw.get("kcas") is not None:
         raise ValueError("give mach or kcas, not both")
     if kw.get("kcas") is not None:

@@ -517,3 +517,107 @@ def field_extent_ft(field) -> float:
     if isinstance(field, SumField):
         return max((field_extent_ft(p) for p in field.parts), default=0.0)
     raise GustInputError(f"the extent of a {type(field).__name__} is not known: give duration_s")
+
+
+@dataclass(frozen=True)
+class GustSpec:
+    """The gusts of a run as the user gives them: one object, turned into fields by :meth:`fields`.
+
+    Attributes
+    ----------
+    amplitude_fps : float
+        1-cosine gust amplitude U_ds (ft/s TAS, + up or + to starboard; 0: none).
+    gradient_ft : float
+        Its gradient H (ft).
+    start_s : float
+        Time (s) its front reaches the gust reference point.
+    lateral : bool
+        The 1-cosine gust is lateral (else vertical).
+    turbulence_severity : int
+        Von Karman turbulence of the MIL-F-8785C Fig. 7 intensity of this severity 1-7 at the
+        run's altitude (:func:`severity_sigma_fps`; 0: none).
+    von_karman_sigma_fps : float
+        Von Karman turbulence of this RMS (ft/s TAS; 0: none; not with a severity).
+    seed : int
+        The turbulence record's random seed.
+    max_hz : float, optional
+        Band limit of the turbulence (Hz; default: the caller's).
+
+    Example
+    -------
+    >>> spec = GustSpec(amplitude_fps=10.0, gradient_ft=100.0, start_s=1.0)
+    >>> f, notes = spec.fields(600.0, 0.0, 5.0, 1.0, 20000.0, 30.0)
+    >>> float(f["w"].derivatives(np.array([700.0]))[0][0])
+    10.0
+    """
+
+    amplitude_fps: float = 0.0
+    gradient_ft: float = 350.0
+    start_s: float = 1.0
+    lateral: bool = False
+    turbulence_severity: int = 0
+    von_karman_sigma_fps: float = 0.0
+    seed: int = 1
+    max_hz: float | None = None
+
+    def __post_init__(self):
+        if self.turbulence_severity and self.von_karman_sigma_fps > 0.0:
+            raise GustInputError(
+                "turbulence (a MIL-F-8785C severity) and von_karman_sigma_fps are both turbulence: give one"
+            )
+
+    def fields(
+        self,
+        airspeed_fps: float,
+        now_s: float,
+        duration_s: float,
+        dx_ft: float,
+        altitude_ft: float,
+        band_limit_hz: float,
+    ) -> tuple[dict, list[str]]:
+        """The fields (:class:`GustField` by axis 'w' / 'v', ft and ft/s TAS) and notes.
+
+        Field x = 0 at the gust reference point at ``now_s``; the notes say what was
+        synthesised.
+
+        Parameters
+        ----------
+        airspeed_fps : float
+            True airspeed U (ft/s) the field is flown through.
+        now_s : float
+            Time (s) of field position 0 at the reference point.
+        duration_s : float
+            The run's end (s): the turbulence record covers U (duration_s + 2 s) and 4 scales
+            more (the rearmost gust zone of a transport is well within them).
+        dx_ft : float
+            The turbulence record's sample spacing (ft).
+        altitude_ft : float
+            Altitude (ft), for the severity's intensity.
+        band_limit_hz : float
+            Default band limit of the turbulence (Hz), when ``max_hz`` is None.
+
+        Returns
+        -------
+        (dict, list of str)
+        """
+        u = _check("airspeed_fps", airspeed_fps, 1e-9)
+        out: dict[str, list] = {}
+        notes: list[str] = []
+        if self.amplitude_fps != 0.0:
+            front = u * max(self.start_s - now_s, 0.0)
+            axis = "v" if self.lateral else "w"
+            out.setdefault(axis, []).append(OneMinusCosineField(self.gradient_ft, self.amplitude_fps, front))
+        sigma = self.von_karman_sigma_fps
+        if self.turbulence_severity:
+            sigma = severity_sigma_fps(self.turbulence_severity, altitude_ft)
+            notes.append(
+                f"turbulence severity {self.turbulence_severity}: von Karman (L = 2500 ft), sigma_w "
+                f"{sigma:.3g} ft/s at {altitude_ft:g} ft (MIL-F-8785C Fig. 7), vertical, seed {self.seed}"
+            )
+        if sigma > 0.0:
+            scale = MILSPEC_VON_KARMAN_SCALE_FT
+            length = u * (duration_s + 2.0) + 4.0 * scale
+            rec = synthesize_von_karman(length, dx_ft, sigma, self.seed, scale)
+            f_max = self.max_hz or band_limit_hz
+            out.setdefault("w", []).append(SampledField.from_frozen(rec, f_max / u))
+        return {k: v[0] if len(v) == 1 else SumField(tuple(v)) for k, v in out.items()}, notes
