@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""flex737 gust and loads figures: ROM (both gust paths) against the exact solution, loads checks.
+"""flex737 gust and loads figures: the ROM on the zones' gust forces against the exact solution, loads checks.
 
     python scripts/gust_report.py [--model aircraft/flex737/flex737_M060.npz] [--finer-k OTHER.npz]
 
@@ -51,7 +51,7 @@ def main(argv=None) -> int:
         "zones: "
         + ", ".join(f"{n} x={x:.2f} ft" for n, x in zip(m.gust_zone_names, m.gust_zone_x, strict=True))
     )
-    roms = {"convolution": gr.force_input_rom(m, RHO, V), "zones": gr.zoned_rom(m, RHO, V)}
+    roms = {"convolution": gr.force_input_rom(m, RHO, V)}
     finer = load_model(args.finer_k) if args.finer_k else None
     for H in GRADIENTS:
         case = gr.GustCase(H, W, duration_s=3.0, dt_s=args.dt_s)
@@ -61,10 +61,7 @@ def main(argv=None) -> int:
         print(f"  {'output':32s} {'exact peak':>12s} " + " ".join(f"{k + ' peak err':>22s}" for k in roms))
         res = {}
         for method, rom in roms.items():
-            if method == "zones":
-                r = gr.rom_gust_response(m, rom, case, V)
-            else:
-                r = gr.convolution_gust_response(m, rom, gr.gust_force_histories(m, RHO, V, case), RHO, V)
+            r = gr.convolution_gust_response(m, rom, gr.gust_force_histories(m, RHO, V, case), RHO, V)
             res[method] = gr.compare(r, exact)
         for k in KEYS:
             line = f"  {k:32s} {np.max(np.abs(exact.output(k))):12.5g} "

@@ -5,7 +5,8 @@ trim loads of :func:`loads.trim_loads`; (2) a 1-cosine vertical gust fed from Py
 force path of the gust zones), front at the gust reference point 0.5 s after trim, flown
 flexible and rigid. The loop's increment over the trim loads of the right wing-root bending
 moment (and the other loads) is compared with the linear references on the same time grid:
-the zoned mean-flight-path p-transform ROM with its load outputs (:func:`gust_response.zoned_rom`,
+the mean-flight-path p-transform ROM on the zones' gust forces with its load outputs
+(:func:`gust_response.convolution_gust_response`,
 :func:`loads.add_load_outputs`) and the exact frequency-domain solution
 (:func:`gust_response.exact_gust_response`). Also printed: the ratio (peak bending increment)
 / (1 g bending) against the peak Delta n_z at the CG.
@@ -25,7 +26,13 @@ from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
 from aeroelastic_jsbsim.gusts.loads import load_output_names
-from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response, rom_gust_response, zoned_rom
+from aeroelastic_jsbsim.gusts.response import (
+    GustCase,
+    convolution_gust_response,
+    exact_gust_response,
+    force_input_rom,
+    gust_force_histories,
+)
 
 START_S = 0.5
 
@@ -96,7 +103,8 @@ def main(argv=None) -> None:
     model, rho, u = sim.model, sim._rho_trim, sim.trim_point.vtrue_fps
     case = GustCase(a.gradient_ft, a.amplitude_fps, a.duration_s, 0.002, START_S)
     names = load_output_names(model)
-    lin = rom_gust_response(model, zoned_rom(model, rho, u), case, u, names)
+    forces = gust_force_histories(model, rho, u, case)
+    lin = convolution_gust_response(model, force_input_rom(model, rho, u), forces, rho, u, names)
     ex = exact_gust_response(model, rho, u, case)
     im = sim.monitor_names.index(a.monitor)
     print(f"gust H = {a.gradient_ft:g} ft, W = {a.amplitude_fps:g} ft/s, Mach {a.mach}, {a.altitude_ft:g} ft")

@@ -1,9 +1,11 @@
-"""The linear gust command: zoned ROM against the exact frequency-domain solution (docs/method.md §11-14)."""
+"""The linear gust command: the ROM on the zones' gust forces, and the zone-input ROM (a test
+reference, tests/zone_inputs.py), against the exact frequency-domain solution (docs/method.md §11-14)."""
 
 import json
 
 import numpy as np
 import pytest
+from zone_inputs import rom_gust_response, zoned_rom
 
 from aeroelastic_jsbsim.cli import main
 from aeroelastic_jsbsim.gusts import response as gr
@@ -16,13 +18,13 @@ RHO, V = 0.0012673, 622.0
 @pytest.fixture(scope="module")
 def zoned(flex737_coarse):
     _, m = flex737_coarse
-    return m, gr.zoned_rom(m, RHO, V)
+    return m, zoned_rom(m, RHO, V)
 
 
 def test_long_gust_rom_matches_the_exact_solution_at_the_cg_and_the_wing_root(zoned):
     m, rom = zoned
     case = gr.GustCase(350.0, 30.0, duration_s=3.0, dt_s=0.004)
-    r = gr.rom_gust_response(m, rom, case, V)
+    r = rom_gust_response(m, rom, case, V)
     e = gr.exact_gust_response(m, RHO, V, case)
     c = gr.compare(r, e)
     for name in ("cg_acc_Z", "wing_root_right_bending_lbft"):

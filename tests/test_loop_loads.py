@@ -9,7 +9,12 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraf
 from aeroelastic_jsbsim.coupling.logs import history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
-from aeroelastic_jsbsim.gusts.response import GustCase, rom_gust_response, zoned_rom
+from aeroelastic_jsbsim.gusts.response import (
+    GustCase,
+    convolution_gust_response,
+    force_input_rom,
+    gust_force_histories,
+)
 
 FLEX737 = "aircraft/flex737"
 ROOT = "wing_root_right"
@@ -74,7 +79,8 @@ def test_loads_reject_an_unknown_rigid_inertia(cfg):
 
 def test_long_gust_bending_increment_against_the_linear_rom(cfg):
     # H = 350 ft 1-cosine gust fed on the force path: the loop's peak increment of wing-root
-    # bending over the trim value against the zoned mean-flight-path ROM's load output
+    # bending over the trim value against the linear mean-flight-path ROM's load output on the
+    # same zone forces (the convolution path)
     # (loads.add_load_outputs), driven by the same gust; and the physical check: peak
     # increment / 1 g bending against the peak Delta n_z at the CG (issue: within 15 %).
     h, amp, start = 350.0, 10.0, 0.5
@@ -95,8 +101,10 @@ def test_long_gust_bending_increment_against_the_linear_rom(cfg):
         model, rho = sim.model, sim._rho_trim
     finally:
         sim.close()
-    lin = rom_gust_response(
-        model, zoned_rom(model, rho, u), GustCase(h, amp, 3.0, 0.002, start), u, (f"{ROOT}_bending_lbft",)
+    case = GustCase(h, amp, 3.0, 0.002, start)
+    forces = gust_force_histories(model, rho, u, case)
+    lin = convolution_gust_response(
+        model, force_input_rom(model, rho, u), forces, rho, u, (f"{ROOT}_bending_lbft",)
     )
     peak_lin = lin.y[:, 0].max()
     assert max(d) == pytest.approx(peak_lin, rel=0.10)

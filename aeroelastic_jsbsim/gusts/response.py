@@ -1,24 +1,17 @@
-"""Linear response to a vertical 1-cosine gust: the zoned ROM against the exact solution.
+"""Linear response to a vertical gust: the zones' force kernel, the ROM driven by it, the exact solution.
 
 docs/method.md §11, §12, §14. The gust is upward (+Z, paper axes), its front at the model's
 gust reference point x0 at ``start_s``; zone z meets it tau_z = (x_z - x0)/U later.
 
-Two ROM paths, both the p-transform ROM (mean-flight-path axes) of the model on its fine table
+The ROM path: the p-transform ROM (mean-flight-path axes) of the model on its fine table
 (``ModalModel.fine_model``) with the monitor loads as output rows
 (:func:`aeroelastic_jsbsim.gusts.loads.add_load_outputs`), integrated exactly for inputs linear
-between samples (scipy.signal.lsim):
-
-- "convolution" (:func:`force_input_rom`, :func:`gust_force_histories`,
-  :func:`convolution_gust_response`): the gust is known in advance, so its generalized forces
-  qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U] and its direct aerodynamic loads are computed
-  exactly without states and fed to the ROM as generalized-force inputs; the ROM supplies the
-  motion-induced aerodynamics (each root's first-order fit, docs/method.md §4).
-- "zones" (:func:`zoned_rom`, :func:`rom_gust_response`): one gust input per zone
-  (``gust_<zone>``, ``gust_<zone>_rate``: w_g(t - tau_z)/U and its rate), each zone's GAF
-  referenced at its own leading edge, fitted to first order at each root's frequency (the
-  quasi-steady limit for the direct loads): causal and usable in a time loop, but the
-  first-order fit of a gust column at a root's frequency misrepresents the gust's own
-  frequencies (docs/method.md §11), so short gusts come out high.
+between samples (scipy.signal.lsim), driven by the gust's generalized forces
+(:func:`force_input_rom`, :func:`gust_force_histories`, :func:`convolution_gust_response`):
+qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U] (:func:`zone_transfer`, the one kernel of
+the force path, also the coupled loop's) and the direct aerodynamic loads are computed exactly
+without states; the ROM supplies the motion-induced aerodynamics (each root's first-order fit,
+docs/method.md §4).
 
 Exact (:func:`exact_gust_response`): the modal equations with the full Q(k) at every
 frequency of the padded record,
@@ -134,47 +127,6 @@ def output_names(model: ModalModel) -> tuple[str, ...]:
     el = tuple(model.mode_labels[i] for i in model.elastic_indices)
     loads = load_output_names(model) if model.n_monitors else ()
     return tuple(f"{s}_acc_Z" for s in model.station_names) + el + loads
-
-
-def zoned_model(model: ModalModel) -> ModalModel:
-    """The fine-table model whose gust inputs are the zones (vertical gust)."""
-    _check_model(model)
-    fine = model.fine_model()
-    return fine.replace(
-        gust_gaf=fine.gust_zone_gaf,
-        gust_names=fine.gust_zone_names,
-        monitor_gust_gaf=fine.monitor_gust_zone_gaf,
-    )
-
-
-def zoned_rom(
-    model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
-) -> ReducedOrderModel:
-    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs."""
-    zm = zoned_model(model)
-    rom = build_rom(zm, density, velocity, axes="mfp", interpolation=interpolation)
-    return add_load_outputs(rom, zm, interpolation) if zm.n_monitors else rom
-
-
-def rom_gust_response(
-    model: ModalModel, rom: ReducedOrderModel, case: GustCase, velocity: float, names=None
-) -> GustResponse:
-    """Time response of the zoned ROM: zone z driven by w_g(t - tau_z)/U and its rate."""
-    from scipy.signal import lsim
-
-    t = case.time
-    tau = zone_delays(model, velocity)
-    cols, sig = [], []
-    for z, zone in enumerate(model.gust_zone_names):
-        cols += [rom.input_names.index(f"gust_{zone}"), rom.input_names.index(f"gust_{zone}_rate")]
-        sig += [
-            case.velocity_at(t, velocity, tau[z]) / velocity,
-            case.rate_at(t, velocity, tau[z]) / velocity,
-        ]
-    names = output_names(model) if names is None else tuple(names)
-    rows = [rom.index(o, "output") for o in names]
-    _, y, _ = lsim((rom.A, rom.B[:, cols], rom.C[rows], rom.D[np.ix_(rows, cols)]), np.column_stack(sig), t)
-    return GustResponse(t, names, np.reshape(y, (t.size, len(rows))))
 
 
 def exact_gust_response(
