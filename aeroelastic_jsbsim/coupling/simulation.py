@@ -502,7 +502,7 @@ class FlexibleSimulation:
     def _jsbsim_gust_offset_ft(self, lscale: float) -> float:
         """JSBSim's aerodynamic reference point (``metrics/aero-rp-x-in``, structural frame) aft
         of the model's gust reference point (ft): where the rigid aircraft meets the field on
-        the force path (:class:`gust_feed.GustFeed`, ``reference_offset_ft``).
+        the force path (:class:`~aeroelastic_jsbsim.gusts.feed.GustFeed`, ``reference_offset_ft``).
         """
         x_rp = self.link.get("metrics/aero-rp-x-in") / units.IN_PER_FT
         return float(x_rp - float(self.model.gust_reference_x) * lscale)
@@ -511,8 +511,9 @@ class FlexibleSimulation:
         self, fields: dict, t0_s: float, lscale: float, duration_s: float | None
     ) -> InputHistory:
         """The force path's fed inputs: the generalized gust forces per unit qbar of every mode
-        (:func:`gust_response.zone_force_history`, the Mach table's models blended with the
-        ROM's weights) from now on, sampled at a quarter frame (a frame beyond 30 s).
+        (:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`, the Mach table's models
+        blended with the ROM's weights) from now on, sampled at a quarter frame (a frame beyond
+        30 s).
         """
         from aeroelastic_jsbsim.gusts.response import zone_force_history
 
