@@ -172,7 +172,7 @@ def _gust_script(path: Path, h_ft: float, amp: float, t_gust: float, vt_fps: flo
 
 
 @pytest.mark.parametrize("h_ft", [50.0, 350.0])
-def test_script_commanded_cosine_gust_equals_the_same_gust_on_the_command_line(h_ft, tmp_path, capsys):
+def test_script_commanded_cosine_gust_equals_the_same_gust_on_the_command_line(h_ft, tmp_path):
     """A cosine gust the script commands during ``run`` (not known in advance) reaches the zones
     from the history seen at the reference point: its peak increments from trim equal those of
     the same gust given as options at the same flight condition (within 5 %)."""
