@@ -568,29 +568,38 @@ class Coupler:
             cols = new
         return cols[self.raw_offset : self.raw_offset + self.n_raw].copy()
 
-    def frame_layout(self, live: Sequence[int]) -> tuple[np.ndarray, int, int, np.ndarray]:
+    def frame_layout(
+        self, live: Sequence[int], known: Sequence[int] = ()
+    ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray]:
         """A reordering of :attr:`vec` for a cheaper per-frame product (same map, columns and
         history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
         | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
-        other readings with a non-zero F column | the readings F does not use]``. The
+        other readings with a non-zero F column | the readings ``known`` | the readings F does
+        not use]``. ``known`` (raw indices: the fed gust readings, known in advance) are left
+        out of the per-frame product: their part of it, ``Fk @ x[known]`` (``Fk`` their F
+        columns, rows as ``Fx``), can be computed for many frames at once. The
         history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
         wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
         s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into :attr:`raw_props`). Returns (order, lo, hi, Fx).
+        ``live``: raw indices (into :attr:`raw_props`). Returns (order, lo, hi, Fx, Fk).
         """
         na, o_raw = self.n_aug, self.raw_offset
         nz = (self.F != 0.0).any(axis=0)
         hist = np.arange(na)
         hist_order = np.concatenate([hist[~nz[:na]], hist[nz[:na]]])
         live_cols = [o_raw + j for j in live]
-        other = [o_raw + j for j in range(self.n_raw) if j not in set(live)]
+        known_cols = [o_raw + j for j in known]
+        other = [o_raw + j for j in range(self.n_raw) if j not in set(live) | set(known)]
         other_nz = [c for c in other if nz[c]]
         other_z = [c for c in other if not nz[c]]
-        order = np.concatenate([hist_order, [self.n_vec - 1], live_cols, other_nz, other_z]).astype(int)
+        order = np.concatenate(
+            [hist_order, [self.n_vec - 1], live_cols, other_nz, known_cols, other_z]
+        ).astype(int)
         lo = int((~nz[:na]).sum())
         hi = na + 1 + len(live_cols) + len(other_nz)
         rows = np.concatenate([hist_order, np.arange(na, self.n_out)])
-        return order, lo, hi, self.F[rows][:, order[lo:hi]]
+        f_rows = self.F[rows]
+        return order, lo, hi, f_rows[:, order[lo:hi]], f_rows[:, np.asarray(known_cols, int)]
 
     def start(self, elastic_state: Sequence[float] | None = None) -> None:
         """History at trim: z = 0, s = 0 (the readings at trim give z = s = 0) and the elastic

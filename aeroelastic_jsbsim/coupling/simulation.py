@@ -301,11 +301,14 @@ class FlexibleSimulation:
         fc.start()
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
         # per-frame reads: only the readings that can reach an output (Coupler.live_raw)
-        live = [j for j in range(n_fast) if fc.live_raw[j]]
+        fed_raw = [j for j in range(n_fast) if fc.raw_props[j].startswith(FEED_PREFIX)]
+        live = [j for j in range(n_fast) if fc.live_raw[j] and j not in set(fed_raw)]
         # the frame vector x = vec[order] (Coupler.frame_layout): history head x[:na],
         # the constant 1, the raw readings x[na + 1 :] (the live ones first), and the product
         # Fx @ x[lo:hi] over F's non-zero columns only
-        order, lo, hi, fx = fc.frame_layout(live)
+        # the fed gust readings are known in advance: their part of the product, F_fed @ fed,
+        # is computed for a chunk of frames at once (:meth:`_feed_chunk`) and added to the product
+        order, lo, hi, fx, f_fed = fc.frame_layout(live, known=fed_raw)
         na, nraw = fc.n_aug, fc.n_raw
         raw_order = [int(c) - fc.raw_offset for c in order[na + 1 :]]
         self._order = order
@@ -314,6 +317,8 @@ class FlexibleSimulation:
         self._x_raw = x[na + 1 :]
         self._out = np.zeros(fc.n_out)
         self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
+        self._F_fed_T = np.ascontiguousarray(f_fed.T)  # (n_fed, n_out)
+        self._feed_zero = None  # the no-gust chunk (_feed_chunk)
         self._x_in = x[lo:hi]
         x_raw = self._x_raw
         self._getters_all = [
@@ -384,10 +389,11 @@ class FlexibleSimulation:
         slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count and,
         when due, :meth:`_check` (the published vector is a map of the history before this
         frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one
-        memoryview slice), the six wrench writes. Everything the frame touches is bound in
-        advance (bound node methods, views): no per-frame allocation beyond Python floats.
-        Rigid mode: no readings, product or writes (the readings are taken on the evaluation
-        frames).
+        memoryview slice), the six wrench writes. The fed readings' part of the product is
+        precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
+        frame touches is bound in advance (bound node methods, views): no per-frame
+        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
+        readings are taken on the evaluation frames).
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -405,6 +411,7 @@ class FlexibleSimulation:
         x_raw = self._x_raw
         rigid = self.rigid
         record = self._wind_record
+        add = np.add
 
         def frame() -> bool:
             if sim.inputs:
@@ -434,6 +441,7 @@ class FlexibleSimulation:
             if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
                 sim._check(x)
             dot(xin, out)
+            add(out, sim._feed_out[i], out)  # the fed gust readings' part (known in advance)
             hist[:] = out_hist
             fx, fy, fz, mx, my, mz = wrench.tolist()
             set_fx(fx)
@@ -646,10 +654,18 @@ class FlexibleSimulation:
         if self._wind_record is not None:
             return self._jsbsim_gust_chunk(i)
         n = _FEED_CHUNK_FRAMES
+        if not self.feed.fields and self.feed.history is None:  # no gust: zeros, made once
+            if self._feed_zero is None:
+                rows = np.zeros((n, self._feed_src.size))
+                self._feed_zero = ([(0.0, 0.0, 0.0)] * n, rows, rows @ self._F_fed_T)
+            self._feed_ned, self._feed_rows, self._feed_out = self._feed_zero
+            self._feed_lo, self._feed_hi = i, i + n
+            return None
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
         ned, rows = self.feed.frame_rows(t, self.link.dt_s)
         self._feed_ned = ned.tolist()
         self._feed_rows = np.ascontiguousarray(rows[:, self._feed_src])
+        self._feed_out = self._feed_rows @ self._F_fed_T  # the fed readings' part of each product
         self._feed_lo, self._feed_hi = i, i + n
 
     def _jsbsim_gust_chunk(self, i: int) -> None:
@@ -660,6 +676,7 @@ class FlexibleSimulation:
         f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size :, self._jsb_cols]
         rows = np.concatenate([f[:m].reshape(m, -1, 3), f[1 : m + 1].reshape(m, -1, 3)], axis=2)
         self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
+        self._feed_out = self._feed_rows @ self._F_fed_T
         self._feed_ned = [(0.0, 0.0, 0.0)] * m
         self._feed_lo, self._feed_hi = i, i + m
 
