@@ -67,7 +67,7 @@ def frame_variant(sim, reads: bool = True, product: bool = True, writes: bool = 
     gets = [(j, sim._getters_all[j]) for j in sim._fast_slots] if reads else []
     dot = sim._F.dot if product else None
     xin, out = sim._x_in, sim._out
-    wrench = out[sim.coupler.n_aug :]
+    wrench = out[sim.coupler.n_aug - sim._n_dead :]
     puts = sim._wsetters if writes else []
 
     def frame() -> bool:

@@ -231,7 +231,7 @@ def test_force_path_feeds_the_forces_and_a_quasi_static_gust_gives_no_rigid_incr
         assert np.abs(sim.rom.B[:, rate_cols]).max(initial=0.0) < 1e-12  # a force has no rate term
         r = inc.r_idx
         direct = sim.rom.B[np.ix_(r, gust_cols)] @ f_now  # accelerations the force alone gives
-        wrench = sim._out[fc.n_aug :]
+        wrench = sim.wrench
         kd = fc.discretisation.K
         direct_w = kd @ np.concatenate([direct[:3], direct[3:6]])
         ratio_f = abs(wrench[2]) / abs(direct_w[2])

@@ -75,7 +75,7 @@ def test_rom_at_rfa_takes_the_nearest_mach_and_keeps_the_trim(tmp_path):
         assert set(lag) <= set(sim.coupler.elastic_names)
         sim.step()
         weight_lbf = sim.trim_point.mass_slug * 32.174
-        wrench = sim._out[sim.coupler.n_aug :]  # the increment written in the first frame
+        wrench = sim.wrench  # the increment written in the first frame
         assert np.max(np.abs(wrench[:3])) < 1e-6 * weight_lbf
         nz0 = sim.station_nz.copy()
         for _ in range(120):

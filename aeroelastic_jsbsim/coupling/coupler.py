@@ -479,19 +479,20 @@ class Coupler:
                 s[k, j] = spec.sign
                 s[k, o_one] = -spec.sign * trim.surfaces_rad[spec.prop]
             else:
-                s[k, o_raw + o_feed + 6 * gust_rows.index(k)] = 1.0
-        v_prev = np.vstack([z_prev, s_prev])
+                s[k, o_raw + o_feed + 7 * gust_rows.index(k)] = 1.0
         v = np.vstack([z, s])
-        eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
         sd = (s - s_prev) / dt
         sdd = (s - 2.0 * s_prev + s_prev2) / dt**2
 
         def fed(m, slot):  # the fed gust rows of m replaced by their readings
             for i, k in enumerate(gust_rows):
                 m[k] = 0.0
-                m[k, o_raw + o_feed + 6 * i + slot] = 1.0
+                m[k, o_raw + o_feed + 7 * i + slot] = 1.0
             return m
 
+        v_prev = np.vstack([z_prev, fed(s_prev.copy(), 6)])  # a fed input's s_{k-1}: its reading
+
+        eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
         sd, sdd = fed(sd, 1), fed(sdd, 2)
         x_d = eta + c.E1 @ s + c.E2 @ sd
         z_hat = 2.0 * z - z_prev
@@ -570,7 +571,7 @@ class Coupler:
 
     def frame_layout(
         self, live: Sequence[int], known: Sequence[int] = ()
-    ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray, int]:
         """A reordering of :attr:`vec` for a cheaper per-frame product (same map, columns and
         history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
         | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
@@ -581,12 +582,30 @@ class Coupler:
         history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
         wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
         s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into :attr:`raw_props`). Returns (order, lo, hi, Fx, Fk).
+        ``live``: raw indices (into :attr:`raw_props`). History that neither the wrench nor
+        :attr:`P` nor :attr:`maps` reaches (the fed inputs' s_k, s_{k-1}: the fed readings
+        replace them) is dead: first in ``x`` and left out of ``Fx``'s rows, whose history rows
+        then give ``x[n_dead:n_aug]``. Returns (order, lo, hi, Fx, Fk, n_dead).
         """
         na, o_raw = self.n_aug, self.raw_offset
-        nz = (self.F != 0.0).any(axis=0)
+        used = (self.P != 0.0).any(axis=0)
+        for key in ("z", "s", "sd", "sdd", "x_d", "eps_dd"):
+            if key in self.maps:
+                used |= (np.asarray(self.maps[key]) != 0.0).any(axis=0)
+        rows_needed = np.zeros(self.n_out, bool)
+        rows_needed[na:] = True
+        while True:  # history read by a needed row (or published) is needed, and so its row
+            need = used[:na] | (self.F[rows_needed] != 0.0).any(axis=0)[:na]
+            new = rows_needed.copy()
+            new[:na] |= need
+            if (new == rows_needed).all():
+                break
+            rows_needed = new
+        nz = (self.F[rows_needed] != 0.0).any(axis=0)
         hist = np.arange(na)
-        hist_order = np.concatenate([hist[~nz[:na]], hist[nz[:na]]])
+        dead = ~rows_needed[:na]
+        hist_order = np.concatenate([hist[dead], hist[~dead & ~nz[:na]], hist[~dead & nz[:na]]])
+        n_dead = int(dead.sum())
         live_cols = [o_raw + j for j in live]
         known_cols = [o_raw + j for j in known]
         other = [o_raw + j for j in range(self.n_raw) if j not in set(live) | set(known)]
@@ -595,11 +614,11 @@ class Coupler:
         order = np.concatenate(
             [hist_order, [self.n_vec - 1], live_cols, other_nz, known_cols, other_z]
         ).astype(int)
-        lo = int((~nz[:na]).sum())
+        lo = int((dead | ~nz[:na]).sum())
         hi = na + 1 + len(live_cols) + len(other_nz)
-        rows = np.concatenate([hist_order, np.arange(na, self.n_out)])
+        rows = np.concatenate([hist_order[n_dead:], np.arange(na, self.n_out)])
         f_rows = self.F[rows]
-        return order, lo, hi, f_rows[:, order[lo:hi]], f_rows[:, np.asarray(known_cols, int)]
+        return order, lo, hi, f_rows[:, order[lo:hi]], f_rows[:, np.asarray(known_cols, int)], n_dead
 
     def start(self, elastic_state: Sequence[float] | None = None) -> None:
         """History at trim: z = 0, s = 0 (the readings at trim give z = s = 0) and the elastic

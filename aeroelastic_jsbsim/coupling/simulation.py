@@ -308,14 +308,15 @@ class FlexibleSimulation:
         # Fx @ x[lo:hi] over F's non-zero columns only
         # the fed gust readings are known in advance: their part of the product, F_fed @ fed,
         # is computed for a chunk of frames at once (:meth:`_feed_chunk`) and added to the product
-        order, lo, hi, fx, f_fed = fc.frame_layout(live, known=fed_raw)
+        order, lo, hi, fx, f_fed, n_dead = fc.frame_layout(live, known=fed_raw)
+        self._n_dead = n_dead  # history no output reads (the fed inputs'): not updated
         na, nraw = fc.n_aug, fc.n_raw
         raw_order = [int(c) - fc.raw_offset for c in order[na + 1 :]]
         self._order = order
         self._pos = np.argsort(order)  # vec index -> index in x
         self._x = x = fc.vec[order]
         self._x_raw = x[na + 1 :]
-        self._out = np.zeros(fc.n_out)
+        self._out = np.zeros(fc.n_out - n_dead)
         self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
         self._F_fed_T = np.ascontiguousarray(f_fed.T)  # (n_fed, n_out)
         self._feed_zero = None  # the no-gust chunk (_feed_chunk)
@@ -398,11 +399,11 @@ class FlexibleSimulation:
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
         x, xin, out = self._x, self._x_in, self._out
-        na = self.coupler.n_aug
+        na, nd = self.coupler.n_aug, self._n_dead
         r = memoryview(self._x_raw)
         reads = [(j, self._getters_all[j]) for j in self._fast_slots]
-        hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na:]
+        hist, out_hist = memoryview(x[nd:na]), memoryview(out[: na - nd])
+        wrench = out[na - nd :]
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
         set_n, set_e, set_d = self._gust_setters
         dst = self._feed_dst
@@ -673,12 +674,19 @@ class FlexibleSimulation:
         recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i)."""
         m = self._jsb_every
         w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
-        f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size :, self._jsb_cols]
-        rows = np.concatenate([f[:m].reshape(m, -1, 3), f[1 : m + 1].reshape(m, -1, 3)], axis=2)
+        f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size - 1 :, self._jsb_cols]
+        prev = f[:m, :, :1]  # the window reaches back one sample more: t_{i-1} .. t_{i+m}
+        rows = np.concatenate([f[1 : m + 1], f[2 : m + 2], prev], axis=2)
         self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
         self._feed_out = self._feed_rows @ self._F_fed_T
         self._feed_ned = [(0.0, 0.0, 0.0)] * m
         self._feed_lo, self._feed_hi = i, i + m
+
+    @property
+    def wrench(self) -> np.ndarray:
+        """The force and moment the last frame wrote (6,): Fx, Fy, Fz (lbf), L, M, N (lbf ft),
+        JSBSim body axes."""
+        return self._out[self.coupler.n_aug - self._n_dead :].copy()
 
     @property
     def reads_per_frame(self) -> int:

@@ -24,9 +24,11 @@ from aeroelastic_jsbsim.gusts.fields import GustField
 FEED_PREFIX = "feed:"
 """Raw-reading names of the Python-fed gust inputs in :attr:`coupler.Coupler.raw_props`."""
 
-FEED_SLOTS = ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")
-"""Per gust input, the six fed readings: gust angle and its two time derivatives at the
-frame just run (t_k) and at the next frame (t_k + dt), for the coupler's predictor."""
+FEED_SLOTS = ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next", "s_prev")
+"""Per gust input, the seven fed readings: the input and its two time derivatives at the
+frame just run (t_k) and at the next frame (t_k + dt), for the coupler's predictor, and the
+input at the frame before (t_k - dt), for its first-order hold (so that the coupler keeps no
+history of a fed input)."""
 
 
 class GustFeedError(ValueError):
@@ -158,15 +160,16 @@ class GustFeed:
         """What the frames ending at ``time_s`` need.
 
         Returns (the NED wind to set before each ``run()`` (n, 3), the fed readings after it
-        (n, 6 n_in) in the order of :func:`feed_names`).
+        (n, 7 n_in) in the order of :func:`feed_names`).
         """
         t = np.asarray(time_s, float)
-        now, nxt = self.input_table(t), self.input_table(t + dt_s)
+        now, nxt, prev = self.input_table(t), self.input_table(t + dt_s), self.input_table(t - dt_s)
         n_in = len(self.inputs)
-        rows = np.zeros((t.size, 6 * n_in))
+        rows = np.zeros((t.size, 7 * n_in))
         for i in range(n_in):
-            rows[:, 6 * i : 6 * i + 3] = now[:, 3 * i : 3 * i + 3]
-            rows[:, 6 * i + 3 : 6 * i + 6] = nxt[:, 3 * i : 3 * i + 3]
+            rows[:, 7 * i : 7 * i + 3] = now[:, 3 * i : 3 * i + 3]
+            rows[:, 7 * i + 3 : 7 * i + 6] = nxt[:, 3 * i : 3 * i + 3]
+            rows[:, 7 * i + 6] = prev[:, 3 * i]
         return self.reference_wind_ned(t), rows
 
 
