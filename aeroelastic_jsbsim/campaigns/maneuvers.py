@@ -478,8 +478,13 @@ CASE_KEYS: dict[str, CaseKey] = {
             unit="ft",
             help="gust gradient length H",
         ),
-        _K("gust_start_s", "gust.start_s", float, 0.0, unit="s", help="gust start time"),
-        _K("gust_lateral", "gust.lateral", bool, help="the gust is lateral (else vertical)"),
+        _K("gust_start_s", "gust.start_s", float, 0.0, unit="s", help="time the gust front reaches the nose"),
+        _K(
+            "gust_lateral",
+            "gust.lateral",
+            bool,
+            help="the gust is lateral (else vertical; needs lateral gust zones, docs/gusts.md)",
+        ),
         _K(
             "turbulence",
             "gust.turbulence_severity",
