@@ -440,8 +440,6 @@ def _case_values(args) -> dict:
         vals["loop"] = list(args.loop)
     if getattr(args, "loop_gain", None):
         vals["loop_gain"] = list(args.loop_gain)
-    if getattr(args, "gust_feed", False):  # only when asked: batch files may set them per case
-        vals["gust_feed"] = True
     if getattr(args, "loads", False):
         vals["loads"] = True
     if getattr(args, "von_karman_sigma_fps", 0.0):
@@ -576,10 +574,10 @@ def cmd_maneuver(args) -> int:
         print(f"wrote {args.output}")
     for c, (lo, hi) in main.summary().items():
         print(f"{c}: min {lo:.4f}, max {hi:.4f}", file=say)
-    if case.von_karman_sigma_fps > 0:
+    if case.gust.von_karman_sigma_fps > 0:
         from aeroelastic_jsbsim.campaigns.gust_loads import turbulence_statistics
 
-        for c, st in turbulence_statistics(main, case.von_karman_sigma_fps).items():
+        for c, st in turbulence_statistics(main, case.gust.von_karman_sigma_fps).items():
             print(f"{c}: sigma {st['sigma']:.5g}, A-bar {st['a_bar']:.5g} per ft/s", file=say)
     return 0
 
@@ -620,7 +618,7 @@ def cmd_gust_loads(args) -> int:
     )
     h0 = args.altitude_ft
     uds = ", ".join(
-        f"H {c.gust_length_ft:g}: {design_gust_tas_fps(weights, c.gust_length_ft, h0, args.at_vd):.3f}"
+        f"H {c.gust.gradient_ft:g}: {design_gust_tas_fps(weights, c.gust.gradient_ft, h0, args.at_vd):.3f}"
         for n, c in cases
         if n.endswith("_up")
     )
@@ -1002,13 +1000,9 @@ def cmd_gust(args) -> int:
     except ValueError as exc:
         raise UsageError(f"gust: {exc}") from None
     sc = {"static_correction": args.static_correction}
-    if args.method == "zones":
-        rom = gr.zoned_rom(model, args.density, args.velocity, **sc)
-        r = gr.rom_gust_response(model, rom, case, args.velocity)
-    else:
-        rom = gr.force_input_rom(model, args.density, args.velocity, **sc)
-        forces = gr.gust_force_histories(model, args.density, args.velocity, case)
-        r = gr.convolution_gust_response(model, rom, forces, args.density, args.velocity)
+    rom = gr.force_input_rom(model, args.density, args.velocity, **sc)
+    forces = gr.gust_force_histories(model, args.density, args.velocity, case)
+    r = gr.convolution_gust_response(model, rom, forces, args.density, args.velocity)
     e = gr.exact_gust_response(model, args.density, args.velocity, case)
     cmp = gr.compare(r, e)
     load_1g = {}
@@ -1024,7 +1018,7 @@ def cmd_gust(args) -> int:
             "peak_error": cmp["peak_error"],
             "largest_error": cmp["largest_error"],
             "load_1g": load_1g,
-            "method": args.method,
+            "method": "convolution",
             "zones": {z: float(x) for z, x in zip(model.gust_zone_names, model.gust_zone_x, strict=True)},
             "energy_above_table": e.energy_above_table,
         }
@@ -1033,7 +1027,8 @@ def cmd_gust(args) -> int:
         return 0
     print(
         f"1-cosine gust H = {args.gradient:g}, W = {args.amplitude:g} (upward) on {args.model}: "
-        f"{model.n_gust_zones} zones, ROM ({args.method}) {rom.n_states} states; exact: full Q(k), "
+        f"{model.n_gust_zones} zones, ROM (gust forces by convolution) {rom.n_states} states; "
+        f"exact: full Q(k), "
         f"input energy above the table {e.energy_above_table:.1e}"
     )
     print(f"{'output':40s} {'peak ROM':>12s} {'peak exact':>12s} {'peak err':>9s} {'largest':>9s}")
@@ -1186,24 +1181,26 @@ def build_parser() -> argparse.ArgumentParser:
         default=350.0,
         help="gust gradient length H, ft (default 350)",
     )
-    m.add_argument("--gust-start-s", type=_t("gust_start_s"), default=1.0, help="gust start, s (default 1)")
     m.add_argument(
-        "--turbulence", type=_t("turbulence"), default=0, help="Milspec turbulence severity 1-7 (0 off)"
+        "--gust-start-s",
+        type=_t("gust_start_s"),
+        default=1.0,
+        help="time the gust front reaches the gust reference point (the nose), s (default 1)",
+    )
+    m.add_argument(
+        "--turbulence",
+        type=_t("turbulence"),
+        default=0,
+        help="von Karman turbulence (L = 2500 ft) of the MIL-F-8785C intensity of this "
+        "severity 1-7 at the trim altitude, synthesised from --seed and fed through the gust zones (0 off)",
     )
     m.add_argument("--seed", type=_t("seed"), default=1, help="turbulence random seed")
-    m.add_argument(
-        "--gust-feed",
-        action="store_true",
-        help="feed the 1-cosine gust from Python: JSBSim gets it at the gust reference point "
-        "(atmosphere/gust-*-fps), every ROM gust input at its own delay with exact rates "
-        "(default: JSBSim's own cosine gust)",
-    )
     m.add_argument(
         "--von-karman-sigma-fps",
         type=_t("von_karman_sigma_fps"),
         default=0.0,
         help="vertical von Karman turbulence (L = 2500 ft) of this RMS, ft/s TAS, synthesised "
-        "from --seed and fed from Python like --gust-feed (not with --turbulence)",
+        "from --seed and fed through the gust zones (not with --turbulence)",
     )
     m.add_argument(
         "--divergence-bound",
@@ -1352,13 +1349,6 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=0.5,
         help="time at which the gust front reaches the gust reference point (default 0.5 s)",
-    )
-    g.add_argument(
-        "--method",
-        choices=("convolution", "zones"),
-        default="convolution",
-        help="ROM gust path: the gust's forces exactly by frequency-domain convolution into "
-        "the ROM (default), or one delayed first-order gust input per zone",
     )
     _add_static_correction_arg(g)
     g.add_argument(

@@ -8,8 +8,13 @@ import pytest
 from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
 from aeroelastic_jsbsim.coupling.logs import history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
-from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField
-from aeroelastic_jsbsim.gusts.response import GustCase, rom_gust_response, zoned_rom
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.response import (
+    GustCase,
+    convolution_gust_response,
+    force_input_rom,
+    gust_force_histories,
+)
 
 FLEX737 = "aircraft/flex737"
 ROOT = "wing_root_right"
@@ -74,13 +79,12 @@ def test_loads_reject_an_unknown_rigid_inertia(cfg):
 
 def test_long_gust_bending_increment_against_the_linear_rom(cfg):
     # H = 350 ft 1-cosine gust fed on the force path: the loop's peak increment of wing-root
-    # bending over the trim value against the zoned mean-flight-path ROM's load output
+    # bending over the trim value against the linear mean-flight-path ROM's load output on the
+    # same zone forces (the convolution path)
     # (loads.add_load_outputs), driven by the same gust; and the physical check: peak
     # increment / 1 g bending against the peak Delta n_z at the CG (issue: within 15 %).
     h, amp, start = 350.0, 10.0, 0.5
-    sim = FlexibleSimulation(
-        cfg, gust_feed=True, loads=True, evaluate_every=1, publish_every=0, output_dir="/tmp"
-    )
+    sim = FlexibleSimulation(cfg, loads=True, evaluate_every=1, publish_every=0, output_dir="/tmp")
     try:
         sim.trim(20000.0, mach=0.6)
         u = sim.trim_point.vtrue_fps
@@ -97,8 +101,10 @@ def test_long_gust_bending_increment_against_the_linear_rom(cfg):
         model, rho = sim.model, sim._rho_trim
     finally:
         sim.close()
-    lin = rom_gust_response(
-        model, zoned_rom(model, rho, u), GustCase(h, amp, 3.0, 0.002, start), u, (f"{ROOT}_bending_lbft",)
+    case = GustCase(h, amp, 3.0, 0.002, start)
+    forces = gust_force_histories(model, rho, u, case)
+    lin = convolution_gust_response(
+        model, force_input_rom(model, rho, u), forces, rho, u, (f"{ROOT}_bending_lbft",)
     )
     peak_lin = lin.y[:, 0].max()
     assert max(d) == pytest.approx(peak_lin, rel=0.10)

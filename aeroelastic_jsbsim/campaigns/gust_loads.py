@@ -6,7 +6,7 @@ The tuned discrete gust sweep of CS-25.341(a) and the statistics of continuous t
 ``docs/method.md §11``. The design weights come from the aircraft TOML's ``[certification]``
 table (:func:`certification_from_config`); U_ds = U_ref F_g (H / 350)^(1/6) in EAS from
 :mod:`gust_fields`, turned into TAS at the case altitude (:func:`units.eas_to_tas_fps`). Each
-case is a manoeuvre with the gust fed from Python (:mod:`gust_feed`: JSBSim at the gust
+case is a manoeuvre with the gust fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`: JSBSim at the gust
 reference point, every ROM gust input at its own delay), run on all cores by
 :func:`batch.run_batch`. The peak increments from the 1 g trim of each output, per gradient
 H, give the critical H of each output (:func:`peak_table`).
@@ -25,7 +25,7 @@ from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult, run_maneuver
 from aeroelastic_jsbsim.errors import InputError
-from aeroelastic_jsbsim.gusts.fields import design_gust_velocity_eas_fps, flight_profile_alleviation
+from aeroelastic_jsbsim.gusts.fields import GustSpec, design_gust_velocity_eas_fps, flight_profile_alleviation
 
 DEFAULT_GRADIENTS_FT = (30.0, 50.0, 75.0, 100.0, 130.0, 170.0, 210.0, 250.0, 300.0, 350.0)
 """Gust gradients H (ft) of the default sweep: 10 values from 30 to 350 ft (CS-25.341(a)(3))."""
@@ -145,10 +145,7 @@ def gust_cases(
                         inputs=[],
                         duration_s=GUST_START_S + 2.0 * h / v + SETTLE_S,
                         rigid=rigid,
-                        gust_fps=sign * u_ds,
-                        gust_length_ft=h,
-                        gust_start_s=GUST_START_S,
-                        gust_feed=True,
+                        gust=GustSpec(amplitude_fps=sign * u_ds, gradient_ft=h, start_s=GUST_START_S),
                         csv=str(Path(out_dir) / f"{name}.csv"),
                         loads=loads,
                     ),
@@ -243,7 +240,7 @@ def peak_table(results, cases) -> PeakTable:
     failed = [r.case for r in results if r.status not in ("ok", "skipped")]
     if failed:
         raise RuntimeError(f"gust cases {failed} did not finish: no peak table")
-    hs = sorted({c.gust_length_ft for _, c in cases})
+    hs = sorted({c.gust.gradient_ft for _, c in cases})
     outputs = sorted(
         {k[:-4] for r in results for k in r.peaks if k.endswith("_max")},
         key=lambda c: (not c.startswith("nz_"), not c.startswith("az_"), c),
@@ -251,7 +248,7 @@ def peak_table(results, cases) -> PeakTable:
     peaks = np.zeros((len(hs), len(outputs)))
     names = [["" for _ in outputs] for _ in hs]
     for name, c in cases:
-        i = hs.index(c.gust_length_ft)
+        i = hs.index(c.gust.gradient_ft)
         pk = by_name[name].peaks
         for j, o in enumerate(outputs):
             v = max(abs(pk.get(f"{o}_max", 0.0)), abs(pk.get(f"{o}_min", 0.0)))

@@ -21,15 +21,11 @@ import jsbsim
 import numpy as np
 
 from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
-from aeroelastic_jsbsim.coupling.disturbances import (
-    InputSignal,
-    parse_input,
-    set_turbulence,
-    start_cosine_gust,
-)
+from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.errors import InputError
+from aeroelastic_jsbsim.gusts.fields import GustSpec
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, TrimResult
 from aeroelastic_jsbsim.method.methods import AERO_METHODS
@@ -43,11 +39,12 @@ ramps (the report's linear and exact references take the same input)."""
 class ManeuverCase:
     """One manoeuvre run. Speeds: ``mach`` or ``kcas`` (kt); angles deg; gust ft/s, ft.
 
-    Gusts: by default JSBSim's own cosine gust (``gust_fps``) and Milspec turbulence
-    (``turbulence_severity``). With ``gust_feed`` (implied by ``von_karman_sigma_fps`` > 0)
-    the 1-cosine gust, and the von Karman turbulence synthesised from ``turbulence_seed``,
-    are fed from Python (:mod:`gust_feed`): to JSBSim at the gust reference point and to each
-    ROM gust input at its own delay, with exact rates; Milspec is then refused.
+    ``gust``: the run's gusts (:class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`: a 1-cosine
+    gust, von Karman turbulence of an RMS or of a MIL-F-8785C severity at ``altitude_ft``),
+    every one a field fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`, the gust zones'
+    force path with exact delays; JSBSim's rigid aircraft meets the same field at its
+    aerodynamic reference point), turbulence band-limited by default at
+    :func:`turbulence_band_limit_hz`. docs/method.md §11, docs/gusts.md.
     """
 
     aircraft_dir: str
@@ -59,16 +56,7 @@ class ManeuverCase:
     inputs: list[InputSignal] = field(default_factory=lambda: [FIG3_INPUT])
     duration_s: float = 15.0
     rigid: bool = False
-    gust_fps: float = 0.0
-    gust_length_ft: float = 350.0
-    gust_start_s: float = 1.0
-    gust_lateral: bool = False
-    turbulence_severity: int = 0
-    turbulence_seed: int = 1
-    gust_feed: bool = False  # the gust from Python (gust_feed.py), not JSBSim's cosine gust
-    von_karman_sigma_fps: float = 0.0  # vertical von Karman turbulence fed from Python (0: none)
-    von_karman_scale_ft: float = 2500.0
-    von_karman_max_hz: float | None = None  # band limit (default: the GAF table's k_max, frame Nyquist)
+    gust: GustSpec = field(default_factory=GustSpec)  # the run's gusts (none by default)
     csv: str | None = None
     output_dir: str | None = None
     divergence_bound: float = 50.0  # largest |elastic displacement| (model units, ft) before stopping
@@ -158,12 +146,6 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         raise AircraftConfigError(
             f"input channel(s) {unknown} are not controls with a command_property in {cfg.folder.name}'s TOML"
         )
-    feed = case.gust_feed or case.von_karman_sigma_fps > 0.0
-    if feed and case.turbulence_severity:
-        raise InputError(
-            "turbulence (JSBSim's Milspec) and the Python-fed gust (gust_feed, von_karman_sigma_fps) "
-            "would count the turbulence twice: give one"
-        )
     sim = FlexibleSimulation(
         cfg,
         rigid=case.rigid,
@@ -172,8 +154,6 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         publish_every=0,
         divergence_bound=case.divergence_bound,
         allow_mass_mismatch=case.allow_mass_mismatch,
-        gust_feed=feed,
-        gust_path="columns" if case.gust_lateral else "auto",  # the force path is vertical only
         aero=case.aero,
         n_lags=case.lags,
         mach_policy=case.mach_policy,
@@ -193,26 +173,15 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         )
         sim.set_inputs(case.inputs)
         warnings = list(sim.warnings) + sim.input_saturation(case.duration_s)
-        if case.turbulence_severity:
-            set_turbulence(sim.link, case.turbulence_severity, seed=case.turbulence_seed)
-        if feed:
-            sim.set_gust_field(_fed_fields(case, sim))
+        fields, notes = case_gust_fields(case, sim)
+        sim.notes.extend(notes)
+        sim.set_gust_field(fields)
         cols, row = history_columns(sim, None if case.all_elastic else 4)
         log = CsvLog(case.csv, cols) if case.csv else None
         rows = [row()]
         if log:
             log.row(rows[0])
-        gust_done = case.gust_fps == 0.0 or feed
         while sim.time_s < case.duration_s - 1e-9:
-            if not gust_done and sim.time_s >= case.gust_start_s:
-                start_cosine_gust(
-                    sim.link,
-                    case.gust_fps,
-                    case.gust_length_ft,
-                    sim.trim_point.vtrue_fps,
-                    vertical=not case.gust_lateral,
-                )
-                gust_done = True
             sim.step()
             r = row()
             rows.append(r)
@@ -260,29 +229,21 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
     return min(0.5 / sim.link.dt_s, f_table)
 
 
-def _fed_fields(case: ManeuverCase, sim: FlexibleSimulation) -> dict:
-    """The Python-fed gust fields of a case (:mod:`gust_feed`), field x = 0 at the reference
-    point now: the 1-cosine gust's front reaches it at ``gust_start_s``; the von Karman record
-    covers the run and the distance to the rearmost gust input.
+def case_gust_fields(case: ManeuverCase, sim: FlexibleSimulation) -> tuple[dict, list[str]]:
+    """The gust fields of a case (:meth:`~aeroelastic_jsbsim.gusts.fields.GustSpec.fields`),
+    field x = 0 at the gust reference point now, and notes saying what was synthesised: the
+    turbulence record at a quarter of a frame's flight, band-limited by default at
+    :func:`turbulence_band_limit_hz`, the severity's intensity at the case altitude.
     """
-    from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField, SampledField, SumField
-    from aeroelastic_jsbsim.gusts.fields import synthesize_von_karman
-
     u = sim.trim_point.vtrue_fps
-    fields: dict[str, list] = {}
-    if case.gust_fps != 0.0:
-        front = u * max(case.gust_start_s - sim.time_s, 0.0)
-        axis = "v" if case.gust_lateral else "w"
-        fields.setdefault(axis, []).append(OneMinusCosineField(case.gust_length_ft, case.gust_fps, front))
-    if case.von_karman_sigma_fps > 0.0:
-        dx = u * sim.link.dt_s / 4.0
-        length = u * (case.duration_s + 2.0) + 4.0 * case.von_karman_scale_ft
-        rec = synthesize_von_karman(
-            length, dx, case.von_karman_sigma_fps, case.turbulence_seed, case.von_karman_scale_ft
-        )
-        f_max = case.von_karman_max_hz or turbulence_band_limit_hz(sim)
-        fields.setdefault("w", []).append(SampledField.from_frozen(rec, f_max / u))
-    return {k: v[0] if len(v) == 1 else SumField(tuple(v)) for k, v in fields.items()}
+    return case.gust.fields(
+        u,
+        sim.time_s,
+        case.duration_s,
+        u * sim.link.dt_s / 4.0,
+        case.altitude_ft,
+        turbulence_band_limit_hz(sim),
+    )
 
 
 COUPLING_MIN_KCAS = 100.0
@@ -343,7 +304,10 @@ def run_script(
     ``do_simple_trim`` needs no trim), (2) no gear carries weight (``gear/wow`` 0) and
     (3) the calibrated airspeed is at least ``couple_above_kcas`` (kt, default
     :data:`COUPLING_MIN_KCAS`). Before that the aircraft is rigid (ground phases, take-off
-    roll); once attached the coupling stays on. The CSV's ``coupled`` column and the
+    roll); once attached the coupling stays on. A gust the script commands (JSBSim's
+    cosine gust, turbulence, ``atmosphere/gust-*-fps``) acts on JSBSim's rigid aircraft at
+    once and reaches the gust zones at their delays
+    (:meth:`FlexibleSimulation.take_jsbsim_gusts`). The CSV's ``coupled`` column and the
     returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
@@ -392,6 +356,7 @@ def run_script(
                 break
             if not sim.coupled and (done() > 0.5 or not trims) and wow() < 0.5 and vc() >= couple_above_kcas:
                 sim.attach()
+                sim.take_jsbsim_gusts()  # the script's own gusts reach the zones at their delays
                 attached_at = sim.time_s
                 sim.notes.append(f"coupling attached at t = {attached_at:.3f} s, {vc():.1f} KCAS")
             if log:
@@ -434,7 +399,8 @@ def run_script(
 @dataclass(frozen=True)
 class CaseKey:
     """One manoeuvre setting: its batch key (the command-line option without ``--``, with
-    ``_``), the :class:`ManeuverCase` field it sets, type, limits, unit and default.
+    ``_``), the :class:`ManeuverCase` field it sets (``gust.<name>``: a field of its
+    :class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`), type, limits, unit and default.
     """
 
     key: str
@@ -507,7 +473,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         _K("rigid", "rigid", bool, help="JSBSim alone (no elastic increments)"),
         _K(
             "gust_fps",
-            "gust_fps",
+            "gust.amplitude_fps",
             float,
             -300.0,
             300.0,
@@ -516,7 +482,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K(
             "gust_length_ft",
-            "gust_length_ft",
+            "gust.gradient_ft",
             float,
             0.0,
             10000.0,
@@ -524,19 +490,25 @@ CASE_KEYS: dict[str, CaseKey] = {
             unit="ft",
             help="gust gradient length H",
         ),
-        _K("gust_start_s", "gust_start_s", float, 0.0, unit="s", help="gust start time"),
-        _K("gust_lateral", "gust_lateral", bool, help="the gust is lateral (else vertical)"),
-        _K("turbulence", "turbulence_severity", int, 0, 7, help="Milspec turbulence severity (0: off)"),
-        _K("seed", "turbulence_seed", int, 0, 2**31 - 1, help="turbulence random seed"),
+        _K("gust_start_s", "gust.start_s", float, 0.0, unit="s", help="time the gust front reaches the nose"),
         _K(
-            "gust_feed",
-            "gust_feed",
+            "gust_lateral",
+            "gust.lateral",
             bool,
-            help="feed the 1-cosine gust from Python to JSBSim and to every ROM gust input at its delay",
+            help="the gust is lateral (else vertical; needs lateral gust zones, docs/gusts.md)",
         ),
         _K(
+            "turbulence",
+            "gust.turbulence_severity",
+            int,
+            0,
+            7,
+            help="von Karman turbulence of this MIL-F-8785C severity 1-7 at the trim altitude (0: off)",
+        ),
+        _K("seed", "gust.seed", int, 0, 2**31 - 1, help="turbulence random seed"),
+        _K(
             "von_karman_sigma_fps",
-            "von_karman_sigma_fps",
+            "gust.von_karman_sigma_fps",
             float,
             0.0,
             300.0,
@@ -545,7 +517,7 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K(
             "von_karman_max_hz",
-            "von_karman_max_hz",
+            "gust.max_hz",
             float,
             0.0,
             lo_open=True,
@@ -667,6 +639,9 @@ def case_from_values(
             kw[spec.field] = spec.check(v)
         except ValueError as exc:
             raise InputError(f"{key}: {exc}") from None
+    gust = {f[len("gust.") :]: kw.pop(f) for f in [k for k in kw if k.startswith("gust.")]}
+    if gust:
+        kw["gust"] = GustSpec(**gust)
     if kw.get("mach") is not None and kw.get("kcas") is not None:
         raise InputError("give mach or kcas, not both")
     if kw.get("kcas") is not None:

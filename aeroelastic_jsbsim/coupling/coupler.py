@@ -14,9 +14,9 @@ moment to write before the next ``run()``, in one matrix product:
    phi changes sign; they are *not* rotated (their columns in dGA carry no aerodynamics,
    ``docs/method.md §5``; :class:`IncrementDiscretisation` reports the size of those columns
    so that this stays checked). Inputs: surface deflections (rad, JSBSim property times a
-   sign, minus trim), gust angles ``w_g / U0`` from the wind in body axes,
-   ``velocities/u-fps - velocities/u-aero-fps`` etc., rotated and signed like a velocity
-   (paper Z up: an upward gust is positive).
+   sign, minus trim); gust inputs are fed from Python: six readings per gust channel,
+   :func:`~aeroelastic_jsbsim.gusts.feed.feed_names` (the input and its two time derivatives
+   at t_k and at t_{k+1}, known from the gust field: no differences, no prediction).
 2. **R rows -> force and moment**: the rows u, v, w, p, q, r of the increment are
    acceleration increments. ``Delta F_b = m T_bs P (du, dv, dw)dot`` (lbf) and
    ``Delta M_b = J_b T_bs P (dp, dq, dr)dot`` (lbf ft), m and J_b from JSBSim at trim,
@@ -39,8 +39,7 @@ moment to write before the next ``run()``, in one matrix product:
    predictor-corrector: after ``run()`` it corrects eta(t_k) with the true z_R(t_k) and inputs
    (the FOH step is then exact for the true piecewise-linear inputs), predicts
    ``z_hat = 2 z_k - z_{k-1}`` and the inputs likewise, advances the elastic states to t_{k+1}
-   with them and returns the increment for t_{k+1}. ``predict=False`` gives the lagged scheme
-   (the increment at t_k), for comparison.
+   with them and returns the increment for t_{k+1}.
 5. **The alpha-dot lag**: JSBSim's aerodynamics use ``aero/alphadot-rad_sec`` from the
    previous frame's wdot, so a force increment reaches the 737's Cm_alphadot term one frame
    later. That term is part of G_NL.
@@ -63,7 +62,7 @@ from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import ControlSpec
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.feed import feed_names
-from aeroelastic_jsbsim.jsbsim_io.link import BODY_STATE_PROPERTIES, WIND_BODY_PROPERTIES
+from aeroelastic_jsbsim.jsbsim_io.link import BODY_STATE_PROPERTIES
 from aeroelastic_jsbsim.model.rigid import skew
 
 RIGID_NAMES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
@@ -80,18 +79,6 @@ class IncrementSystemLike(Protocol):
     d_idx: np.ndarray
     state_names: Sequence[str]
     input_names: Sequence[str]
-
-
-@dataclass
-class SyntheticIncrements:
-    """A hand-made increment system with the same attributes (tests, examples)."""
-
-    dGA: np.ndarray
-    dGB: np.ndarray
-    r_idx: np.ndarray
-    d_idx: np.ndarray
-    state_names: list[str]
-    input_names: list[str]
 
 
 @dataclass(frozen=True)
@@ -111,8 +98,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
     The one place the coupler learns which input columns are a signal, its rate and its
     acceleration. A system from :func:`~.increments.dynamic_increments` carries the ROM's
     explicit input groups (``input_groups``, docs/method.md §16), and those are used as they
-    are. Only a hand-made system without groups (:class:`SyntheticIncrements` in tests) is
-    grouped by the names ``<c>``, ``<c>_rate``, ``<c>_accel``, ``gust_<g>``, ``gust_<g>_rate``.
+    are. A system without groups is grouped by the names ``<c>``, ``<c>_rate``, ``<c>_accel``,
+    ``gust_<g>``, ``gust_<g>_rate``.
 
     Parameters
     ----------
@@ -126,7 +113,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
 
     Example
     -------
-    >>> s = SyntheticIncrements(None, None, None, None, [], ["elevator", "elevator_rate", "gust_w"])
+    >>> from types import SimpleNamespace
+    >>> s = SimpleNamespace(input_names=["elevator", "elevator_rate", "gust_w"])
     >>> [(c.name, c.kind, c.col, c.col_rate) for c in input_channels(s)]
     [('elevator', 'control', 0, 1), ('gust_w', 'gust', 2, None)]
     """
@@ -375,13 +363,13 @@ class Coupler:
 
     The frame is linear in the raw JSBSim readings and its own history, so it is folded into a
     single matrix ``F`` acting on ``vec = [eta_{k-1}, z_{k-1}, s_{k-1}, s_{k-2} | raw_k | 1]``
-    where ``raw_k`` are the properties read after JSBSim's ``run()`` (:attr:`raw_props`: u v
-    w p q r phi theta, the control surface positions, then u/v/w-aero when gusts are coupled,
-    then, with stations, the total body forces and angular accelerations) and the trim offsets
-    sit in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
-    wrench_{k+1}]`` (the next history and the force/moment to write). With ``predict`` the
-    wrench is the increment at t_{k+1} from ``z_hat = 2 z_k - z_{k-1}``, ``s_hat = 2 s_k -
-    s_{k-1}`` (no acceleration reads); without, the increment at t_k. The published quantities
+    where ``raw_k`` are the readings after JSBSim's ``run()`` (:attr:`raw_props`: u v w p q r
+    phi theta, the control surface positions, the six fed readings of each gust channel, then,
+    with stations, the total body forces and angular accelerations) and the trim offsets sit
+    in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
+    wrench_{k+1}]`` (the next history and the force/moment to write): the increment at
+    t_{k+1} from ``z_hat = 2 z_k - z_{k-1}``, ``s_hat = 2 s_k - s_{k-1}`` for the controls and
+    the fed values at t_{k+1} for the gusts (no acceleration reads). The published quantities
     (elastic displacements x_D(t_k), station specific forces) are a second matrix ``P`` on the
     same vector, evaluated only when asked (:meth:`frame` with ``publish``).
     ``docs/method.md §7-9``.
@@ -400,10 +388,6 @@ class Coupler:
         'US' or 'SI'.
     gust_axes : mapping, optional
         Gust channel -> 'w' or 'v'.
-    predict : bool
-        Predictor-corrector (default) or the one-frame-late wrench.
-    gust_coupled : bool
-        Read the wind (u/v/w minus u/v/w-aero) for the gust channels.
     accel_rows : (ndarray, ndarray), optional
         Rows of A for the elastic accelerations eps_ddot: columns of the rigid and of the
         elastic states (n_q, nR), (n_q, nD).
@@ -418,12 +402,6 @@ class Coupler:
         identity (every dynamic state).
     station_arms_ft : ndarray, optional
         (n_st, 3) station positions relative to the CG, JSBSim body axes, ft.
-    gust_feed : bool
-        The gust channels are fed from Python (:mod:`gust_feed`): six readings per gust
-        channel named :func:`gust_feed.feed_names` (the gust angle and its two time
-        derivatives at t_k and at t_{k+1}, from the known field) replace the wind readings,
-        the backward differences and the predictor of those channels (``gust_coupled`` is
-        then ignored).
 
     Units: raw readings in JSBSim units (ft/s, rad/s, rad); wrench (Fx, Fy, Fz [lbf], L, M, N
     [lbf ft]) in JSBSim body axes; station accelerations ft/s^2 in JSBSim body axes (x fwd,
@@ -431,11 +409,12 @@ class Coupler:
 
     Example
     -------
-    >>> sys_ = SyntheticIncrements(np.zeros((3, 3)), np.zeros((3, 1)), np.array([0, 1]),
-    ...                            np.array([2]), ["w", "q", "eta"], ["elevator"])
+    >>> from types import SimpleNamespace
+    >>> sys_ = SimpleNamespace(dGA=np.zeros((3, 3)), dGB=np.zeros((3, 1)), r_idx=[0, 1], d_idx=[2],
+    ...                        state_names=["w", "q", "eta"], input_names=["elevator"])
     >>> trim = TrimPoint(np.zeros(11), np.zeros(3), {"fcs/elevator-pos-rad": 0.0}, 700.0, 1.0, np.eye(3))
     >>> ctl = {"elevator": ControlSpec("fcs/elevator-pos-rad")}
-    >>> c = Coupler(sys_, 1 / 120, trim, ctl, gust_coupled=False)
+    >>> c = Coupler(sys_, 1 / 120, trim, ctl)
     >>> c.start()
     >>> wrench, _ = c.frame(np.zeros(c.n_raw))
     >>> wrench.shape
@@ -450,21 +429,17 @@ class Coupler:
         controls: Mapping[str, ControlSpec],
         model_units: str = "US",
         gust_axes: Mapping[str, str] | None = None,
-        predict: bool = True,
-        gust_coupled: bool = True,
         accel_rows: tuple[np.ndarray, np.ndarray] | None = None,
         accel_cols_b: np.ndarray | None = None,
         station_modes_el: np.ndarray | None = None,
         disp_rows: np.ndarray | None = None,
         station_arms_ft: np.ndarray | None = None,
-        gust_feed: bool = False,
         sensor_rows: Sequence[tuple[str, np.ndarray]] | None = None,
     ):
         c = self.discretisation = discretise_increments(system, dt_s, trim, model_units, gust_axes)
         missing = [ch.name for ch in c.channels if ch.kind == "control" and ch.name not in controls]
         if missing:
             raise InputError(f"no ControlSpec (JSBSim property) for ROM control input(s) {missing}")
-        self.predict = bool(predict)
         self.channels = c.channels
         self.rigid_names = c.rigid_names
         self.elastic_names = c.elastic_names
@@ -473,13 +448,9 @@ class Coupler:
         nd, nr, ns = c.n_d, len(c.rigid_names), c.n_s
         surf_props = sorted({controls[ch.name].prop for ch in c.channels if ch.kind == "control"})
         raw = list(BODY_STATE_PROPERTIES[:8]) + surf_props
-        gust_coupled = gust_coupled and not gust_feed
-        if gust_coupled:
-            raw += [b for _, b in WIND_BODY_PROPERTIES]
         gust_rows = [k for k, ch in enumerate(c.channels) if ch.kind == "gust"]
         o_feed = len(raw)
-        self.gust_feed = bool(gust_feed)
-        self.fed_inputs = [c.channels[k].name for k in gust_rows] if gust_feed else []
+        self.fed_inputs = [c.channels[k].name for k in gust_rows]
         raw += feed_names(self.fed_inputs)
         stations = station_arms_ft is not None and station_modes_el is not None
         if stations:
@@ -504,54 +475,44 @@ class Coupler:
         z = np.zeros((nr, nv))
         z[:, o_raw : o_raw + 8] = c.S
         z[:, o_one] = -c.S @ trim.body_state[:8]
-        # s_k: controls sign * (pos - trim); gusts: (C (uvw - uvw_aero - wind0))_axis / V0
+        # s_k: controls sign * (pos - trim); gusts: their fed reading
         s = np.zeros((ns, nv))
-        cmat = units.body_to_paper_stability_matrix(trim.alpha0_rad, trim.beta0_rad)
         for k, ch in enumerate(c.channels):
             if ch.kind == "control":
                 spec = controls[ch.name]
                 j = o_raw + raw.index(spec.prop)
                 s[k, j] = spec.sign
                 s[k, o_one] = -spec.sign * trim.surfaces_rad[spec.prop]
-            elif gust_feed:
-                s[k, o_raw + o_feed + 6 * gust_rows.index(k)] = 1.0
-            elif gust_coupled:
-                row = cmat["uvw".index(c.gust_axes[ch.name])] / trim.vtrue_fps
-                for a in range(3):
-                    s[k, o_raw + a] += row[a]
-                    s[k, o_raw + 8 + len(surf_props) + a] -= row[a]
-                s[k, o_one] = -row @ trim.wind_body_fps
-        v_prev = np.vstack([z_prev, s_prev])
+            else:
+                s[k, o_raw + o_feed + 7 * gust_rows.index(k)] = 1.0
         v = np.vstack([z, s])
-        eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
         sd = (s - s_prev) / dt
         sdd = (s - 2.0 * s_prev + s_prev2) / dt**2
 
         def fed(m, slot):  # the fed gust rows of m replaced by their readings
-            for i, k in enumerate(gust_rows if gust_feed else ()):
+            for i, k in enumerate(gust_rows):
                 m[k] = 0.0
-                m[k, o_raw + o_feed + 6 * i + slot] = 1.0
+                m[k, o_raw + o_feed + 7 * i + slot] = 1.0
             return m
 
+        v_prev = np.vstack([z_prev, fed(s_prev.copy(), 6)])  # a fed input's s_{k-1}: its reading
+
+        eta = c.Phi @ eta_prev + c.G0 @ v_prev + c.G1 @ v
         sd, sdd = fed(sd, 1), fed(sdd, 2)
         x_d = eta + c.E1 @ s + c.E2 @ sd
-        if self.predict:
-            z_hat = 2.0 * z - z_prev
-            s_hat = fed(2.0 * s - s_prev, 3)
-            v_hat = np.vstack([z_hat, s_hat])
-            eta_hat = c.Phi @ eta + c.G0 @ v + c.G1 @ v_hat
-            sd_hat = fed((s_hat - s) / dt, 4)
-            sdd_hat = fed((s_hat - 2.0 * s + s_prev) / dt**2, 5)
-            x_hat = eta_hat + c.E1 @ s_hat + c.E2 @ sd_hat
-            wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
-        else:
-            wrench = c.W_R @ z + c.W_D @ x_d + c.W_s @ np.vstack([s, sd, sdd])
+        z_hat = 2.0 * z - z_prev
+        s_hat = fed(2.0 * s - s_prev, 3)
+        v_hat = np.vstack([z_hat, s_hat])
+        eta_hat = c.Phi @ eta + c.G0 @ v + c.G1 @ v_hat
+        sd_hat = fed((s_hat - s) / dt, 4)
+        sdd_hat = fed((s_hat - 2.0 * s + s_prev) / dt**2, 5)
+        x_hat = eta_hat + c.E1 @ s_hat + c.E2 @ sd_hat
+        wrench = c.W_R @ z_hat + c.W_D @ x_hat + c.W_s @ np.vstack([s_hat, sd_hat, sdd_hat])
         sens = []
         for kind, row in sensor_rows or ():
             row = np.atleast_2d(np.asarray(row, float))
-            x_next = x_hat if self.predict else x_d
             if kind == "x_d":
-                sens.append(row @ x_next)
+                sens.append(row @ x_hat)
             elif kind == "eps_dd":
                 if accel_rows is None or accel_cols_b is None:
                     raise ValueError("an accelerometer sensor row needs accel_rows and accel_cols_b")
@@ -627,29 +588,56 @@ class Coupler:
             cols = new
         return cols[self.raw_offset : self.raw_offset + self.n_raw].copy()
 
-    def frame_layout(self, live: Sequence[int]) -> tuple[np.ndarray, int, int, np.ndarray]:
+    def frame_layout(
+        self, live: Sequence[int], known: Sequence[int] = ()
+    ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray, int]:
         """A reordering of :attr:`vec` for a cheaper per-frame product (same map, columns and
         history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
         | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
-        other readings with a non-zero F column | the readings F does not use]``. The
+        other readings with a non-zero F column | the readings ``known`` | the readings F does
+        not use]``. ``known`` (raw indices: the fed gust readings, known in advance) are left
+        out of the per-frame product: their part of it, ``Fk @ x[known]`` (``Fk`` their F
+        columns, rows as ``Fx``), can be computed for many frames at once. The
         history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
         wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
         s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into :attr:`raw_props`). Returns (order, lo, hi, Fx).
+        ``live``: raw indices (into :attr:`raw_props`). History that neither the wrench nor
+        :attr:`P` nor :attr:`maps` reaches (the fed inputs' s_k, s_{k-1}: the fed readings
+        replace them) is dead: first in ``x`` and left out of ``Fx``'s rows, whose history rows
+        then give ``x[n_dead:n_aug]``. Returns (order, lo, hi, Fx, Fk, n_dead).
         """
         na, o_raw = self.n_aug, self.raw_offset
-        nz = (self.F != 0.0).any(axis=0)
+        used = (self.P != 0.0).any(axis=0)
+        for key in ("z", "s", "sd", "sdd", "x_d", "eps_dd"):
+            if key in self.maps:
+                used |= (np.asarray(self.maps[key]) != 0.0).any(axis=0)
+        rows_needed = np.zeros(self.n_out, bool)
+        rows_needed[na:] = True
+        while True:  # history read by a needed row (or published) is needed, and so its row
+            need = used[:na] | (self.F[rows_needed] != 0.0).any(axis=0)[:na]
+            new = rows_needed.copy()
+            new[:na] |= need
+            if (new == rows_needed).all():
+                break
+            rows_needed = new
+        nz = (self.F[rows_needed] != 0.0).any(axis=0)
         hist = np.arange(na)
-        hist_order = np.concatenate([hist[~nz[:na]], hist[nz[:na]]])
+        dead = ~rows_needed[:na]
+        hist_order = np.concatenate([hist[dead], hist[~dead & ~nz[:na]], hist[~dead & nz[:na]]])
+        n_dead = int(dead.sum())
         live_cols = [o_raw + j for j in live]
-        other = [o_raw + j for j in range(self.n_raw) if j not in set(live)]
+        known_cols = [o_raw + j for j in known]
+        other = [o_raw + j for j in range(self.n_raw) if j not in set(live) | set(known)]
         other_nz = [c for c in other if nz[c]]
         other_z = [c for c in other if not nz[c]]
-        order = np.concatenate([hist_order, [self.n_vec - 1], live_cols, other_nz, other_z]).astype(int)
-        lo = int((~nz[:na]).sum())
+        order = np.concatenate(
+            [hist_order, [self.n_vec - 1], live_cols, other_nz, known_cols, other_z]
+        ).astype(int)
+        lo = int((dead | ~nz[:na]).sum())
         hi = na + 1 + len(live_cols) + len(other_nz)
-        rows = np.concatenate([hist_order, np.arange(na, self.n_out)])
-        return order, lo, hi, self.F[rows][:, order[lo:hi]]
+        rows = np.concatenate([hist_order[n_dead:], np.arange(na, self.n_out)])
+        f_rows = self.F[rows]
+        return order, lo, hi, f_rows[:, order[lo:hi]], f_rows[:, np.asarray(known_cols, int)], n_dead
 
     def start(self, elastic_state: Sequence[float] | None = None) -> None:
         """History at trim: z = 0, s = 0 (the readings at trim give z = s = 0) and the elastic

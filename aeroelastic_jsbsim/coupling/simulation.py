@@ -27,17 +27,13 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigErr
 from aeroelastic_jsbsim.aircraft.mass_check import check_mass
 from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, input_channels, input_columns
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
-from aeroelastic_jsbsim.gusts.feed import (
-    FEED_PREFIX,
-    GustFeed,
-    GustFeedError,
-    InputHistory,
-    feed_names,
-    field_extent_ft,
-    gust_input_offsets,
-)
+from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX, GustFeed, GustFeedError, InputHistory, feed_names
+from aeroelastic_jsbsim.gusts.fields import field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
+
+_FEED_CHUNK_FRAMES = 1200
+"""Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
 
 
 class SimulationDiverged(JSBSimInputError):
@@ -84,32 +80,24 @@ class FlexibleSimulation:
         Frames between evaluations of the published vector (logs, divergence check).
     script : path, optional
         A JSBSim script to load instead of the bare aircraft.
-    predict : bool
-        The coupler's predictor (default) or the one-frame-late increment (for comparison).
     allow_mass_mismatch : bool
         Run even when the model's rigid-body mass, CG or inertia differ from JSBSim's at the
         trim beyond 2 % (:func:`mass_check.check_mass`); the mismatch is then a warning.
-    gust_feed : bool
-        Gusts fed from Python (:mod:`gust_feed`, :meth:`set_gust_field`): a known field drives
-        JSBSim's rigid aircraft at the gust reference point through
-        ``atmosphere/gust-{north,east,down}-fps`` (set before every ``run()``) and each ROM
-        gust input at its own position, with exact rates. JSBSim's own turbulence is
-        switched off at :meth:`attach`; do not start its cosine gust.
+    Gusts: every gust is a field fed from Python (:meth:`set_gust_field`,
+    :mod:`~aeroelastic_jsbsim.gusts.feed`): JSBSim's rigid aircraft meets it at its
+    aerodynamic reference point through ``atmosphere/gust-{north,east,down}-fps`` (JSBSim's
+    own turbulence is switched off at :meth:`attach`) and the ROM takes it on the force path
+    of the model's gust zones (docs/method.md §11): its gust inputs are the generalized forces
+    of every mode, precomputed from the field by FFT with the zone GAFs and their exact delays;
+    their static residualization is removed from the rigid rows like any static input
+    (docs/method.md §7), so that JSBSim's own gust response is not counted twice. A model
+    without gust zones takes no gust; the zones are vertical, so is the gust.
     aero : str
         The aerodynamic model: 'ptransform' (default), 'roger' or 'minimum-state'
         (:func:`aircraft.rom_at`; an RFA's lag states are dynamic states of the increments,
         docs/method.md §7, §13).
     n_lags : int, optional
         Lag roots of an RFA model (its default when None).
-    gust_path : str
-        How the ROM takes a fed gust: 'forces' (the model's gust zones, docs/method.md §11:
-        the ROM's inputs are the generalized forces of every mode, precomputed from the known
-        field by FFT with the zone GAFs and their exact delays at :meth:`set_gust_field`;
-        their static residualization is removed from the rigid rows like any static input,
-        docs/method.md §7, so that JSBSim's own gust response is not counted twice),
-        'columns' (the model's gust columns, referenced at the gust reference point), or
-        'auto' (default): 'forces' with ``gust_feed``, the p-transform and a model with gust
-        zones, else 'columns'. The force path takes vertical gusts only.
     loads : bool
         Section loads at the model's monitor stations (:mod:`loop_loads`: 1 g trim loads plus
         increments), published as ``aeroelastic/loads/<monitor>/{shear-lbf,bending-lbft,
@@ -142,12 +130,9 @@ class FlexibleSimulation:
         divergence_bound: float = 50.0,
         evaluate_every: int = 60,
         script: str | os.PathLike | None = None,
-        predict: bool = True,
         allow_mass_mismatch: bool = False,
-        gust_feed: bool = False,
         aero: str = "ptransform",
         n_lags: int | None = None,
-        gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
         static_correction: bool = True,
@@ -166,9 +151,7 @@ class FlexibleSimulation:
 
         self.config = config
         self.rigid = rigid
-        self.predict = bool(predict)
         self.allow_mass_mismatch = bool(allow_mass_mismatch)
-        self.gust_feed = bool(gust_feed)
         self.feed: GustFeed | None = None
         self.mach_policy = mach_policy
         self.publish_every = int(publish_every)
@@ -176,16 +159,7 @@ class FlexibleSimulation:
         self.divergence_bound = float(divergence_bound)
         m0 = load_model(config.models[0][1])
         self.elastic_labels = [m0.mode_labels[i] for i in m0.elastic_indices]
-        if gust_path not in ("auto", "forces", "columns"):
-            raise AircraftConfigError(f"gust_path must be 'auto', 'forces' or 'columns', not {gust_path!r}")
-        if gust_path == "forces" and not (self.gust_feed and aero == "ptransform" and m0.n_gust_zones):
-            raise AircraftConfigError(
-                "gust_path='forces' needs gust_feed=True, the p-transform and a model with gust zones "
-                f"({config.models[0][1].name} has {m0.n_gust_zones})"
-            )
-        self.gust_forces = gust_path == "forces" or (
-            gust_path == "auto" and self.gust_feed and aero == "ptransform" and m0.n_gust_zones > 0
-        )
+        self.gust_forces = m0.n_gust_zones > 0  # the force path of the zones (else: no gust)
         missing = [s for s in config.stations_in if s not in m0.station_names]
         if missing:
             raise AircraftConfigError(
@@ -340,33 +314,36 @@ class FlexibleSimulation:
             self.config.controls,
             model_units=self.config.units,
             gust_axes=self.config.gust_axes,
-            predict=self.predict,
-            gust_coupled=True,
             accel_rows=(a[:, r_idx], a[:, d_idx]),
             accel_cols_b=np.hstack(bcols),
             station_modes_el=phi_el,
             disp_rows=displacement_rows(rom, self.increments, self.elastic_labels),
             station_arms_ft=arms,
-            gust_feed=self.gust_feed,
             sensor_rows=sensor_rows(self.sensors, model, d_names, self.elastic_labels),
         )
         self.coupler = fc
         fc.start()
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
         # per-frame reads: only the readings that can reach an output (Coupler.live_raw)
-        live = [j for j in range(n_fast) if fc.live_raw[j]]
+        fed_raw = [j for j in range(n_fast) if fc.raw_props[j].startswith(FEED_PREFIX)]
+        live = [j for j in range(n_fast) if fc.live_raw[j] and j not in set(fed_raw)]
         # the frame vector x = vec[order] (Coupler.frame_layout): history head x[:na],
         # the constant 1, the raw readings x[na + 1 :] (the live ones first), and the product
         # Fx @ x[lo:hi] over F's non-zero columns only
-        order, lo, hi, fx = fc.frame_layout(live)
+        # the fed gust readings are known in advance: their part of the product, F_fed @ fed,
+        # is computed for a chunk of frames at once (:meth:`_feed_chunk`) and added to the product
+        order, lo, hi, fx, f_fed, n_dead = fc.frame_layout(live, known=fed_raw)
+        self._n_dead = n_dead  # history no output reads (the fed inputs'): not updated
         na, nraw = fc.n_aug, fc.n_raw
         raw_order = [int(c) - fc.raw_offset for c in order[na + 1 :]]
         self._order = order
         self._pos = np.argsort(order)  # vec index -> index in x
         self._x = x = fc.vec[order]
         self._x_raw = x[na + 1 :]
-        self._out = np.zeros(fc.n_out)
+        self._out = np.zeros(fc.n_out - n_dead)
         self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
+        self._F_fed_T = np.ascontiguousarray(f_fed.T)  # (n_fed, n_out)
+        self._feed_zero = None  # the no-gust chunk (_feed_chunk)
         self._x_in = x[lo:hi]
         x_raw = self._x_raw
         self._getters_all = [
@@ -377,14 +354,15 @@ class FlexibleSimulation:
         ]  # a fed reading is written by the frame itself: its getter returns what is there
         fed = [k for k, j in enumerate(raw_order) if fc.raw_props[j].startswith(FEED_PREFIX)]
         self._fast_slots = [k for k in range(len(live)) if k not in set(fed)]  # positions in x_raw
-        if self.gust_feed:
-            j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
-            self._feed_dst = np.array(fed, int)
-            self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
-            self._gust_setters = [
-                link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
-            ]
-            link.fdm["atmosphere/turb-type"] = 0
+        j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
+        self._feed_dst = np.array(fed, int)
+        self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
+        self._gust_setters = [
+            link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
+        ]
+        self._turb_type_at_attach = link.fdm["atmosphere/turb-type"]
+        link.fdm["atmosphere/turb-type"] = 0
+        self._wind_record = None  # take_jsbsim_gusts: JSBSim's wind at the reference point, per frame
         self._slots_pub = np.array([k for k, j in enumerate(raw_order) if j >= n_fast])
         self._slots_fast = np.array([k for k, j in enumerate(raw_order) if j < n_fast])
         self._getters_pub = [self._getters_all[k] for k in self._slots_pub]
@@ -427,85 +405,31 @@ class FlexibleSimulation:
         link.set_external_wrench(np.zeros(6))
         self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
         self._next_check = self._frame + 1
-        if self.gust_feed:
-            self.set_gust_field({})
+        self.set_gust_field({})
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
 
     def _make_frame(self) -> Callable[[], bool]:
-        """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
-        the live readings into x, the frame count and, when due, :meth:`_check` (the
-        published vector is a map of the history before this frame's update), one
-        ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview slice), the six
-        wrench writes. Everything the frame touches is bound in advance (bound node
-        methods, views): no per-frame allocation beyond Python floats. Rigid mode: no
-        readings, product or writes (the readings are taken on the evaluation frames).
+        """The whole coupled frame (what :meth:`step` is once coupled): inputs, JSBSim's gust
+        at its reference point, ``run()``, the live readings and the fed gust readings (one
+        slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count and,
+        when due, :meth:`_check` (the published vector is a map of the history before this
+        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one
+        memoryview slice), the six wrench writes. The fed readings' part of the product is
+        precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
+        frame touches is bound in advance (bound node methods, views): no per-frame
+        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
+        readings are taken on the evaluation frames).
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
         x, xin, out = self._x, self._x_in, self._out
-        na = self.coupler.n_aug
+        na, nd = self.coupler.n_aug, self._n_dead
         r = memoryview(self._x_raw)
         reads = [(j, self._getters_all[j]) for j in self._fast_slots]
-        hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na : na + 6]
-        sens = out[na + 6 :]
-        sens_set = self._sensor_setters
-        set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
-
-        if self.gust_feed:
-            return self._make_fed_frame()
-        if self.rigid:
-
-            def frame() -> bool:
-                if sim.inputs:
-                    sim._apply_inputs()
-                ok = run()
-                n = sim._frame = sim._frame + 1
-                if n >= sim._next_check:
-                    sim._check(x)
-                return ok
-
-            return frame
-
-        def frame() -> bool:
-            if sim.inputs:
-                sim._apply_inputs()
-            ok = run()
-            for j, get in reads:
-                r[j] = get()
-            n = sim._frame = sim._frame + 1
-            if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
-                sim._check(x)
-            dot(xin, out)
-            hist[:] = out_hist
-            fx, fy, fz, mx, my, mz = wrench.tolist()
-            set_fx(fx)
-            set_fy(fy)
-            set_fz(fz)
-            set_mx(mx)
-            set_my(my)
-            set_mz(mz)
-            for put, v in zip(sens_set, sens.tolist(), strict=True):
-                put(v)
-            return ok
-
-        return frame
-
-    def _make_fed_frame(self) -> Callable[[], bool]:
-        """The frame of :meth:`_make_frame` with the gust fed from Python: before ``run()``
-        JSBSim's gust at the reference point, after it the fed gust readings (one slice of
-        the precomputed table, :meth:`set_gust_field`) next to JSBSim's readings.
-        """
-        sim, run = self, self._run
-        dot = self._F.dot
-        x, xin, out = self._x, self._x_in, self._out
-        na = self.coupler.n_aug
-        r = memoryview(self._x_raw)
-        reads = [(j, self._getters_all[j]) for j in self._fast_slots]
-        hist, out_hist = memoryview(x[:na]), memoryview(out[:na])
-        wrench = out[na : na + 6]
-        sens = out[na + 6 :]
+        hist, out_hist = memoryview(x[nd:na]), memoryview(out[: na - nd])
+        wrench = out[na - nd : na - nd + 6]
+        sens = out[na - nd + 6 :]
         sens_set = self._sensor_setters
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
         set_n, set_e, set_d = self._gust_setters
@@ -514,6 +438,8 @@ class FlexibleSimulation:
         contiguous = dst.size == 0 or bool(np.all(np.diff(dst) == 1))
         x_raw = self._x_raw
         rigid = self.rigid
+        record = self._wind_record
+        add = np.add
 
         def frame() -> bool:
             if sim.inputs:
@@ -527,6 +453,8 @@ class FlexibleSimulation:
             set_e(ge)
             set_d(gd)
             ok = run()
+            if record is not None:
+                record()
             if contiguous:
                 x_raw[lo_hi[0] : lo_hi[1]] = sim._feed_rows[i]
             else:
@@ -538,9 +466,10 @@ class FlexibleSimulation:
                 return ok
             for j, get in reads:
                 r[j] = get()
-            if n >= sim._next_check:
+            if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
                 sim._check(x)
             dot(xin, out)
+            add(out, sim._feed_out[i], out)  # the fed gust readings' part (known in advance)
             hist[:] = out_hist
             fx, fy, fz, mx, my, mz = wrench.tolist()
             set_fx(fx)
@@ -559,57 +488,59 @@ class FlexibleSimulation:
         self,
         fields: dict,
         t0_s: float | None = None,
-        chunk_frames: int = 1200,
         duration_s: float | None = None,
     ) -> GustFeed:
-        """The known gust field from now on (needs ``gust_feed=True`` and :meth:`attach`).
+        """The gust field from now on (after :meth:`attach`; docs/method.md §11).
 
         Parameters
         ----------
         fields : dict
-            'w' (vertical, + up) and/or 'v' (lateral, + starboard) -> a field of
-            :mod:`gust_feed` (ft, ft/s TAS); {} for no gust.
+            'w' (vertical, + up) -> a :class:`~aeroelastic_jsbsim.gusts.fields.GustField`
+            (ft, ft/s TAS); {} for no gust. A lateral field ('v') needs lateral gust zones,
+            which no model has yet: refused.
         t0_s : float, optional
             Time (s) at which the gust reference point is at field position 0 (default now);
             it moves at the trim true airspeed U.
-        chunk_frames : int
-            Frames of inputs computed at a time.
         duration_s : float, optional
-            The force path (``gust_path``): how long from now (s) the generalized gust forces
-            are computed (zero after); default until the field's end has passed the rearmost
-            zone, plus 2 s.
+            How long from now (s) the generalized gust forces are computed (zero after);
+            default until the field's end has passed the rearmost zone, plus 2 s.
 
         Returns
         -------
         GustFeed
             The feed (its ``input_table`` gives what each ROM gust input receives).
         """
-        if not (self.gust_feed and self.coupled):
-            raise JSBSimLinkError("set_gust_field needs FlexibleSimulation(gust_feed=True), trimmed")
+        if not self.coupled:
+            raise JSBSimLinkError("set_gust_field needs a trimmed (attached) FlexibleSimulation")
         fc = self.coupler
         self._gust_loads = None
         lscale = 1.0 if self.config.units == "US" else float(units.si_to_us_length(1.0))
         t0 = self.time_s if t0_s is None else float(t0_s)
+        src = self.config.models[0][1].name
+        if "v" in fields:
+            raise GustFeedError(
+                f"a lateral gust needs lateral gust zones: {src}'s gust zones (gust_zone_names, "
+                "gust_zone_gaf) take a vertical gust only (docs/gusts.md)"
+            )
+        if fields and not self.gust_forces:
+            raise GustFeedError(f"{src} has no gust zones (gust_zone_names): it takes no gust")
         self.feed = GustFeed(
             fields=dict(fields),
             airspeed_fps=self.trim_point.vtrue_fps,
             t0_s=t0,
             inputs=list(fc.fed_inputs),
-            input_axes={ch: self.config.gust_axes.get(ch, "w") for ch in fc.fed_inputs},
-            offsets_ft=gust_input_offsets(self.model, fc.fed_inputs, lscale),
             heading_rad=float(self.trim_point.body_state[8]),
-            reference_offset_ft=self._jsbsim_gust_offset_ft(lscale) if self.gust_forces else 0.0,
-            history=self._force_history(fields, t0, lscale, duration_s) if self.gust_forces else None,
+            reference_offset_ft=self._jsbsim_gust_offset_ft(lscale),
+            history=self._force_history(fields, t0, lscale, duration_s) if fields else None,
         )
         self._feed_frame0, self._feed_time0 = self._frame, self.time_s
-        self._feed_chunk_frames = int(chunk_frames)
         self._feed_lo = self._feed_hi = 0
         return self.feed
 
     def _jsbsim_gust_offset_ft(self, lscale: float) -> float:
         """JSBSim's aerodynamic reference point (``metrics/aero-rp-x-in``, structural frame) aft
         of the model's gust reference point (ft): where the rigid aircraft meets the field on
-        the force path (:class:`gust_feed.GustFeed`, ``reference_offset_ft``).
+        the force path (:class:`~aeroelastic_jsbsim.gusts.feed.GustFeed`, ``reference_offset_ft``).
         """
         x_rp = self.link.get("metrics/aero-rp-x-in") / units.IN_PER_FT
         return float(x_rp - float(self.model.gust_reference_x) * lscale)
@@ -618,13 +549,12 @@ class FlexibleSimulation:
         self, fields: dict, t0_s: float, lscale: float, duration_s: float | None
     ) -> InputHistory:
         """The force path's fed inputs: the generalized gust forces per unit qbar of every mode
-        (:func:`gust_response.zone_force_history`, the Mach table's models blended with the
-        ROM's weights) from now on, sampled at a quarter frame (a frame beyond 30 s).
+        (:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`, the Mach table's models
+        blended with the ROM's weights) from now on, sampled at a quarter frame (a frame beyond
+        30 s).
         """
         from aeroelastic_jsbsim.gusts.response import zone_force_history
 
-        if "v" in fields:
-            raise GustFeedError("the gust force path takes vertical gusts only: give gust_path='columns'")
         names = list(self.coupler.fed_inputs)
         u = self.trim_point.vtrue_fps
         start = self.time_s
@@ -654,43 +584,139 @@ class FlexibleSimulation:
                 values += weight * f[:, [col[n] for n in names]]
         return InputHistory(names, start, dts, values)
 
+    def take_jsbsim_gusts(self, window_s: float = 2.0) -> None:
+        """Gusts that JSBSim itself computes during the run (a script's ``atmosphere/cosine-gust/...``,
+        turbulence or ``atmosphere/gust-*-fps``), not known in advance, on the force path.
+
+        docs/method.md §11. The wind JSBSim computes is taken as the gust at the gust
+        reference point (the nose of flex737). The gust reaches each zone later,
+        tau_z = (x_z - x0) / U, so each zone's value is taken from the history already seen
+        there: after every ``run()`` the vertical gust JSBSim computed
+        (``atmosphere/total-wind-down-fps`` less the steady ``wind-down-fps`` and less what
+        is set here) is recorded, and every few frames the generalized gust forces of the
+        next frames are computed from the last ``window_s`` of that record with the zones'
+        kernel (:class:`~aeroelastic_jsbsim.gusts.response.ZoneForceKernel`, the same as for
+        a known field). They are exact while the next frames lie within the smallest zone
+        delay (flex737: 65 ms, 7.8 frames; the forces are computed 4 frames at a time and
+        reach 5 frames ahead). JSBSim's rigid aircraft meets JSBSim's cosine gust where it
+        meets a known field, at its aerodynamic reference point x_rp aft of the reference
+        point (:meth:`set_gust_field`): its cosine gust (the total wind less steady wind,
+        turbulence and what is set here) is cancelled and applied again x_rp / U later
+        through ``atmosphere/gust-*-fps`` (the cancellation uses the gust at the next frame,
+        extrapolated quadratically from the last three: smooth for a 1-cosine gust).
+        Turbulence, rough from frame to frame, is left where JSBSim applies it (at once). A
+        script's own ``atmosphere/gust-*-fps`` is then overwritten. JSBSim's turbulence
+        setting at :meth:`attach` is restored. The zones are vertical: a lateral gust
+        reaches JSBSim's rigid aircraft only.
+
+        Parameters
+        ----------
+        window_s : float
+            Record kept (s): longer than the zones' force memory.
+        """
+        from collections import deque
+
+        from aeroelastic_jsbsim.gusts.response import ZoneForceKernel, zone_delays
+
+        if not self.coupled or self.rigid or not self.gust_forces:
+            return
+        dt = self.link.dt_s
+        lv = units.velocity_scale_to_model(self.config.units)
+        u = self.trim_point.vtrue_fps * lv
+        tau_min = float(min(np.min(zone_delays(m.fine_model(), u)) for m, _ in self._force_models))
+        every = min(4, int(np.floor(tau_min / dt)) - 1)
+        if every < 1:
+            raise GustFeedError(
+                f"the first gust zone is {tau_min * 1e3:.1f} ms behind the gust reference point: a gust "
+                f"JSBSim computes needs at least 2 frames ({2e3 * dt:.1f} ms)"
+            )
+        n_win = int(np.ceil(window_s / dt))
+        n_fft = int(2 ** np.ceil(np.log2(2 * (n_win + every + 1))))
+        self._jsb_kernel = ZoneForceKernel.build(self._force_models, u, dt, n_fft)
+        self._jsb_every, self._jsb_window = every, deque([0.0] * n_win, maxlen=n_win)
+        m0 = self._force_models[0][0]
+        col = {f"gust_force_{lab}": i for i, lab in enumerate(m0.mode_labels)}
+        self._jsb_cols = [col[n] for n in self.coupler.fed_inputs]
+        node = self.link.node
+        axes = ("north", "east", "down")
+        total = [node(f"atmosphere/total-wind-{a}-fps").get_double_value for a in axes]
+        steady = [node(f"atmosphere/wind-{a}-fps").get_double_value for a in axes]
+        turb = [node(f"atmosphere/turb-{a}-fps").get_double_value for a in axes]
+        put = list(self._gust_setters)
+        delay = self._jsbsim_gust_offset_ft(1.0 if self.config.units == "US" else 1 / 0.3048) / (
+            self.trim_point.vtrue_fps * dt
+        )
+        n_keep = int(np.ceil(delay)) + 4
+        cos_hist = deque([np.zeros(3)] * n_keep, maxlen=n_keep)  # JSBSim's cosine gust, NED
+        applied = np.zeros(3)  # what gust-*-fps holds now
+        append = self._jsb_window.append
+        d0 = int(np.floor(delay))
+        frac = delay - d0
+
+        def record() -> None:
+            tot = np.array([total[a]() - steady[a]() for a in range(3)])
+            tb = np.array([turb[a]() for a in range(3)])
+            cos = tot - tb - applied
+            cos_hist.append(cos)
+            append(-(cos[2] + tb[2]) * lv)  # the gust at the reference point, + up, model units
+            h = cos_hist  # h[-1] = t_k; the next frame t_{k+1}: its value extrapolated
+            nxt = 3.0 * h[-1] - 3.0 * h[-2] + h[-3]
+            late = (
+                (1.0 - frac) * h[-d0] + frac * h[-d0 - 1] if d0 >= 1 else (1.0 - delay) * nxt + delay * h[-1]
+            )
+            applied[:] = late - nxt
+            for a in range(3):
+                put[a](float(applied[a]))
+
+        self._wind_record = record
+        self.link.fdm["atmosphere/turb-type"] = self._turb_type_at_attach
+        self._gust_setters = [lambda v: None] * 3
+        self._feed_frame0, self._feed_time0 = self._frame, self.time_s
+        self._feed_lo = self._feed_hi = 0
+        self.notes.append(
+            f"gusts JSBSim computes: zone forces from the wind at the gust reference point "
+            f"({every} frames at a time, first zone {tau_min * 1e3:.0f} ms behind it)"
+        )
+        self.step = self._make_frame()
+
     def _feed_chunk(self, i: int) -> None:
         """Fed rows for frames i .. i + chunk (frame i ends at time0 + i dt)."""
-        n = self._feed_chunk_frames
+        if self._wind_record is not None:
+            return self._jsbsim_gust_chunk(i)
+        n = _FEED_CHUNK_FRAMES
+        if not self.feed.fields and self.feed.history is None:  # no gust: zeros, made once
+            if self._feed_zero is None:
+                rows = np.zeros((n, self._feed_src.size))
+                self._feed_zero = ([(0.0, 0.0, 0.0)] * n, rows, rows @ self._F_fed_T)
+            self._feed_ned, self._feed_rows, self._feed_out = self._feed_zero
+            self._feed_lo, self._feed_hi = i, i + n
+            return None
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
         ned, rows = self.feed.frame_rows(t, self.link.dt_s)
         self._feed_ned = ned.tolist()
         self._feed_rows = np.ascontiguousarray(rows[:, self._feed_src])
+        self._feed_out = self._feed_rows @ self._F_fed_T  # the fed readings' part of each product
         self._feed_lo, self._feed_hi = i, i + n
 
-    def frame_variant(
-        self, reads: bool = True, product: bool = True, writes: bool = True
-    ) -> Callable[[], bool]:
-        """The coupled frame with parts left out, for profiling (``scripts/bench_coupling.py
-        --profile``): ``run()``, then the per-frame reads, the matrix product and the six
-        wrench writes where asked, without inputs, frame count or evaluation.
-        """
-        if not self.coupled or self.rigid:
-            raise JSBSimLinkError("frame_variant needs a trimmed flexible (not rigid) simulation")
-        run = self._run
-        r = memoryview(self._x_raw)
-        gets = [(j, self._getters_all[j]) for j in self._fast_slots] if reads else []
-        dot = self._F.dot if product else None
-        xin, out = self._x_in, self._out
-        wrench = out[self.coupler.n_aug : self.coupler.n_aug + 6]
-        puts = self._wsetters if writes else []
+    def _jsbsim_gust_chunk(self, i: int) -> None:
+        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1 from the wind
+        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i)."""
+        m = self._jsb_every
+        w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
+        f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size - 1 :, self._jsb_cols]
+        prev = f[:m, :, :1]  # the window reaches back one sample more: t_{i-1} .. t_{i+m}
+        rows = np.concatenate([f[1 : m + 1], f[2 : m + 2], prev], axis=2)
+        self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
+        self._feed_out = self._feed_rows @ self._F_fed_T
+        self._feed_ned = [(0.0, 0.0, 0.0)] * m
+        self._feed_lo, self._feed_hi = i, i + m
 
-        def frame() -> bool:
-            ok = run()
-            for j, get in gets:
-                r[j] = get()
-            if dot is not None:
-                dot(xin, out)
-            for put, value in zip(puts, wrench.tolist(), strict=False):
-                put(value)
-            return ok
-
-        return frame
+    @property
+    def wrench(self) -> np.ndarray:
+        """The force and moment the last frame wrote (6,): Fx, Fy, Fz (lbf), L, M, N (lbf ft),
+        JSBSim body axes."""
+        k = self.coupler.n_aug - self._n_dead
+        return self._out[k : k + 6].copy()
 
     @property
     def reads_per_frame(self) -> int:

@@ -1,24 +1,17 @@
-"""Linear response to a vertical 1-cosine gust: the zoned ROM against the exact solution.
+"""Linear response to a vertical gust: the zones' force kernel, the ROM driven by it, the exact solution.
 
 docs/method.md §11, §12, §14. The gust is upward (+Z, paper axes), its front at the model's
 gust reference point x0 at ``start_s``; zone z meets it tau_z = (x_z - x0)/U later.
 
-Two ROM paths, both the p-transform ROM (mean-flight-path axes) of the model on its fine table
+The ROM path: the p-transform ROM (mean-flight-path axes) of the model on its fine table
 (``ModalModel.fine_model``) with the monitor loads as output rows
 (:func:`aeroelastic_jsbsim.gusts.loads.add_load_outputs`), integrated exactly for inputs linear
-between samples (scipy.signal.lsim):
-
-- "convolution" (:func:`force_input_rom`, :func:`gust_force_histories`,
-  :func:`convolution_gust_response`): the gust is known in advance, so its generalized forces
-  qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U] and its direct aerodynamic loads are computed
-  exactly without states and fed to the ROM as generalized-force inputs; the ROM supplies the
-  motion-induced aerodynamics (each root's first-order fit, docs/method.md §4).
-- "zones" (:func:`zoned_rom`, :func:`rom_gust_response`): one gust input per zone
-  (``gust_<zone>``, ``gust_<zone>_rate``: w_g(t - tau_z)/U and its rate), each zone's GAF
-  referenced at its own leading edge, fitted to first order at each root's frequency (the
-  quasi-steady limit for the direct loads): causal and usable in a time loop, but the
-  first-order fit of a gust column at a root's frequency misrepresents the gust's own
-  frequencies (docs/method.md §11), so short gusts come out high.
+between samples (scipy.signal.lsim), driven by the gust's generalized forces
+(:func:`force_input_rom`, :func:`gust_force_histories`, :func:`convolution_gust_response`):
+qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U] (:func:`zone_transfer`, the one kernel of
+the force path, also the coupled loop's) and the direct aerodynamic loads are computed exactly
+without states; the ROM supplies the motion-induced aerodynamics (each root's first-order fit,
+docs/method.md §4).
 
 Exact (:func:`exact_gust_response`): the modal equations with the full Q(k) at every
 frequency of the padded record,
@@ -42,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeroelastic_jsbsim.gusts.fields import one_minus_cosine
+from aeroelastic_jsbsim.gusts.fields import GustField, OneMinusCosineField
 from aeroelastic_jsbsim.gusts.loads import add_load_outputs, load_output_names
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
@@ -53,10 +46,12 @@ from aeroelastic_jsbsim.model.modal import ModalModel
 
 @dataclass(frozen=True)
 class GustCase:
-    """A vertical 1-cosine gust.
+    """A vertical gust on a time grid: a 1-cosine gust, or any gust field.
 
-    Gradient H and peak velocity W (model units), its front at the gust reference point at
-    start_s; sampled over duration_s at dt_s.
+    Gradient H and peak velocity W (model units) of a 1-cosine gust, or ``field`` (any
+    :class:`~aeroelastic_jsbsim.gusts.fields.GustField` in model units, its x = 0 at the gust
+    reference point at start_s; gradient and amplitude are then unused); sampled over
+    duration_s at dt_s.
     """
 
     gradient: float
@@ -64,6 +59,7 @@ class GustCase:
     duration_s: float = 3.0
     dt_s: float = 0.002
     start_s: float = 0.5
+    field: GustField | None = None
 
     def __post_init__(self):
         for name in ("gradient", "duration_s", "dt_s"):
@@ -80,22 +76,23 @@ class GustCase:
             )
 
     @property
+    def gust_field(self) -> GustField:
+        """The field: ``field``, or the 1-cosine gust of (gradient, amplitude) from x = 0."""
+        return self.field if self.field is not None else OneMinusCosineField(self.gradient, self.amplitude)
+
+    @property
     def time(self) -> np.ndarray:
         """Time grid (s), 0 to duration_s in steps of dt_s."""
         return np.arange(int(round(self.duration_s / self.dt_s)) + 1) * self.dt_s
 
     def velocity_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
         """Gust velocity w_g (model units) at time t at a point delay_s behind x0."""
-        return one_minus_cosine(
-            velocity * (np.asarray(t) - self.start_s - delay_s), self.gradient, self.amplitude
-        )
+        return self.gust_field.derivatives(velocity * (np.asarray(t) - self.start_s - delay_s))[0]
 
     def rate_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """D w_g / dt at time t (model units per second)."""
-        s = velocity * (np.asarray(t) - self.start_s - delay_s)
-        h = self.gradient
-        inside = (s >= 0) & (s <= 2 * h)
-        return np.where(inside, 0.5 * self.amplitude * np.pi * velocity / h * np.sin(np.pi * s / h), 0.0)
+        """D w_g / dt at time t (model units per second): U dw/dx."""
+        x = velocity * (np.asarray(t) - self.start_s - delay_s)
+        return velocity * self.gust_field.derivatives(x)[1]
 
 
 @dataclass(frozen=True)
@@ -130,54 +127,6 @@ def output_names(model: ModalModel) -> tuple[str, ...]:
     el = tuple(model.mode_labels[i] for i in model.elastic_indices)
     loads = load_output_names(model) if model.n_monitors else ()
     return tuple(f"{s}_acc_Z" for s in model.station_names) + el + loads
-
-
-def zoned_model(model: ModalModel) -> ModalModel:
-    """The fine-table model whose gust inputs are the zones (vertical gust)."""
-    _check_model(model)
-    fine = model.fine_model()
-    return fine.replace(
-        gust_gaf=fine.gust_zone_gaf,
-        gust_names=fine.gust_zone_names,
-        monitor_gust_gaf=fine.monitor_gust_zone_gaf,
-    )
-
-
-def zoned_rom(
-    model: ModalModel,
-    density: float,
-    velocity: float,
-    interpolation: str = "smooth",
-    static_correction: bool = True,
-) -> ReducedOrderModel:
-    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs.
-
-    ``static_correction``: :func:`~aeroelastic_jsbsim.method.ptransform.build_rom`'s.
-    """
-    zm = zoned_model(model)
-    rom = build_rom(zm, density, velocity, "mfp", interpolation, static_correction=static_correction)
-    return add_load_outputs(rom, zm, interpolation) if zm.n_monitors else rom
-
-
-def rom_gust_response(
-    model: ModalModel, rom: ReducedOrderModel, case: GustCase, velocity: float, names=None
-) -> GustResponse:
-    """Time response of the zoned ROM: zone z driven by w_g(t - tau_z)/U and its rate."""
-    from scipy.signal import lsim
-
-    t = case.time
-    tau = zone_delays(model, velocity)
-    cols, sig = [], []
-    for z, zone in enumerate(model.gust_zone_names):
-        cols += [rom.input_names.index(f"gust_{zone}"), rom.input_names.index(f"gust_{zone}_rate")]
-        sig += [
-            case.velocity_at(t, velocity, tau[z]) / velocity,
-            case.rate_at(t, velocity, tau[z]) / velocity,
-        ]
-    names = output_names(model) if names is None else tuple(names)
-    rows = [rom.index(o, "output") for o in names]
-    _, y, _ = lsim((rom.A, rom.B[:, cols], rom.C[rows], rom.D[np.ix_(rows, cols)]), np.column_stack(sig), t)
-    return GustResponse(t, names, np.reshape(y, (t.size, len(rows))))
 
 
 def exact_gust_response(
@@ -229,17 +178,13 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
     om[0] = 1e-9 * om[1]
     b, qbar = fm.ref_length, 0.5 * density * velocity**2
     N = fm.n_modes
-    tau = zone_delays(fm, velocity)
-    tabs = {
-        "Q": GafTable(fm.k, fm.gaf, interpolation),
-        "Qz": GafTable(fm.k, fm.gust_zone_gaf, interpolation),
-    }
+    tabs = {"Q": GafTable(fm.k, fm.gaf, interpolation)}
     nm = fm.n_monitors
+    gust_f = qbar * zone_transfer(fm, velocity, om, interpolation=interpolation, chunk=chunk)
     if nm:
         tabs["QL"] = GafTable(fm.k, fm.monitor_gaf.reshape(fm.k.size, 3 * nm, N), interpolation)
-        tabs["QLz"] = GafTable(
-            fm.k, fm.monitor_gust_zone_gaf.reshape(fm.k.size, 3 * nm, fm.n_gust_zones), interpolation
-        )
+        qlz = fm.monitor_gust_zone_gaf.reshape(fm.k.size, 3 * nm, fm.n_gust_zones)
+        gust_l = qbar * zone_transfer(fm, velocity, om, qlz, interpolation, chunk)
         M_L = fm.monitor_inertia.reshape(3 * nm, N)
     zero_cols = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
     r0 = {key: tab.lowk.R0 for key, tab in tabs.items()}
@@ -253,9 +198,8 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
     for s0 in range(0, om.size, chunk):
         w = om[s0 : s0 + chunk]
         kr = w * b / velocity
-        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity  # per unit W
-        F = qbar * np.einsum("wnz,wz->wn", tabs["Qz"](kr), delay)
-        direct = qbar * np.einsum("wlz,wz->wl", tabs["QLz"](kr), delay) if nm else None
+        F = gust_f[s0 : s0 + chunk]
+        direct = gust_l[s0 : s0 + chunk] if nm else None
         if forces_only:
             H[s0 : s0 + chunk] = F if not nm else np.hstack([F, direct])
             continue
@@ -314,23 +258,107 @@ def force_input_model(model: ModalModel) -> ModalModel:
     )
 
 
+def zone_transfer(
+    model: ModalModel,
+    velocity: float,
+    omega: np.ndarray,
+    zone_gaf: np.ndarray | None = None,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+) -> np.ndarray:
+    """The zones' gust force per unit qbar and unit gust velocity: the one kernel of the force path.
+
+    H_n(omega) = sum_z Q_g,z(k) exp(-i omega tau_z) / U (docs/method.md §11): the force on mode n
+    over qbar for a unit gust velocity met at the gust reference point, each zone delayed by
+    tau_z = (x_z - x0) / U (:func:`zone_delays`) and referenced at its own leading edge; the
+    zone GAF of the fine table (:meth:`ModalModel.fine_model`) interpolated in k
+    (:class:`~aeroelastic_jsbsim.method.aero.GafTable`, linear beyond the table's k_max).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    velocity : float
+        U, true airspeed (model units).
+    omega : numpy.ndarray, shape (nw,)
+        Angular frequencies (rad/s), > 0 (k = omega b / U).
+    zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
+        Another zone GAF on the fine table in place of ``gust_zone_gaf`` (the monitors'
+        ``monitor_gust_zone_gaf`` reshaped: the direct gust loads).
+    interpolation : str
+        The GAF table's interpolation in k.
+    chunk : int
+        Frequencies evaluated at a time.
+
+    Returns
+    -------
+    numpy.ndarray, shape (nw, n_out)
+        Complex; n_out = n_modes by default.
+    """
+    _check_model(model)
+    fm = model.fine_model()
+    om = np.asarray(omega, float)
+    tau = zone_delays(fm, velocity)
+    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
+    out = np.empty((om.size, tab.table.shape[1]), complex)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0 : s0 + chunk]
+        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity
+        out[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(w * fm.ref_length / velocity), delay)
+    return out
+
+
+@dataclass(frozen=True)
+class ZoneForceKernel:
+    """The force path's kernel on one FFT grid: sampled gust at the reference point -> forces.
+
+    ``transfer`` (n // 2 + 1, n_out) is :func:`zone_transfer` (optionally a weighted sum over
+    the Mach table's models) on the rfft frequencies of n samples of dt_s; :meth:`history`
+    applies it to a record shorter than n (zero-padded).
+    """
+
+    transfer: np.ndarray
+    n: int
+    dt_s: float
+
+    @classmethod
+    def build(cls, models_weights, velocity: float, dt_s: float, n: int, zone_gaf=None) -> ZoneForceKernel:
+        """The kernel of the models (a sequence of (ModalModel, weight)) for n samples of dt_s."""
+        om = 2 * np.pi * np.fft.rfftfreq(int(n), dt_s)
+        om[0] = 1e-9 * om[1]
+        h = sum(w * zone_transfer(m, velocity, om, zone_gaf) for m, w in models_weights)
+        return cls(np.asarray(h), int(n), float(dt_s))
+
+    def history(self, w_ref: np.ndarray) -> np.ndarray:
+        """(nt, n_out, 3): [s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before)."""
+        w_ref = np.asarray(w_ref, float).reshape(-1)
+        nt = w_ref.size
+        if nt > self.n:
+            raise ValueError(f"a record of {nt} samples is longer than the kernel's {self.n}")
+        spec = self.transfer * np.fft.rfft(w_ref, self.n)[:, None]
+        iw = (2j * np.pi * np.fft.rfftfreq(self.n, self.dt_s))[:, None]
+        iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
+        out = np.empty((nt, spec.shape[1], 3))
+        for j, sp in enumerate((spec, iw * spec, iw * iw * spec)):
+            out[:, :, j] = np.fft.irfft(sp, self.n, axis=0)[:nt]
+        return out
+
+
 def zone_force_history(
     model: ModalModel,
     velocity: float,
     w_ref: np.ndarray,
     dt_s: float,
     pad_s: float = 10.0,
-    interpolation: str = "smooth",
-    chunk: int = 1024,
     zone_gaf: np.ndarray | None = None,
 ) -> np.ndarray:
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
 
-    s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11), the
-    force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference
-    point (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot
-    by i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
-    (:meth:`ModalModel.fine_model`), interpolated in k as :func:`exact_gust_response` does.
+    s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11,
+    :func:`zone_transfer`), the force on mode n over qbar, from the vertical gust ``w_ref``
+    met at the gust reference point (zero before its first sample), by FFT on the zero-padded
+    record (:class:`ZoneForceKernel`); s_dot and s_ddot by i omega and -omega^2 on the same
+    spectrum.
 
     Parameters
     ----------
@@ -360,29 +388,9 @@ def zone_force_history(
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
     (100, 26, 3)
     """
-    _check_model(model)
-    fm = model.fine_model()
-    w_ref = np.asarray(w_ref, float).reshape(-1)
-    nt = w_ref.size
+    nt = np.asarray(w_ref).size
     n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
-    W = np.fft.rfft(w_ref, n)
-    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
-    kr = om * fm.ref_length / velocity
-    kr[0] = 1e-9 * kr[1]
-    tau = zone_delays(fm, velocity)
-    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
-    n_out = tab.table.shape[1]
-    S = np.empty((om.size, n_out), complex)
-    for s0 in range(0, om.size, chunk):
-        w = om[s0 : s0 + chunk]
-        delay = np.exp(-1j * w[:, None] * tau[None, :]) * (W[s0 : s0 + chunk, None] / velocity)
-        S[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
-    iw = (1j * om)[:, None]
-    iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-    out = np.empty((nt, n_out, 3))
-    for j, spec in enumerate((S, iw * S, iw * iw * S)):
-        out[:, :, j] = np.fft.irfft(spec, n, axis=0)[:nt]
-    return out
+    return ZoneForceKernel.build([(model, 1.0)], velocity, dt_s, n, zone_gaf).history(w_ref)
 
 
 def convolution_gust_response(
