@@ -105,7 +105,7 @@ class GustFeed:
     -------
     >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
     >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_force_h"])
-    >>> float(feed.reference_wind_ned([0.1])[0, 2]) == -10.0
+    >>> float(feed.reference_wind_ned([0.2])[0, 2]) == -10.0  # the peak, x = H = 100 ft at 500 ft/s
     True
     """
 
