@@ -13,6 +13,7 @@ _PUBLIC = {
     "ControlSpec": ".config",
     "load_aircraft_dir": ".config",
     "rom_at": ".config",
+    "model_at_mach": ".config",
     "AERO_METHODS": ".config",
     "check_mass": ".mass_check",
     "new_aircraft": ".new_aircraft",

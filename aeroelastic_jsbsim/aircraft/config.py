@@ -194,6 +194,29 @@ def mach_weights(
     return [(i, 1.0 - w), (i + 1, w)]
 
 
+def model_at_mach(config: AircraftConfig, mach: float, mach_policy: str = "interpolate"):
+    """The modal model at ``mach`` from the Mach table: the aerodynamic tables of the two
+    neighbours blended linearly in Mach (:func:`modal.blend_mach`, the weights of
+    :func:`mach_weights`), or one table model (``'nearest'``, a one-model table, or ``mach``
+    at or beyond the table's ends). A p-transform ROM of it has the p-k roots of that
+    aerodynamics (the ROM schedule, :mod:`coupling.schedule`, docs/method.md §16).
+
+    Returns
+    -------
+    (ModalModel, note)
+    """
+    from aeroelastic_jsbsim.model.modal import blend_mach, load_model
+
+    weights = mach_weights(config, mach, mach_policy)
+    machs = [m for m, _ in config.models]
+    if len(weights) == 1:
+        i = weights[0][0]
+        return load_model(config.models[i][1]), f"model of Mach {machs[i]:g} (nearest to {mach:.3f})"
+    (i, _), (i1, w) = weights
+    m = blend_mach(load_model(config.models[i][1]), load_model(config.models[i1][1]), w)
+    return m, f"GAFs blended between Mach {machs[i]:g} and {machs[i1]:g} (weight {w:.3f})"
+
+
 def rom_at(
     config: AircraftConfig,
     mach: float,

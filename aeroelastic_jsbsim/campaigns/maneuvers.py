@@ -75,6 +75,7 @@ class ManeuverCase:
     aero: str = "ptransform"  # aerodynamic model: 'ptransform', 'roger', 'minimum-state' (aircraft.rom_at)
     lags: int | None = None  # lag roots of an RFA model (None: its default)
     mach_policy: str = "interpolate"  # the p-transform's Mach table: 'interpolate' or 'nearest'
+    frozen_rom: bool = False  # keep the ROM of the trim point (default: it follows Mach and qbar)
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -172,6 +173,7 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         n_lags=case.lags,
         mach_policy=case.mach_policy,
         loads=case.loads,
+        rom_schedule=not case.frozen_rom,
     )
     log = None
     try:
@@ -210,6 +212,9 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
             if log:
                 log.row(r)
         path = log.finish() if log else None
+        warnings += [w for w in sim.warnings if w not in warnings]  # found during the run (schedule)
+        if sim.schedule is not None:
+            sim.notes.append(sim.schedule.summary())
         hist = np.array(rows)
         da = hist[:, cols.index("alpha_deg")] - np.degrees(res.alpha_rad)
         k = int(np.argmax(np.abs(da)))
@@ -551,6 +556,12 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K("all_elastic", "all_elastic", bool, help="log every elastic coordinate (else the first 4)"),
         _K("loads", "loads", bool, help="log the section loads at the model's monitor stations"),
+        _K(
+            "frozen_rom",
+            "frozen_rom",
+            bool,
+            help="keep the ROM of the trim point all run (default: the ROM follows Mach and qbar)",
+        ),
         _K(
             "allow_mass_mismatch",
             "allow_mass_mismatch",

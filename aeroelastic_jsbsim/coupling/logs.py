@@ -117,7 +117,9 @@ def history_columns(
     each control of the aircraft folder's ``[controls]`` (``<name>_deg``: its JSBSim position
     property, rad, in deg), ``nz_<station>_g`` and ``az_<station>_ft_s2`` for every station,
     the first ``n_modes`` elastic coordinates (None: all; :func:`elastic_columns`), the
-    injected increments ``fz_increment_lbf``, ``my_increment_lbft`` and ``coupled``.
+    injected increments ``fz_increment_lbf``, ``my_increment_lbft`` and ``coupled``, then
+    JSBSim's ``mach`` and ``qbar_psf`` and the condition the ROM in use was built for,
+    ``rom_mach`` and ``rom_qbar_psf`` (NaN while rigid; :mod:`schedule`).
 
     Axes and signs (README "CSV columns"): angles, rates, surface positions and ``az_*``
     (station specific force, ft/s^2) are JSBSim's (body x forward, y starboard, z down:
@@ -166,6 +168,7 @@ def history_columns(
     labels = sim.elastic_labels[:n_modes] if n_modes is not None else list(sim.elastic_labels)
     cols += elastic_columns(labels)
     cols += ["fz_increment_lbf", "my_increment_lbft", "coupled"]
+    cols += ["mach", "qbar_psf", "rom_mach", "rom_qbar_psf"]
     fed = bool(getattr(sim, "gust_feed", False))
     if fed:
         cols += ["gust_up_fps", "gust_east_fps"]
@@ -187,6 +190,8 @@ def history_columns(
             "velocities/r-rad_sec",
             "forces/fbz-external-lbs",
             "moments/m-external-lbsft",
+            "velocities/mach",
+            "aero/qbar-psf",
         )
     ]
     gust_nodes = (
@@ -196,6 +201,11 @@ def history_columns(
     )
     surfaces = [sim.link.node(c.prop).get_double_value for c in controls.values()]
     d = units.DEG_PER_RAD
+    nan = [float("nan")] * 2
+
+    def rom_condition() -> list[float]:
+        c = getattr(sim, "rom_condition", None) if sim.coupled and not sim.rigid else None
+        return nan if c is None else [c.mach, c.qbar_psf]
 
     def row() -> list[float]:
         v = [g() for g in nodes]
@@ -206,7 +216,8 @@ def history_columns(
             + list(sim.station_nz)
             + list(acc[:, 2])
             + list(sim.q[: len(labels)])
-            + [v[8], v[9], 1.0 if sim.coupled and not sim.rigid else 0.0]
+            + [v[8], v[9], 1.0 if sim.coupled and not sim.rigid else 0.0, v[10], v[11]]
+            + rom_condition()
             + ([-gust_nodes[0](), gust_nodes[1]()] if fed else [])
             + (sim.loads.reshape(-1).tolist() if loads_on else [])
         )

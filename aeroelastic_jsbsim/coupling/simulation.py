@@ -27,6 +27,7 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigErr
 from aeroelastic_jsbsim.aircraft.mass_check import check_mass
 from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, input_channels, input_columns
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+from aeroelastic_jsbsim.coupling.schedule import FlightCondition, RomSchedule, ScheduleSettings, scheduled_rom
 from aeroelastic_jsbsim.gusts.feed import (
     FEED_PREFIX,
     GustFeed,
@@ -118,6 +119,10 @@ class FlexibleSimulation:
     loads_rigid_inertia : str
         The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
+    rom_schedule : bool or ScheduleSettings
+        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`schedule`,
+        its settings, or False: the ROM of the trim point all run long). Flexible
+        p-transform runs without ``gust_feed`` only (the others keep the ROM of the trim).
 
     Example
     -------
@@ -148,6 +153,7 @@ class FlexibleSimulation:
         gust_path: str = "auto",
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
+        rom_schedule: bool | ScheduleSettings = True,
     ):
         from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
@@ -167,6 +173,10 @@ class FlexibleSimulation:
         self.publish_every = int(publish_every)
         self.evaluate_every = int(evaluate_every)
         self.divergence_bound = float(divergence_bound)
+        if rom_schedule is True:
+            rom_schedule = ScheduleSettings()
+        self._schedule_settings = rom_schedule or None
+        self.schedule: RomSchedule | None = None
         m0 = load_model(config.models[0][1])
         self.elastic_labels = [m0.mode_labels[i] for i in m0.elastic_indices]
         if gust_path not in ("auto", "forces", "columns"):
@@ -264,16 +274,27 @@ class FlexibleSimulation:
         if self.config.units == "SI":
             rho *= units.KGM3_PER_SLUGFT3
         mach = fdm["velocities/mach"]
-        rom, model, note = rom_at(
-            self.config,
-            mach,
-            rho,
-            self.trim_point.vtrue_fps * lv,
-            self.mach_policy,
-            self.aero,
-            self.n_lags,
-            gust_forces=self.gust_forces,
+        self.rom_condition = FlightCondition(mach, fdm["aero/qbar-psf"], rho, self.trim_point.vtrue_fps * lv)
+        scheduled = (
+            self._schedule_settings is not None
+            and not self.rigid
+            and self.aero == "ptransform"
+            and not self.gust_feed
         )
+        if scheduled:
+            rom, model, note = scheduled_rom(self.config, self.rom_condition, self.mach_policy)
+            note += "; the ROM follows Mach and qbar (coupling/schedule.py)"
+        else:
+            rom, model, note = rom_at(
+                self.config,
+                mach,
+                rho,
+                self.trim_point.vtrue_fps * lv,
+                self.mach_policy,
+                self.aero,
+                self.n_lags,
+                gust_forces=self.gust_forces,
+            )
         if self.gust_forces:
             from aeroelastic_jsbsim.aircraft.config import mach_weights
             from aeroelastic_jsbsim.model.modal import load_model
@@ -291,41 +312,8 @@ class FlexibleSimulation:
                 f"Mach {mach:.3f} is outside the model table (Mach {min(machs):g} to {max(machs):g}): "
                 f"the ROM uses the end model, {note}"
             )
-        from aeroelastic_jsbsim.method.increments import dynamic_increments
-
-        self.increments = dynamic_increments(rom)
-        channels = input_channels(self.increments)
-        missing = [ch.name for ch in channels if ch.kind == "control" and ch.name not in self.config.controls]
-        if missing:
-            raise AircraftConfigError(f"no [controls] entry for ROM control input(s) {missing}")
-        # eps_ddot rows (elastic rates' derivatives) for the station accelerations
-        names = list(rom.state_names)
-        rate_rows = [names.index(f"{lab}_rate") for lab in self.elastic_labels]
-        r_idx, d_idx = self.increments.r_idx, self.increments.d_idx
-        a = self.increments.A[rate_rows]  # the matrix the split was made on (an RFA's, docs/method.md §13)
-        bcols = input_columns(rom.B[rate_rows], channels)
-        st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
-        phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
-        d_names = [names[i] for i in d_idx]
-        arms = np.array(
-            [units.structural_to_body_arm_ft(p, mp.cg) for p in self.config.stations_in.values()]
-        ).reshape(-1, 3)
-        fc = Coupler(
-            self.increments,
-            link.dt_s,
-            self.trim_point,
-            self.config.controls,
-            model_units=self.config.units,
-            gust_axes=self.config.gust_axes,
-            predict=self.predict,
-            gust_coupled=True,
-            accel_rows=(a[:, r_idx], a[:, d_idx]),
-            accel_cols_b=np.hstack(bcols),
-            station_modes_el=phi_el,
-            disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
-            station_arms_ft=arms,
-            gust_feed=self.gust_feed,
-        )
+        self._trim_raw = None
+        self.increments, fc = self._coupler_for(rom, model)
         self.coupler = fc
         fc.start()
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
@@ -335,6 +323,7 @@ class FlexibleSimulation:
         # the constant 1, the raw readings x[na + 1 :] (the live ones first), and the product
         # Fx @ x[lo:hi] over F's non-zero columns only
         order, lo, hi, fx = fc.frame_layout(live)
+        self._layout = (order, lo, hi)
         na, nraw = fc.n_aug, fc.n_raw
         raw_order = [int(c) - fc.raw_offset for c in order[na + 1 :]]
         self._order = order
@@ -370,29 +359,11 @@ class FlexibleSimulation:
             for n in published_names(self.config, self.elastic_labels, self.monitor_names)
         ]
         self._run = link.fdm.run
-        P = fc.P_rigid if self.rigid else fc.P
         self._gust_loads = None
         self._rho_trim = rho
         if self.loads_on:
-            from aeroelastic_jsbsim.coupling.loop_loads import loop_load_map
-
-            trim_raw = np.array([link.get(p) for p in fc.raw_props[-6:]])
-            P = np.vstack(
-                [
-                    P,
-                    loop_load_map(
-                        model,
-                        rom,
-                        self.increments,
-                        fc,
-                        rho,
-                        self.trim_point.vtrue_fps * lv,
-                        trim_raw,
-                        self.rigid,
-                        self.loads_rigid_inertia,
-                    ),
-                ]
-            )
+            self._trim_raw = np.array([link.get(p) for p in fc.raw_props[-6:]])
+        P = self._published_map(fc, rom, model, self.increments)
         self._P = np.ascontiguousarray(P[:, order])
         self._cmd_nodes = {k: link.node(c.command) for k, c in self.config.controls.items() if c.command}
         self._cmd_trim = {k: n.get_double_value() for k, n in self._cmd_nodes.items()}
@@ -404,8 +375,73 @@ class FlexibleSimulation:
         self._next_check = self._frame + 1
         if self.gust_feed:
             self.set_gust_field({})
+        if scheduled:
+            self.schedule = RomSchedule(self, self._schedule_settings, self.rom_condition)
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
+
+    def _coupler_for(self, rom, model):
+        """The increments of a ROM and its :class:`coupler.Coupler` about the trim point of
+        :meth:`attach` (pure arrays: the ROM schedule calls it off the frame path).
+        """
+        from aeroelastic_jsbsim.method.increments import dynamic_increments
+
+        increments = dynamic_increments(rom)
+        channels = input_channels(increments)
+        missing = [ch.name for ch in channels if ch.kind == "control" and ch.name not in self.config.controls]
+        if missing:
+            raise AircraftConfigError(f"no [controls] entry for ROM control input(s) {missing}")
+        # eps_ddot rows (elastic rates' derivatives) for the station accelerations
+        names = list(rom.state_names)
+        rate_rows = [names.index(f"{lab}_rate") for lab in self.elastic_labels]
+        r_idx, d_idx = increments.r_idx, increments.d_idx
+        a = increments.A[rate_rows]  # the matrix the split was made on (an RFA's, docs/method.md §13)
+        bcols = input_columns(rom.B[rate_rows], channels)
+        st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
+        phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
+        d_names = [names[i] for i in d_idx]
+        arms = np.array(
+            [units.structural_to_body_arm_ft(p, self.mass.cg) for p in self.config.stations_in.values()]
+        ).reshape(-1, 3)
+        fc = Coupler(
+            increments,
+            self.link.dt_s,
+            self.trim_point,
+            self.config.controls,
+            model_units=self.config.units,
+            gust_axes=self.config.gust_axes,
+            predict=self.predict,
+            gust_coupled=True,
+            accel_rows=(a[:, r_idx], a[:, d_idx]),
+            accel_cols_b=np.hstack(bcols),
+            station_modes_el=phi_el,
+            disp_sel=[d_names.index(lab) for lab in self.elastic_labels],
+            station_arms_ft=arms,
+            gust_feed=self.gust_feed,
+        )
+        return increments, fc
+
+    def _published_map(self, fc: Coupler, rom, model, increments) -> np.ndarray:
+        """The published vector's map on the coupler's frame vector (:attr:`Coupler.P`, the
+        section loads' rows appended with ``loads``), in :attr:`Coupler.vec` order.
+        """
+        P = fc.P_rigid if self.rigid else fc.P
+        if not self.loads_on:
+            return P
+        from aeroelastic_jsbsim.coupling.loop_loads import loop_load_map
+
+        rows = loop_load_map(
+            model,
+            rom,
+            increments,
+            fc,
+            rom.density,
+            rom.velocity,
+            self._trim_raw,
+            self.rigid,
+            self.loads_rigid_inertia,
+        )
+        return np.vstack([P, rows])
 
     def _make_frame(self) -> Callable[[], bool]:
         """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
@@ -780,6 +816,10 @@ class FlexibleSimulation:
     def _check(self, vec: np.ndarray) -> None:
         """Evaluation/publishing/CG-following on the frames due; schedules the next one."""
         fr = self._frame
+        sch = self.schedule
+        if sch is not None and fr >= sch.next_frame:
+            sch.on_frame(fr)
+            self.rom_condition = sch.current
         pe = self.publish_every
         ev = max(1, self.evaluate_every)
         write = pe > 0 and fr % pe == 0
@@ -794,6 +834,8 @@ class FlexibleSimulation:
         nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
         if pe > 0:
             nxt.append(fr + pe - fr % pe)
+        if sch is not None:
+            nxt.append(sch.next_frame)
         self._next_check = min(nxt)
 
     @property
@@ -801,6 +843,8 @@ class FlexibleSimulation:
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
+        if self.schedule is not None:
+            self.schedule.close()
         self.link.close()
         self.aircraft.cleanup()
 

@@ -12,6 +12,7 @@ _PUBLIC = {
     "ModalModel": ".modal",
     "ModelError": ".modal",
     "load_model": ".modal",
+    "blend_mach": ".modal",
     "RIGID_LABELS": ".modal",
     "MassProperties": ".rigid",
     "rigid_body_modes": ".rigid",

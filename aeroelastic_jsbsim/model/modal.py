@@ -743,3 +743,58 @@ def _looks_rigid(model: ModalModel, i: int) -> bool:
     kii = abs(model.stiffness[i, i])
     scale = max(np.max(np.abs(np.diag(model.stiffness))), np.finfo(float).tiny)
     return kii <= 1e-9 * scale
+
+
+def blend_mach(m0: ModalModel, m1: ModalModel, weight: float) -> ModalModel:
+    """The model between two Mach numbers of one table (docs/method.md §16).
+
+    Every aerodynamic table (the fields whose name holds ``gaf``) and the Mach number are
+    linear in ``weight``; the structure, the k grids and everything else must be the same in
+    both.
+
+    A p-k solution or p-transform ROM of the blend has the converged roots of that
+    aerodynamics, unlike a blend of two ROMs (:func:`~.method.statespace.interpolate`, whose
+    roots are the eigenvalues of the blended A).
+
+    Parameters
+    ----------
+    m0, m1 : ModalModel
+        Same modes, k, structure, stations and monitors.
+    weight : float
+        0 gives ``m0``, 1 gives ``m1`` (in [0, 1]).
+
+    Returns
+    -------
+    ModalModel
+
+    Raises
+    ------
+    ModelError
+        Naming the field, when the two differ outside their aerodynamic tables.
+
+    Example
+    -------
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> m = typical_section()
+    >>> float(blend_mach(m, m.replace(mach=0.5), 0.25).mach)
+    0.125
+    """
+    w = float(weight)
+    if not 0.0 <= w <= 1.0:
+        raise ModelError(f"Mach blend weight {w} is outside [0, 1]")
+    changes = {"mach": (1.0 - w) * float(m0.mach) + w * float(m1.mach)}
+    for f in fields(m0):
+        a, b = getattr(m0, f.name), getattr(m1, f.name)
+        if f.name in ("mach", "source"):
+            continue
+        if "gaf" in f.name and a is not None:
+            if b is None or np.shape(a) != np.shape(b):
+                raise ModelError(f"{m1.source}: {f.name} has shape {np.shape(b)}, {m0.source} {np.shape(a)}")
+            changes[f.name] = (1.0 - w) * np.asarray(a) + w * np.asarray(b)
+        elif isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            if a is None or b is None or np.shape(a) != np.shape(b) or not np.array_equal(a, b):
+                raise ModelError(f"{m0.source} and {m1.source} differ in {f.name}: cannot blend in Mach")
+        elif a != b:
+            raise ModelError(f"{m0.source} and {m1.source} differ in {f.name}: cannot blend in Mach")
+    changes["source"] = f"{m0.source} ({1.0 - w:.3f}) + {m1.source} ({w:.3f})"
+    return m0.replace(**changes)

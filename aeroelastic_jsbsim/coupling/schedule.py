@@ -1,0 +1,272 @@
+"""The ROM follows the flight: rebuilt on Mach and dynamic pressure during a run, off the frame path.
+
+The ROM of :class:`simulation.FlexibleSimulation` is built at the trim point. A piloted or
+scripted flight changes speed and height (a 40 s dive from Mach 0.55 at 25,000 ft: +0.1 in
+Mach, +57 % in dynamic pressure), so the elastic roots of the trim would be kept where they no
+longer hold. :class:`RomSchedule` watches JSBSim's Mach and dynamic pressure and, when they
+have moved by half the tolerance (default 0.01 in Mach, 2 % in qbar) from the condition the
+ROM in use was built for, builds the ROM of the condition predicted a few frames ahead in a
+worker thread (:func:`scheduled_rom`: the Mach table's GAFs blended in Mach,
+:func:`aircraft.model_at_mach`, then the p-transform, so its roots are the p-k roots of that
+condition) and switches to it at a fixed frame. The switch frame depends on the simulated
+state only, never on how long the build took: runs are reproducible, and in real time a build
+that is not ready by then makes that frame wait (counted by the pacer as lateness).
+
+The switch (docs/method.md §8, the coupler's variables) carries the state in physical
+coordinates: the elastic states x_D (modal displacements and rates, the p-transform's
+physical coordinates, docs/method.md §6) at the last frame are kept, and the coupler's eta
+is recomputed for the new model from ``x_D = eta + E1 s + E2 s_dot``; z_R and the input
+history are the same readings about the same trim point. The wrench then changes only by the
+new matrices acting on the same state. A grid computed before the run was measured against
+this (``scripts/bench_schedule.py``, docs/realtime.md): the tolerance needs a node every 0.02
+in Mach and every 4 % in qbar, hundreds of builds for an envelope known only as it is flown.
+
+The Mach table's ends: beyond them the end model is used and the run warns once.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.aircraft.config import AircraftConfig, load_aircraft_dir, model_at_mach  # noqa: F401
+
+
+class ScheduleError(RuntimeError):
+    """A scheduled ROM that cannot take over the frame (a different coupler structure)."""
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """Where a ROM is built.
+
+    Mach, dynamic pressure (psf), density and true airspeed in the model's units
+    (US: slug/ft^3, ft/s).
+    """
+
+    mach: float
+    qbar_psf: float
+    density: float
+    velocity: float
+
+
+@dataclass(frozen=True)
+class ScheduleSettings:
+    """How closely the ROM follows the flight.
+
+    ``mach_tol`` and ``qbar_tol`` (relative): the largest distance allowed between the
+    current condition and the ROM's; a build starts when the distance passes ``trigger`` times
+    them, at the frames checked (every ``check_every``), for the condition predicted
+    ``latency_frames`` ahead (linear in the last two checks), and takes over at that frame.
+    ``threaded``: build in a worker thread (else at the switch frame itself).
+    ``ScheduleSettings(trigger=0, check_every=1, latency_frames=0, threaded=False)`` rebuilds
+    at every frame (the offline reference of ``scripts/schedule_dive.py``).
+    """
+
+    mach_tol: float = 0.01
+    qbar_tol: float = 0.02
+    trigger: float = 0.5
+    check_every: int = 4
+    latency_frames: int = 24
+    threaded: bool = True
+
+
+@dataclass
+class Switch:
+    """One switch of the ROM in use.
+
+    Frame, time (s), the condition left and the one taken, and the wrench (JSBSim body axes,
+    lbf, lbf ft) computed for the same readings with the old and with the new model.
+    """
+
+    frame: int
+    time_s: float
+    old: FlightCondition
+    new: FlightCondition
+    wrench_old: np.ndarray
+    wrench_new: np.ndarray
+    rom: object = field(default=None, repr=False)
+    model: object = field(default=None, repr=False)
+
+
+def scheduled_rom(config: AircraftConfig, cond: FlightCondition, mach_policy: str = "interpolate"):
+    """The p-transform body-axis ROM at ``cond``: (rom, modal model, note).
+
+    The GAFs are blended in Mach (:func:`aircraft.model_at_mach`), so the ROM's roots are
+    the p-k roots of that condition (docs/method.md §4-6).
+
+    Example
+    -------
+    >>> from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    >>> cfg = load_aircraft_dir("aircraft/flex737")  # doctest: +SKIP
+    >>> rom, _, note = scheduled_rom(cfg, FlightCondition(0.55, 166.0, 1.07e-3, 561.0))  # doctest: +SKIP
+    """
+    from aeroelastic_jsbsim.method.ptransform import build_rom
+
+    model, note = model_at_mach(config, cond.mach, mach_policy)
+    rom = build_rom(model, cond.density, cond.velocity, axes="body")
+    return rom, model, note
+
+
+@dataclass
+class RomSchedule:
+    """The schedule of one coupled simulation (module note).
+
+    Made by the simulation's ``attach``; its frame calls :meth:`on_frame` at
+    :attr:`next_frame`.
+
+    Attributes
+    ----------
+    current : FlightCondition
+        The condition the ROM in use was built for.
+    switches : list of Switch
+    builds : int
+        ROMs built after the first.
+    max_mach_error, max_qbar_error : float
+        The largest |Mach - ROM Mach| and |qbar / ROM qbar - 1| seen at the checked frames.
+    """
+
+    sim: object
+    settings: ScheduleSettings
+    current: FlightCondition
+    switches: list[Switch] = field(default_factory=list)
+    builds: int = 0
+    max_mach_error: float = 0.0
+    max_qbar_error: float = 0.0
+    next_frame: int = 0
+    _pending: tuple | None = None
+    _last: tuple | None = None
+    _warned: bool = False
+    _pool: concurrent.futures.ThreadPoolExecutor | None = None
+
+    def __post_init__(self) -> None:
+        link = self.sim.link
+        self._nodes = [
+            link.node(p).get_double_value
+            for p in ("velocities/mach", "aero/qbar-psf", "atmosphere/rho-slugs_ft3", "velocities/vt-fps")
+        ]
+        self._lv = units.velocity_scale_to_model(self.sim.config.units)
+        self._rho_scale = units.KGM3_PER_SLUGFT3 if self.sim.config.units == "SI" else 1.0
+        machs = [m for m, _ in self.sim.config.models]
+        self._table = (min(machs), max(machs))
+        self.next_frame = self.sim.frame_count + 1
+
+    def condition(self) -> FlightCondition:
+        """JSBSim's current condition."""
+        m, q, rho, vt = (g() for g in self._nodes)
+        return FlightCondition(m, q, rho * self._rho_scale, vt * self._lv)
+
+    def distance(self, cond: FlightCondition) -> tuple[float, float]:
+        """(|Mach - ROM Mach|, |qbar / ROM qbar - 1|) of ``cond``."""
+        c = self.current
+        return abs(cond.mach - c.mach), abs(cond.qbar_psf / c.qbar_psf - 1.0)
+
+    def on_frame(self, frame: int) -> None:
+        """Switch to a ROM due now, check the condition, start a build when it has moved.
+
+        Called at a due frame, after JSBSim's ``run()`` and before the coupler's product.
+        """
+        s = self.settings
+        if self._pending is not None and frame >= self._pending[0]:
+            _, cond, job = self._pending
+            self._pending = None
+            built = job.result() if self._pool is not None else self._build(cond)
+            self._switch(frame, cond, *built)
+        cond = self.condition()
+        dm, dq = self.distance(cond)
+        self.max_mach_error = max(self.max_mach_error, dm)
+        self.max_qbar_error = max(self.max_qbar_error, dq)
+        lo, hi = self._table
+        if not self._warned and not lo - 1e-3 <= cond.mach <= hi + 1e-3:
+            self._warned = True
+            self.sim.warnings.append(
+                f"Mach {cond.mach:.3f} at t = {self.sim.time_s:.2f} s is outside the model table "
+                f"(Mach {lo:g} to {hi:g}): the ROM uses the end model from there"
+            )
+        if self._pending is None and (dm > s.trigger * s.mach_tol or dq > s.trigger * s.qbar_tol):
+            target = self._predict(frame, cond)
+            due = frame + s.latency_frames
+            if s.latency_frames == 0:
+                self._switch(frame, target, *self._build(target))
+            else:
+                if s.threaded and self._pool is None:
+                    self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="rom-schedule")
+                job = self._pool.submit(self._build, target) if s.threaded else None
+                self._pending = (due, target, job)
+        self._last = (frame, cond)
+        nxt = frame + max(1, s.check_every)
+        if self._pending is not None:
+            nxt = min(nxt, self._pending[0])
+        self.next_frame = nxt
+
+    def _predict(self, frame: int, cond: FlightCondition) -> FlightCondition:
+        """The condition ``latency_frames`` ahead, linear in the last two checks."""
+        n = self.settings.latency_frames
+        if self._last is None or n == 0 or self._last[0] >= frame:
+            return cond
+        f0, c0 = self._last
+        k = n / (frame - f0)
+        return FlightCondition(*(b + k * (b - a) for a, b in zip(_tuple(c0), _tuple(cond), strict=True)))
+
+    def _build(self, cond: FlightCondition):
+        sim = self.sim
+        rom, model, note = scheduled_rom(sim.config, cond, sim.mach_policy)
+        increments, fc = sim._coupler_for(rom, model)
+        return rom, model, note, increments, fc, sim._published_map(fc, rom, model, increments)
+
+    def _switch(self, frame, cond, rom, model, note, increments, fc, p_new) -> None:
+        """The new model takes the frame (module note).
+
+        F and P are overwritten in place (the frame's bound product sees them) and eta is
+        recomputed so that x_D is kept.
+        """
+        sim = self.sim
+        old = sim.coupler
+        order, lo, hi = sim._layout
+        na = old.n_aug
+        if fc.n_aug != na or fc.n_vec != old.n_vec or not np.array_equal(fc.live_raw, old.live_raw):
+            raise ScheduleError(
+                f"the ROM at Mach {cond.mach:.3f}, qbar {cond.qbar_psf:.1f} psf has another structure"
+            )
+        rows = np.concatenate([order[:na], np.arange(na, fc.n_out)])
+        f_rows = fc.F[rows]
+        if np.any(f_rows[:, order[:lo]]) or np.any(f_rows[:, order[hi:]]):
+            raise ScheduleError(f"the ROM at Mach {cond.mach:.3f} uses columns the frame does not multiply")
+        x, pos = sim._x, sim._pos
+        w_old = sim._F[na:] @ x[lo:hi]
+        nd, ns = old.n_elastic, len(old.channels)
+        o_s = nd + len(old.rigid_names)
+        vec = x[pos]
+        s1, s2 = vec[o_s : o_s + ns], vec[o_s + ns : o_s + 2 * ns]
+        sd = (s1 - s2) / sim.link.dt_s
+        d_old, d_new = old.discretisation, fc.discretisation
+        eta = vec[:nd] + (d_old.E1 - d_new.E1) @ s1 + (d_old.E2 - d_new.E2) @ sd
+        x[pos[:nd]] = eta
+        sim._F[:] = f_rows[:, order[lo:hi]]
+        sim._P[:] = p_new[:, order]
+        w_new = sim._F[na:] @ x[lo:hi]
+        sim.coupler, sim.increments, sim.rom, sim.model = fc, increments, rom, model
+        self.switches.append(Switch(frame, sim.time_s, self.current, cond, w_old, w_new, rom, model))
+        self.current = cond
+        self.builds += 1
+
+    def summary(self) -> str:
+        """One line: switches, largest distances from the condition at the checked frames."""
+        return (
+            f"ROM schedule: {len(self.switches)} switches, the ROM in use at most {self.max_mach_error:.4f} "
+            f"in Mach and {100 * self.max_qbar_error:.2f} % in qbar from the flight (checked every "
+            f"{self.settings.check_every} frames)"
+        )
+
+    def close(self) -> None:
+        """Stop the worker thread (a pending build is dropped)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+
+def _tuple(c: FlightCondition) -> tuple[float, float, float, float]:
+    return (c.mach, c.qbar_psf, c.density, c.velocity)
