@@ -419,6 +419,8 @@ def _case_values(args) -> dict:
         vals["gust_feed"] = True
     if getattr(args, "loads", False):
         vals["loads"] = True
+    if getattr(args, "frozen_rom", False):
+        vals["frozen_rom"] = True
     if getattr(args, "von_karman_sigma_fps", 0.0):
         vals["von_karman_sigma_fps"] = args.von_karman_sigma_fps
     for k in ("mach", "kcas"):
@@ -435,6 +437,77 @@ def _case_from_args(args, rigid: bool, csv):
     return case_from_values(
         {**_case_values(args), "rigid": rigid}, args.aircraft_dir, csv=csv, output_dir=args.jsbsim_output_dir
     )
+
+
+def _add_live_args(p) -> None:
+    """--realtime, --flightgear, --input-port and their options (docs/realtime.md)."""
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="pace the frames to the wall clock (CSV column wall_s; the pacing is reported at the end)",
+    )
+    p.add_argument(
+        "--flightgear",
+        metavar="HOST:PORT",
+        help="send FlightGear's native FDM packet by UDP to this host only (JSBSim's FLIGHTGEAR output)",
+    )
+    p.add_argument(
+        "--flightgear-rate",
+        type=float,
+        default=60.0,
+        metavar="HZ",
+        help="FlightGear packets per second (default 60; a whole divisor of the frame rate)",
+    )
+    p.add_argument(
+        "--input-port",
+        type=int,
+        metavar="PORT",
+        help="pilot input: JSBSim's property protocol (set PROPERTY VALUE) on this TCP port, "
+        "127.0.0.1 only (0: a free port, printed)",
+    )
+    p.add_argument(
+        "--input-bind",
+        metavar="ADDRESS",
+        default="127.0.0.1",
+        help="listen for pilot input on this address instead of loopback (warned: anyone who "
+        "reaches it can set any property)",
+    )
+    p.add_argument(
+        "--keep-aircraft-outputs",
+        action="store_true",
+        help="keep the JSBSim aircraft's own network outputs (stripped by default)",
+    )
+
+
+def _live(args):
+    """The LiveOptions of the command line, or None when no live option is given."""
+    from aeroelastic_jsbsim.coupling.realtime import LiveOptions
+
+    if args.input_bind != "127.0.0.1" and args.input_port is None:
+        raise UsageError("--input-bind needs --input-port")
+    live = LiveOptions(
+        realtime=args.realtime,
+        flightgear=args.flightgear,
+        flightgear_rate_hz=args.flightgear_rate,
+        input_port=args.input_port,
+        input_bind=args.input_bind,
+        keep_aircraft_outputs=args.keep_aircraft_outputs,
+    )
+    if live == LiveOptions():
+        return None
+    live.check()
+    return live
+
+
+def _announce(line: str) -> None:
+    print(f"aeroelastic-jsbsim: {line}", file=sys.stderr, flush=True)
+
+
+def _print_live(pacing, commands, say) -> None:
+    if pacing is not None:
+        print(pacing.summary(), file=say)
+    for c in commands:
+        print(f"pilot input: t = {c.time_s:.4f} s (frame {c.frame}): {c.prop} = {c.value!r}", file=say)
 
 
 def _warn(warnings) -> None:
@@ -506,11 +579,20 @@ def cmd_maneuver(args) -> int:
 
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     if args.batch:
+        if _live(args) is not None:
+            raise UsageError("--realtime, --flightgear and --input-port are for one run, not --batch")
         return _batch(args)
     for opt in ("resume", "scheduler", "jobs"):
         if getattr(args, opt) not in (None, False):
             raise UsageError(f"--{opt} is for --batch")
+    live = _live(args)
+    if live is not None and args.plot:
+        raise UsageError("--plot runs twice; not with --realtime, --flightgear or --input-port")
     case = _case_from_args(args, args.rigid, args.output)  # validated before anything runs
+    if live is not None and live.input_port is not None and not args.input:
+        import dataclasses
+
+        case = dataclasses.replace(case, inputs=[])  # the pilot flies: no scripted input
     check_output_path(args.output, "-o/--output", allow_stdout=True)
     to_stdout = args.output == "-"
     say = sys.stderr if to_stdout else sys.stdout
@@ -527,7 +609,7 @@ def cmd_maneuver(args) -> int:
             stem = args.output[:-4] if args.output.endswith(".csv") else args.output
             other_csv = f"{stem}.{'flexible' if args.rigid else 'rigid'}.csv"
             check_output_path(other_csv, "-o/--output (the other run of --plot)")
-    main = run_maneuver(case)
+    main = run_maneuver(case, live, _announce)
     _warn(main.warnings)
     tr = main.trim
     print(
@@ -551,6 +633,7 @@ def cmd_maneuver(args) -> int:
         print(f"wrote {args.output}")
     for c, (lo, hi) in main.summary().items():
         print(f"{c}: min {lo:.4f}, max {hi:.4f}", file=say)
+    _print_live(main.pacing, main.pilot_commands, say)
     if case.von_karman_sigma_fps > 0:
         from aeroelastic_jsbsim.campaigns.gust_loads import turbulence_statistics
 
@@ -747,6 +830,7 @@ def cmd_run(args) -> int:
 
     if args.couple_above_kcas is None:
         args.couple_above_kcas = COUPLING_MIN_KCAS
+    live = _live(args)
     with _stdout_to_stderr(args.json):  # --json: stdout holds the JSON alone
         out = run_script(
             args.script,
@@ -757,6 +841,9 @@ def cmd_run(args) -> int:
             couple_above_kcas=args.couple_above_kcas,
             all_elastic=args.all_elastic,
             allow_mass_mismatch=args.allow_mass_mismatch,
+            live=live,
+            announce=_announce,
+            frozen_rom=args.frozen_rom,
         ).to_json()
     _warn(out["warnings"])
     if args.json:
@@ -779,6 +866,20 @@ def cmd_run(args) -> int:
         )
         if args.output and args.output != "-":
             print(f"wrote {args.output}")
+        sch = out.get("schedule")
+        if sch and sch["mach_range"]:
+            print(
+                f"ROM schedule: {sch['switches']} switches over Mach {sch['mach_range'][0]:.3f}-"
+                f"{sch['mach_range'][1]:.3f}, {sch['altitude_ft_range'][0]:.0f}-"
+                f"{sch['altitude_ft_range'][1]:.0f} ft coupled",
+                file=say,
+            )
+        if out.get("pacing"):
+            from aeroelastic_jsbsim.coupling.realtime import PacingReport
+
+            p = dict(out["pacing"])
+            p.pop("late_share")
+            print(PacingReport(**p).summary(), file=say)
     return 0
 
 
@@ -1137,6 +1238,12 @@ def build_parser() -> argparse.ArgumentParser:
         "a local cluster; the output folder must be shared with its workers",
     )
     m.add_argument("--resume", action="store_true", help="batch: skip cases whose CSV is complete")
+    m.add_argument(
+        "--frozen-rom",
+        action="store_true",
+        help="keep the ROM of the trim point all run (default: the ROM follows Mach and qbar)",
+    )
+    _add_live_args(m)
     _add_aero_args(m)
     m.set_defaults(func=cmd_maneuver)
 
@@ -1184,6 +1291,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="attach the flexible model only airborne at or above this KCAS (default 100)",
     )
     ru.add_argument("--all-elastic", action="store_true", help="log every elastic coordinate")
+    ru.add_argument(
+        "--frozen-rom",
+        action="store_true",
+        help="keep the ROM of the attach point (default: the ROM follows Mach and qbar)",
+    )
+    _add_live_args(ru)
     _add_mass_arg(ru)
     ru.set_defaults(func=cmd_run)
 

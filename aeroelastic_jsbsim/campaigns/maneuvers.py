@@ -28,6 +28,7 @@ from aeroelastic_jsbsim.coupling.disturbances import (
     start_cosine_gust,
 )
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
+from aeroelastic_jsbsim.coupling.realtime import LiveOptions, LiveSession, PacingReport
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimLinkError, TrimResult
@@ -104,6 +105,8 @@ class ManeuverResult:
     load_factor_columns: list[str]
     acceleration_columns: list[str]
     warnings: list[str] = field(default_factory=list)
+    pacing: PacingReport | None = None  # a real-time run's pacing (coupling/realtime.py)
+    pilot_commands: list = field(default_factory=list)  # pilot_input.AppliedCommand, in order
 
     def column(self, name: str) -> np.ndarray:
         """One column of the history (frames,)."""
@@ -129,7 +132,9 @@ class ManeuverResult:
         }
 
 
-def run_maneuver(case: ManeuverCase) -> ManeuverResult:
+def run_maneuver(
+    case: ManeuverCase, live: LiveOptions | None = None, announce: Callable[[str], None] | None = None
+) -> ManeuverResult:
     """Trim, run ``duration_s`` with the inputs and disturbances, log every frame.
 
     Parameters
@@ -137,6 +142,11 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
     case : ManeuverCase
         ``case.csv`` is written to ``.partial`` as it goes and renamed at the end; a failing
         run leaves the partial file ending in ``# FAILED: ...`` and raises.
+    live : LiveOptions, optional
+        Real time, FlightGear output, pilot input (:mod:`coupling.realtime`); with
+        ``realtime`` the CSV gains ``wall_s`` (the frame's start on the wall clock, s).
+    announce : callable, optional
+        Called with a line when the pilot input listens (before the run) and for warnings.
 
     Returns
     -------
@@ -174,9 +184,13 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         mach_policy=case.mach_policy,
         loads=case.loads,
         rom_schedule=not case.frozen_rom,
+        keep_network_outputs=bool(live and live.keep_aircraft_outputs),
     )
     log = None
+    session = None
     try:
+        if live is not None:
+            session = LiveSession(sim, live, sim.aircraft.aircraft_path, announce)
         res = sim.trim(
             case.altitude_ft,
             mach=case.mach if case.kcas is None else None,
@@ -191,12 +205,23 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         if feed:
             sim.set_gust_field(_fed_fields(case, sim))
         cols, row = history_columns(sim, None if case.all_elastic else 4)
+        paced = session is not None and session.pacer is not None
+        if paced:
+            cols, frame_row = [*cols, "wall_s"], row
+
+            def row():
+                return [*frame_row(), session.wall_s]
+
         log = CsvLog(case.csv, cols) if case.csv else None
         rows = [row()]
         if log:
             log.row(rows[0])
         gust_done = case.gust_fps == 0.0 or feed
+        if session is not None:
+            session.start()
         while sim.time_s < case.duration_s - 1e-9:
+            if session is not None:
+                session.before_frame()
             if not gust_done and sim.time_s >= case.gust_start_s:
                 start_cosine_gust(
                     sim.link,
@@ -211,6 +236,9 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
             rows.append(r)
             if log:
                 log.row(r)
+        pacing = session.close() if session is not None else None
+        commands = list(session.pilot.applied) if session is not None and session.pilot else []
+        session = None
         path = log.finish() if log else None
         warnings += [w for w in sim.warnings if w not in warnings]  # found during the run (schedule)
         if sim.schedule is not None:
@@ -233,12 +261,16 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
             load_factor_columns=[f"nz_{s}_g" for s in cfg.load_factor_stations],
             acceleration_columns=[f"az_{s}_ft_s2" for s in cfg.acceleration_stations],
             warnings=warnings,
+            pacing=pacing,
+            pilot_commands=commands,
         )
     except Exception as exc:
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         raise
     finally:
+        if session is not None:
+            session.close()
         sim.close()
 
 
@@ -310,6 +342,8 @@ class ScriptResult:
     notes: tuple[str, ...]
     couple_above_kcas: float = 100.0
     warnings: tuple[str, ...] = ()
+    pacing: dict | None = None  # a real-time run's PacingReport.to_json()
+    schedule: dict | None = None  # the ROM schedule: switches, Mach and altitude ranges once coupled
 
     def to_json(self) -> dict:
         out = dataclasses.asdict(self)
@@ -328,6 +362,9 @@ def run_script(
     couple_above_kcas: float = COUPLING_MIN_KCAS,
     all_elastic: bool = False,
     allow_mass_mismatch: bool = False,
+    live: LiveOptions | None = None,
+    announce: Callable[[str], None] | None = None,
+    frozen_rom: bool = False,
 ) -> ScriptResult:
     """Run a JSBSim script with the flexible model attached to its aircraft.
 
@@ -342,6 +379,9 @@ def run_script(
     returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
+    Once attached the ROM follows Mach and qbar (:mod:`coupling.schedule`; ``frozen_rom``: the
+    ROM of the attach point). ``live``: real time, FlightGear, pilot input as in
+    :func:`run_maneuver` (``wall_s`` in the CSV when paced).
 
     Example
     -------
@@ -364,18 +404,36 @@ def run_script(
         publish_every=1,
         evaluate_every=1,
         allow_mass_mismatch=allow_mass_mismatch,
+        rom_schedule=not frozen_rom,
+        keep_network_outputs=bool(live and live.keep_aircraft_outputs),
     )
     f = sim.link.fdm
+    session = None
     done = sim.link.node("simulation/trim-completed").get_double_value
     wow = sim.link.node("gear/wow").get_double_value
     vc = sim.link.node("velocities/vc-kts").get_double_value
     log = None
     attached_at = None
+    pacing = None
+    coupled_range = None  # (Mach min, max, altitude min, max) once coupled
     try:
+        if live is not None:
+            session = LiveSession(sim, live, sim.aircraft.aircraft_path, announce)
         cols, row = history_columns(sim, None if all_elastic else 4)
+        if session is not None and session.pacer is not None:
+            cols, frame_row = [*cols, "wall_s"], row
+
+            def row():
+                return [*frame_row(), session.wall_s]
+
         log = CsvLog(csv, cols) if csv else None
         end = f.get_property_value("simulation/sim-time-sec")
+        mach, alt = sim.link.node("velocities/mach"), sim.link.node("position/h-sl-ft")
+        if session is not None:
+            session.start()
         while True:
+            if session is not None:
+                session.before_frame()
             try:
                 going = sim.step()
             except jsbsim.BaseError as exc:  # JSBSim's own exceptions (e.g. LogExceptionError)
@@ -387,16 +445,40 @@ def run_script(
                 sim.attach()
                 attached_at = sim.time_s
                 sim.notes.append(f"coupling attached at t = {attached_at:.3f} s, {vc():.1f} KCAS")
+            if sim.coupled:
+                m, h = mach.get_double_value(), alt.get_double_value()
+                c = coupled_range or (m, m, h, h)
+                coupled_range = (min(c[0], m), max(c[1], m), min(c[2], h), max(c[3], h))
             if log:
                 log.row(row())
             if progress and sim.frame_count % 1200 == 0:
                 progress(sim.time_s)
+        if session is not None:
+            rep = session.close()
+            session = None
+            pacing = rep.to_json() if rep is not None else None
         path = log.finish() if log else None
     except Exception as exc:
+        if session is not None:
+            session.close()
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         sim.close()
         raise
+    schedule = None
+    if sim.schedule is not None:
+        sch = sim.schedule
+        sim.notes.append(sch.summary())
+        schedule = {
+            "switches": len(sch.switches),
+            "mach_range": list(coupled_range[:2]) if coupled_range else None,
+            "altitude_ft_range": list(coupled_range[2:]) if coupled_range else None,
+            "rom_mach_range": [min(s.new.mach for s in sch.switches), max(s.new.mach for s in sch.switches)]
+            if sch.switches
+            else None,
+            "max_mach_distance": sch.max_mach_error,
+            "max_qbar_distance": sch.max_qbar_error,
+        }
     out = ScriptResult(
         script=str(script),
         rigid=rigid,
@@ -414,6 +496,8 @@ def run_script(
         notes=tuple(sim.notes),
         couple_above_kcas=couple_above_kcas,
         warnings=tuple(sim.warnings),
+        pacing=pacing,
+        schedule=schedule,
     )
     sim.close()
     return out

@@ -123,6 +123,9 @@ class FlexibleSimulation:
         The ROM follows the flight's Mach and dynamic pressure (default; :mod:`schedule`,
         its settings, or False: the ROM of the trim point all run long). Flexible
         p-transform runs without ``gust_feed`` only (the others keep the ROM of the trim).
+    keep_network_outputs : bool
+        Keep the JSBSim aircraft's own network outputs (the run-time patch strips them by
+        default, :func:`aircraft_xml.augment_aircraft_tree`).
 
     Example
     -------
@@ -154,6 +157,7 @@ class FlexibleSimulation:
         loads: bool = False,
         loads_rigid_inertia: str = "rom",
         rom_schedule: bool | ScheduleSettings = True,
+        keep_network_outputs: bool = False,
     ):
         from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
@@ -206,6 +210,7 @@ class FlexibleSimulation:
         self.aircraft = build_augmented_aircraft(
             config.jsbsim_aircraft,
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
+            keep_network_outputs=keep_network_outputs,
         )
         self.link = JSBSimLink(self.aircraft, dt_s, quiet, output_dir, load_model=script is None)
         if script is not None:

@@ -104,11 +104,14 @@ def augment_aircraft_tree(
     moment_name: str = MOMENT_NAME,
     location_in: Sequence[float] | None = None,
     published_properties: Iterable[str] = (),
+    keep_network_outputs: bool = False,
 ) -> tuple[list[str], list[str]]:
     """Patch a parsed ``<fdm_config>`` in place; pure XML, no JSBSim.
 
-    - strips every top-level ``<input>`` (JSBSim's telnet/socket inputs) and every
-      ``<output>`` of a network type or with a ``port`` (a second instance would fail to bind);
+    - strips every top-level ``<input>`` (JSBSim's telnet/socket inputs: they bind every
+      interface, :mod:`coupling.pilot_input` serves loopback instead) and, unless
+      ``keep_network_outputs``, every ``<output>`` of a network type or with a ``port`` (a
+      second instance would fail to bind);
     - adds to the *first* ``<external_reactions>`` (created if absent: JSBSim reads only the
       first) a BODY-frame ``<force name=force_name>`` at ``location_in`` (structural frame,
       inches; default: the ``<mass_balance>`` CG, moved to the actual CG at run time) with
@@ -129,6 +132,9 @@ def augment_aircraft_tree(
         the ``<mass_balance>`` CG.
     published_properties : iterable of str
         Names to declare under ``aeroelastic/``.
+    keep_network_outputs : bool
+        Keep the aircraft's own network ``<output>`` elements (they send to the hosts they
+        name).
 
     Returns
     -------
@@ -161,7 +167,7 @@ def augment_aircraft_tree(
             root.remove(el)
         elif el.tag == "output":
             kind = (el.get("type") or "").upper()
-            if kind in _NETWORK_OUTPUT_TYPES or el.get("port") is not None:
+            if (kind in _NETWORK_OUTPUT_TYPES or el.get("port") is not None) and not keep_network_outputs:
                 removed.append(f"<output name={el.get('name', '?')} type={kind or '?'}>")
                 root.remove(el)
     blocks = root.findall("external_reactions")
@@ -202,6 +208,7 @@ def build_augmented_aircraft(
     force_name: str = FORCE_NAME,
     moment_name: str = MOMENT_NAME,
     published_properties: Iterable[str] = (),
+    keep_network_outputs: bool = False,
 ) -> AugmentedAircraft:
     """Write the augmented aircraft ``model_name`` into a scratch folder.
 
@@ -210,7 +217,8 @@ def build_augmented_aircraft(
     new temporary folder, deleted by :meth:`AugmentedAircraft.cleanup`). The model keeps its
     name, so scripts with ``<use aircraft="737">`` load the augmented one.
     ``published_properties``: names to declare under ``aeroelastic/`` (see
-    :func:`augment_aircraft_tree`).
+    :func:`augment_aircraft_tree`); ``keep_network_outputs``: keep the aircraft's network
+    outputs.
 
     Parameters
     ----------
@@ -258,7 +266,11 @@ def build_augmented_aircraft(
     except ET.ParseError as exc:
         raise JSBSimLinkError(f"cannot parse {src_xml}: {exc}") from exc
     removed, notes = augment_aircraft_tree(
-        tree.getroot(), force_name, moment_name, published_properties=published_properties
+        tree.getroot(),
+        force_name,
+        moment_name,
+        published_properties=published_properties,
+        keep_network_outputs=keep_network_outputs,
     )
     for entry in src_dir.iterdir():
         if entry.name == src_xml.name:
