@@ -12,14 +12,25 @@ condition) and switches to it at a fixed frame. The switch frame depends on the 
 state only, never on how long the build took: runs are reproducible, and in real time a build
 that is not ready by then makes that frame wait (counted by the pacer as lateness).
 
-The switch (docs/method.md §8, the coupler's variables) carries the state in physical
-coordinates: the elastic states x_D (modal displacements and rates, the p-transform's
-physical coordinates, docs/method.md §6) at the last frame are kept, and the coupler's eta
-is recomputed for the new model from ``x_D = eta + E1 s + E2 s_dot``; z_R and the input
-history are the same readings about the same trim point. The wrench then changes only by the
-new matrices acting on the same state. A grid computed before the run was measured against
-this (``scripts/bench_schedule.py``, docs/realtime.md): the tolerance needs a node every 0.02
-in Mach and every 4 % in qbar, hundreds of builds for an envelope known only as it is flown.
+The switch (docs/method.md §7-8, the coupler's variables) carries the state in physical
+coordinates: the elastic states x_D are modal displacements and rates, the p-transform's
+physical coordinates (docs/method.md §6), and z_R and the input history are the same
+readings about the same trim point. What is kept of x_D (``ScheduleSettings.carry``):
+
+- ``'deviation'`` (default): its deviation from the quasi-static equilibrium
+  ``x_qs = -A_DD^-1 (A_DR z_R + B_DS s)`` (docs/method.md §7), i.e. x_D moves by
+  ``x_qs(new ROM) - x_qs(old ROM)`` at the same z_R and inputs, the change of the elastic
+  equilibrium that the change of condition itself gives. The dynamic part is kept, nothing
+  rings;
+- ``'state'``: x_D itself. Exact when the ROM is rebuilt every frame (the time-varying
+  system), but a switch after a finite change of condition then leaves x_D at the old
+  equilibrium and the elastic modes ring about the new one: on the dive, 2.5 % of the peak
+  wing-tip increment after one switch of +1.1 % in qbar (0.02 % with ``'deviation'``).
+
+Then the coupler's eta is recomputed for the new model from ``x_D = eta + E1 s + E2 s_dot``.
+A grid computed before the run was weighed against rebuilds (docs/realtime.md): the
+tolerance needs a node every 0.02 in Mach and every 4 % in qbar, tens to hundreds of builds
+for an envelope known only as it is flown, against a build every second or so on the dive.
 
 The Mach table's ends: beyond them the end model is used and the run warns once.
 """
@@ -63,7 +74,8 @@ class ScheduleSettings:
     ``latency_frames`` ahead (linear in the last two checks), and takes over at that frame.
     ``threaded``: build in a worker thread (else at the switch frame itself).
     ``ScheduleSettings(trigger=0, check_every=1, latency_frames=0, threaded=False)`` rebuilds
-    at every frame (the offline reference of ``scripts/schedule_dive.py``).
+    at every frame (the offline reference of ``scripts/schedule_dive.py``). ``carry``: what
+    a switch keeps of the elastic states (:data:`CARRY`).
     """
 
     mach_tol: float = 0.01
@@ -72,6 +84,16 @@ class ScheduleSettings:
     check_every: int = 4
     latency_frames: int = 24
     threaded: bool = True
+    carry: str = "deviation"
+
+    def __post_init__(self) -> None:
+        if self.carry not in CARRY:
+            raise ValueError(f"carry must be one of {CARRY}, not {self.carry!r}")
+
+
+CARRY = ("deviation", "state")
+"""What a switch keeps of the elastic states x_D (module note): 'deviation', their deviation
+from the quasi-static equilibrium of the ROM (the default), or 'state', x_D itself."""
 
 
 @dataclass
@@ -244,6 +266,11 @@ class RomSchedule:
         sd = (s1 - s2) / sim.link.dt_s
         d_old, d_new = old.discretisation, fc.discretisation
         eta = vec[:nd] + (d_old.E1 - d_new.E1) @ s1 + (d_old.E2 - d_new.E2) @ sd
+        if self.settings.carry == "deviation":
+            z = vec[nd:o_s]
+            eta += _quasi_static(increments, old.channels, z, s1) - _quasi_static(
+                sim.increments, old.channels, z, s1
+            )
         x[pos[:nd]] = eta
         sim._F[:] = f_rows[:, order[lo:hi]]
         sim._P[:] = p_new[:, order]
@@ -266,6 +293,18 @@ class RomSchedule:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+
+def _quasi_static(inc, channels, z_r: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The elastic states' quasi-static equilibrium at ``z_r`` and the channel signals ``s``.
+
+    :meth:`increments.Increments.quasi_static_elastic` in the coupler's variables.
+    """
+    full = np.zeros(inc.B.shape[1])
+    for k, ch in enumerate(channels):
+        if ch.col is not None:
+            full[ch.col] = s[k]
+    return inc.quasi_static_elastic(inc.A, inc.B, z_r, full[inc.s_idx])
 
 
 def _tuple(c: FlightCondition) -> tuple[float, float, float, float]:
