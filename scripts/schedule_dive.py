@@ -3,11 +3,13 @@
     python scripts/schedule_dive.py [--duration-s 40] [--out /tmp/schedule_dive] [--json]
 
 flex737 trimmed level at 25,000 ft, Mach 0.55, then a 2 deg trailing-edge-down elevator step
-from 1 s (``--input elevator-step:amplitude_deg=2,start_s=1``): the aircraft dives. Four runs,
+from 1 s (``--input elevator-step:amplitude_deg=2,start_s=1``): the aircraft dives. Five runs,
 logged every frame: rigid (JSBSim alone), frozen (the ROM of the trim point, today's
-``rom_at``), scheduled (the default: :mod:`aeroelastic_jsbsim.coupling.schedule`) and the
-reference, the schedule with ``ScheduleSettings(trigger=0, check_every=1, latency_frames=0,
-threaded=False)``: a ROM built for the condition of every frame (minutes). Prints the Mach and
+``rom_at``), scheduled (the default: :mod:`aeroelastic_jsbsim.coupling.schedule`), the same
+keeping x_D itself at a switch (``carry='state'``) and the reference, the schedule with
+``ScheduleSettings(trigger=0, check_every=1, latency_frames=0, threaded=False,
+carry='state')``: a ROM built for the condition of every frame, x_D continuous (the
+time-varying system; minutes). Prints the Mach and
 qbar ranges; per output (pilot and CG n_z, right wing-tip vertical acceleration) the largest
 |run - reference| over the peak |reference - rigid| for the frozen and the scheduled runs; the
 largest distance of the ROM in use from the current condition (every frame); the switches;
@@ -36,12 +38,19 @@ from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation  # noqa: E
 
 HERE = Path(__file__).resolve().parent.parent
 OUTPUTS = ("nz_pilot", "nz_cg", "az_right_wing_tip")
-REFERENCE = ScheduleSettings(trigger=0.0, check_every=1, latency_frames=0, threaded=False)
+REFERENCE = ScheduleSettings(trigger=0.0, check_every=1, latency_frames=0, threaded=False, carry="state")
+RUNS = {
+    "rigid": False,
+    "frozen": False,
+    "scheduled": True,
+    "scheduled_state_carry": ScheduleSettings(carry="state"),
+    "reference": REFERENCE,
+}
 
 
 def fly(cfg, kind: str, duration_s: float, out: Path) -> dict:
     """One run: per frame time, Mach, qbar, ROM Mach/qbar, the outputs and Fz."""
-    sched = {"rigid": False, "frozen": False, "scheduled": True, "reference": REFERENCE}[kind]
+    sched = RUNS[kind]
     sim = FlexibleSimulation(
         cfg, rigid=kind == "rigid", output_dir=out, evaluate_every=1, publish_every=0, rom_schedule=sched
     )
@@ -81,11 +90,14 @@ def fly(cfg, kind: str, duration_s: float, out: Path) -> dict:
         sim.close()
 
 
-def pk_residual(rom, model) -> float:
+def pk_residual(cfg, cond) -> float:
     """Largest relative distance of an elastic eigenvalue of rom.A (above 0.5 Hz) from the
     eigenvalues of the body-axis system matrix at its own frequency (the p-k condition)."""
+    from aeroelastic_jsbsim.coupling.schedule import scheduled_rom
     from aeroelastic_jsbsim.method.aero import Aerodynamics
     from aeroelastic_jsbsim.method.body_axes import BodyAxisSystem
+
+    rom, model, _ = scheduled_rom(cfg, cond)  # the ROM the run switched to (deterministic)
 
     bs = BodyAxisSystem(model, Aerodynamics(model), rom.density, rom.velocity)
     worst = 0.0
@@ -107,7 +119,7 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_aircraft_dir(HERE / "aircraft" / "flex737")
-    runs = {k: fly(cfg, k, args.duration_s, out) for k in ("rigid", "frozen", "scheduled")}
+    runs = {k: fly(cfg, k, args.duration_s, out) for k in RUNS if k != "reference"}
     cache = out / f"reference_{args.duration_s:g}s.npy"
     if not args.no_reference:
         if cache.exists():
@@ -134,7 +146,7 @@ def main() -> None:
                 "peak_increment_over_rigid": peak,
                 **{
                     k: float(np.max(np.abs(runs[k]["history"][:n, j] - ref[:n, j])) / peak)
-                    for k in ("frozen", "scheduled")
+                    for k in ("frozen", "scheduled", "scheduled_state_carry")
                 },
             }
         rep["error_vs_reference"] = err
@@ -146,7 +158,7 @@ def main() -> None:
             "t_s": s.time_s,
             "mach": s.new.mach,
             "qbar_psf": s.new.qbar_psf,
-            "residual": pk_residual(s.rom, s.model),
+            "residual": pk_residual(cfg, s.new),
         }
         for s in pick
     ]

@@ -110,8 +110,6 @@ class Switch:
     new: FlightCondition
     wrench_old: np.ndarray
     wrench_new: np.ndarray
-    rom: object = field(default=None, repr=False)
-    model: object = field(default=None, repr=False)
 
 
 def scheduled_rom(config: AircraftConfig, cond: FlightCondition, mach_policy: str = "interpolate"):
@@ -276,7 +274,7 @@ class RomSchedule:
         sim._P[:] = p_new[:, order]
         w_new = sim._F[na:] @ x[lo:hi]
         sim.coupler, sim.increments, sim.rom, sim.model = fc, increments, rom, model
-        self.switches.append(Switch(frame, sim.time_s, self.current, cond, w_old, w_new, rom, model))
+        self.switches.append(Switch(frame, sim.time_s, self.current, cond, w_old, w_new))
         self.current = cond
         self.builds += 1
 
