@@ -49,7 +49,18 @@ class AppliedCommand:
 
 
 def bind_warning(address: str) -> str | None:
-    """The warning for a bind address that is not loopback (None for loopback)."""
+    """The warning for a bind address that is not loopback.
+
+    Parameters
+    ----------
+    address : str
+        The address the server listens on.
+
+    Returns
+    -------
+    str or None
+        The warning, None for a loopback address.
+    """
     try:
         ip = ipaddress.ip_address(address)
     except ValueError:

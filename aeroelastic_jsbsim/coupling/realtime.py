@@ -50,7 +50,12 @@ class PacingReport:
         return self.late_frames / self.frames if self.frames else 0.0
 
     def summary(self) -> str:
-        """One line for the end of a run."""
+        """One line for the end of a run.
+
+        Returns
+        -------
+        str
+        """
         return (
             f"real time: {self.frames} frames, {self.sim_s:.2f} s simulated in {self.wall_s:.2f} s "
             f"(real-time factor {self.real_time_factor:.5f}); largest lateness "
@@ -60,7 +65,12 @@ class PacingReport:
         )
 
     def to_json(self) -> dict:
-        """The fields and the late share."""
+        """The fields and the late share.
+
+        Returns
+        -------
+        dict
+        """
         return {**asdict(self), "late_share": self.late_share}
 
 
@@ -120,6 +130,11 @@ class Pacer:
         """Before each frame: sleep until it is due; the frame's start, s from :meth:`start`.
 
         Counts the previous frame's overrun and this frame's lateness.
+
+        Returns
+        -------
+        float
+            The frame's start on the wall clock, s from :meth:`start`.
         """
         if self._t0 is None:
             raise RuntimeError("Pacer.tick before start")
@@ -144,13 +159,23 @@ class Pacer:
         return self.wall_s
 
     def stop(self) -> PacingReport:
-        """End of the run: restore the interpreter's switch interval; the report."""
+        """End of the run: restore the interpreter's switch interval.
+
+        Returns
+        -------
+        PacingReport
+        """
         if self._t0 is not None and hasattr(self, "_switch"):
             sys.setswitchinterval(self._switch)
         return self.report()
 
     def report(self) -> PacingReport:
-        """The pacing so far (the last frame's end is now)."""
+        """The pacing so far (the last frame's end is now).
+
+        Returns
+        -------
+        PacingReport
+        """
         wall = self._clock() - self._begin
         sim = self._k * self.dt_s
         return PacingReport(
@@ -252,7 +277,13 @@ class LiveSession:
             self.pilot.poll()
 
     def close(self) -> PacingReport | None:
-        """Stop: close the pilot input; the pacing report (None when not paced)."""
+        """Stop: close the pilot input.
+
+        Returns
+        -------
+        PacingReport or None
+            The pacing (None when not paced).
+        """
         if self.pilot is not None:
             self.pilot.close()
         return self.pacer.stop() if self.pacer is not None and self.pacer._t0 is not None else None

@@ -113,10 +113,24 @@ class Switch:
 
 
 def scheduled_rom(config: AircraftConfig, cond: FlightCondition, mach_policy: str = "interpolate"):
-    """The p-transform body-axis ROM at ``cond``: (rom, modal model, note).
+    """The p-transform body-axis ROM at ``cond``.
 
     The GAFs are blended in Mach (:func:`aircraft.model_at_mach`), so the ROM's roots are
     the p-k roots of that condition (docs/method.md §4-6).
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft folder (its Mach table).
+    cond : FlightCondition
+        Mach, density and velocity (model units) of the build.
+    mach_policy : str
+        'interpolate' (blend the two neighbours) or 'nearest'.
+
+    Returns
+    -------
+    (ReducedOrderModel, ModalModel, str)
+        The ROM, the (blended) modal model and a note.
 
     Example
     -------
@@ -175,12 +189,27 @@ class RomSchedule:
         self.next_frame = self.sim.frame_count + 1
 
     def condition(self) -> FlightCondition:
-        """JSBSim's current condition."""
+        """JSBSim's current condition.
+
+        Returns
+        -------
+        FlightCondition
+        """
         m, q, rho, vt = (g() for g in self._nodes)
         return FlightCondition(m, q, rho * self._rho_scale, vt * self._lv)
 
     def distance(self, cond: FlightCondition) -> tuple[float, float]:
-        """(|Mach - ROM Mach|, |qbar / ROM qbar - 1|) of ``cond``."""
+        """How far ``cond`` is from the ROM's condition.
+
+        Parameters
+        ----------
+        cond : FlightCondition
+
+        Returns
+        -------
+        (float, float)
+            |Mach - ROM Mach| and |qbar / ROM qbar - 1|.
+        """
         c = self.current
         return abs(cond.mach - c.mach), abs(cond.qbar_psf / c.qbar_psf - 1.0)
 
@@ -188,6 +217,11 @@ class RomSchedule:
         """Switch to a ROM due now, check the condition, start a build when it has moved.
 
         Called at a due frame, after JSBSim's ``run()`` and before the coupler's product.
+
+        Parameters
+        ----------
+        frame : int
+            The simulation's frame count.
         """
         s = self.settings
         if self._pending is not None and frame >= self._pending[0]:
@@ -279,7 +313,12 @@ class RomSchedule:
         self.builds += 1
 
     def summary(self) -> str:
-        """One line: switches, largest distances from the condition at the checked frames."""
+        """One line: switches, largest distances from the condition at the checked frames.
+
+        Returns
+        -------
+        str
+        """
         return (
             f"ROM schedule: {len(self.switches)} switches, the ROM in use at most {self.max_mach_error:.4f} "
             f"in Mach and {100 * self.max_qbar_error:.2f} % in qbar from the flight (checked every "

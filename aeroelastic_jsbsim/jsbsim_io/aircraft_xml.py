@@ -234,6 +234,8 @@ def build_augmented_aircraft(
         Names of the external force and moment added.
     published_properties : iterable of str
         Names to declare under ``aeroelastic/``.
+    keep_network_outputs : bool
+        Keep the aircraft's own network outputs.
 
     Returns
     -------

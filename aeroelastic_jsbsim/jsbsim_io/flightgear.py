@@ -37,7 +37,21 @@ class FlightGearError(ValueError):
 
 
 def parse_host_port(text: str) -> tuple[str, int]:
-    """``HOST:PORT`` (``[v6]:PORT`` for IPv6) -> (host, port); FlightGearError when malformed."""
+    """``HOST:PORT`` (``[v6]:PORT`` for IPv6) as (host, port).
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    (str, int)
+
+    Raises
+    ------
+    FlightGearError
+        When malformed.
+    """
     host, sep, port = text.rpartition(":")
     host = host[1:-1] if host.startswith("[") and host.endswith("]") else host
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
@@ -47,6 +61,16 @@ def parse_host_port(text: str) -> tuple[str, int]:
 
 def resolve_host(host: str) -> str:
     """The one address ``host`` names (unicast only).
+
+    Parameters
+    ----------
+    host : str
+        A host name or address.
+
+    Returns
+    -------
+    str
+        Its address.
 
     Raises
     ------
@@ -64,7 +88,22 @@ def resolve_host(host: str) -> str:
 
 
 def flightgear_directive(host: str, port: int, rate_hz: float) -> str:
-    """JSBSim's ``<output>`` directive for the native FDM packet by UDP to ``host:port``."""
+    """JSBSim's ``<output>`` directive for the native FDM packet by UDP to ``host:port``.
+
+    Parameters
+    ----------
+    host : str
+        The receiving address.
+    port : int
+        Its UDP port.
+    rate_hz : float
+        Packets per second.
+
+    Returns
+    -------
+    str
+        The directive file's text.
+    """
     return (
         f'<?xml version="1.0"?>\n<output name={quoteattr(host)} type="FLIGHTGEAR" protocol="UDP" '
         f'port="{int(port)}" rate="{float(rate_hz)!r}">\n'
@@ -107,6 +146,11 @@ def flightgear_output(
 
 def decode_native_fdm(packet: bytes) -> dict:
     r"""The leading fields of a native FDM packet (SI and radians, as FlightGear's).
+
+    Parameters
+    ----------
+    packet : bytes
+        One packet (408 bytes).
 
     Returns
     -------
