@@ -91,6 +91,10 @@ def test_patch_keeps_network_outputs_only_when_asked_and_always_strips_the_input
 def test_bad_live_options_are_one_line_errors(capsys):
     one_line_error(*run_cli(["maneuver", FLEX, "--flightgear", "nohostport"], capsys)[::2], "HOST:PORT")
     one_line_error(*run_cli(["maneuver", FLEX, "--input-bind", "0.0.0.0"], capsys)[::2], "--input-port")
+    for addr in ("255.255.255.255", "224.0.0.1", "0.0.0.0"):  # not one host: refused before any run
+        one_line_error(
+            *run_cli(["maneuver", FLEX, "--flightgear", f"{addr}:5550"], capsys)[::2], "not one host"
+        )
     assert parse_host_port("[::1]:5550") == ("::1", 5550)
     assert bind_warning("127.0.0.1") is None and bind_warning("::1") is None
     assert "every interface" in bind_warning("0.0.0.0")
