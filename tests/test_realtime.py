@@ -157,7 +157,18 @@ def test_pilot_input_on_loopback_commands_a_step_in_real_time(tmp_path):
     same step given with --input in a run that is not paced (same frames)."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(REPO)}
     rt_csv, ref_csv = tmp_path / "rt.csv", tmp_path / "ref.csv"
-    cmd = [sys.executable, "-m", "aeroelastic_jsbsim", "maneuver", str(FLEX), "--duration-s", "4"]
+    # --frozen-rom in both: paced, a ROM switch waits for its build (its frame depends on the
+    # wall clock, by design), so only the frozen ROM makes the two runs frame for frame alike
+    cmd = [
+        sys.executable,
+        "-m",
+        "aeroelastic_jsbsim",
+        "maneuver",
+        str(FLEX),
+        "--duration-s",
+        "4",
+        "--frozen-rom",
+    ]
     proc = subprocess.Popen(
         [*cmd, "--realtime", "--input-port", "0", "-o", str(rt_csv)],
         stdout=subprocess.PIPE,

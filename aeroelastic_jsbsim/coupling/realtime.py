@@ -23,6 +23,7 @@ thread (:mod:`schedule`) gives the frame loop the interpreter back quickly.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections.abc import Callable
@@ -247,6 +248,9 @@ class LiveSession:
         say = announce or (lambda _line: None)
         self.options = options
         self.pacer = Pacer(sim.link.dt_s) if options.realtime else None
+        if self.pacer is not None and sim.schedule_settings is not None:
+            # paced: a ROM build not done by its frame defers the switch, never stalls a frame
+            sim.schedule_settings = dataclasses.replace(sim.schedule_settings, block=False)
         self.pilot = None
         self.flightgear_to = None
         if options.flightgear is not None:

@@ -75,7 +75,9 @@ class ScheduleSettings:
     ``threaded``: build in a worker thread (else at the switch frame itself).
     ``ScheduleSettings(trigger=0, check_every=1, latency_frames=0, threaded=False)`` rebuilds
     at every frame (the offline reference of ``scripts/schedule_dive.py``). ``carry``: what
-    a switch keeps of the elastic states (:data:`CARRY`).
+    a switch keeps of the elastic states (:data:`CARRY`). ``block``: a build not finished at
+    its switch frame is waited for (reproducible runs); False (real time): the switch is
+    deferred to the first frame after the build is done (counted in :attr:`RomSchedule.deferred`).
     """
 
     mach_tol: float = 0.01
@@ -85,6 +87,7 @@ class ScheduleSettings:
     latency_frames: int = 24
     threaded: bool = True
     carry: str = "deviation"
+    block: bool = True
 
     def __post_init__(self) -> None:
         if self.carry not in CARRY:
@@ -161,6 +164,9 @@ class RomSchedule:
         ROMs built after the first.
     max_mach_error, max_qbar_error : float
         The largest |Mach - ROM Mach| and |qbar / ROM qbar - 1| seen at the checked frames.
+    deferred, max_deferral : int
+        Switches deferred because their build was not done (``block=False``), and the largest
+        deferral in frames.
     """
 
     sim: object
@@ -171,6 +177,8 @@ class RomSchedule:
     max_mach_error: float = 0.0
     max_qbar_error: float = 0.0
     next_frame: int = 0
+    deferred: int = 0
+    max_deferral: int = 0
     _pending: tuple | None = None
     _last: tuple | None = None
     _warned: bool = False
@@ -225,9 +233,15 @@ class RomSchedule:
         """
         s = self.settings
         if self._pending is not None and frame >= self._pending[0]:
-            _, cond, job = self._pending
+            due, cond, job = self._pending
+            if job is not None and not s.block and not job.done():
+                if frame == due:
+                    self.deferred += 1
+                self.next_frame = frame + 1
+                return
             self._pending = None
-            built = job.result() if self._pool is not None else self._build(cond)
+            self.max_deferral = max(self.max_deferral, frame - due)
+            built = job.result() if job is not None else self._build(cond)
             self._switch(frame, cond, *built)
         cond = self.condition()
         dm, dq = self.distance(cond)
@@ -323,6 +337,11 @@ class RomSchedule:
             f"ROM schedule: {len(self.switches)} switches, the ROM in use at most {self.max_mach_error:.4f} "
             f"in Mach and {100 * self.max_qbar_error:.2f} % in qbar from the flight (checked every "
             f"{self.settings.check_every} frames)"
+            + (
+                f"; {self.deferred} switches deferred (build not done), by at most {self.max_deferral} frames"
+                if self.deferred
+                else ""
+            )
         )
 
     def close(self) -> None:

@@ -179,7 +179,7 @@ class FlexibleSimulation:
         self.divergence_bound = float(divergence_bound)
         if rom_schedule is True:
             rom_schedule = ScheduleSettings()
-        self._schedule_settings = rom_schedule or None
+        self.schedule_settings = rom_schedule or None
         self.schedule: RomSchedule | None = None
         m0 = load_model(config.models[0][1])
         self.elastic_labels = [m0.mode_labels[i] for i in m0.elastic_indices]
@@ -281,7 +281,7 @@ class FlexibleSimulation:
         mach = fdm["velocities/mach"]
         self.rom_condition = FlightCondition(mach, fdm["aero/qbar-psf"], rho, self.trim_point.vtrue_fps * lv)
         scheduled = (
-            self._schedule_settings is not None
+            self.schedule_settings is not None
             and not self.rigid
             and self.aero == "ptransform"
             and not self.gust_feed
@@ -381,7 +381,7 @@ class FlexibleSimulation:
         if self.gust_feed:
             self.set_gust_field({})
         if scheduled:
-            self.schedule = RomSchedule(self, self._schedule_settings, self.rom_condition)
+            self.schedule = RomSchedule(self, self.schedule_settings, self.rom_condition)
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
 
