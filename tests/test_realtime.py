@@ -227,4 +227,6 @@ def test_pilot_input_on_loopback_commands_a_step_in_real_time(tmp_path):
         "e01_sym_wing_bending_1_ft",
     ):
         scale = np.max(np.abs(r[c][:n] - r[c][0])) + 1e-12
-        assert np.max(np.abs(h[c][:n] - r[c][:n])) / scale < 1e-6, c
+        err = np.max(np.abs(h[c][:n] - r[c][:n])) / scale
+        print(f"{c}: paced pilot step against the --input step, largest difference / peak change {err:.1e}")
+        assert err < 1e-6, c
