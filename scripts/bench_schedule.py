@@ -5,8 +5,11 @@
 1. Frame cost: two coupled flex737 instances trimmed level at 20,000 ft, Mach 0.65,
    hands-off, in alternating blocks of frames in one process (machine load affects both
    alike, as in scripts/bench_coupling.py): ``frozen`` (``rom_schedule=False``) and
-   ``scheduled`` (the default: Mach and qbar read and compared every 4 frames; no build, the
-   condition stays put). Medians over the blocks of us per frame and of the ratio.
+   ``scheduled`` (the default: Mach and qbar read and compared every 4 frames; the condition
+   stays nearly put, a switch or two from the hands-off drift land in one block each).
+   Medians over the blocks of us per frame and of the ratio, in wall time and in the frame
+   thread's CPU time (``time.thread_time``: less sensitive to a loaded machine; a build in
+   the worker thread is not in it).
 2. Build: the time of one scheduled build off the frame path (:func:`schedule.scheduled_rom`,
    the coupler and the published map: what the worker thread does), median of ``--builds``,
    at Mach 0.55 to 0.656, 25,000 ft (the dive's range).
@@ -56,16 +59,19 @@ def main() -> None:
     block = 600
     n_blocks = max(2, int(args.seconds * 120 / block))
     cost = {k: [] for k in sims}
+    cpu = {k: [] for k in sims}
     for _ in range(n_blocks):
         for name, s in sims.items():
             step = s.step
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.thread_time()
             for _ in range(block):
                 step()
+            cpu[name].append((time.thread_time() - c) / block * 1e6)
             cost[name].append((time.perf_counter() - t) / block * 1e6)
     ratio = np.array(cost["scheduled"]) / np.array(cost["frozen"])
+    cpu_ratio = np.array(cpu["scheduled"]) / np.array(cpu["frozen"])
     sch = sims["scheduled"].schedule
-    assert sch is not None and not sch.switches
+    switches = len(sch.switches)  # hands-off drift may switch once or twice: medians over the blocks
     times = []
     for m in np.linspace(0.55, 0.656, args.builds):
         cond = FlightCondition(m, 0.5 * 1.066e-3 * (m * 1016.1) ** 2, 1.066e-3, m * 1016.1)
@@ -83,7 +89,13 @@ def main() -> None:
             "median": float(np.median(ratio)),
             "quartiles": [float(np.percentile(ratio, 25)), float(np.percentile(ratio, 75))],
         },
+        "frame_cpu_us": {k: float(np.median(v)) for k, v in cpu.items()},
+        "cpu_ratio_scheduled_over_frozen": {
+            "median": float(np.median(cpu_ratio)),
+            "quartiles": [float(np.percentile(cpu_ratio, 25)), float(np.percentile(cpu_ratio, 75))],
+        },
         "blocks": n_blocks,
+        "switches_in_scheduled_run": switches,
         "build_ms": {"median": build_ms, "min": float(min(times) * 1e3), "max": float(max(times) * 1e3)},
         "grid_nodes": {"dive": dive, "table": table},
         "grid_build_s": {"dive": dive * build_ms / 1e3, "table": table * build_ms / 1e3},

@@ -243,19 +243,24 @@ class RomSchedule:
             self.max_deferral = max(self.max_deferral, frame - due)
             built = job.result() if job is not None else self._build(cond)
             self._switch(frame, cond, *built)
-        cond = self.condition()
-        dm, dq = self.distance(cond)
-        self.max_mach_error = max(self.max_mach_error, dm)
-        self.max_qbar_error = max(self.max_qbar_error, dq)
+        gm, gq, grho, gvt = self._nodes  # the checked frame's fast path: two reads, no objects
+        m, q = gm(), gq()
+        c = self.current
+        dm, dq = abs(m - c.mach), abs(q / c.qbar_psf - 1.0)
+        if dm > self.max_mach_error:
+            self.max_mach_error = dm
+        if dq > self.max_qbar_error:
+            self.max_qbar_error = dq
         lo, hi = self._table
-        if not self._warned and not lo - 1e-3 <= cond.mach <= hi + 1e-3:
+        if not self._warned and not lo - 1e-3 <= m <= hi + 1e-3:
             self._warned = True
             self.sim.warnings.append(
-                f"Mach {cond.mach:.3f} at t = {self.sim.time_s:.2f} s is outside the model table "
+                f"Mach {m:.3f} at t = {self.sim.time_s:.2f} s is outside the model table "
                 f"(Mach {lo:g} to {hi:g}): the ROM uses the end model from there"
             )
+        now = (frame, m, q, grho(), gvt())
         if self._pending is None and (dm > s.trigger * s.mach_tol or dq > s.trigger * s.qbar_tol):
-            target = self._predict(frame, cond)
+            target = self._predict(now)
             due = frame + s.latency_frames
             if s.latency_frames == 0:
                 self._switch(frame, target, *self._build(target))
@@ -264,20 +269,24 @@ class RomSchedule:
                     self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="rom-schedule")
                 job = self._pool.submit(self._build, target) if s.threaded else None
                 self._pending = (due, target, job)
-        self._last = (frame, cond)
+        self._last = now
         nxt = frame + max(1, s.check_every)
         if self._pending is not None:
             nxt = min(nxt, self._pending[0])
         self.next_frame = nxt
 
-    def _predict(self, frame: int, cond: FlightCondition) -> FlightCondition:
-        """The condition ``latency_frames`` ahead, linear in the last two checks."""
+    def _predict(self, now: tuple) -> FlightCondition:
+        """The condition ``latency_frames`` ahead, linear in the last two checks.
+
+        ``now`` and the last check are JSBSim's readings (frame, Mach, qbar psf, rho
+        slug/ft^3, vt ft/s).
+        """
         n = self.settings.latency_frames
-        if self._last is None or n == 0 or self._last[0] >= frame:
-            return cond
-        f0, c0 = self._last
-        k = n / (frame - f0)
-        return FlightCondition(*(b + k * (b - a) for a, b in zip(_tuple(c0), _tuple(cond), strict=True)))
+        frame, m, q, rho, vt = now
+        if self._last is not None and n > 0 and self._last[0] < frame:
+            k = n / (frame - self._last[0])
+            m, q, rho, vt = (b + k * (b - a) for a, b in zip(self._last[1:], now[1:], strict=True))
+        return FlightCondition(m, q, rho * self._rho_scale, vt * self._lv)
 
     def _build(self, cond: FlightCondition):
         sim = self.sim
@@ -361,7 +370,3 @@ def _quasi_static(inc, channels, z_r: np.ndarray, s: np.ndarray) -> np.ndarray:
         if ch.col is not None:
             full[ch.col] = s[k]
     return inc.quasi_static_elastic(inc.A, inc.B, z_r, full[inc.s_idx])
-
-
-def _tuple(c: FlightCondition) -> tuple[float, float, float, float]:
-    return (c.mach, c.qbar_psf, c.density, c.velocity)
