@@ -22,6 +22,7 @@ wrench's change over the run. The reference run is cached in ``--out``.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import time
@@ -48,7 +49,7 @@ RUNS = {
 }
 
 
-def fly(cfg, kind: str, duration_s: float, out: Path) -> dict:
+def fly(cfg, kind: str, duration_s: float, out: Path, extra=()) -> dict:
     """One run: per frame time, Mach, qbar, ROM Mach/qbar, the outputs and Fz."""
     sched = RUNS[kind]
     sim = FlexibleSimulation(
@@ -57,7 +58,7 @@ def fly(cfg, kind: str, duration_s: float, out: Path) -> dict:
     t0 = time.perf_counter()
     try:
         sim.trim(altitude_ft=25000.0, mach=0.55)
-        sim.set_inputs([InputSignal("elevator", "step", amplitude_deg=2.0, start_s=1.0)])
+        sim.set_inputs([InputSignal("elevator", "step", amplitude_deg=2.0, start_s=1.0), *extra])
         st = list(cfg.stations_in)
         ip, ic, iw = (st.index(s) for s in ("pilot", "cg", "right_wing_tip"))
         f = sim.link.fdm
@@ -115,17 +116,27 @@ def main() -> None:
     ap.add_argument("--out", default="/tmp/schedule_dive")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-reference", action="store_true", help="skip the reference (no error figures)")
+    ap.add_argument(
+        "--input",
+        action="append",
+        default=[],
+        help="a further input as in maneuver --input (e.g. a doublet late in the dive)",
+    )
     args = ap.parse_args()
+    from aeroelastic_jsbsim.coupling.disturbances import parse_input
+
+    extra = [parse_input(t) for t in args.input]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cfg = load_aircraft_dir(HERE / "aircraft" / "flex737")
-    runs = {k: fly(cfg, k, args.duration_s, out) for k in RUNS if k != "reference"}
-    cache = out / f"reference_{args.duration_s:g}s.npy"
+    runs = {k: fly(cfg, k, args.duration_s, out, extra) for k in RUNS if k != "reference"}
+    tag = "".join(f"_{hashlib.sha1(t.encode()).hexdigest()[:8]}" for t in args.input)
+    cache = out / f"reference_{args.duration_s:g}s{tag}.npy"
     if not args.no_reference:
         if cache.exists():
             runs["reference"] = {"history": np.load(cache)}
         else:
-            runs["reference"] = fly(cfg, "reference", args.duration_s, out)
+            runs["reference"] = fly(cfg, "reference", args.duration_s, out, extra)
             np.save(cache, runs["reference"]["history"])
     h = runs["scheduled"]["history"]
     rep: dict = {
@@ -150,6 +161,20 @@ def main() -> None:
                 },
             }
         rep["error_vs_reference"] = err
+        if extra:  # the same from the first further input on, relative to the peak increment there
+            t0 = min(s.start_s for s in extra)
+            m = ref[:n, 0] >= t0
+            win = {}
+            for j, name in enumerate(OUTPUTS, start=5):
+                peak = float(np.max(np.abs(ref[:n][m, j] - rig[:n][m, j])))
+                win[name] = {
+                    "peak_increment_over_rigid": peak,
+                    **{
+                        k: float(np.max(np.abs(runs[k]["history"][:n][m, j] - ref[:n][m, j])) / peak)
+                        for k in ("frozen", "scheduled", "scheduled_state_carry")
+                    },
+                }
+            rep["error_vs_reference_from_further_input"] = {"from_s": t0, **win}
         rep["reference_max_mach_distance"] = float(np.max(np.abs(ref[:, 1] - ref[:, 3])))
     sw = runs["scheduled"]["switches"]
     pick = [sw[int(i)] for i in np.linspace(0, len(sw) - 1, min(10, len(sw)))]
