@@ -1,16 +1,16 @@
 """The ROM follows the flight: rebuilt on Mach and dynamic pressure during a run, off the frame path.
 
 The ROM of :class:`simulation.FlexibleSimulation` is built at the trim point. A piloted or
-scripted flight changes speed and height (a 40 s dive from Mach 0.55 at 25,000 ft: +0.1 in
-Mach, +57 % in dynamic pressure), so the elastic roots of the trim would be kept where they no
-longer hold. :class:`RomSchedule` watches JSBSim's Mach and dynamic pressure and, when they
+scripted flight changes speed and height, and with them Mach and dynamic pressure, so the
+elastic roots of the trim would be kept where they no longer hold. :class:`RomSchedule` watches JSBSim's Mach and dynamic pressure and, when they
 have moved by half the tolerance (default 0.01 in Mach, 2 % in qbar) from the condition the
 ROM in use was built for, builds the ROM of the condition predicted a few frames ahead in a
 worker thread (:func:`scheduled_rom`: the Mach table's GAFs blended in Mach,
 :func:`aircraft.model_at_mach`, then the p-transform, so its roots are the p-k roots of that
 condition) and switches to it at a fixed frame. The switch frame depends on the simulated
-state only, never on how long the build took: runs are reproducible, and in real time a build
-that is not ready by then makes that frame wait (counted by the pacer as lateness).
+state only, never on how long the build took, so runs are reproducible. In real time
+(``ScheduleSettings.block`` False) a build not done by then defers the switch instead of
+stalling the frame.
 
 The switch (docs/method.md §7-8, the coupler's variables) carries the state in physical
 coordinates: the elastic states x_D are modal displacements and rates, the p-transform's
@@ -24,13 +24,12 @@ readings about the same trim point. What is kept of x_D (``ScheduleSettings.carr
   rings;
 - ``'state'``: x_D itself. Exact when the ROM is rebuilt every frame (the time-varying
   system), but a switch after a finite change of condition then leaves x_D at the old
-  equilibrium and the elastic modes ring about the new one: on the dive, 2.5 % of the peak
-  wing-tip increment after one switch of +1.1 % in qbar (0.02 % with ``'deviation'``).
+  equilibrium and the elastic modes ring about the new one (measured in docs/realtime.md).
 
 Then the coupler's eta is recomputed for the new model from ``x_D = eta + E1 s + E2 s_dot``.
-A grid computed before the run was weighed against rebuilds (docs/realtime.md): the
-tolerance needs a node every 0.02 in Mach and every 4 % in qbar, tens to hundreds of builds
-for an envelope known only as it is flown, against a build every second or so on the dive.
+Rebuilds were chosen over a grid computed before the run by measurement (docs/realtime.md):
+a grid that keeps the tolerance needs a node every 0.02 in Mach and every 4 % in qbar over an
+envelope known only as it is flown.
 
 The Mach table's ends: beyond them the end model is used and the run warns once.
 """
@@ -43,7 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft.config import AircraftConfig, load_aircraft_dir, model_at_mach  # noqa: F401
+from aeroelastic_jsbsim.aircraft.config import AircraftConfig, model_at_mach
 
 
 class ScheduleError(RuntimeError):
