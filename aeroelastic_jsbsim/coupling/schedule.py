@@ -2,15 +2,15 @@
 
 The ROM of :class:`simulation.FlexibleSimulation` is built at the trim point. A piloted or
 scripted flight changes speed and height, and with them Mach and dynamic pressure, so the
-elastic roots of the trim would be kept where they no longer hold. :class:`RomSchedule` watches JSBSim's Mach and dynamic pressure and, when they
-have moved by half the tolerance (default 0.01 in Mach, 2 % in qbar) from the condition the
-ROM in use was built for, builds the ROM of the condition predicted a few frames ahead in a
-worker thread (:func:`scheduled_rom`: the Mach table's GAFs blended in Mach,
-:func:`aircraft.model_at_mach`, then the p-transform, so its roots are the p-k roots of that
-condition) and switches to it at a fixed frame. The switch frame depends on the simulated
-state only, never on how long the build took, so runs are reproducible. In real time
-(``ScheduleSettings.block`` False) a build not done by then defers the switch instead of
-stalling the frame.
+elastic roots of the trim would be kept where they no longer hold. :class:`RomSchedule`
+watches JSBSim's Mach and dynamic pressure. When they have moved by half the tolerance
+(default 0.01 in Mach, 2 % in qbar) from the condition the ROM in use was built for, it builds
+the ROM of the condition predicted a few frames ahead in a worker thread
+(:func:`scheduled_rom`: the Mach table's GAFs blended in Mach, :func:`aircraft.model_at_mach`,
+then the p-transform, so its roots are the p-k roots of that condition) and switches to it at
+a fixed frame. The switch frame depends on the simulated state only, never on how long the
+build took, so runs are reproducible. In real time (``ScheduleSettings.block`` False) a build
+not done by then defers the switch instead of stalling the frame.
 
 The switch (docs/method.md §7-8, the coupler's variables) carries the state in physical
 coordinates: the elastic states x_D are modal displacements and rates, the p-transform's
