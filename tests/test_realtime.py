@@ -145,9 +145,19 @@ def test_flightgear_packets_at_the_asked_rate_match_the_csv(tmp_path):
 
 # ------------------------------------------------------------------------------- pilot input
 def _listening(pid):
-    import psutil
-
-    return [c.laddr for c in psutil.Process(pid).net_connections(kind="tcp") if c.status == "LISTEN"]
+    """The TCP addresses process ``pid`` listens on, from the operating system (psutil, else
+    ``ss -ltnp``): [(ip, port)]."""
+    try:
+        import psutil
+    except ImportError:
+        out = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout
+        rows = [r.split() for r in out.splitlines() if f"pid={pid}," in r]
+        return [tuple(r[3].rsplit(":", 1)) for r in rows]
+    return [
+        (c.laddr.ip, c.laddr.port)
+        for c in psutil.Process(pid).net_connections(kind="tcp")
+        if c.status == "LISTEN"
+    ]
 
 
 def test_pilot_input_on_loopback_commands_a_step_in_real_time(tmp_path):
@@ -185,7 +195,7 @@ def test_pilot_input_on_loopback_commands_a_step_in_real_time(tmp_path):
         host, port = re.search(r"listening on (\S+):(\d+)", line).groups()
         assert host == "127.0.0.1"
         addrs = _listening(proc.pid)
-        assert addrs and all(a.ip == "127.0.0.1" for a in addrs), addrs
+        assert addrs and all(ip == "127.0.0.1" for ip, _ in addrs), addrs
         with socket.create_connection(("127.0.0.1", int(port)), timeout=20) as s:
             f = s.makefile("rw", newline="\r\n")
             assert "Connected" in f.readline()
