@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.fcs_patch import COMPONENT_TAGS, FCS_BLOCKS, component_property
 
 _LINEAR = {
@@ -48,7 +49,7 @@ _LINEAR = {
 }
 
 
-class FCSLinearError(ValueError):
+class FCSLinearError(InputError):
     """A component the linear model cannot take, or a path that does not exist (one line)."""
 
 

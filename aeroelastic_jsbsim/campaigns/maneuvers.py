@@ -23,6 +23,7 @@ import numpy as np
 from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
+from aeroelastic_jsbsim.coupling.realtime import LiveOptions, LiveSession, PacingReport
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import GustSpec
@@ -69,6 +70,7 @@ class ManeuverCase:
     static_correction: bool = True  # the p-transform's 0 Hz correction (False: the paper's pure form)
     loops: tuple[str, ...] = ()  # FCS loops with a system file to engage (docs/ase.md)
     loop_gains: dict[str, float] = field(default_factory=dict)  # loop -> factor on its nominal gain
+    frozen_rom: bool = False  # keep the ROM of the trim point (default: it follows Mach and qbar)
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -97,6 +99,8 @@ class ManeuverResult:
     load_factor_columns: list[str]
     acceleration_columns: list[str]
     warnings: list[str] = field(default_factory=list)
+    pacing: PacingReport | None = None  # a real-time run's pacing (coupling/realtime.py)
+    pilot_commands: list = field(default_factory=list)  # pilot_input.AppliedCommand, in order
 
     def column(self, name: str) -> np.ndarray:
         """One column of the history (frames,)."""
@@ -122,7 +126,9 @@ class ManeuverResult:
         }
 
 
-def run_maneuver(case: ManeuverCase) -> ManeuverResult:
+def run_maneuver(
+    case: ManeuverCase, live: LiveOptions | None = None, announce: Callable[[str], None] | None = None
+) -> ManeuverResult:
     """Trim, run ``duration_s`` with the inputs and disturbances, log every frame.
 
     Parameters
@@ -130,6 +136,11 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
     case : ManeuverCase
         ``case.csv`` is written to ``.partial`` as it goes and renamed at the end; a failing
         run leaves the partial file ending in ``# FAILED: ...`` and raises.
+    live : LiveOptions, optional
+        Real time, FlightGear output, pilot input (:mod:`coupling.realtime`); with
+        ``realtime`` the CSV gains ``wall_s`` (the frame's start on the wall clock, s).
+    announce : callable, optional
+        Called with a line when the pilot input listens (before the run) and for warnings.
 
     Returns
     -------
@@ -161,9 +172,14 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         static_correction=case.static_correction,
         loops=tuple(case.loops) + tuple(k for k in case.loop_gains if k not in case.loops),
         loop_gains=case.loop_gains,
+        rom_schedule=not case.frozen_rom,
+        keep_network_outputs=bool(live and live.keep_aircraft_outputs),
     )
     log = None
+    session = None
     try:
+        if live is not None:
+            session = LiveSession(sim, live, sim.aircraft.aircraft_path, announce)
         res = sim.trim(
             case.altitude_ft,
             mach=case.mach if case.kcas is None else None,
@@ -177,17 +193,34 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         sim.notes.extend(notes)
         sim.set_gust_field(fields)
         cols, row = history_columns(sim, None if case.all_elastic else 4)
+        paced = session is not None and session.pacer is not None
+        if paced:
+            cols, frame_row = [*cols, "wall_s"], row
+
+            def row():
+                return [*frame_row(), session.wall_s]
+
         log = CsvLog(case.csv, cols) if case.csv else None
         rows = [row()]
         if log:
             log.row(rows[0])
+        if session is not None:
+            session.start()
         while sim.time_s < case.duration_s - 1e-9:
+            if session is not None:
+                session.before_frame()
             sim.step()
             r = row()
             rows.append(r)
             if log:
                 log.row(r)
+        pacing = session.close() if session is not None else None
+        commands = list(session.pilot.applied) if session is not None and session.pilot else []
+        session = None
         path = log.finish() if log else None
+        warnings += [w for w in sim.warnings if w not in warnings]  # found during the run (schedule)
+        if sim.schedule is not None:
+            sim.notes.append(sim.schedule.summary())
         hist = np.array(rows)
         da = hist[:, cols.index("alpha_deg")] - np.degrees(res.alpha_rad)
         k = int(np.argmax(np.abs(da)))
@@ -206,12 +239,16 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
             load_factor_columns=[f"nz_{s}_g" for s in cfg.load_factor_stations],
             acceleration_columns=[f"az_{s}_ft_s2" for s in cfg.acceleration_stations],
             warnings=warnings,
+            pacing=pacing,
+            pilot_commands=commands,
         )
     except Exception as exc:
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         raise
     finally:
+        if session is not None:
+            session.close()
         sim.close()
 
 
@@ -275,6 +312,8 @@ class ScriptResult:
     notes: tuple[str, ...]
     couple_above_kcas: float = 100.0
     warnings: tuple[str, ...] = ()
+    pacing: dict | None = None  # a real-time run's PacingReport.to_json()
+    schedule: dict | None = None  # the ROM schedule: switches, Mach and altitude ranges once coupled
 
     def to_json(self) -> dict:
         out = dataclasses.asdict(self)
@@ -294,6 +333,9 @@ def run_script(
     all_elastic: bool = False,
     allow_mass_mismatch: bool = False,
     static_correction: bool = True,
+    live: LiveOptions | None = None,
+    announce: Callable[[str], None] | None = None,
+    frozen_rom: bool = False,
 ) -> ScriptResult:
     """Run a JSBSim script with the flexible model attached to its aircraft.
 
@@ -312,6 +354,9 @@ def run_script(
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
     ``static_correction`` False: the p-transform's pure form (docs/method.md §10).
+    Once attached the ROM follows Mach and qbar (:mod:`coupling.schedule`; ``frozen_rom``: the
+    ROM of the attach point). ``live``: real time, FlightGear, pilot input as in
+    :func:`run_maneuver` (``wall_s`` in the CSV when paced).
 
     Example
     -------
@@ -335,18 +380,36 @@ def run_script(
         evaluate_every=1,
         allow_mass_mismatch=allow_mass_mismatch,
         static_correction=static_correction,
+        rom_schedule=not frozen_rom,
+        keep_network_outputs=bool(live and live.keep_aircraft_outputs),
     )
     f = sim.link.fdm
+    session = None
     done = sim.link.node("simulation/trim-completed").get_double_value
     wow = sim.link.node("gear/wow").get_double_value
     vc = sim.link.node("velocities/vc-kts").get_double_value
     log = None
     attached_at = None
+    pacing = None
+    coupled_range = None  # (Mach min, max, altitude min, max) once coupled
     try:
+        if live is not None:
+            session = LiveSession(sim, live, sim.aircraft.aircraft_path, announce)
         cols, row = history_columns(sim, None if all_elastic else 4)
+        if session is not None and session.pacer is not None:
+            cols, frame_row = [*cols, "wall_s"], row
+
+            def row():
+                return [*frame_row(), session.wall_s]
+
         log = CsvLog(csv, cols) if csv else None
         end = f.get_property_value("simulation/sim-time-sec")
+        mach, alt = sim.link.node("velocities/mach"), sim.link.node("position/h-sl-ft")
+        if session is not None:
+            session.start()
         while True:
+            if session is not None:
+                session.before_frame()
             try:
                 going = sim.step()
             except jsbsim.BaseError as exc:  # JSBSim's own exceptions (e.g. LogExceptionError)
@@ -359,16 +422,40 @@ def run_script(
                 sim.take_jsbsim_gusts()  # the script's own gusts reach the zones at their delays
                 attached_at = sim.time_s
                 sim.notes.append(f"coupling attached at t = {attached_at:.3f} s, {vc():.1f} KCAS")
+            if sim.coupled:
+                m, h = mach.get_double_value(), alt.get_double_value()
+                c = coupled_range or (m, m, h, h)
+                coupled_range = (min(c[0], m), max(c[1], m), min(c[2], h), max(c[3], h))
             if log:
                 log.row(row())
             if progress and sim.frame_count % 1200 == 0:
                 progress(sim.time_s)
+        if session is not None:
+            rep = session.close()
+            session = None
+            pacing = rep.to_json() if rep is not None else None
         path = log.finish() if log else None
     except Exception as exc:
+        if session is not None:
+            session.close()
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         sim.close()
         raise
+    schedule = None
+    if sim.schedule is not None:
+        sch = sim.schedule
+        sim.notes.append(sch.summary())
+        schedule = {
+            "switches": len(sch.switches),
+            "mach_range": list(coupled_range[:2]) if coupled_range else None,
+            "altitude_ft_range": list(coupled_range[2:]) if coupled_range else None,
+            "rom_mach_range": [min(s.new.mach for s in sch.switches), max(s.new.mach for s in sch.switches)]
+            if sch.switches
+            else None,
+            "max_mach_distance": sch.max_mach_error,
+            "max_qbar_distance": sch.max_qbar_error,
+        }
     out = ScriptResult(
         script=str(script),
         rigid=rigid,
@@ -386,6 +473,8 @@ def run_script(
         notes=tuple(sim.notes),
         couple_above_kcas=couple_above_kcas,
         warnings=tuple(sim.warnings),
+        pacing=pacing,
+        schedule=schedule,
     )
     sim.close()
     return out
@@ -535,6 +624,12 @@ CASE_KEYS: dict[str, CaseKey] = {
         ),
         _K("all_elastic", "all_elastic", bool, help="log every elastic coordinate (else the first 4)"),
         _K("loads", "loads", bool, help="log the section loads at the model's monitor stations"),
+        _K(
+            "frozen_rom",
+            "frozen_rom",
+            bool,
+            help="keep the ROM of the trim point all run (default: the ROM follows Mach and qbar)",
+        ),
         _K(
             "allow_mass_mismatch",
             "allow_mass_mismatch",

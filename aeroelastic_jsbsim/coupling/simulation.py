@@ -27,6 +27,7 @@ from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigErr
 from aeroelastic_jsbsim.aircraft.mass_check import check_mass
 from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, input_channels, input_columns
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
+from aeroelastic_jsbsim.coupling.schedule import FlightCondition, RomSchedule, ScheduleSettings, scheduled_rom
 from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX, GustFeed, GustFeedError, InputHistory, feed_names
 from aeroelastic_jsbsim.gusts.fields import field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
@@ -109,6 +110,14 @@ class FlexibleSimulation:
         The p-transform ROM with the 0 Hz correction (default, docs/method.md §10: its filter
         states are dynamic states of the increments and the published elastic displacements
         and loads carry its Delta x); False: the paper's pure form. No effect on an RFA.
+    rom_schedule : bool or ScheduleSettings
+        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`schedule`,
+        its settings, or False: the ROM of the trim point all run long). Flexible
+        p-transform runs only (RFA models keep the ROM of the trim); a gust's generalized
+        forces stay those of the attach point's Mach.
+    keep_network_outputs : bool
+        Keep the JSBSim aircraft's own network outputs (the run-time patch strips them by
+        default, :func:`aircraft_xml.augment_aircraft_tree`).
 
     Example
     -------
@@ -139,6 +148,8 @@ class FlexibleSimulation:
         loops: Sequence[str] = (),
         loop_gains: dict[str, float] | None = None,
         open_loops: Sequence[str] = (),
+        rom_schedule: bool | ScheduleSettings = True,
+        keep_network_outputs: bool = False,
     ):
         from aeroelastic_jsbsim.method.methods import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
@@ -157,6 +168,10 @@ class FlexibleSimulation:
         self.publish_every = int(publish_every)
         self.evaluate_every = int(evaluate_every)
         self.divergence_bound = float(divergence_bound)
+        if rom_schedule is True:
+            rom_schedule = ScheduleSettings()
+        self.schedule_settings = rom_schedule or None
+        self.schedule: RomSchedule | None = None
         m0 = load_model(config.models[0][1])
         self.elastic_labels = [m0.mode_labels[i] for i in m0.elastic_indices]
         self.gust_forces = m0.n_gust_zones > 0  # the force path of the zones (else: no gust)
@@ -192,6 +207,7 @@ class FlexibleSimulation:
             config.jsbsim_aircraft,
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
             fcs_patch=patch if (self.sensors or self.loops) else None,
+            keep_network_outputs=keep_network_outputs,
         )
         self.link = JSBSimLink(self.aircraft, dt_s, output_dir, load_model=script is None)
         if script is not None:
@@ -260,17 +276,29 @@ class FlexibleSimulation:
         if self.config.units == "SI":
             rho *= units.KGM3_PER_SLUGFT3
         mach = fdm["velocities/mach"]
-        rom, model, note = rom_at(
-            self.config,
-            mach,
-            rho,
-            self.trim_point.vtrue_fps * lv,
-            self.mach_policy,
-            self.aero,
-            self.n_lags,
-            gust_forces=self.gust_forces,
-            static_correction=self.static_correction,
-        )
+        self.rom_condition = FlightCondition(mach, fdm["aero/qbar-psf"], rho, self.trim_point.vtrue_fps * lv)
+        scheduled = self.schedule_settings is not None and not self.rigid and self.aero == "ptransform"
+        if scheduled:
+            rom, model, note = scheduled_rom(
+                self.config,
+                self.rom_condition,
+                self.mach_policy,
+                gust_forces=self.gust_forces,
+                static_correction=self.static_correction,
+            )
+            note += "; the ROM follows Mach and qbar (coupling/schedule.py)"
+        else:
+            rom, model, note = rom_at(
+                self.config,
+                mach,
+                rho,
+                self.trim_point.vtrue_fps * lv,
+                self.mach_policy,
+                self.aero,
+                self.n_lags,
+                gust_forces=self.gust_forces,
+                static_correction=self.static_correction,
+            )
         if self.gust_forces:
             from aeroelastic_jsbsim.aircraft.config import mach_weights
             from aeroelastic_jsbsim.model.modal import load_model
@@ -288,39 +316,8 @@ class FlexibleSimulation:
                 f"Mach {mach:.3f} is outside the model table (Mach {min(machs):g} to {max(machs):g}): "
                 f"the ROM uses the end model, {note}"
             )
-        from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
-
-        self.increments = dynamic_increments(rom)
-        channels = input_channels(self.increments)
-        missing = [ch.name for ch in channels if ch.kind == "control" and ch.name not in self.config.controls]
-        if missing:
-            raise AircraftConfigError(f"no [controls] entry for ROM control input(s) {missing}")
-        # eps_ddot rows (elastic rates' derivatives) for the station accelerations
-        names = list(rom.state_names)
-        rate_rows = [names.index(f"{lab}_rate") for lab in self.elastic_labels]
-        r_idx, d_idx = self.increments.r_idx, self.increments.d_idx
-        d_names = [names[i] for i in d_idx]
-        a = self.increments.A[rate_rows]  # the matrix the split was made on (an RFA's, docs/method.md §13)
-        bcols = input_columns(rom.B[rate_rows], channels)
-        st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
-        phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
-        arms = np.array(
-            [units.structural_to_body_arm_ft(p, mp.cg) for p in self.config.stations_in.values()]
-        ).reshape(-1, 3)
-        fc = Coupler(
-            self.increments,
-            link.dt_s,
-            self.trim_point,
-            self.config.controls,
-            model_units=self.config.units,
-            gust_axes=self.config.gust_axes,
-            accel_rows=(a[:, r_idx], a[:, d_idx]),
-            accel_cols_b=np.hstack(bcols),
-            station_modes_el=phi_el,
-            disp_rows=displacement_rows(rom, self.increments, self.elastic_labels),
-            station_arms_ft=arms,
-            sensor_rows=sensor_rows(self.sensors, model, d_names, self.elastic_labels),
-        )
+        self._trim_raw = None
+        self.increments, fc = self._coupler_for(rom, model)
         self.coupler = fc
         fc.start()
         n_fast = fc.n_raw - 6  # the last 6 (forces, angular accelerations) only for publishing
@@ -334,6 +331,7 @@ class FlexibleSimulation:
         # is computed for a chunk of frames at once (:meth:`_feed_chunk`) and added to the product
         order, lo, hi, fx, f_fed, n_dead = fc.frame_layout(live, known=fed_raw)
         self._n_dead = n_dead  # history no output reads (the fed inputs'): not updated
+        self._layout = (order, lo, hi, fed_raw)
         na, nraw = fc.n_aug, fc.n_raw
         raw_order = [int(c) - fc.raw_offset for c in order[na + 1 :]]
         self._order = order
@@ -373,29 +371,11 @@ class FlexibleSimulation:
             for n in published_names(self.config, self.elastic_labels, self.monitor_names)
         ]
         self._run = link.fdm.run
-        P = fc.P_rigid if self.rigid else fc.P
         self._gust_loads = None
         self._rho_trim = rho
         if self.loads_on:
-            from aeroelastic_jsbsim.coupling.loop_loads import loop_load_map
-
-            trim_raw = np.array([link.get(p) for p in fc.raw_props[-6:]])
-            P = np.vstack(
-                [
-                    P,
-                    loop_load_map(
-                        model,
-                        rom,
-                        self.increments,
-                        fc,
-                        rho,
-                        self.trim_point.vtrue_fps * lv,
-                        trim_raw,
-                        self.rigid,
-                        self.loads_rigid_inertia,
-                    ),
-                ]
-            )
+            self._trim_raw = np.array([link.get(p) for p in fc.raw_props[-6:]])
+        P = self._published_map(fc, rom, model, self.increments)
         self._P = np.ascontiguousarray(P[:, order])
         self._cmd_nodes = {k: link.node(c.command) for k, c in self.config.controls.items() if c.command}
         self._cmd_trim = {k: n.get_double_value() for k, n in self._cmd_nodes.items()}
@@ -406,8 +386,71 @@ class FlexibleSimulation:
         self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
         self._next_check = self._frame + 1
         self.set_gust_field({})
+        if scheduled:
+            self.schedule = RomSchedule(self, self.schedule_settings, self.rom_condition)
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
+
+    def _coupler_for(self, rom, model):
+        """The increments of a ROM and its :class:`coupler.Coupler` about the trim point of
+        :meth:`attach` (pure arrays: the ROM schedule calls it off the frame path).
+        """
+        from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
+
+        increments = dynamic_increments(rom)
+        channels = input_channels(increments)
+        missing = [ch.name for ch in channels if ch.kind == "control" and ch.name not in self.config.controls]
+        if missing:
+            raise AircraftConfigError(f"no [controls] entry for ROM control input(s) {missing}")
+        # eps_ddot rows (elastic rates' derivatives) for the station accelerations
+        names = list(rom.state_names)
+        rate_rows = [names.index(f"{lab}_rate") for lab in self.elastic_labels]
+        r_idx, d_idx = increments.r_idx, increments.d_idx
+        a = increments.A[rate_rows]  # the matrix the split was made on (an RFA's, docs/method.md §13)
+        bcols = input_columns(rom.B[rate_rows], channels)
+        st_idx = [list(model.station_names).index(st) for st in self.config.stations_in]
+        phi_el = np.asarray(model.station_modes)[st_idx][:, :, model.elastic_indices]
+        d_names = [names[i] for i in d_idx]
+        arms = np.array(
+            [units.structural_to_body_arm_ft(p, self.mass.cg) for p in self.config.stations_in.values()]
+        ).reshape(-1, 3)
+        fc = Coupler(
+            increments,
+            self.link.dt_s,
+            self.trim_point,
+            self.config.controls,
+            model_units=self.config.units,
+            gust_axes=self.config.gust_axes,
+            accel_rows=(a[:, r_idx], a[:, d_idx]),
+            accel_cols_b=np.hstack(bcols),
+            station_modes_el=phi_el,
+            disp_rows=displacement_rows(rom, increments, self.elastic_labels),
+            station_arms_ft=arms,
+            sensor_rows=sensor_rows(self.sensors, model, d_names, self.elastic_labels),
+        )
+        return increments, fc
+
+    def _published_map(self, fc: Coupler, rom, model, increments) -> np.ndarray:
+        """The published vector's map on the coupler's frame vector (:attr:`Coupler.P`, the
+        section loads' rows appended with ``loads``), in :attr:`Coupler.vec` order.
+        """
+        P = fc.P_rigid if self.rigid else fc.P
+        if not self.loads_on:
+            return P
+        from aeroelastic_jsbsim.coupling.loop_loads import loop_load_map
+
+        rows = loop_load_map(
+            model,
+            rom,
+            increments,
+            fc,
+            rom.density,
+            rom.velocity,
+            self._trim_raw,
+            self.rigid,
+            self.loads_rigid_inertia,
+        )
+        return np.vstack([P, rows])
 
     def _make_frame(self) -> Callable[[], bool]:
         """The whole coupled frame (what :meth:`step` is once coupled): inputs, JSBSim's gust
@@ -839,6 +882,10 @@ class FlexibleSimulation:
     def _check(self, vec: np.ndarray) -> None:
         """Evaluation/publishing/CG-following on the frames due; schedules the next one."""
         fr = self._frame
+        sch = self.schedule
+        if sch is not None and fr >= sch.next_frame:
+            sch.on_frame(fr)
+            self.rom_condition = sch.current
         pe = self.publish_every
         ev = max(1, self.evaluate_every)
         write = pe > 0 and fr % pe == 0
@@ -853,6 +900,8 @@ class FlexibleSimulation:
         nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
         if pe > 0:
             nxt.append(fr + pe - fr % pe)
+        if sch is not None:
+            nxt.append(sch.next_frame)
         self._next_check = min(nxt)
 
     @property
@@ -860,6 +909,8 @@ class FlexibleSimulation:
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
+        if self.schedule is not None:
+            self.schedule.close()
         self.link.close()
         self.aircraft.cleanup()
 
