@@ -251,6 +251,7 @@ def test_load_rows_carry_the_static_correction():
         monitor_gaf=m0.monitor_gaf[..., el],
         monitor_gust_zone_gaf=None,
         real_root_k=None,
+        station_rotations=None if m0.station_rotations is None else m0.station_rotations[:, :, el],
     )
     assert m.rigid_indices.size == 0
     rho, u = 0.0012673, 622.14
