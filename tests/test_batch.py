@@ -3,22 +3,39 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import socket
+import subprocess
 import sys
+import threading
+import time
+from pathlib import Path
 
 import cloudpickle
 import pytest
 
-from aeroelastic_jsbsim.campaigns.batch import csv_is_complete, run_batch
-from aeroelastic_jsbsim.outputs import SafeOutput, partial_path
+from aeroelastic_jsbsim.campaigns import batch as batch_mod
+from aeroelastic_jsbsim.campaigns.batch import (
+    BatchInterrupted,
+    BatchLost,
+    BatchSetupError,
+    check_scheduler_address,
+    csv_is_complete,
+    run_batch,
+)
+from aeroelastic_jsbsim.outputs import OutputBusyError, OutputLock, SafeOutput, partials_of
 
 cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers need not import tests/
 
 
 def ramp_runner(case):
-    """Writes ``n`` rows of (i, -i); fails when asked."""
+    """Writes ``n`` rows of (i, -i); fails when asked; a float ``fail`` sleeps that long first."""
     path, n, fail = case
-    if fail:
+    if fail is True:
         raise RuntimeError(f"trim failed for {path}\nsecond line not shown")
+    if fail:
+        time.sleep(fail)
     with SafeOutput(path) as out:
         out.write("time_s,x\n")
         for i in range(n):
@@ -63,11 +80,165 @@ def test_resume_skips_complete_csvs_and_reruns_partial_ones(tmp_path):
     run_batch(cases, ramp_runner, tmp_path, n_workers=1, progress=False)
     a_stat = (tmp_path / "a.csv").stat()
     (tmp_path / "b.csv").unlink()
-    partial_path(tmp_path / "b.csv").write_text("time_s,x\n0,0\n1,")  # an interrupted case
+    (tmp_path / "b.csv.123-0badf00d.partial").write_text("time_s,x\n0,0\n1,")  # an interrupted case
     assert not csv_is_complete(tmp_path / "b.csv")
     rep = run_batch(cases, ramp_runner, tmp_path, n_workers=1, resume=True, progress=False)
     assert [r.status for r in rep.results] == ["skipped", "ok"]
-    assert rep.results[0].peaks == {"x": 2.0}  # kept from the previous summary
+    assert rep.results[0].peaks == {"x": 2.0}  # kept from the case's record
     assert (tmp_path / "a.csv").stat().st_mtime_ns == a_stat.st_mtime_ns
     assert (tmp_path / "b.csv").read_text() == "time_s,x\n0,0\n1,-1\n2,-2\n3,-3\n"
-    assert not partial_path(tmp_path / "b.csv").exists()
+    assert not partials_of(tmp_path / "b.csv")
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage_line", "other_case", "no_record", "no_summary"])
+def test_resume_reruns_a_csv_that_is_not_its_cases_finished_one(tmp_path, damage):
+    cases = _cases(tmp_path, [("a", 241, False), ("b", 5, False)])
+    run_batch(cases, ramp_runner, tmp_path, n_workers=1, progress=False)
+    whole = (tmp_path / "a.csv").read_bytes()
+    a = tmp_path / "a.csv"
+    if damage == "truncated":  # cut to 49 of 241 rows, still ending in a newline
+        a.write_bytes(b"".join(whole.splitlines(keepends=True)[:50]))
+    elif damage == "garbage_line":
+        lines = whole.splitlines(keepends=True)
+        a.write_bytes(b"".join(lines[:100] + [b"\xff\xfe garbage,\n"] + lines[101:]))
+    elif damage == "other_case":
+        cases[0] = ("a", (cases[0][1][0], 240, False))  # the case changed since
+    elif damage == "no_record":
+        (tmp_path / "a.csv.done.json").unlink()
+    else:  # header-only CSV, no summary.json: rerun, no traceback
+        a.write_text("time_s,x\n")
+        (tmp_path / "summary.json").unlink()
+    rep = run_batch(cases, ramp_runner, tmp_path, n_workers=1, resume=True, progress=False)
+    assert [r.status for r in rep.results] == ["ok", "skipped"]
+    n = 240 if damage == "other_case" else 241
+    assert a.read_bytes() == b"time_s,x\n" + b"".join(f"{i},{-i}\n".encode() for i in range(n))
+    assert rep.results[0].peaks == {"x": float(n - 1)}  # the new run's, not the old summary's
+
+
+def test_second_batch_into_one_folder_refused_and_first_untouched(tmp_path):
+    cases = _cases(tmp_path, [("a", 3, False)])
+    with OutputLock(tmp_path / "batch", what="batch"):  # as a running batch holds it
+        with pytest.raises(OutputBusyError, match=rf"being written by another batch \(pid {os.getpid()}\)"):
+            run_batch(cases, ramp_runner, tmp_path, n_workers=1, progress=False)
+        assert sorted(q.name for q in tmp_path.iterdir()) == ["batch.lock"]  # nothing else written
+    run_batch(cases, ramp_runner, tmp_path, n_workers=1, progress=False)
+    assert "batch.lock" not in {q.name for q in tmp_path.iterdir()}
+
+
+def test_sigterm_stops_the_batch_and_writes_the_summary(tmp_path):
+    cases = _cases(tmp_path, [(f"c{i}", 3, 0.5 if i else False) for i in range(8)])
+
+    def term_after_first_case():
+        for _ in range(1200):
+            if (tmp_path / "c0.csv.done.json").exists():
+                break
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=term_after_first_case, daemon=True).start()
+    with pytest.raises(BatchInterrupted) as info:
+        run_batch(cases, ramp_runner, tmp_path, n_workers=1, progress=False)
+    assert info.value.signal_number == signal.SIGTERM
+    rows = json.loads((tmp_path / "summary.json").read_text())["cases"]
+    status = [r["status"] for r in rows]
+    assert status[0] == "ok" and "cancelled" in status and len(rows) == 8
+
+
+# a separate scheduler and worker import this module by name (Dask pickles the runner by reference)
+ENV = {
+    **os.environ,
+    "PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1]), str(Path(__file__).parent)]),
+}
+
+
+def _scheduler(tmp_path, *extra):
+    sfile = tmp_path / "scheduler.json"
+    cmd = [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard"]
+    proc = subprocess.Popen(
+        [*cmd, "--scheduler-file", str(sfile), *extra],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+    )
+    for _ in range(400):
+        if sfile.exists() and sfile.stat().st_size:
+            return proc, json.loads(sfile.read_text())["address"]
+        time.sleep(0.05)
+    proc.kill()
+    raise RuntimeError("the scheduler did not start")
+
+
+def test_batch_ends_with_summary_when_its_only_worker_is_killed(tmp_path, monkeypatch):
+    monkeypatch.setattr(batch_mod, "WORKER_WAIT_S", 3.0)
+    sched, address = _scheduler(tmp_path)
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+    )
+    try:
+        cases = _cases(tmp_path / "out", [("slow", 3, 30.0), ("next", 3, False)])
+        threading.Timer(4.0, worker.kill).start()  # kill -9 of the only worker, mid-case
+        t0 = time.monotonic()
+        with pytest.raises(BatchLost, match="no worker left for 3 s with 2 case"):
+            run_batch(cases, ramp_runner, tmp_path / "out", scheduler=address, progress=False)
+        assert time.monotonic() - t0 < 25
+        rows = json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]
+        assert [r["status"] for r in rows] == ["failed", "failed"]
+        assert rows[0]["error"].startswith("BatchLost: ")
+    finally:
+        for p in (worker, sched):
+            p.kill()
+            p.wait()
+
+
+def test_scheduler_port_that_accepts_but_never_answers_fails_within_the_timeout(tmp_path, monkeypatch):
+    monkeypatch.setattr(batch_mod, "CONNECT_TIMEOUT_S", 2.0)
+    srv = socket.create_server(("127.0.0.1", 0))
+    held = []
+    threading.Thread(target=lambda: held.append(srv.accept()), daemon=True).start()
+    address = f"tcp://127.0.0.1:{srv.getsockname()[1]}"
+    t0 = time.monotonic()
+    with pytest.raises(BatchSetupError, match="no answer from a Dask scheduler within 2 s"):
+        run_batch(_cases(tmp_path / "o", [("a", 3, False)]), ramp_runner, tmp_path / "o", scheduler=address)
+    assert time.monotonic() - t0 < 6
+    assert not (tmp_path / "o").exists()  # a failed connect leaves no folder
+    srv.close()
+
+
+def test_http_port_as_scheduler_is_one_line(tmp_path, monkeypatch):
+    import http.server
+
+    monkeypatch.setattr(batch_mod, "CONNECT_TIMEOUT_S", 2.0)
+    h = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    threading.Thread(target=h.serve_forever, daemon=True).start()
+    try:
+        with pytest.raises(
+            BatchSetupError, match=r"--scheduler tcp://127\.0\.0\.1:\d+: (no answer|not a Dask)"
+        ):
+            run_batch(
+                _cases(tmp_path, [("a", 3, False)]),
+                ramp_runner,
+                tmp_path,
+                scheduler=f"tcp://127.0.0.1:{h.server_address[1]}",
+            )
+    finally:
+        h.shutdown()
+
+
+@pytest.mark.parametrize("address", ["tcp://10.0.0.5:8786", "10.0.0.5:8786", "tcp://cluster.example:8786"])
+def test_plain_tcp_to_another_machine_refused_before_any_connection(tmp_path, monkeypatch, address):
+    def no_connect(*a, **k):
+        raise AssertionError("a connection was attempted")
+
+    monkeypatch.setattr(socket.socket, "connect", no_connect)
+    monkeypatch.setattr(socket.socket, "connect_ex", no_connect)
+    monkeypatch.setattr(socket, "create_connection", no_connect)
+    monkeypatch.setattr(socket, "getaddrinfo", no_connect)  # not even a name lookup
+    monkeypatch.setattr(batch_mod, "_probe_scheduler", no_connect)
+    with pytest.raises(BatchSetupError, match="plain TCP to another machine .*--insecure"):
+        run_batch(_cases(tmp_path / "o", [("a", 3, False)]), ramp_runner, tmp_path / "o", scheduler=address)
+    assert not (tmp_path / "o").exists()
+    assert check_scheduler_address("tcp://127.0.0.1:8786") is None  # loopback stays plain
+    assert check_scheduler_address(address, insecure=True) is None  # on purpose

@@ -14,17 +14,32 @@ scratch). Only the small per-case summaries travel back to the client.
 The client keeps a progress bar on stderr, isolates failures (a case's exception becomes
 its summary row, with the case named; the others go on), writes ``summary.csv`` and
 ``summary.json`` (case, status, trim, peak of each output, wall time, warnings), and on
-Ctrl-C (SIGINT) cancels the pending cases, keeps the finished ones and raises
-:class:`BatchInterrupted` (the command line exits 130). ``resume=True`` skips the cases
-whose CSV is complete (a CSV only gets its final name once complete:
-:mod:`aeroelastic_jsbsim.outputs`).
+Ctrl-C (SIGINT) or SIGTERM cancels the pending cases, keeps the finished ones and raises
+:class:`BatchInterrupted` (the command line exits 130 or 143); a cluster that loses its
+scheduler or its last worker for ``WORKER_WAIT_S`` ends the batch with :class:`BatchLost`.
+Every way of stopping writes the summaries first.
+
+The output folder is locked by the batch that writes it (``batch.lock``,
+:class:`outputs.OutputLock`): a second batch into it is refused at once. ``resume=True``
+skips a case only when its CSV is the one a finished run of the same case wrote: each
+finished case leaves ``NAME.csv.done.json`` beside its CSV (the case's digest, the CSV's
+SHA-256, row count and end time, and the summary row), written after the CSV got its
+final name; a CSV that is cut, edited, or from another case is run again
+(:func:`verify_case_csv`).
+
+Security (docs/security.md): a scheduler runs whatever its clients send, so a plain
+``tcp://`` scheduler address that is not this machine is refused unless ``insecure``;
+``tls://`` addresses take the certificates of :func:`campaigns.cluster_certs.make_certificates`.
+The local cluster listens on 127.0.0.1 only, with no dashboard.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
+import ipaddress
 import json
 import math
 import os
@@ -36,11 +51,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from aeroelastic_jsbsim.outputs import check_output_path, partial_path, write_text
+from aeroelastic_jsbsim.outputs import OutputLock, check_output_path, partials_of, write_text
 
 SUMMARY_CSV = "summary.csv"
-WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for its first worker, s
+WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for a worker (first, or after losing all), s
+CONNECT_TIMEOUT_S = 10.0  # how long a --scheduler address has to answer as a Dask scheduler, s
+POLL_S = 1.0  # how often the client checks the cluster while no case finishes, s
 SUMMARY_JSON = "summary.json"
+DONE_SUFFIX = ".done.json"
+LOCK_NAME = "batch"  # the folder's lock: batch.lock
 
 
 class BatchSetupError(ValueError):
@@ -48,11 +67,30 @@ class BatchSetupError(ValueError):
 
 
 class BatchInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a batch: pending cases cancelled, finished ones kept (``report``)."""
+    """Ctrl-C or SIGTERM during a batch: pending cases cancelled, finished ones kept.
 
-    def __init__(self, report: BatchReport):
+    ``report`` holds the rows; ``signal_number`` is SIGINT or SIGTERM (exit 128 + it).
+    """
+
+    def __init__(self, report: BatchReport, signal_number: int = signal.SIGINT):
         super().__init__("batch interrupted")
         self.report = report
+        self.signal_number = int(signal_number)
+
+
+class BatchLost(RuntimeError):
+    """The cluster went away mid-batch (no scheduler, or no worker for ``WORKER_WAIT_S``).
+
+    The summaries are written (unfinished cases 'failed' naming the reason); ``report``.
+    """
+
+    def __init__(self, message: str, report: BatchReport):
+        super().__init__(message)
+        self.report = report
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C."""
 
 
 @dataclass
@@ -79,6 +117,8 @@ class CaseResult:
         Saturation, out-of-table and similar.
     error : str or None
         One line naming the exception of a failed case.
+    csv_sha256 : str or None
+        SHA-256 of the finished CSV (what ``resume`` checks it against).
     """
 
     case: str
@@ -89,6 +129,7 @@ class CaseResult:
     peaks: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     error: str | None = None
+    csv_sha256: str | None = None
 
 
 @dataclass
@@ -185,17 +226,151 @@ def execute_case(runner: Callable[[Any], dict], name: str, case: Any, csv_path: 
     t0 = time.perf_counter()
     try:
         out = runner(case) or {}
+        row = CaseResult(
+            name,
+            "ok",
+            csv_path,
+            time.perf_counter() - t0,
+            trim={k: _num(v) for k, v in dict(out.get("trim", {})).items()},
+            peaks={k: _num(v) for k, v in dict(out.get("peaks", {})).items()},
+            warnings=[str(w) for w in out.get("warnings", [])],
+        )
+        if csv_path is not None:
+            row.csv_sha256 = write_done_record(csv_path, case, row)
     except Exception as exc:  # isolated: the row names the case and the reason
         return CaseResult(name, "failed", csv_path, time.perf_counter() - t0, error=_one_line(exc))
-    return CaseResult(
-        name,
-        "ok",
-        csv_path,
-        time.perf_counter() - t0,
-        trim={k: _num(v) for k, v in dict(out.get("trim", {})).items()},
-        peaks={k: _num(v) for k, v in dict(out.get("peaks", {})).items()},
-        warnings=[str(w) for w in out.get("warnings", [])],
-    )
+    return row
+
+
+def case_digest(case: Any) -> str:
+    """SHA-256 of a case's settings (its ``repr``: a dataclass lists every field).
+
+    Parameters
+    ----------
+    case : object
+        What the runner takes.
+
+    Returns
+    -------
+    str
+        Hex digest; a case changed in any setting has another.
+
+    Examples
+    --------
+    >>> case_digest((1, "a")) == case_digest((1, "a")) != case_digest((2, "a"))
+    True
+    """
+    return hashlib.sha256(repr(case).encode()).hexdigest()
+
+
+def _csv_facts(path: Path) -> dict:
+    """SHA-256, size, data rows and the last row's first value (the end time) of a CSV."""
+    h = hashlib.sha256()
+    rows, last = 0, b""
+    with open(path, "rb") as fh:
+        for line in fh:
+            h.update(line)
+            rows += 1
+            last = line
+    end = last.split(b",", 1)[0].strip()
+    try:
+        end_time = float(end)
+    except ValueError:
+        end_time = None
+    return {"sha256": h.hexdigest(), "bytes": path.stat().st_size, "rows": rows - 1, "end_time_s": end_time}
+
+
+def done_path(csv_path: str | os.PathLike) -> Path:
+    """The record of a finished case beside its CSV: ``NAME.csv.done.json``.
+
+    Parameters
+    ----------
+    csv_path : str or path-like
+        The case's CSV.
+
+    Returns
+    -------
+    Path
+        The record's path.
+    """
+    p = Path(csv_path)
+    return p.with_name(p.name + DONE_SUFFIX)
+
+
+def write_done_record(csv_path: str | os.PathLike, case: Any, row: CaseResult) -> str:
+    """Record a finished case beside its CSV (on the worker, after the CSV's rename).
+
+    Parameters
+    ----------
+    csv_path : str or path-like
+        The finished CSV.
+    case : object
+        The case (its :func:`case_digest` is stored).
+    row : CaseResult
+        The summary row (stored, so that ``resume`` keeps it whole).
+
+    Returns
+    -------
+    str
+        The CSV's SHA-256.
+    """
+    facts = _csv_facts(Path(csv_path))
+    rec = {
+        "case_digest": case_digest(case),
+        "csv": facts,
+        "row": {**asdict(row), "csv_sha256": facts["sha256"]},
+    }
+    write_text(done_path(csv_path), json.dumps(rec, indent=1) + "\n", option="case record")
+    return facts["sha256"]
+
+
+def verify_case_csv(csv_path: str | os.PathLike, case: Any) -> tuple[CaseResult | None, str]:
+    """Whether ``csv_path`` is the CSV a finished run of ``case`` wrote (for ``resume``).
+
+    It must be a regular file with its final name, its record (:func:`done_path`) must be
+    for this case (:func:`case_digest`), and the file's size, SHA-256, row count and end
+    time must be the recorded ones.
+
+    Parameters
+    ----------
+    csv_path : str or path-like
+        The case's CSV.
+    case : object
+        The case.
+
+    Returns
+    -------
+    row : CaseResult or None
+        The recorded summary row when the CSV is the finished one, else None.
+    reason : str
+        Why not ('' when it is).
+    """
+    p = Path(csv_path)
+    if p.is_symlink() or not p.is_file():
+        return None, "no CSV"
+    try:
+        rec = json.loads(done_path(p).read_text())
+        want = rec["csv"]
+        row = CaseResult(**rec["row"])
+    except FileNotFoundError:
+        return None, f"no record {done_path(p).name} (the run did not finish)"
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        return None, f"its record {done_path(p).name} is unreadable ({_one_line(exc)})"
+    if rec.get("case_digest") != case_digest(case):
+        return None, "it was written for other case settings"
+    try:
+        have = _csv_facts(p)
+    except OSError as exc:
+        return None, f"unreadable ({exc.strerror})"
+    for key, what in (
+        ("bytes", "size"),
+        ("rows", "row count"),
+        ("end_time_s", "end time"),
+        ("sha256", "digest"),
+    ):
+        if have[key] != want.get(key):
+            return None, f"its {what} {have[key]} is not the recorded {want.get(key)}"
+    return row, ""
 
 
 def _num(v):
@@ -228,15 +403,6 @@ def csv_is_complete(path: str | os.PathLike) -> bool:
         return False
     data = p.read_bytes()
     return bool(data) and data.endswith(b"\n") and b"# FAILED" not in data
-
-
-def _peaks_from_csv(path: Path) -> dict[str, float]:
-    import numpy as np
-
-    with open(path) as fh:
-        cols = fh.readline().strip().split(",")
-    h = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return {c: float(np.max(np.abs(h[:, j]))) for j, c in enumerate(cols) if c != "time_s"}
 
 
 class _Progress:
@@ -273,17 +439,152 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
+def is_loopback_host(host: str) -> bool:
+    """Whether a host names this machine's loopback interface, without any name lookup.
+
+    Parameters
+    ----------
+    host : str
+        A host name or IP address (IPv6 in brackets or not).
+
+    Returns
+    -------
+    bool
+        True for ``localhost`` and 127.0.0.0/8 or ::1; False for every other name (no DNS
+        query is made, so no other name is trusted).
+
+    Examples
+    --------
+    >>> [is_loopback_host(h) for h in ("127.0.0.1", "localhost", "[::1]", "10.0.0.5", "myhost")]
+    [True, True, True, False, False]
+    """
+    h = host.strip().strip("[]").lower()
+    if h in ("localhost", "localhost.localdomain"):
+        return True
+    try:
+        return ipaddress.ip_address(h).is_loopback
+    except ValueError:
+        return False
+
+
+def check_scheduler_address(scheduler: str, tls_dir: str | os.PathLike | None = None, insecure: bool = False):
+    """Refuse, before any connection, a scheduler address that would expose the workers.
+
+    A Dask scheduler runs whatever a client sends it (pickled code), so a plain ``tcp://``
+    address that is not this machine's loopback is refused unless ``insecure`` (a network
+    the user trusts); ``tls://`` needs ``tls_dir`` (certificates of ``cluster-certs``).
+
+    Parameters
+    ----------
+    scheduler : str
+        ``tls://HOST:PORT`` or ``tcp://HOST:PORT`` (no scheme: tcp).
+    tls_dir : path, optional
+        The folder of ``cluster-certs`` (``--tls``).
+    insecure : bool
+        Allow plain TCP to another machine (``--insecure``).
+
+    Returns
+    -------
+    distributed.Security or None
+        The client's TLS settings (None for plain TCP).
+
+    Raises
+    ------
+    BatchSetupError
+        One line naming the address, what is wrong and the option that would allow it.
+
+    Examples
+    --------
+    >>> check_scheduler_address("tcp://127.0.0.1:8786") is None
+    True
+    >>> try:
+    ...     check_scheduler_address("tcp://10.0.0.5:8786")
+    ... except BatchSetupError as exc:
+    ...     print(str(exc)[:70])
+    --scheduler tcp://10.0.0.5:8786: plain TCP to another machine lets any
+    """
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, loc = parse_address(scheduler)
+        host, _ = parse_host_port(loc)
+    except (ValueError, TypeError) as exc:
+        raise BatchSetupError(f"--scheduler {scheduler}: not a scheduler address ({exc})") from None
+    if scheme not in ("tcp", "tls"):
+        raise BatchSetupError(f"--scheduler {scheduler}: give a tls:// (or tcp://) address, not {scheme}://")
+    if scheme == "tls":
+        if insecure:
+            raise BatchSetupError("--insecure is for a plain tcp:// address; a tls:// one is encrypted")
+        if tls_dir is None:
+            raise BatchSetupError(
+                f"--scheduler {scheduler}: a tls:// scheduler needs --tls DIR (the certificates of "
+                "aeroelastic-jsbsim cluster-certs DIR)"
+            )
+        from aeroelastic_jsbsim.campaigns.cluster_certs import cluster_security
+
+        return cluster_security(tls_dir, "client")
+    if tls_dir is not None:
+        raise BatchSetupError(f"--tls is for a tls:// scheduler address, not {scheduler}")
+    if not insecure and not is_loopback_host(host):
+        raise BatchSetupError(
+            f"--scheduler {scheduler}: plain TCP to another machine lets anyone who can reach "
+            "the port run code on every worker; use tls://HOST:PORT --tls DIR (aeroelastic-jsbsim "
+            "cluster-certs DIR), or --insecure on a network you trust (docs/security.md)"
+        )
+    return None
+
+
+def _probe_scheduler(address: str, security=None, timeout_s: float | None = None) -> None:
+    """Ask ``address`` who it is, within ``timeout_s`` whatever the other end does.
+
+    A port that accepts and never answers, a port that is not Dask's (an HTTP server), a
+    refused TLS handshake or certificate: each is one :class:`BatchSetupError` line.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    kw = security.get_connection_args("client") if security is not None else {}
+    timeout_s = CONNECT_TIMEOUT_S if timeout_s is None else timeout_s
+
+    async def ask():
+        comm = await connect(address, timeout=timeout_s, **kw)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    try:
+        info = asyncio.run(asyncio.wait_for(ask(), timeout_s))
+    except TimeoutError:
+        raise BatchSetupError(
+            f"--scheduler {address}: no answer from a Dask scheduler within {timeout_s:g} s"
+        ) from None
+    except MemoryError:  # another protocol's bytes read as Dask's frame lengths
+        raise BatchSetupError(
+            f"--scheduler {address}: not a Dask scheduler (it speaks another protocol)"
+        ) from None
+    except Exception as exc:
+        raise BatchSetupError(f"--scheduler {address}: cannot connect: {_one_line(exc)}") from None
+    if not isinstance(info, dict) or info.get("type") != "Scheduler":
+        raise BatchSetupError(f"--scheduler {address}: not a Dask scheduler")
+
+
 @contextlib.contextmanager
-def dask_client(scheduler: str | None = None, n_workers: int | None = None):
+def dask_client(scheduler: str | None = None, n_workers: int | None = None, security=None):
     """A ``distributed.Client`` to a scheduler or to a local cluster (a context manager).
 
     Parameters
     ----------
     scheduler : str, optional
-        Address of a running scheduler, such as ``tcp://10.0.0.5:8786``.
+        Address of a running scheduler, such as ``tls://10.0.0.5:8786`` (checked first by
+        :func:`check_scheduler_address`).
     n_workers : int, optional
         Without ``scheduler``: processes of the local cluster (default all cores), one
-        thread each, no dashboard.
+        thread each, listening on 127.0.0.1 only, no dashboard.
+    security : distributed.Security, optional
+        The client's TLS settings (:func:`check_scheduler_address` returns them).
 
     Yields
     ------
@@ -293,16 +594,17 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None):
     Raises
     ------
     BatchSetupError
-        Naming the address, when the scheduler cannot be reached or no worker joins within
-        ``WORKER_WAIT_S``.
+        Naming the address, when the scheduler does not answer as one within
+        ``CONNECT_TIMEOUT_S`` or no worker joins within ``WORKER_WAIT_S``.
     """
     from distributed import Client, LocalCluster
 
     if scheduler:
+        _probe_scheduler(scheduler, security)
         try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, ValueError, TypeError) as exc:
-            raise BatchSetupError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s", security=security)
+        except Exception as exc:
+            raise BatchSetupError(f"--scheduler {scheduler}: cannot connect: {_one_line(exc)}") from None
         try:
             try:
                 client.wait_for_workers(1, timeout=WORKER_WAIT_S)
@@ -319,7 +621,13 @@ def dask_client(scheduler: str | None = None, n_workers: int | None = None):
     n = int(n_workers or os.cpu_count() or 1)
     with _sigint_ignored():
         cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",  # scheduler, nannies and workers on loopback only
+            dashboard_address="127.0.0.1:0",  # its HTTP routes on loopback, any free port
+            scheduler_kwargs={"dashboard": False},
+            silence_logs=40,
         )
     client = Client(cluster)
     try:
@@ -390,12 +698,32 @@ def _fmt(v) -> str:
     return "" if v is None else (f"{v:.9g}" if isinstance(v, float) else str(v))
 
 
-def _previous_rows(out: Path) -> dict[str, dict]:
+@contextlib.contextmanager
+def _stop_signals():
+    """SIGTERM raises :class:`_Terminated` in the main thread meanwhile (like Ctrl-C)."""
+
+    def on_term(signum, frame):
+        raise _Terminated()
+
     try:
-        data = json.loads((out / SUMMARY_JSON).read_text())
-        return {row["case"]: row for row in data.get("cases", []) if row.get("status") == "ok"}
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
-        return {}
+        old = signal.signal(signal.SIGTERM, on_term)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _cluster_state(client) -> tuple[bool, int]:
+    """(scheduler connected, number of workers) as the client last heard."""
+    if client.status != "running":
+        return False, 0
+    try:
+        return True, len(client.scheduler_info().get("workers", {}))
+    except Exception:
+        return False, 0
 
 
 def run_batch(
@@ -408,6 +736,8 @@ def run_batch(
     resume: bool = False,
     progress: bool = True,
     on_failure: Callable[[CaseResult], None] | None = None,
+    tls_dir: str | os.PathLike | None = None,
+    insecure: bool = False,
 ) -> BatchReport:
     """Run named cases on Dask and write ``summary.csv``/``summary.json`` in ``output_dir``.
 
@@ -421,19 +751,24 @@ def run_batch(
         workers (a module-level function).
     output_dir : path
         Folder for the CSVs and the summaries (created; on a cluster, shared by all
-        workers at the same path).
+        workers at the same path). Locked for the batch (``batch.lock``).
     csv_name : callable
         ``csv_name(name)`` -> the case's CSV file name.
     scheduler : str, optional
-        Address of a running Dask scheduler; default a local cluster.
+        Address of a running Dask scheduler (``tls://`` with ``tls_dir``; plain ``tcp://``
+        only on loopback or with ``insecure``); default a local cluster.
     n_workers : int, optional
         Local cluster size (default all cores); with ``scheduler`` it must be None.
     resume : bool
-        Skip cases whose CSV is complete (:func:`csv_is_complete`).
+        Skip cases whose CSV is the finished one of the same case (:func:`verify_case_csv`).
     progress : bool
         Progress bar on stderr.
     on_failure : callable, optional
         Called with each failed row as it arrives (e.g. to print it).
+    tls_dir : path, optional
+        Certificates of ``cluster-certs`` for a ``tls://`` scheduler.
+    insecure : bool
+        Allow a plain ``tcp://`` scheduler on another machine.
 
     Returns
     -------
@@ -443,7 +778,13 @@ def run_batch(
     Raises
     ------
     BatchInterrupted
-        On Ctrl-C, after cancelling pending cases and writing the summaries.
+        On Ctrl-C or SIGTERM, after cancelling pending cases and writing the summaries.
+    BatchLost
+        When the scheduler, or every worker, is gone for ``WORKER_WAIT_S`` (summaries written).
+    BatchSetupError
+        The scheduler address is refused or does not answer (nothing written).
+    outputs.OutputBusyError
+        Another batch is writing ``output_dir``.
 
     Examples
     --------
@@ -462,20 +803,47 @@ def run_batch(
         raise ValueError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
     if n_workers is not None and n_workers < 1:
         raise ValueError(f"--jobs {n_workers}: must be at least 1")
-    out = check_output_path(Path(output_dir) / SUMMARY_JSON, "output folder", make_parents=True).parent
-    out = out.resolve()
+    if not scheduler and (tls_dir is not None or insecure):
+        raise ValueError("--tls and --insecure are for --scheduler; the local cluster is on loopback")
+    security = check_scheduler_address(scheduler, tls_dir, insecure) if scheduler else None
+    folder = Path(output_dir)
+    created = [q for q in [folder, *folder.parents] if not q.exists()]
+    out = check_output_path(folder / SUMMARY_JSON, "output folder", make_parents=True).parent.resolve()
+    check_output_path(out / SUMMARY_CSV, "output folder")  # a link or a folder there: refused now
+    try:
+        lock = OutputLock(out / LOCK_NAME, "-o/--output", what="batch")
+    except Exception:
+        _remove_empty(created)
+        raise
+    try:
+        return _run_locked(
+            cases, runner, out, csv_name, scheduler, n_workers, resume, progress, on_failure, security
+        )
+    except BatchSetupError:
+        lock.release()
+        _remove_empty(created)  # a failed connect leaves no empty folder behind
+        raise
+    finally:
+        lock.release()
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove the folders this batch created, if still empty (a failed connect leaves none)."""
+    for q in folders:
+        with contextlib.suppress(OSError):
+            q.rmdir()
+
+
+def _run_locked(cases, runner, out, csv_name, scheduler, n_workers, resume, progress, on_failure, security):
+    names = [n for n, _ in cases]
     t0 = time.perf_counter()
     results: dict[str, CaseResult] = {}
-    previous = _previous_rows(out) if resume else {}
     todo = []
     for name, case in cases:
         path = out / csv_name(name)
-        if resume and csv_is_complete(path):
-            row = previous.get(name)
-            if row is not None:
-                results[name] = CaseResult(**{**row, "status": "skipped"})
-            else:
-                results[name] = CaseResult(name, "skipped", str(path), peaks=_peaks_from_csv(path))
+        row, _ = verify_case_csv(path, case) if resume else (None, "")
+        if row is not None:
+            results[name] = CaseResult(**{**asdict(row), "status": "skipped"})
         else:
             todo.append((name, case, str(path)))
     bar = _Progress(len(cases)) if progress else None
@@ -483,63 +851,102 @@ def run_batch(
         for _ in range(len(cases) - len(todo)):
             bar.update()
     n_used = 0
-    interrupted = False
+    stopped: int | None = None  # the signal that stopped the batch
+    lost: str | None = None
     if todo:
-        from distributed import as_completed
+        from distributed import wait
 
-        with dask_client(scheduler, n_workers) as client:
-            n_used = len(client.scheduler_info().get("workers", {}))
-            local_pids = [] if scheduler else list(client.run(os.getpid).values())
-            futures = {
-                client.submit(execute_case, runner, name, case, path, key=f"case-{i}-{name}"): name
-                for i, (name, case, path) in enumerate(todo)
-            }
-            try:
-                for fut in as_completed(list(futures)):
-                    try:
-                        res = fut.result()
-                    except Exception as exc:  # the worker itself died
-                        res = CaseResult(futures[fut], "failed", error=_one_line(exc))
-                    results[res.case] = res
-                    if res.status == "failed" and on_failure:
-                        on_failure(res)
-                    if bar:
-                        bar.update(res.status != "failed")
-            except KeyboardInterrupt:
-                interrupted = True
-                client.cancel([f for f in futures if f.status == "pending"])
-                for f in futures:
-                    if futures[f] not in results and f.status == "finished":
-                        results[futures[f]] = f.result()
-                _kill(local_pids)  # our own local workers: stop their running cases now
+        client_cm = dask_client(scheduler, n_workers, security)
+        client = client_cm.__enter__()
+        try:
+            with _stop_signals():
+                try:
+                    n_used = len(client.scheduler_info().get("workers", {}))
+                    local_pids = [] if scheduler else list(client.run(os.getpid).values())
+                    futures = {
+                        client.submit(execute_case, runner, name, case, path, key=f"case-{i}-{name}"): name
+                        for i, (name, case, path) in enumerate(todo)
+                    }
+                    pending = set(futures)
+                    lost_since = None
+                    while pending:
+                        try:
+                            done, pending = wait(list(pending), timeout=POLL_S, return_when="FIRST_COMPLETED")
+                        except TimeoutError:
+                            done = set()
+                        for fut in done:
+                            try:
+                                res = fut.result()
+                            except Exception as exc:  # the worker itself died, or the task was lost
+                                res = CaseResult(futures[fut], "failed", error=_one_line(exc))
+                            except BaseException as exc:  # a cancelled future (not an interrupt)
+                                if isinstance(exc, KeyboardInterrupt):
+                                    raise
+                                res = CaseResult(futures[fut], "failed", error=_one_line(exc))
+                            results[res.case] = res
+                            if res.status == "failed" and on_failure:
+                                on_failure(res)
+                            if bar:
+                                bar.update(res.status != "failed")
+                        if done:
+                            lost_since = None
+                            continue
+                        up, n_workers_now = _cluster_state(client)
+                        if up and n_workers_now:
+                            lost_since = None
+                            continue
+                        lost_since = lost_since or time.monotonic()
+                        if time.monotonic() - lost_since >= WORKER_WAIT_S:
+                            where = scheduler or "the local cluster"
+                            lost = (
+                                f"{where}: {'no worker left' if up else 'the scheduler is gone'} for "
+                                f"{WORKER_WAIT_S:g} s with {len(pending)} case(s) unfinished"
+                            )
+                            break
+                except KeyboardInterrupt as exc:
+                    stopped = signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT
+                    with contextlib.suppress(Exception):
+                        client.cancel([f for f in futures if f.status == "pending"])
+                    for f in futures:
+                        if futures[f] not in results and f.status == "finished":
+                            with contextlib.suppress(Exception):
+                                results[futures[f]] = f.result()
+                    _kill(local_pids)  # our own local workers: stop their running cases now
+        finally:
+            with contextlib.suppress(Exception):
+                client_cm.__exit__(None, None, None)
         # the local cluster is closed here; a --scheduler cluster's workers finish their
-        # running case (its CSV is then complete) and drop the cancelled ones
-    if interrupted:
-        for name, _, path in todo:
+        # running case (its CSV and record are then complete) and drop the cancelled ones
+    if stopped is not None or lost is not None:
+        for name, case, path in todo:
             if name in results:
                 continue
-            if csv_is_complete(path):  # finished while the batch was being cancelled
-                results[name] = CaseResult(
-                    name,
-                    "ok",
-                    path,
-                    peaks=_peaks_from_csv(Path(path)),
-                    warnings=["finished after Ctrl-C: trim values not recorded"],
-                )
-            elif partial_path(path).exists():  # stopped while running: its .partial stays
+            row, _ = verify_case_csv(path, case)
+            if row is not None:  # finished while the batch was being stopped
+                results[name] = row
+            elif lost is not None:
+                results[name] = CaseResult(name, "failed", path, error=f"BatchLost: {lost}")
+            elif partials_of(path):  # stopped while running: its .partial stays
                 results[name] = CaseResult(name, "interrupted", path)
+                if scheduler:
+                    results[name].warnings.append(
+                        "running on the cluster when the batch stopped: it may still finish there; "
+                        "--resume keeps it if its CSV and record are then complete"
+                    )
             else:
                 results[name] = CaseResult(name, "cancelled", path)
         if bar:
             sys.stderr.write("\n")
         report = BatchReport([results[n] for n in names], out, time.perf_counter() - t0, n_used)
         write_summaries(report)
-        raise BatchInterrupted(report)
+        if lost is not None:
+            raise BatchLost(lost, report)
+        raise BatchInterrupted(report, stopped)
     report = BatchReport([results[n] for n in names], out, time.perf_counter() - t0, n_used)
     write_summaries(report)
-    # a leftover .partial of a case that is now complete is stale: remove it
+    # leftover .partial files of a case that is now complete are stale: remove them
     for name in names:
-        part = partial_path(out / csv_name(name))
-        if results[name].status in ("ok", "skipped") and part.is_file() and not part.is_symlink():
-            part.unlink()
+        if results[name].status in ("ok", "skipped"):
+            for part in partials_of(out / csv_name(name)):
+                part.unlink()
     return report
