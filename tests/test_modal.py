@@ -135,5 +135,22 @@ def test_not_a_file(tmp_path):
         load_model(tmp_path / "nothere.npz")
     p = tmp_path / "junk.npz"
     p.write_text("not a zip")
-    with pytest.raises(ModelError, match="not a readable .npz"):
+    with pytest.raises(ModelError, match="not a model file"):
         load_model(p)
+
+
+@pytest.mark.parametrize("content", ["csv", "png", "pickled_npz"])
+def test_a_file_that_is_not_a_model_is_named_and_never_loaded_unsafely(tmp_path, content):
+    import numpy as np
+
+    p = tmp_path / "m.npz"
+    if content == "csv":
+        p.write_text("time_s,x\n0,1\n")
+    elif content == "png":
+        p.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(64))
+    else:
+        np.savez(p, mass=np.array([{"a": 1}], dtype=object))
+    with pytest.raises(ModelError) as info:
+        load_model(p)
+    msg = str(info.value)
+    assert str(p) in msg and "not a model file" in msg and "allow_pickle" not in msg and "unsafe" not in msg

@@ -98,11 +98,106 @@ class AircraftConfig:
     raw: dict = field(repr=False, default_factory=dict)
 
 
+TOP_LEVEL_KEYS = (
+    "schema_version",
+    "name",
+    "description",
+    "jsbsim",
+    "loading",
+    "conventions",
+    "reference",
+    "certification",
+    "models",
+    "controls",
+    "gusts",
+    "stations",
+    "outputs",
+    "modes",
+    "monitors",
+    "gust_zones",
+)
+"""The aircraft TOML's top-level keys; any other is refused (a misspelt table would be ignored)."""
+
+MACH_TOLERANCE = 1e-6
+"""|[[models]] mach - the model file's own Mach| beyond which the folder is refused."""
+
+
+def _numbers(value, n: int | None, where: str) -> np.ndarray:
+    """``value`` as floats (``n`` of them, or one when n is None), or AircraftConfigError."""
+    ok = (
+        isinstance(value, int | float) and not isinstance(value, bool)
+        if n is None
+        else (
+            isinstance(value, list)
+            and len(value) == n
+            and all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
+        )
+    )
+    if not ok or not np.all(np.isfinite(np.asarray(value, float))):
+        want = "a number" if n is None else f"a list of {n} numbers"
+        raise AircraftConfigError(f"{where}: expected {want}, got {value!r}")
+    return np.asarray(value, float)
+
+
+def _check_tables(cfg: dict, toml: Path) -> None:
+    """Types and shapes of the tables read later (``[loading]``, ``[stations]``), unknown keys."""
+    unknown = sorted(set(cfg) - set(TOP_LEVEL_KEYS))
+    if unknown:
+        raise AircraftConfigError(
+            f"{toml}: unknown key(s) {', '.join(unknown)}; expected {', '.join(TOP_LEVEL_KEYS)}"
+        )
+    loading = cfg.get("loading", {})
+    if not isinstance(loading, dict):
+        raise AircraftConfigError(f"{toml}: [loading] must be a table")
+    if "mass_slug" in loading:
+        m = _numbers(loading["mass_slug"], None, f"{toml}: [loading] mass_slug")
+        if m <= 0:
+            raise AircraftConfigError(f"{toml}: [loading] mass_slug must be positive, got {float(m):g}")
+    for key in ("cg_ft", "cg_in"):
+        if key in loading:
+            _numbers(loading[key], 3, f"{toml}: [loading] {key}")
+    for k, v in dict(loading.get("inertia_about_cg_slugft2", {})).items():
+        _numbers(v, None, f"{toml}: [loading] inertia_about_cg_slugft2.{k}")
+    stations = cfg.get("stations", {})
+    if not isinstance(stations, dict):
+        raise AircraftConfigError(f"{toml}: [stations] must be a table")
+    for name, st in stations.items():
+        if not isinstance(st, dict) or "position_in" not in st:
+            raise AircraftConfigError(f"{toml}: [stations.{name}] needs position_in = [x, y, z]")
+        for key in ("position_in", "position_ft"):
+            if key in st:
+                _numbers(st[key], 3, f"{toml}: [stations.{name}] {key}")
+    for i, m in enumerate(cfg.get("models", []), 1):
+        if not isinstance(m, dict) or not isinstance(m.get("file"), str) or "mach" not in m:
+            raise AircraftConfigError(
+                f'{toml}: [[models]] entry {i} needs mach = NUMBER and file = "NAME.npz"'
+            )
+        _numbers(m["mach"], None, f"{toml}: [[models]] entry {i} mach")
+
+
+def _check_model_mach(toml: Path, mach: float, path: Path) -> None:
+    """The TOML's Mach of a model file against the file's own ``mach`` array."""
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            own = float(np.asarray(npz["mach"]).reshape(()))
+    except Exception:  # not readable here: load_model names the problem when the file is used
+        return
+    if abs(own - mach) > MACH_TOLERANCE:
+        raise AircraftConfigError(
+            f"{toml}: [[models]] mach = {mach:g} but {path.name} is a model of Mach {own:g}; "
+            "the Mach table must give each file's own Mach"
+        )
+
+
 def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     """Read and check ``folder/<name>.toml``.
 
-    The single ``*.toml`` of the folder besides the generator's ``spec.toml``.
+    The single ``*.toml`` of the folder besides the generator's ``spec.toml``. Checked: the
+    top-level keys (:data:`TOP_LEVEL_KEYS`), the types and shapes of ``[loading]`` and
+    ``[stations]``, and each ``[[models]]`` Mach against the model file's own.
     """
+    if not str(os.fspath(folder)).strip():
+        raise AircraftConfigError("aircraft folder '': give the folder's path (e.g. aircraft/flex737)")
     d = Path(folder)
     if not d.is_dir():
         raise AircraftConfigError(f"aircraft folder {d} does not exist")
@@ -116,6 +211,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise AircraftConfigError(f"{tomls[0]}: {exc}") from exc
     todo = unfilled_entries(cfg)
+    if not todo:
+        _check_tables(cfg, tomls[0])
     if todo:
         more = f" (and {len(todo) - 4} more)" if len(todo) > 4 else ""
         raise AircraftConfigError(
@@ -147,9 +244,10 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         raise AircraftConfigError(f"{tomls[0]}: missing or bad entry {exc}") from exc
     if not models:
         raise AircraftConfigError(f"{tomls[0]}: no [[models]]")
-    for _, p in models:
+    for mach, p in models:
         if not p.is_file():
             raise AircraftConfigError(f"{tomls[0]}: model file {p.name} not found in {d}")
+        _check_model_mach(tomls[0], mach, p)
     unknown = [s for s in nz_st + acc_st if s not in stations]
     if unknown:
         raise AircraftConfigError(f"{tomls[0]}: [outputs] stations {unknown} are not in [stations]")

@@ -31,7 +31,6 @@ Mach table) into a consistent model.
 from __future__ import annotations
 
 import dataclasses
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -647,19 +646,15 @@ class ReducedOrderModel:
         data["format_version"] = np.int64(FILE_FORMAT_VERSION)
         if not path.parent.is_dir():
             raise FileNotFoundError(f"{path}: the folder {path.parent} does not exist")
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.partial")
-        try:
-            with open(tmp, "wb") as fh:
-                if suffix == ".npz":
-                    np.savez(fh, **data)
-                else:
-                    import scipy.io
+        from aeroelastic_jsbsim.outputs import open_written
 
-                    scipy.io.savemat(fh, data, oned_as="row", long_field_names=True)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with open_written(path, "ROM file") as fh:
+            if suffix == ".npz":
+                np.savez(fh, **data)
+            else:
+                import scipy.io
+
+                scipy.io.savemat(fh, data, oned_as="row", long_field_names=True)
         return path
 
     def __repr__(self) -> str:

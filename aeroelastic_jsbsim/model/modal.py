@@ -374,10 +374,10 @@ class ModalModel:
                 arrays["monitor_gust_gaf"] = self.monitor_gust_gaf
             if self.n_gust_zones:
                 arrays["monitor_gust_zone_gaf"] = self.monitor_gust_zone_gaf
-        tmp = path.with_name(path.name + ".partial")
-        with open(tmp, "wb") as fh:
+        from aeroelastic_jsbsim.outputs import open_written
+
+        with open_written(path, "model file") as fh:
             np.savez(fh, **arrays)
-        tmp.replace(path)
 
 
 def load_model(path: str | Path) -> ModalModel:
@@ -434,11 +434,23 @@ def load_model(path: str | Path) -> ModalModel:
     src = str(path)
     if not path.is_file():
         raise ModelError(f"{src}: no such model file")
+    import zipfile
+
+    if not zipfile.is_zipfile(path):
+        raise ModelError(
+            f"{src}: not a model file (a model file is a .npz archive of arrays; this is not one)"
+        )
     try:
         with np.load(path, allow_pickle=False) as npz:
             data = {name: npz[name] for name in npz.files}
-    except Exception as exc:  # zip or format error
+    except ValueError as exc:  # numpy refuses object arrays; its advice to load them unsafely is not given
+        if "pickle" in str(exc):
+            raise ModelError(
+                f"{src}: holds pickled (object) data, which is never loaded: not a model file"
+            ) from None
         raise ModelError(f"{src}: not a readable .npz model file ({exc})") from None
+    except Exception as exc:  # zip or format error
+        raise ModelError(f"{src}: not a readable .npz model file ({type(exc).__name__})") from None
     missing = [name for name in _REQUIRED if name not in data]
     if missing:
         raise ModelError(f"{src}: missing required array(s) {', '.join(missing)}")
