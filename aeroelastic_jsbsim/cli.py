@@ -17,8 +17,11 @@ run SCRIPT      a JSBSim XML script with the flexible model attached
 build-aircraft  aircraft folder (modal models + TOML) from a spec file (the generator)
 gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
 new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
+cluster-certs DIR  a CA and TLS certificates for a Dask cluster (docs/security.md)
 
-Exit status 0 on success, 2 on bad input (one line on stderr, no traceback).
+Exit status 0 on success, 2 on bad input (one line on stderr, no traceback), 3 for a run
+that started and failed (diverged), 1 for a batch with failed cases, 130/143 when stopped by
+SIGINT/SIGTERM, 141 when standard output's reader went away.
 Units are the model's own (SI: m/s, kg/m^3; US: ft/s, slug/ft^3).
 """
 
@@ -123,6 +126,7 @@ def cmd_rom(args) -> int:
 
     if args.output and Path(args.output).suffix.lower() not in ROM_SUFFIXES:
         raise UsageError(f"rom: -o {args.output}: the ROM file must end in .npz or .mat")
+    _check_outputs({"-o/--output": args.output}, {"model": args.model})
     model = _load(args.model)
     t0 = time.perf_counter()
     rom, fit = _rom_by_method(args, model)
@@ -185,6 +189,7 @@ def cmd_freqresp(args) -> int:
     f = np.asarray(args.frequencies_hz, float)
     if not np.all(np.isfinite(f)) or np.any(f <= 0):
         raise UsageError("--frequencies-hz must be positive and finite")
+    _check_outputs({"--plot": args.plot}, {"model": args.model})
     model = _load(args.model)
     rom, _ = _rom_by_method(args, model)
     input_columns(rom, args.input)  # KeyError naming the inputs
@@ -261,7 +266,10 @@ def _plot_freqresp(path, f, outputs, h_rom, h_dir, name) -> None:
     ax[1].set_xlabel("frequency (Hz)")
     ax[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    from aeroelastic_jsbsim.outputs import written
+
+    with written(path, "--plot") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
 
 
@@ -284,9 +292,12 @@ def cmd_demo(args) -> int:
     from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.sources.examples import strip_aircraft
 
-    model = strip_aircraft("symmetric")
     velocity = args.velocity
     density = args.density
+    for name, v in (("--velocity", velocity), ("--density", density)):
+        if not (np.isfinite(v) and v > 0):
+            raise UsageError(f"demo: {name} must be positive and finite, got {v:g}")
+    model = strip_aircraft("symmetric")
     print(f"built-in example: {model.source}, {model.n_modes} modes ({', '.join(model.mode_labels)})")
     res = pk_sweep(model, density, [velocity])
     print(f"\np-k roots in mean-flight-path axes at U = {velocity:g} m/s, rho = {density:g} kg/m^3")
@@ -304,7 +315,19 @@ def cmd_demo(args) -> int:
 
 
 def cmd_import_nastran(args) -> int:
+    from aeroelastic_jsbsim.outputs import check_output_path
     from aeroelastic_jsbsim.sources.nastran import import_nastran
+
+    for opt in ("bdf", "op4", "op2", "f06"):
+        f = getattr(args, opt)
+        if f is not None and not Path(f).is_file():
+            what = "not a regular file" if Path(f).exists() else "no such file"
+            raise UsageError(f"import-nastran {'' if opt == 'bdf' else '--' + opt + ' '}{f}: {what}")
+    check_output_path(args.output)
+    _check_outputs(
+        {"-o/--output": args.output},
+        {"deck": args.bdf, "--op4 file": args.op4, "--op2 file": args.op2, "--f06 file": args.f06},
+    )
 
     if args.dlm:
         from aeroelastic_jsbsim.sources.nastran_dlm import dlm_model
@@ -380,6 +403,21 @@ def _trim_kw(args) -> dict:
     return {"altitude_ft": args.altitude_ft, "mach": mach, "kcas": args.kcas, "bank_deg": args.bank_deg}
 
 
+def _check_outputs(outputs: dict, inputs: dict | None = None) -> None:
+    """The rule for every command: an output is never an input, nor another output."""
+    from aeroelastic_jsbsim.outputs import check_distinct
+
+    check_distinct(outputs, inputs)
+
+
+def _aircraft_inputs(aircraft_dir) -> dict:
+    """What a run reads of an aircraft folder: the folder (so every file in it) and its model files."""
+    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+
+    cfg = load_aircraft_dir(aircraft_dir)
+    return {"aircraft folder": cfg.folder, **{f"model file {p.name}": p for _, p in cfg.models}}
+
+
 def _check_dir(path: str | None, option: str) -> None:
     """A folder option must name an existing folder (JSBSim would lose its output files)."""
     import os
@@ -445,7 +483,7 @@ def _warn(warnings) -> None:
 def _batch(args) -> int:
     from pathlib import Path
 
-    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, run_batch
+    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, BatchLost, run_batch
     from aeroelastic_jsbsim.campaigns.maneuvers import batch_runner, load_batch
 
     if args.plot:
@@ -454,17 +492,20 @@ def _batch(args) -> int:
         raise UsageError("-o/--output -: a batch needs an output folder")
     if args.scheduler and args.jobs is not None:
         raise UsageError("--jobs sizes the local cluster; the --scheduler cluster has its own workers")
+    if not args.scheduler and (args.tls or args.insecure):
+        raise UsageError("--tls and --insecure are for --scheduler; the local cluster is on loopback")
     out = Path(args.output or "maneuvers")
     if out.exists() and (out.is_symlink() or not out.is_dir()):
         raise UsageError(f"-o/--output {out}: not a folder")
+    inputs = _aircraft_inputs(args.aircraft_dir)
+    if out.resolve() == Path(inputs["aircraft folder"]):
+        raise UsageError(f"-o/--output {out}: is the aircraft folder; an output never replaces an input")
+    # Paths are resolved here, on the client, never on a worker: a relative folder would be
+    # looked up in each worker's own working folder (another aircraft of that name, or none)
+    aircraft = str(inputs["aircraft folder"])
+    jsb_out = None if args.jsbsim_output_dir is None else str(Path(args.jsbsim_output_dir).resolve())
     # every case validated before anything runs; command-line options are every case's defaults
-    cases = load_batch(
-        args.batch,
-        args.aircraft_dir,
-        out.resolve(),
-        defaults=_case_values(args),
-        output_dir=args.jsbsim_output_dir,
-    )
+    cases = load_batch(args.batch, aircraft, out.resolve(), defaults=_case_values(args), output_dir=jsb_out)
 
     def failed(r):
         print(f"\naeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
@@ -478,16 +519,27 @@ def _batch(args) -> int:
             n_workers=args.jobs,
             resume=args.resume,
             on_failure=failed,
+            tls_dir=args.tls,
+            insecure=args.insecure,
         )
     except BatchInterrupted as exc:
         r = exc.report
+        why = "terminated" if exc.signal_number == 15 else "interrupted"
         print(
-            f"aeroelastic-jsbsim: interrupted: {r.count('ok')} of {len(r.results)} cases finished, "
+            f"aeroelastic-jsbsim: {why}: {r.count('ok')} of {len(r.results)} cases finished, "
             f"{r.count('interrupted')} stopped, {r.count('cancelled')} not started; "
-            f"--resume runs the rest",
+            f"summary.json written; --resume runs the rest",
             file=sys.stderr,
         )
-        return 130
+        return 128 + exc.signal_number
+    except BatchLost as exc:
+        r = exc.report
+        print(
+            f"\naeroelastic-jsbsim: error: {exc}; {r.count('ok')} of {len(r.results)} cases finished, "
+            "summary.json written; --resume runs the rest",
+            file=sys.stderr,
+        )
+        return 1
     for r in rep.results:
         for w in r.warnings:
             print(f"aeroelastic-jsbsim: warning: case {r.case!r}: {w}", file=sys.stderr)
@@ -507,7 +559,7 @@ def cmd_maneuver(args) -> int:
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     if args.batch:
         return _batch(args)
-    for opt in ("resume", "scheduler", "jobs"):
+    for opt in ("resume", "scheduler", "jobs", "tls", "insecure"):
         if getattr(args, opt) not in (None, False):
             raise UsageError(f"--{opt} is for --batch")
     case = _case_from_args(args, args.rigid, args.output)  # validated before anything runs
@@ -515,6 +567,13 @@ def cmd_maneuver(args) -> int:
     to_stdout = args.output == "-"
     say = sys.stderr if to_stdout else sys.stdout
     other_csv = None
+    if args.output and not to_stdout and args.plot:
+        stem = args.output[:-4] if args.output.endswith(".csv") else args.output
+        other_csv = f"{stem}.{'flexible' if args.rigid else 'rigid'}.csv"
+    _check_outputs(
+        {"-o/--output": args.output, "--plot": args.plot, "-o/--output (the other run of --plot)": other_csv},
+        _aircraft_inputs(args.aircraft_dir),
+    )
     if args.plot:
         check_output_path(args.plot, "--plot")
         try:
@@ -523,9 +582,7 @@ def cmd_maneuver(args) -> int:
             from aeroelastic_jsbsim.campaigns.plotting import plot_comparison
         except ImportError as exc:
             raise UsageError(f"--plot needs matplotlib (pip install '.[plot]'): {exc}") from None
-        if args.output and not to_stdout:
-            stem = args.output[:-4] if args.output.endswith(".csv") else args.output
-            other_csv = f"{stem}.{'flexible' if args.rigid else 'rigid'}.csv"
+        if other_csv:
             check_output_path(other_csv, "-o/--output (the other run of --plot)")
     main = run_maneuver(case)
     _warn(main.warnings)
@@ -537,15 +594,9 @@ def cmd_maneuver(args) -> int:
         file=say,
     )
     if args.plot:
-        from pathlib import Path
-
-        from aeroelastic_jsbsim.outputs import partial_path, replace_from
-
         other = run_maneuver(_case_from_args(args, not args.rigid, other_csv))
         flex, rig = (other, main) if args.rigid else (main, other)
-        tmp = partial_path(args.plot).with_suffix(".partial.png")
-        plot_comparison(flex, rig, tmp)
-        replace_from(tmp, Path(args.plot), "--plot")
+        plot_comparison(flex, rig, args.plot)
         print(f"wrote {args.plot}" + (f" and {other_csv}" if other_csv else ""), file=say)
     if args.output and not to_stdout:
         print(f"wrote {args.output}")
@@ -560,10 +611,21 @@ def cmd_maneuver(args) -> int:
 
 
 def _gradients(text: str) -> list[float]:
+    """``--gradients-ft`` as a list: numbers in 30-350 ft, each once, at least one."""
+    parts = [x.strip() for x in text.split(",")]
+    if not any(parts):
+        raise UsageError(f"--gradients-ft {text!r}: give comma-separated gust gradients, 30-350 ft")
     try:
-        return [float(x) for x in text.split(",") if x.strip()]
+        hs = [float(x) for x in parts if x]
     except ValueError:
         raise UsageError(f"--gradients-ft {text!r}: expected comma-separated numbers (ft)") from None
+    bad = [h for h in hs if not (np.isfinite(h) and 30.0 <= h <= 350.0)]
+    if bad:
+        raise UsageError(f"--gradients-ft {text}: {bad[0]:g} is outside 30-350 ft (CS-25.341(a))")
+    twice = sorted({h for h in hs if hs.count(h) > 1})
+    if twice:
+        raise UsageError(f"--gradients-ft {text}: {twice[0]:g} ft given twice")
+    return hs
 
 
 def cmd_gust_loads(args) -> int:
@@ -588,7 +650,9 @@ def cmd_gust_loads(args) -> int:
     out = Path(args.output or "gust_loads")
     if out.exists() and (out.is_symlink() or not out.is_dir()):
         raise UsageError(f"-o/--output {out}: not a folder")
-    hs = _gradients(args.gradients_ft) if args.gradients_ft else None
+    if out.resolve() == cfg.folder:
+        raise UsageError(f"-o/--output {out}: is the aircraft folder; an output never replaces an input")
+    hs = _gradients(args.gradients_ft) if args.gradients_ft is not None else None
     kw = {"gradients_ft": hs} if hs else {}
     cases = gust_cases(
         cfg, out.resolve(), args.altitude_ft, args.mach, args.kcas, at_vd=args.at_vd, rigid=args.rigid, **kw
@@ -603,9 +667,9 @@ def cmd_gust_loads(args) -> int:
     print(f"U_ds (ft/s TAS): {uds}")
     try:
         rep = run_batch(cases, gust_case_runner, out, n_workers=args.jobs)
-    except BatchInterrupted:
-        print("aeroelastic-jsbsim: interrupted", file=sys.stderr)
-        return 130
+    except BatchInterrupted as exc:
+        print("aeroelastic-jsbsim: interrupted; summary.json written", file=sys.stderr)
+        return 128 + exc.signal_number
     for r in rep.results:
         if r.status == "failed":
             print(f"aeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
@@ -743,6 +807,21 @@ def cmd_run(args) -> int:
     if args.output == "-":
         raise UsageError("-o/--output -: JSBSim writes the script's event messages to stdout; give a file")
     check_output_path(args.output, "-o/--output")
+    from aeroelastic_jsbsim.campaigns.maneuvers import check_script_limits
+    from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_run
+
+    check_script_limits(args.script)
+    jdir = Path(args.jsbsim_output_dir or ".")
+    jsb_outputs = {
+        f"the script's <output name={n!r}>": jdir / n for n in script_run(args.script).output_files
+    }
+    for opt, q in jsb_outputs.items():
+        if q.is_symlink():
+            raise UsageError(f"{opt}: {q} is a symbolic link; JSBSim would write through it (remove it)")
+    _check_outputs(
+        {"-o/--output": args.output, **jsb_outputs},
+        {"script": args.script, **_aircraft_inputs(args.aircraft_dir)},
+    )
     from aeroelastic_jsbsim.campaigns.maneuvers import COUPLING_MIN_KCAS
 
     if args.couple_above_kcas is None:
@@ -766,11 +845,12 @@ def cmd_run(args) -> int:
         say = sys.stderr if args.output == "-" else sys.stdout
         kind = "rigid" if args.rigid else "flexible"
         t_att = out["attached_at_s"]
-        when = (
-            f"coupling attached at t = {t_att:.3f} s"
-            if t_att is not None
-            else f"coupling never attached (below {args.couple_above_kcas:g} KCAS or on the ground: rigid)"
-        )
+        if args.rigid:
+            when = "rigid: no coupling"
+        elif t_att is not None:
+            when = f"coupling attached at t = {t_att:.3f} s"
+        else:
+            when = f"coupling never attached (below {args.couple_above_kcas:g} KCAS or on the ground: rigid)"
         print(
             f"ran {args.script} ({kind}) to t = {out['end_time_s']:.2f} s; {when}; "
             f"h {out['altitude_ft']:.3f} ft, theta {out['theta_deg']:.5f} deg, "
@@ -808,6 +888,10 @@ def cmd_report(args) -> int:
     out = Path(args.output)
     if out.exists() and (out.is_symlink() or not out.is_dir()):
         raise UsageError(f"-o/--output {out}: not a folder")
+    if out.resolve() == Path(target).resolve():
+        raise UsageError(
+            f"-o/--output {out}: is the {'aircraft folder' if is_dir else 'model'}; give another folder"
+        )
     _check_dir(args.jsbsim_output_dir, "--jsbsim-output-dir")
     try:
         import matplotlib  # noqa: F401
@@ -844,9 +928,31 @@ def cmd_build_aircraft(args) -> int:
         if not args.quiet:
             print(f"[{time.strftime('%H:%M:%S')}] {line}", file=sys.stderr, flush=True)
 
+    before = _listed_models(out)
     result = build_aircraft(spec, out, coarse=args.coarse, log=log)
-    print(f"wrote {result.toml_path} and {len(result.files)} model file(s)")
+    now = _listed_models(out)
+    stale = sorted(before - now)
+    for q in stale:  # model files of the folder's previous Mach list: the new TOML does not list them
+        q.unlink(missing_ok=True)
+    gone = f"; removed {len(stale)} stale model file(s) of the previous build" if stale else ""
+    print(f"wrote {result.toml_path} and {len(result.files)} model file(s){gone}")
     return 0
+
+
+def _listed_models(folder: Path) -> set[Path]:
+    """The model files an aircraft folder's TOML lists inside it (empty if none is readable)."""
+    import tomllib
+
+    out: set[Path] = set()
+    for t in folder.glob("*.toml") if folder.is_dir() else ():
+        if t.name == "spec.toml":
+            continue
+        try:
+            models = tomllib.loads(t.read_text()).get("models", [])
+            out |= {(folder / m["file"]).resolve() for m in models if isinstance(m, dict) and "file" in m}
+        except (OSError, ValueError, TypeError, KeyError):
+            continue
+    return {q for q in out if q.parent == folder.resolve() and q.suffix == ".npz"}
 
 
 def cmd_new_aircraft(args) -> int:
@@ -876,6 +982,35 @@ def cmd_new_aircraft(args) -> int:
             f"{len(res.to_fill)} entries to fill in (marked # TO FILL; runs refuse the folder until then): "
             + ", ".join(res.to_fill)
         )
+    return 0
+
+
+def cmd_cluster_certs(args) -> int:
+    """``cluster-certs DIR``: a CA and scheduler, worker and client certificates (docs/security.md)."""
+    try:
+        from aeroelastic_jsbsim.campaigns.cluster_certs import make_certificates
+    except ImportError as exc:  # pragma: no cover - cryptography comes with the cluster extra
+        raise UsageError(
+            f"cluster-certs needs the cryptography package (pip install cryptography): {exc}"
+        ) from None
+    try:
+        files = make_certificates(args.folder, days=args.days)
+    except ImportError as exc:
+        raise UsageError(
+            f"cluster-certs needs the cryptography package (pip install cryptography): {exc}"
+        ) from None
+    print(f"wrote {len(files)} files to {args.folder}: {', '.join(p.name for p in files)}")
+    print(
+        "start the scheduler with: dask scheduler --host HOST --protocol tls "
+        f"--tls-ca-file {args.folder}/ca.pem --tls-cert {args.folder}/scheduler.pem "
+        f"--tls-key {args.folder}/scheduler-key.pem"
+    )
+    print(
+        "each worker with: dask worker tls://HOST:8786 "
+        f"--tls-ca-file {args.folder}/ca.pem --tls-cert {args.folder}/worker.pem "
+        f"--tls-key {args.folder}/worker-key.pem"
+    )
+    print(f"and batches with: --scheduler tls://HOST:8786 --tls {args.folder}  (docs/security.md)")
     return 0
 
 
@@ -1133,10 +1268,27 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument(
         "--scheduler",
         default=None,
-        help="batch: address of a running Dask scheduler (e.g. tcp://host:8786) instead of "
-        "a local cluster; the output folder must be shared with its workers",
+        help="batch: address of a running Dask scheduler (tls://host:8786 with --tls; plain tcp:// only "
+        "on loopback or with --insecure) instead of a local cluster; the output folder must be "
+        "shared with its workers",
     )
-    m.add_argument("--resume", action="store_true", help="batch: skip cases whose CSV is complete")
+    m.add_argument(
+        "--tls",
+        default=None,
+        metavar="DIR",
+        help="batch: certificates of `cluster-certs DIR` for a tls:// --scheduler (docs/security.md)",
+    )
+    m.add_argument(
+        "--insecure",
+        action="store_true",
+        help="batch: allow a plain tcp:// --scheduler on another machine (anyone who can reach it "
+        "can run code on the workers; only on a network you trust)",
+    )
+    m.add_argument(
+        "--resume",
+        action="store_true",
+        help="batch: skip cases whose CSV is the finished one of the same case (checked against its record)",
+    )
     _add_aero_args(m)
     m.set_defaults(func=cmd_maneuver)
 
@@ -1242,6 +1394,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.set_defaults(func=cmd_gust)
 
+    cc = sub.add_parser(
+        "cluster-certs", help="a CA and TLS certificates for a Dask cluster (docs/security.md)"
+    )
+    cc.add_argument("folder", help="new folder for ca.pem and the scheduler, worker and client pairs")
+    cc.add_argument("--days", type=int, default=365, help="validity, days (default 365)")
+    cc.set_defaults(func=cmd_cluster_certs)
+
     na = sub.add_parser("new-aircraft", help="aircraft folder on a JSBSim aircraft from your own model files")
     na.add_argument("--jsbsim", required=True, help="the stock JSBSim aircraft it flies on (e.g. 737, B747)")
     na.add_argument("--model", required=True, nargs="+", help="model files (.npz), one per Mach number")
@@ -1265,21 +1424,56 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+EXIT_RUN_FAILED = 3
+"""Exit status of a run that started and failed (diverged): not bad input (2)."""
+
+EXIT_BROKEN_PIPE = 141
+"""Exit status when standard output's reader went away (``-o - | head``): 128 + SIGPIPE."""
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Python warnings in the command line's one-line style (no source line)."""
+    text = str(message).strip().splitlines()
+    print(f"aeroelastic-jsbsim: warning: {text[0] if text else category.__name__}", file=sys.stderr)
+
+
+def _one_line(exc: BaseException) -> str:
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if isinstance(exc, KeyError):
+        msg = str(exc.args[0]) if exc.args else msg
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        msg = f"{exc.filename}: {exc.strerror}"
+    return msg
+
+
 def main(argv=None) -> int:
+    import os
+    import warnings
+
+    from aeroelastic_jsbsim.coupling.simulation import SimulationDiverged
+
+    if sys.stdout is None:  # started with stdout closed (`>&-`): what it prints goes nowhere
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - lives as long as the process
+    warnings.showwarning = _show_warning
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         return args.func(args)
-    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly, but not as a success
+        with contextlib.suppress(OSError, ValueError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    except SimulationDiverged as exc:
+        print(f"aeroelastic-jsbsim: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_RUN_FAILED
+    except UnicodeDecodeError as exc:
+        print(f"aeroelastic-jsbsim: error: a file is not UTF-8 text ({exc.reason})", file=sys.stderr)
+        return 2
     except (UsageError, ModelError, ConvergenceError, ValueError, KeyError, OSError, JSBSimLinkError) as exc:
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        if isinstance(exc, KeyError):
-            msg = str(exc.args[0]) if exc.args else msg
-        print(f"aeroelastic-jsbsim: error: {msg}", file=sys.stderr)
+        print(f"aeroelastic-jsbsim: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except RecursionError:
+        print("aeroelastic-jsbsim: error: an input is nested too deeply to read", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("aeroelastic-jsbsim: interrupted", file=sys.stderr)

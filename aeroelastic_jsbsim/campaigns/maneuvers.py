@@ -86,32 +86,55 @@ the small-perturbation range it was built for."""
 class ManeuverResult:
     """One manoeuvre's time history.
 
-    ``history`` (frames, columns) with ``columns`` (units in the names, see
-    :func:`logs.history_columns`); ``csv`` the written file (or None); ``notes`` what the ROM
-    build said; ``elastic_columns``, ``load_factor_columns``, ``acceleration_columns``: the
-    columns of the elastic coordinates and of the aircraft folder's ``[outputs]`` stations
-    (n_z, vertical acceleration); ``warnings`` the limits reached (surface saturation, Mach
-    outside the model table, alpha beyond :data:`ALPHA_RANGE_DEG` of trim).
+    ``columns`` (units in the names, see :func:`logs.history_columns`); ``csv`` the written
+    file (or None); ``notes`` what the ROM build said; ``elastic_columns``,
+    ``load_factor_columns``, ``acceleration_columns``: the columns of the elastic coordinates
+    and of the aircraft folder's ``[outputs]`` stations (n_z, vertical acceleration);
+    ``warnings`` the limits reached (surface saturation, Mach outside the model table, alpha
+    beyond :data:`ALPHA_RANGE_DEG` of trim); ``minimum``/``maximum`` each column's extremes
+    and ``frames`` the row count, kept as the run goes.
+
+    The history is streamed to the CSV, not kept in memory, so a run's memory does not grow
+    with its duration: :attr:`history` reads it back from the CSV when asked (or is the
+    in-memory array of a run without a CSV file).
     """
 
     trim: TrimResult
     columns: list[str]
-    history: np.ndarray
     csv: Path | None
     notes: list[str]
     elastic_columns: list[str]
     load_factor_columns: list[str]
     acceleration_columns: list[str]
+    minimum: np.ndarray
+    maximum: np.ndarray
+    frames: int
     warnings: list[str] = field(default_factory=list)
+    kept: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def history(self) -> np.ndarray:
+        """The time history (frames, columns): the CSV read back, or the kept array."""
+        if self.kept is None:
+            if self.csv is None:
+                raise ValueError("no history: the run wrote it to standard output")
+            self.kept = np.loadtxt(self.csv, delimiter=",", skiprows=1, ndmin=2)
+        return self.kept
 
     def column(self, name: str) -> np.ndarray:
         """One column of the history (frames,)."""
         return self.history[:, self.columns.index(name)]
 
+    def peaks(self) -> dict[str, float]:
+        """max |value| of each column but time (from the extremes kept as the run went)."""
+        big = np.maximum(np.abs(self.minimum), np.abs(self.maximum))
+        return {c: float(v) for c, v in zip(self.columns, big, strict=True) if c != "time_s"}
+
     def summary(self) -> dict[str, tuple[float, float]]:
         """(min, max) of the load factors of the ``[outputs]`` stations and of the pitch rate."""
         cols = [c for c in [*self.load_factor_columns, "q_deg_s"] if c in self.columns]
-        return {c: (float(self.column(c).min()), float(self.column(c).max())) for c in cols}
+        idx = [self.columns.index(c) for c in cols]
+        return {c: (float(self.minimum[j]), float(self.maximum[j])) for c, j in zip(cols, idx, strict=True)}
 
     def to_json(self) -> dict:
         """Trim, file, notes, warnings, columns, frame count and :meth:`summary` (not the history)."""
@@ -123,9 +146,51 @@ class ManeuverResult:
             "notes": list(self.notes),
             "warnings": list(self.warnings),
             "columns": list(self.columns),
-            "frames": int(self.history.shape[0]),
+            "frames": int(self.frames),
             "summary": {c: {"min": lo, "max": hi} for c, (lo, hi) in self.summary().items()},
         }
+
+
+class _Extremes:
+    """Running min and max of each column, and the frame of the largest |alpha - trim|."""
+
+    def __init__(self, n: int, alpha_col: int, alpha_trim_deg: float):
+        self.lo = np.full(n, np.inf)
+        self.hi = np.full(n, -np.inf)
+        self.n = 0
+        self.a, self.a0 = alpha_col, alpha_trim_deg
+        self.worst = (0.0, 0.0, 0.0)  # (|d alpha|, alpha, t)
+
+    def add(self, row) -> None:
+        r = np.asarray(row, float)
+        np.minimum(self.lo, r, out=self.lo)
+        np.maximum(self.hi, r, out=self.hi)
+        self.n += 1
+        da = abs(r[self.a] - self.a0)
+        if da > self.worst[0]:
+            self.worst = (da, float(r[self.a]), float(r[0]))
+
+
+def late_starts(case: ManeuverCase) -> list[str]:
+    """Warnings for inputs (and a gust) that start at or after the run's end: they never act.
+
+    Examples
+    --------
+    >>> late_starts(ManeuverCase("ac", duration_s=2.0))
+    ['input elevator-doublet starts at 2.5 s, at or after the end of the run (duration_s 2 s): it never acts']
+    """
+    out = [
+        f"input {s.channel}-{s.kind} starts at {s.start_s:g} s, at or after the end of the run "
+        f"(duration_s {case.duration_s:g} s): it never acts"
+        for s in case.inputs
+        if s.start_s >= case.duration_s
+    ]
+    if case.gust_fps != 0.0 and case.gust_start_s >= case.duration_s:
+        out.append(
+            f"the gust starts at {case.gust_start_s:g} s, at or after the end of the run "
+            f"(duration_s {case.duration_s:g} s): it never acts"
+        )
+    return out
 
 
 def run_maneuver(case: ManeuverCase) -> ManeuverResult:
@@ -183,16 +248,24 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
             load_factor=case.load_factor,
         )
         sim.set_inputs(case.inputs)
-        warnings = list(sim.warnings) + sim.input_saturation(case.duration_s)
+        warnings = list(sim.warnings) + sim.input_saturation(case.duration_s) + late_starts(case)
         if case.turbulence_severity:
             set_turbulence(sim.link, case.turbulence_severity, seed=case.turbulence_seed)
         if feed:
             sim.set_gust_field(_fed_fields(case, sim))
         cols, row = history_columns(sim, None if case.all_elastic else 4)
         log = CsvLog(case.csv, cols) if case.csv else None
-        rows = [row()]
-        if log:
-            log.row(rows[0])
+        keep = [] if log is None or log.path is None else None  # no file to read it back from
+        ext = _Extremes(len(cols), cols.index("alpha_deg"), float(np.degrees(res.alpha_rad)))
+
+        def record(r) -> None:
+            ext.add(r)
+            if log:
+                log.row(r)
+            if keep is not None:
+                keep.append(r)
+
+        record(row())
         gust_done = case.gust_fps == 0.0 or feed
         while sim.time_s < case.duration_s - 1e-9:
             if not gust_done and sim.time_s >= case.gust_start_s:
@@ -205,29 +278,28 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
                 )
                 gust_done = True
             sim.step()
-            r = row()
-            rows.append(r)
-            if log:
-                log.row(r)
+            record(row())
         path = log.finish() if log else None
-        hist = np.array(rows)
-        da = hist[:, cols.index("alpha_deg")] - np.degrees(res.alpha_rad)
-        k = int(np.argmax(np.abs(da)))
-        if abs(da[k]) > ALPHA_RANGE_DEG:
+        da, alpha, t_a = ext.worst
+        if da > ALPHA_RANGE_DEG:
             warnings.append(
-                f"alpha reaches {hist[k, cols.index('alpha_deg')]:.1f} deg at t = {hist[k, 0]:.2f} s, "
-                f"{da[k]:+.1f} deg from trim: the linear ROM is outside its small-perturbation range"
+                f"alpha reaches {alpha:.1f} deg at t = {t_a:.2f} s, "
+                f"{alpha - np.degrees(res.alpha_rad):+.1f} deg from trim: the linear ROM is outside its "
+                "small-perturbation range"
             )
         return ManeuverResult(
             trim=res,
             columns=cols,
-            history=hist,
             csv=path,
             notes=list(sim.notes),
             elastic_columns=[c for c in elastic_columns(sim.elastic_labels) if c in cols],
             load_factor_columns=[f"nz_{s}_g" for s in cfg.load_factor_stations],
             acceleration_columns=[f"az_{s}_ft_s2" for s in cfg.acceleration_stations],
+            minimum=ext.lo,
+            maximum=ext.hi,
+            frames=ext.n,
             warnings=warnings,
+            kept=None if keep is None else np.array(keep),
         )
     except Exception as exc:
         if log:
@@ -313,6 +385,41 @@ class ScriptResult:
         return out
 
 
+MAX_DURATION_S = 36000.0
+"""Longest simulated time of a run (s): ``duration_s``'s upper limit and a script's end time."""
+
+MAX_FRAMES = 36000 * 120
+"""Most frames of a run (10 h at JSBSim's default 120 Hz): a script's ``(end - start) / dt``."""
+
+
+def check_script_limits(script: str | os.PathLike) -> None:
+    """Refuse, before running, a script whose end time or frame count is beyond the limits.
+
+    Parameters
+    ----------
+    script : path
+        The JSBSim script.
+
+    Raises
+    ------
+    ValueError
+        Naming the script, the value and the limit (:data:`MAX_DURATION_S`, :data:`MAX_FRAMES`).
+    """
+    from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_run
+
+    r = script_run(script)
+    if r.end_s > MAX_DURATION_S:
+        raise ValueError(
+            f"script {Path(script).name}: <run end={r.end_s:g}> is beyond the limit of {MAX_DURATION_S:g} s "
+            "of simulated time"
+        )
+    if r.frames > MAX_FRAMES:
+        raise ValueError(
+            f"script {Path(script).name}: <run> asks for {r.frames:.3g} frames (dt {r.dt_s:g} s), beyond the "
+            f"limit of {MAX_FRAMES:,} frames"
+        )
+
+
 def run_script(
     script: str | os.PathLike,
     aircraft_dir: str | os.PathLike,
@@ -350,6 +457,7 @@ def run_script(
             f"script {Path(script).name} uses aircraft {name!r}; "
             f"{cfg.folder.name} is built on {cfg.jsbsim_aircraft!r}"
         )
+    check_script_limits(script)
     trims = "do_simple_trim" in Path(script).read_text()
     sim = FlexibleSimulation(
         cfg,
@@ -378,7 +486,13 @@ def run_script(
                 raise JSBSimLinkError(msg) from None
             if not going:
                 break
-            if not sim.coupled and (done() > 0.5 or not trims) and wow() < 0.5 and vc() >= couple_above_kcas:
+            if (
+                not rigid
+                and not sim.coupled
+                and (done() > 0.5 or not trims)
+                and wow() < 0.5
+                and vc() >= couple_above_kcas
+            ):
                 sim.attach()
                 attached_at = sim.time_s
                 sim.notes.append(f"coupling attached at t = {attached_at:.3f} s, {vc():.1f} KCAS")
@@ -491,7 +605,16 @@ CASE_KEYS: dict[str, CaseKey] = {
             unit="g",
             help="pull-up trim at this load factor (not with bank_deg)",
         ),
-        _K("duration_s", "duration_s", float, 0.0, 36000.0, lo_open=True, unit="s", help="simulated time"),
+        _K(
+            "duration_s",
+            "duration_s",
+            float,
+            0.0,
+            MAX_DURATION_S,
+            lo_open=True,
+            unit="s",
+            help="simulated time",
+        ),
         _K("rigid", "rigid", bool, help="JSBSim alone (no elastic increments)"),
         _K(
             "gust_fps",
@@ -637,10 +760,17 @@ def case_from_values(
         raise ValueError(
             "give load_factor (a pull-up) or bank_deg (a steady turn, load factor 1/cos(bank)), not both"
         )
+    if kw.get("turbulence_severity", 0) and (kw.get("von_karman_sigma_fps", 0.0) > 0 or kw.get("gust_feed")):
+        raise ValueError(
+            "turbulence (JSBSim's Milspec) and the Python-fed gust (gust_feed, von_karman_sigma_fps) "
+            "would count the turbulence twice: give one"
+        )
     return ManeuverCase(aircraft_dir=str(aircraft_dir), csv=csv, output_dir=output_dir, **kw)
 
 
 _NAME_OK = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*\Z")
+MAX_NAME_LENGTH = 100
+"""Longest case name: NAME.csv, its temporary and record names must fit a file name (255 bytes)."""
 
 
 def load_batch(
@@ -678,10 +808,7 @@ def load_batch(
         name with what is wrong (unknown keys, types, ranges, input specs, duplicate names).
     """
     p = Path(path)
-    try:
-        spec = json.loads(p.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{p}: not JSON: {exc}") from None
+    spec = _read_json(p, "--batch")
     file_defaults: dict = {}
     if isinstance(spec, dict):
         if not spec:
@@ -721,6 +848,9 @@ def load_batch(
                 f"{label}: name must be letters, digits, '.', '_' or '-' (a file name), got {name!r}"
             )
             continue
+        if len(name) > MAX_NAME_LENGTH:
+            errors.append(f"case {i}: name is {len(name)} characters long; at most {MAX_NAME_LENGTH}")
+            continue
         if name in seen:
             errors.append(f"cases {seen[name]} and {i} are both named {name!r} (each case writes NAME.csv)")
             continue
@@ -742,6 +872,42 @@ def load_batch(
     return out
 
 
+def _no_duplicate_keys(pairs: list) -> dict:
+    keys = [k for k, _ in pairs]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError(f"key {twice[0]!r} is given twice in one object")
+    return dict(pairs)
+
+
+def _read_json(p: Path, option: str):
+    """A JSON file as data: one line naming the file for a missing file, a file that is not
+    UTF-8, not JSON, nested too deeply, or an object with a key given twice."""
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise ValueError(f"{option} {p}: no such file") from None
+    except IsADirectoryError:
+        raise ValueError(f"{option} {p}: is a folder, not a JSON file") from None
+    except OSError as exc:
+        raise ValueError(f"{option} {p}: cannot read: {exc.strerror}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        bom = data[:2] in (b"\xff\xfe", b"\xfe\xff")
+        raise ValueError(
+            f"{option} {p}: not UTF-8 text{' (it is UTF-16: save it as UTF-8)' if bom else ''}"
+        ) from None
+    try:
+        return json.loads(text, object_pairs_hook=_no_duplicate_keys)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{p}: not JSON: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"{p}: nested too deeply (a batch file is a list of flat case objects)") from None
+    except ValueError as exc:
+        raise ValueError(f"{p}: {exc}") from None
+
+
 def batch_runner(case: ManeuverCase) -> dict:
     """One batch case on a worker (:func:`batch.run_batch`): run it, write its CSV, and
     return the trim values, the peak |value| of each output column and the warnings.
@@ -759,6 +925,4 @@ def batch_runner(case: ManeuverCase) -> dict:
         "elevator_deg": math.degrees(tr.elevator_rad),
         "throttle_norm": tr.throttle_norm[0],
     }
-    h = out.history
-    peaks = {c: float(np.max(np.abs(h[:, j]))) for j, c in enumerate(out.columns) if c != "time_s"}
-    return {"trim": trim, "peaks": peaks, "warnings": list(out.warnings)}
+    return {"trim": trim, "peaks": out.peaks(), "warnings": list(out.warnings)}

@@ -54,8 +54,7 @@ def plot_comparison(flex: ManeuverResult, rigid: ManeuverResult, path: str | os.
     axs[-1].legend(fontsize=6)
     axs[-1].set_xlabel("time (s)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _write_png(fig, path, dpi=110)
     return Path(path)
 
 
@@ -96,8 +95,7 @@ def plot_gust_peaks(table, path: str | os.PathLike) -> Path:
     for j in range(n, nrow * ncol):
         axes[j // ncol][j % ncol].set_visible(False)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _write_png(fig, path, dpi=90)
     return Path(path)
 
 
@@ -134,8 +132,7 @@ def plot_gust_histories(histories: dict, path: str | os.PathLike) -> Path:
     for j in range(n, nrow * ncol):
         axes[j // ncol][j % ncol].set_visible(False)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _write_png(fig, path, dpi=90)
     return Path(path)
 
 
@@ -172,8 +169,7 @@ def plot_psds(curves: dict, path: str | os.PathLike, marks_hz: tuple[float, ...]
         ax.legend(fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _write_png(fig, path, dpi=90)
     return Path(path)
 
 
@@ -190,15 +186,21 @@ _STYLE = {
 
 def _save(fig, out: Path, name: str) -> Path:
     """Write the PNG to a partial file and rename it when complete (outputs.py)."""
+    return _write_png(fig, out / name, dpi=100, option="-o/--output")
+
+
+def _write_png(fig, path, dpi: int, option: str = "--plot") -> Path:
+    """Save and close a figure through :func:`outputs.written` (whole, or no file)."""
     import matplotlib.pyplot as plt
 
-    from aeroelastic_jsbsim.outputs import check_output_path, partial_path, replace_from
+    from aeroelastic_jsbsim.outputs import written
 
-    path = check_output_path(out / name, "-o/--output")
-    tmp = partial_path(path).with_suffix(".partial.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    return replace_from(tmp, path, "-o/--output")
+    try:
+        with written(path, option) as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
+    finally:
+        plt.close(fig)
+    return Path(path)
 
 
 def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:

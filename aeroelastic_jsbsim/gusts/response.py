@@ -50,6 +50,15 @@ from aeroelastic_jsbsim.method.ptransform import build_rom
 from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
 from aeroelastic_jsbsim.model.modal import ModalModel
 
+MIN_DT_S = 1e-5
+"""Smallest gust time step (s): 100 kHz, far above any mode of a GAF table."""
+
+MAX_SAMPLES = 2_000_000
+"""Most samples of a gust time history (``duration_s / dt_s``), checked before anything runs."""
+
+BYTES_PER_SAMPLE = 16 * 1024
+"""Memory per sample of the exact and ROM responses (complex spectra of every output), bytes."""
+
 
 @dataclass(frozen=True)
 class GustCase:
@@ -77,6 +86,14 @@ class GustCase:
         if self.duration_s / self.dt_s < 4:
             raise ValueError(
                 f"duration_s / dt_s must give at least 4 samples, got {self.duration_s / self.dt_s:g}"
+            )
+        if self.dt_s < MIN_DT_S:
+            raise ValueError(f"dt_s {self.dt_s:g} s is below the limit of {MIN_DT_S:g} s")
+        if self.duration_s / self.dt_s > MAX_SAMPLES:
+            raise ValueError(
+                f"duration_s / dt_s gives {self.duration_s / self.dt_s:.3g} samples, beyond the limit of "
+                f"{MAX_SAMPLES:,} (each takes about {BYTES_PER_SAMPLE // 1024} kB: "
+                f"{self.duration_s / self.dt_s * BYTES_PER_SAMPLE / 2**30:.3g} GiB)"
             )
 
     @property

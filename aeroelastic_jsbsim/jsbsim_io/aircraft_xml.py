@@ -11,6 +11,7 @@ Pure XML: nothing here runs JSBSim.
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import tempfile
@@ -314,6 +315,64 @@ def script_aircraft_name(script_path: str | os.PathLike) -> str:
     if use is None or not use.get("aircraft"):
         raise JSBSimLinkError(f"JSBSim script {script_path} has no <use aircraft=...>")
     return use.get("aircraft")
+
+
+@dataclass(frozen=True)
+class ScriptRun:
+    """A JSBSim script's ``<run start end dt>`` (s) and the files its ``<output>`` elements name."""
+
+    start_s: float
+    end_s: float
+    dt_s: float
+    output_files: tuple[str, ...]
+
+    @property
+    def frames(self) -> float:
+        """Number of frames the script asks for, ``(end - start) / dt``."""
+        return (self.end_s - self.start_s) / self.dt_s
+
+
+def script_run(script_path: str | os.PathLike) -> ScriptRun:
+    """Read a JSBSim script's run times and output file names (before running it).
+
+    Parameters
+    ----------
+    script_path : str or path-like
+        The JSBSim script (XML).
+
+    Returns
+    -------
+    ScriptRun
+        ``start``/``end``/``dt`` of ``<run>`` (start default 0) and the ``name`` of each
+        ``<output>`` (relative to JSBSim's output folder).
+
+    Raises
+    ------
+    JSBSimLinkError
+        Naming the script, when ``<run>`` is missing or its times are not positive numbers.
+    """
+    try:
+        root = ET.parse(script_path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise JSBSimLinkError(f"cannot read JSBSim script {script_path}: {exc}") from exc
+    run = root.find("run")
+    if run is None:
+        raise JSBSimLinkError(f"JSBSim script {script_path} has no <run>")
+    vals = {}
+    for key, default in (("start", "0"), ("end", None), ("dt", None)):
+        text = run.get(key, default)
+        try:
+            vals[key] = float(text)
+        except (TypeError, ValueError):
+            raise JSBSimLinkError(
+                f"JSBSim script {script_path}: <run {key}={text!r}> is not a number"
+            ) from None
+        if not math.isfinite(vals[key]) or vals[key] < 0 or (key == "dt" and vals[key] <= 0):
+            raise JSBSimLinkError(
+                f"JSBSim script {script_path}: <run {key}={text!r}> must be a positive number"
+            )
+    outs = tuple(o.get("name") for o in root.iter("output") if o.get("name"))
+    return ScriptRun(vals["start"], vals["end"], vals["dt"], outs)
 
 
 def surface_command_gains(xml_path: str | os.PathLike, position_props: Sequence[str]) -> dict[str, float]:
