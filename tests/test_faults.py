@@ -360,7 +360,11 @@ def test_defect11_readme_python_example_runs_in_the_models_units(tmp_path):
 def test_defect8_bad_scheduler_address_named(tmp_path, capsys):
     f = _batch_file(tmp_path, [{"duration_s": 0.2}])
     rc, _, err = _run(["maneuver", AC, "--batch", f, "-o", tmp_path / "out", "--scheduler", "bogus"], capsys)
-    _one_line_error(rc, err, "--scheduler bogus: cannot connect")
+    _one_line_error(rc, err, "--scheduler bogus: not a scheduler address")
+    rc, _, err = _run(
+        ["maneuver", AC, "--batch", f, "-o", tmp_path / "out", "--scheduler", "tcp://127.0.0.1:1"], capsys
+    )
+    _one_line_error(rc, err, "--scheduler tcp://127.0.0.1:1: cannot connect")
     rc, _, err = _run(
         ["maneuver", AC, "--batch", f, "--scheduler", "tcp://127.0.0.1:1", "--jobs", "2"], capsys
     )
