@@ -11,7 +11,7 @@ and writes. Published properties (JSBSim units and axes):
 ``aeroelastic/<station>/accel-{x,y,z}-ft_sec2`` (specific force at the station, JSBSim body
 axes x fwd, y right, z down: rigid part F_total/m + w_dot x r + w x (w x r) from JSBSim,
 plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/nz-g``
-(= -accel_z / g0: +1 in level flight).
+(= -accel_z / g0: 0.995 in level flight at 20,000 ft, README "CSV columns").
 """
 
 from __future__ import annotations
@@ -692,7 +692,7 @@ class FlexibleSimulation:
 
     @property
     def station_nz(self) -> np.ndarray:
-        """Load factor -a_z / g0 at the stations (+1 in level flight)."""
+        """Load factor -a_z / g0 at the stations (level flight: (g(h) - Earth spin) cos(theta) / g0)."""
         return self.published[self.n_q : self._n_pub_st].reshape(-1, 4)[:, 3]
 
     @property
