@@ -283,7 +283,7 @@ def _kind(mode: int) -> str:
 def _refuse_special(p: Path, what: str) -> None:
     try:
         st = os.lstat(p)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):  # a missing or non-folder parent: named later
         return
     if not stat.S_ISREG(st.st_mode):
         raise OutputPathError(f"{what} {p}: {_kind(st.st_mode)} is there; only regular files are written")

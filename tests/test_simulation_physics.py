@@ -5,7 +5,7 @@
   (the ROM's 2.84 Hz root at 20000 ft, Mach 0.65).
 - Seeded Milspec turbulence: the same seed gives the same time history, another differs.
 - A run that diverges (here forced by a tiny elastic bound) stops with a one-line error,
-  exit status 2, keeps OUT.csv.partial ending with a '# FAILED' line and writes no OUT.csv.
+  exit status 3, keeps OUT.csv.PID-RANDOM.partial ending with a '# FAILED' line and writes no OUT.csv.
 - Unknown JSBSim property in the control mapping, or a folder whose stations are not in the
   model: one-line errors, exit status 2.
 """
@@ -87,9 +87,10 @@ def test_divergence_stops_with_partial_csv(tmp_path, capsys):
     ]
     rc = main(argv)
     err = capsys.readouterr().err.strip()
-    assert rc != 0 and len(err.splitlines()) == 1 and "beyond the bound" in err
+    assert rc == 3 and len(err.splitlines()) == 1 and "beyond the bound" in err  # a failed run, not bad input
     assert not out.exists()
-    lines = (tmp_path / "OUT.csv.partial").read_text().splitlines()
+    (partial,) = tmp_path.glob("OUT.csv.*.partial")
+    lines = partial.read_text().splitlines()
     assert lines[0].startswith("time_s,") and len(lines) > 2 and lines[-1].startswith("# FAILED")
 
 
