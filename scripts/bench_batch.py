@@ -109,13 +109,13 @@ def main() -> int:
     res["finished_identical"] = all(ref[k] == v for k, v in done.items())
     partials = sorted(out.glob("*.partial"))
     res["partials"] = [p.name for p in partials]
-    res["partial_looks_complete"] = any(p.read_bytes() == ref.get(p.name[:-8]) for p in partials)
+    res["partial_looks_complete"] = any(p.read_bytes() == ref.get(p.name.rsplit(".", 2)[0]) for p in partials)
     summary = json.loads((out / "summary.json").read_text())
     st = [c["status"] for c in summary["cases"]]
     res["statuses"] = {s: st.count(s) for s in sorted(set(st))}
     never = [c["case"] for c in summary["cases"] if c["status"] == "cancelled"]
     res["cancelled_never_started"] = all(
-        not (out / f"{n}.csv").exists() and not (out / f"{n}.csv.partial").exists() for n in never
+        not (out / f"{n}.csv").exists() and not list(out.glob(f"{n}.csv.*.partial")) for n in never
     )
     res["wall_resume_s"] = run(out, *dur, "--resume")
     res["resumed_equals_uninterrupted"] = csvs(out) == ref and not list(out.glob("*.partial"))

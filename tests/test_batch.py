@@ -242,3 +242,12 @@ def test_plain_tcp_to_another_machine_refused_before_any_connection(tmp_path, mo
     assert not (tmp_path / "o").exists()
     assert check_scheduler_address("tcp://127.0.0.1:8786") is None  # loopback stays plain
     assert check_scheduler_address(address, insecure=True) is None  # on purpose
+
+
+def test_summary_path_that_is_a_link_refused_before_any_case_runs(tmp_path):
+    (tmp_path / "elsewhere.csv").write_text("keep\n")
+    (tmp_path / "summary.csv.partial").symlink_to(tmp_path / "elsewhere.csv")  # never used: names are unique
+    (tmp_path / "summary.csv").symlink_to(tmp_path / "elsewhere.csv")
+    with pytest.raises(ValueError, match="summary.csv: a symbolic link is there"):
+        run_batch(_cases(tmp_path, [("a", 3, False)]), ramp_runner, tmp_path, n_workers=1, progress=False)
+    assert not (tmp_path / "a.csv").exists() and (tmp_path / "elsewhere.csv").read_text() == "keep\n"

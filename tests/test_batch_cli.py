@@ -129,14 +129,14 @@ def test_ctrl_c_stops_the_batch_and_resume_completes_it_byte_for_byte(batch, tmp
     assert exit_s < 15.0
     done = _csvs(out)
     assert 2 <= len(done) < 8 and all(ref[k] == v for k, v in done.items())  # finished ones intact
-    for p in out.glob("*.partial"):  # a stopped case: never the complete file
-        assert p.read_bytes() != ref[p.name[: -len(".partial")]]
+    for p in out.glob("*.partial"):  # a stopped case (NAME.csv.PID-RANDOM.partial): never the complete file
+        assert p.read_bytes() != ref[p.name.rsplit(".", 2)[0]]
     rows = json.loads((out / "summary.json").read_text())["cases"]
     status = {r["case"]: r["status"] for r in rows}
     assert {f"{k}.csv" for k, s in status.items() if s == "ok"} == set(done)
     never = [k for k, s in status.items() if s == "cancelled"]
     assert never and all(
-        not (out / f"{k}.csv").exists() and not (out / f"{k}.csv.partial").exists() for k in never
+        not (out / f"{k}.csv").exists() and not list(out.glob(f"{k}.csv.*.partial")) for k in never
     )  # pending cases were not started
     before = {k: (out / k).stat().st_mtime_ns for k in done}
     rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(out), "--jobs", "2", "--resume"])

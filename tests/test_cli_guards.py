@@ -279,3 +279,27 @@ def test_main_installs_the_one_line_warning_format(capsys, monkeypatch):
         assert main(["demo"]) == 0
     err = capsys.readouterr().err
     assert err == "aeroelastic-jsbsim: warning: extrapolated beyond k_max\n" and "cli.py" not in err
+
+
+def test_relative_aircraft_folder_resolved_on_the_client_not_the_worker(tmp_path, capsys, monkeypatch):
+    from aeroelastic_jsbsim.campaigns import batch
+
+    seen = {}
+
+    def capture(cases, runner, out, **kw):
+        seen["cases"], seen["kw"] = cases, kw
+        raise batch.BatchSetupError("captured")
+
+    monkeypatch.setattr(batch, "run_batch", capture)
+    monkeypatch.chdir(ROOT)
+    f = _batch(tmp_path, '[{"name": "a"}, {"name": "b"}]')
+    argv = ["maneuver", "aircraft/flex737", "--batch", f, "-o", tmp_path / "o", "--jsbsim-output-dir", "."]
+    rc, _, err = run_cli([*argv, "--scheduler", "tcp://127.0.0.1:8786"], capsys)
+    one_line_error(rc, err, "captured")
+    for _, case in seen["cases"]:
+        assert case.aircraft_dir == str(AC) and case.output_dir == str(ROOT)  # absolute, as on the client
+    monkeypatch.chdir(tmp_path)  # a folder that does not exist on the client: refused here
+    rc, _, err = run_cli(
+        [*argv[:1], "nowhere/flex737", *argv[2:6], "--scheduler", "tcp://127.0.0.1:8786"], capsys
+    )
+    one_line_error(rc, err, "aircraft folder nowhere/flex737 does not exist")

@@ -122,7 +122,7 @@ def test_gust_loads_command_two_cases(tmp_path, capsys):
 def test_gust_loads_bad_input_one_line(tmp_path, capsys):
     rc = main(["gust-loads", str(AC), "--gradients-ft", "20,40", "-o", str(tmp_path / "x")])
     err = capsys.readouterr().err
-    assert rc == 2 and "gradients_ft" in err and err.count("\n") == 1
+    assert rc == 2 and "--gradients-ft 20,40: 20 is outside 30-350 ft" in err and err.count("\n") == 1
     rc = main(["gust-loads", str(AC), "--gradients-ft", "a,b"])
     assert rc == 2 and "--gradients-ft" in capsys.readouterr().err
 
