@@ -51,6 +51,7 @@ from aeroelastic_jsbsim.aircraft.mass_check import (
     model_rigid_properties,
 )
 from aeroelastic_jsbsim.model.modal import RIGID_LABELS, UNKNOWN_RIGID, ModalModel, load_model
+from aeroelastic_jsbsim.outputs import write_text, written
 
 DEFAULT_CONTROLS = {
     # name: (position property, command property, rigid mode of its moment, the sign of that
@@ -540,11 +541,8 @@ def new_aircraft(
     for p, _ in models:
         target = out / p.name
         if target.resolve() != p.resolve():
-            tmp = target.with_name(target.name + ".partial")
-            shutil.copyfile(p, tmp)
-            os.replace(tmp, target)
+            with written(target, "-o/--output") as tmp:
+                shutil.copyfile(p, tmp)
     toml_path = out / f"{name}.toml"
-    tmp = toml_path.with_name(toml_path.name + ".partial")
-    tmp.write_text("\n".join(lines))
-    os.replace(tmp, toml_path)
+    write_text(toml_path, "\n".join(lines), option="-o/--output")
     return NewAircraftResult(toml_path, tuple(files), tuple(to_fill), check.largest(), warnings)

@@ -1,6 +1,7 @@
 """Runs of many cases and what they produce: manoeuvres, batches on Dask, gust loads, the report, plots.
 
-``maneuvers`` (a case, a manoeuvre, a JSBSim script), ``batch`` (Dask campaigns), ``gust_loads``
+``maneuvers`` (a case, a manoeuvre, a JSBSim script), ``batch`` (Dask campaigns),
+``cluster_certs`` (TLS certificates for a Dask cluster), ``gust_loads``
 (the CS-25 gust sweep), ``report`` (the paper's validation report), ``plotting`` (matplotlib).
 """
 
@@ -12,6 +13,7 @@ _PUBLIC = {
     "run_maneuver": ".maneuvers",
     "run_script": ".maneuvers",
     "run_batch": ".batch",
+    "make_certificates": ".cluster_certs",
     "compute": ".report",
     "write_report": ".report",
 }

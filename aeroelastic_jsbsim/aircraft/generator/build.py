@@ -10,7 +10,6 @@ gives the same files.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -188,9 +187,9 @@ def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, s
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".partial")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    from aeroelastic_jsbsim.outputs import write_text
+
+    write_text(path, text, option="-o/--output")
 
 
 def build_aircraft(
