@@ -742,16 +742,22 @@ class FlexibleSimulation:
         -1..1 range before ``t_end_s`` (s): the surface then stops at its limit, in deg.
         """
         out = []
-        t = np.arange(self.time_s, t_end_s + 1e-9, self.link.dt_s)
+        n = int(np.floor((t_end_s + 1e-9 - self.time_s) / self.link.dt_s)) + 1
         for ch in sorted({s.channel for s in self.inputs}):
-            d = sum(np.array([s.value_deg(x) for x in t]) for s in self.inputs if s.channel == ch)
-            cmd = self._cmd_trim[ch] + d * units.RAD_PER_DEG / self.command_gain[ch]
-            bad = np.flatnonzero(np.abs(cmd) > 1.0 + 1e-9)
-            if bad.size:
+            first, peak = None, 0.0
+            for i0 in range(0, n, 12000):  # in blocks: memory does not grow with the run's length
+                t = self.time_s + np.arange(i0, min(i0 + 12000, n)) * self.link.dt_s
+                d = sum(np.array([s.value_deg(x) for x in t]) for s in self.inputs if s.channel == ch)
+                cmd = self._cmd_trim[ch] + d * units.RAD_PER_DEG / self.command_gain[ch]
+                bad = np.flatnonzero(np.abs(cmd) > 1.0 + 1e-9)
+                if bad.size and first is None:
+                    first = float(t[bad[0]])
+                peak = max(peak, float(np.max(np.abs(d))))
+            if first is not None:
                 lim = self.command_gain[ch] * units.DEG_PER_RAD
                 out.append(
-                    f"{ch} saturates from t = {t[bad[0]]:.2f} s: the input asks for "
-                    f"{np.max(np.abs(d)):.4g} deg about trim, the surface stops at +-{lim:.4g} deg"
+                    f"{ch} saturates from t = {first:.2f} s: the input asks for "
+                    f"{peak:.4g} deg about trim, the surface stops at +-{lim:.4g} deg"
                 )
         return out
 
