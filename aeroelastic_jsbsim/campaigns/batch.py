@@ -555,8 +555,11 @@ def _probe_scheduler(address: str, security=None, timeout_s: float | None = None
         finally:
             comm.abort()
 
-    try:
-        info = asyncio.run(asyncio.wait_for(ask(), timeout_s))
+    from concurrent.futures import ThreadPoolExecutor
+
+    try:  # in a thread of its own: works whether or not the caller runs an event loop (Jupyter)
+        with ThreadPoolExecutor(1) as pool:
+            info = pool.submit(asyncio.run, asyncio.wait_for(ask(), timeout_s)).result()
     except TimeoutError:
         raise BatchSetupError(
             f"--scheduler {address}: no answer from a Dask scheduler within {timeout_s:g} s"
