@@ -318,6 +318,15 @@ def cmd_import_nastran(args) -> int:
     from aeroelastic_jsbsim.outputs import check_output_path
     from aeroelastic_jsbsim.sources.nastran import import_nastran
 
+    if args.dlm and (args.op4 or args.op2 or args.f06):
+        raise UsageError("import-nastran --dlm builds everything from the deck: drop --op4/--op2/--f06")
+    if not args.dlm:
+        if not args.op4:
+            raise UsageError("import-nastran needs --op4 (the QHH matrices), or --dlm to compute them")
+        if args.mach is None:
+            raise UsageError("import-nastran needs --mach (a Mach number on the MKAERO cards)")
+        if not args.op2 and not args.f06:
+            raise UsageError("import-nastran needs --op2 or --f06 for the generalized mass and stiffness")
     for opt in ("bdf", "op4", "op2", "f06"):
         f = getattr(args, opt)
         if f is not None and not Path(f).is_file():
@@ -328,20 +337,11 @@ def cmd_import_nastran(args) -> int:
         {"-o/--output": args.output},
         {"deck": args.bdf, "--op4 file": args.op4, "--op2 file": args.op2, "--f06 file": args.f06},
     )
-
     if args.dlm:
         from aeroelastic_jsbsim.sources.nastran_dlm import dlm_model
 
-        if args.op4 or args.op2 or args.f06:
-            raise UsageError("import-nastran --dlm builds everything from the deck: drop --op4/--op2/--f06")
         model = dlm_model(args.bdf, args.mach)
     else:
-        if not args.op4:
-            raise UsageError("import-nastran needs --op4 (the QHH matrices), or --dlm to compute them")
-        if args.mach is None:
-            raise UsageError("import-nastran needs --mach (a Mach number on the MKAERO cards)")
-        if not args.op2 and not args.f06:
-            raise UsageError("import-nastran needs --op2 or --f06 for the generalized mass and stiffness")
         model = import_nastran(args.bdf, args.op4, args.mach, op2_path=args.op2, f06_path=args.f06)
     model.save(args.output)
     print(
