@@ -133,15 +133,19 @@ def test_ctrl_c_stops_the_batch_and_resume_completes_it_byte_for_byte(batch, tmp
         assert p.read_bytes() != ref[p.name.rsplit(".", 2)[0]]
     rows = json.loads((out / "summary.json").read_text())["cases"]
     status = {r["case"]: r["status"] for r in rows}
-    assert {f"{k}.csv" for k, s in status.items() if s == "ok"} == set(done)
+    ok = {f"{k}.csv" for k, s in status.items() if s == "ok"}
+    assert ok <= set(done)  # a CSV renamed just before the stop, without its record, is rerun
+    assert all(
+        status[k[:-4]] == "interrupted" and not (out / f"{k}.done.json").exists() for k in set(done) - ok
+    )
     never = [k for k, s in status.items() if s == "cancelled"]
     assert never and all(
         not (out / f"{k}.csv").exists() and not list(out.glob(f"{k}.csv.*.partial")) for k in never
     )  # pending cases were not started
-    before = {k: (out / k).stat().st_mtime_ns for k in done}
+    before = {k: (out / k).stat().st_mtime_ns for k in ok}
     rc = main(["maneuver", str(AC), "--batch", str(spec), "-o", str(out), "--jobs", "2", "--resume"])
     assert rc == 0
     assert _csvs(out) == ref and not list(out.glob("*.partial"))
     assert all((out / k).stat().st_mtime_ns == t for k, t in before.items())  # skipped, not rerun
     rows = json.loads((out / "summary.json").read_text())["cases"]
-    assert sorted(r["status"] for r in rows) == sorted(["skipped"] * len(done) + ["ok"] * (8 - len(done)))
+    assert sorted(r["status"] for r in rows) == sorted(["skipped"] * len(ok) + ["ok"] * (8 - len(ok)))

@@ -70,7 +70,8 @@ def test_csv_partial_never_looks_complete(tmp_path):
     log.row([0.0, 1.0])
     log.fail("diverged")
     assert not (tmp_path / "a.csv").exists()
-    assert (tmp_path / "a.csv.partial").read_text().endswith("# FAILED: diverged\n")
+    (partial,) = tmp_path.glob("a.csv.*.partial")  # NAME.PID-RANDOM.partial (outputs.temp_path)
+    assert partial.read_text().endswith("# FAILED: diverged\n")
     log = CsvLog(tmp_path / "b.csv", ["time_s"])
     log.row([0.0])
     assert log.finish().read_text() == "time_s\n0\n"
@@ -141,7 +142,7 @@ def test_maneuver_cli(tmp_path):
             str(tmp_path),
         ]
     )
-    assert rc == 0 and csv.is_file() and not (tmp_path / "m.csv.partial").exists()
+    assert rc == 0 and csv.is_file() and not list(tmp_path.glob("m.csv*.partial"))
     head = csv.read_text().splitlines()[0].split(",")
     assert head[0] == "time_s" and "nz_pilot_g" in head
 

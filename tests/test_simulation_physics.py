@@ -164,7 +164,7 @@ def test_stock_737_cruise_script_flexible_and_rigid(tmp_path, capsys):
             str(tmp_path),
         ]
         assert main(argv + (["--rigid"] if kind == "rigid" else [])) == 0
-        assert csv.is_file() and not (tmp_path / f"{kind}.csv.partial").exists()
+        assert csv.is_file() and not list(tmp_path.glob(f"{kind}.csv.*.partial"))
         out[kind] = np.genfromtxt(csv, delimiter=",", names=True, comments="#")
     text = capsys.readouterr().out
     assert "coupling attached at" in text

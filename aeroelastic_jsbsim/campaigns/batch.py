@@ -929,6 +929,11 @@ def _run_locked(cases, runner, out, csv_name, scheduler, n_workers, resume, prog
                 results[name] = row
             elif lost is not None:
                 results[name] = CaseResult(name, "failed", path, error=f"BatchLost: {lost}")
+            elif Path(path).exists():  # stopped between its CSV's rename and its record
+                results[name] = CaseResult(name, "interrupted", path)
+                results[name].warnings.append(
+                    "stopped after its CSV and before its record was written: --resume runs it again"
+                )
             elif partials_of(path):  # stopped while running: its .partial stays
                 results[name] = CaseResult(name, "interrupted", path)
                 if scheduler:
