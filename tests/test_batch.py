@@ -251,3 +251,44 @@ def test_summary_path_that_is_a_link_refused_before_any_case_runs(tmp_path):
     with pytest.raises(ValueError, match="summary.csv: a symbolic link is there"):
         run_batch(_cases(tmp_path, [("a", 3, False)]), ramp_runner, tmp_path, n_workers=1, progress=False)
     assert not (tmp_path / "a.csv").exists() and (tmp_path / "elsewhere.csv").read_text() == "keep\n"
+
+
+def slow_writer(case):
+    """Opens its CSV (a .partial appears), then takes ``sleep_s`` to finish it."""
+    path, sleep_s = case
+    with SafeOutput(path) as out:
+        out.write("time_s,x\n")
+        time.sleep(sleep_s)
+        out.write("0,0\n")
+    return {"peaks": {"x": 0.0}}
+
+
+def test_ctrl_c_on_a_cluster_records_the_case_its_worker_then_finishes(tmp_path):
+    sched, address = _scheduler(tmp_path)
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+    )
+    out = tmp_path / "out"
+    cases = [(n, (str(out / f"{n}.csv"), 3.0)) for n in ("a", "b", "c")]
+
+    def ctrl_c_once_a_case_runs():
+        for _ in range(1200):
+            if out.is_dir() and list(out.glob("*.partial")):
+                break
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    try:
+        threading.Thread(target=ctrl_c_once_a_case_runs, daemon=True).start()
+        with pytest.raises(BatchInterrupted):
+            run_batch(cases, slow_writer, out, scheduler=address, progress=False)
+        rows = json.loads((out / "summary.json").read_text())["cases"]
+        status = sorted(r["status"] for r in rows)
+        assert status == ["cancelled", "cancelled", "ok"], rows  # the running one finished on its worker
+    finally:
+        for p in (worker, sched):
+            p.kill()
+            p.wait()

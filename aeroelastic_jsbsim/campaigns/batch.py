@@ -57,6 +57,7 @@ SUMMARY_CSV = "summary.csv"
 WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for a worker (first, or after losing all), s
 CONNECT_TIMEOUT_S = 10.0  # how long a --scheduler address has to answer as a Dask scheduler, s
 POLL_S = 1.0  # how often the client checks the cluster while no case finishes, s
+STOP_WAIT_S = 10.0  # after Ctrl-C/SIGTERM, how long to wait for cases running on a --scheduler cluster, s
 SUMMARY_JSON = "summary.json"
 DONE_SUFFIX = ".done.json"
 LOCK_NAME = "batch"  # the folder's lock: batch.lock
@@ -719,6 +720,29 @@ def _stop_signals():
         signal.signal(signal.SIGTERM, old)
 
 
+def _await_running(todo, results, progress: bool) -> None:
+    """Wait up to ``STOP_WAIT_S`` for the cases a ``--scheduler`` cluster still runs after a stop.
+
+    Its workers finish the case they run (a thread cannot be interrupted); with their records
+    in, the summary says 'ok' for them rather than 'interrupted'. A second Ctrl-C stops the wait.
+    """
+    started = [(c, p) for n, c, p in todo if n not in results and partials_of(p)]
+    if not started:
+        return
+    if progress:
+        sys.stderr.write(
+            f"\nwaiting up to {STOP_WAIT_S:g} s for {len(started)} case(s) running on the cluster "
+            "(Ctrl-C again: stop waiting)\n"
+        )
+    deadline = time.monotonic() + STOP_WAIT_S
+    try:
+        while started and time.monotonic() < deadline:
+            started = [(c, p) for c, p in started if verify_case_csv(p, c)[0] is None]
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+
+
 def _cluster_state(client) -> tuple[bool, int]:
     """(scheduler connected, number of workers) as the client last heard."""
     if client.status != "running":
@@ -920,6 +944,8 @@ def _run_locked(cases, runner, out, csv_name, scheduler, n_workers, resume, prog
                 client_cm.__exit__(None, None, None)
         # the local cluster is closed here; a --scheduler cluster's workers finish their
         # running case (its CSV and record are then complete) and drop the cancelled ones
+    if stopped is not None and scheduler:
+        _await_running(todo, results, progress)
     if stopped is not None or lost is not None:
         for name, case, path in todo:
             if name in results:
