@@ -168,8 +168,14 @@ def _scheduler(tmp_path, *extra):
     raise RuntimeError("the scheduler did not start")
 
 
+def _worker_joined(address: str, timeout_s: float = 120.0) -> None:
+    from distributed import Client
+
+    with Client(address, timeout="30s") as c:
+        c.wait_for_workers(1, timeout=timeout_s)
+
+
 def test_batch_ends_with_summary_when_its_only_worker_is_killed(tmp_path, monkeypatch):
-    monkeypatch.setattr(batch_mod, "WORKER_WAIT_S", 3.0)
     sched, address = _scheduler(tmp_path)
     worker = subprocess.Popen(
         [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
@@ -177,14 +183,25 @@ def test_batch_ends_with_summary_when_its_only_worker_is_killed(tmp_path, monkey
         stderr=subprocess.DEVNULL,
         env=ENV,
     )
+    out = tmp_path / "out"
+
+    def kill_once_a_case_runs():
+        for _ in range(2400):
+            if out.is_dir() and list(out.glob("*.partial")):
+                break
+            time.sleep(0.05)
+        worker.kill()  # kill -9 of the only worker, mid-case
+
     try:
-        cases = _cases(tmp_path / "out", [("slow", 3, 30.0), ("next", 3, False)])
-        threading.Timer(4.0, worker.kill).start()  # kill -9 of the only worker, mid-case
+        _worker_joined(address)
+        monkeypatch.setattr(batch_mod, "WORKER_WAIT_S", 3.0)
+        cases = [(n, (str(out / f"{n}.csv"), 30.0)) for n in ("slow", "next")]
+        threading.Thread(target=kill_once_a_case_runs, daemon=True).start()
         t0 = time.monotonic()
         with pytest.raises(BatchLost, match="no worker left for 3 s with 2 case"):
-            run_batch(cases, ramp_runner, tmp_path / "out", scheduler=address, progress=False)
+            run_batch(cases, slow_writer, out, scheduler=address, progress=False)
         assert time.monotonic() - t0 < 25
-        rows = json.loads((tmp_path / "out" / "summary.json").read_text())["cases"]
+        rows = json.loads((out / "summary.json").read_text())["cases"]
         assert [r["status"] for r in rows] == ["failed", "failed"]
         assert rows[0]["error"].startswith("BatchLost: ")
     finally:
@@ -282,6 +299,7 @@ def test_ctrl_c_on_a_cluster_records_the_case_its_worker_then_finishes(tmp_path)
         os.kill(os.getpid(), signal.SIGINT)
 
     try:
+        _worker_joined(address)
         threading.Thread(target=ctrl_c_once_a_case_runs, daemon=True).start()
         with pytest.raises(BatchInterrupted):
             run_batch(cases, slow_writer, out, scheduler=address, progress=False)
