@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import GustField, OneMinusCosineField
 from aeroelastic_jsbsim.gusts.loads import add_load_outputs, load_output_names
 from aeroelastic_jsbsim.method.aero import GafTable
@@ -42,6 +43,15 @@ from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
 from aeroelastic_jsbsim.method.ptransform import build_rom
 from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
 from aeroelastic_jsbsim.model.modal import ModalModel
+
+MIN_DT_S = 1e-5
+"""Smallest gust time step (s): 100 kHz, far above any mode of a GAF table."""
+
+MAX_SAMPLES = 2_000_000
+"""Most samples of a gust time history (``duration_s / dt_s``), checked before anything runs."""
+
+BYTES_PER_SAMPLE = 16 * 1024
+"""Memory per sample of the exact and ROM responses (complex spectra of every output), bytes."""
 
 
 @dataclass(frozen=True)
@@ -65,14 +75,22 @@ class GustCase:
         for name in ("gradient", "duration_s", "dt_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be positive and finite, got {v}")
+                raise InputError(f"{name} must be positive and finite, got {v}")
         if not np.isfinite(self.amplitude):
-            raise ValueError(f"amplitude must be finite, got {self.amplitude}")
+            raise InputError(f"amplitude must be finite, got {self.amplitude}")
         if not (np.isfinite(self.start_s) and 0 <= self.start_s < self.duration_s):
-            raise ValueError(f"start_s must lie in [0, duration_s), got {self.start_s}")
+            raise InputError(f"start_s must lie in [0, duration_s), got {self.start_s}")
         if self.duration_s / self.dt_s < 4:
-            raise ValueError(
+            raise InputError(
                 f"duration_s / dt_s must give at least 4 samples, got {self.duration_s / self.dt_s:g}"
+            )
+        if self.dt_s < MIN_DT_S:
+            raise InputError(f"dt_s {self.dt_s:g} s is below the limit of {MIN_DT_S:g} s")
+        if self.duration_s / self.dt_s > MAX_SAMPLES:
+            raise InputError(
+                f"duration_s / dt_s gives {self.duration_s / self.dt_s:.3g} samples, beyond the limit of "
+                f"{MAX_SAMPLES:,} (each takes about {BYTES_PER_SAMPLE // 1024} kB: "
+                f"{self.duration_s / self.dt_s * BYTES_PER_SAMPLE / 2**30:.3g} GiB)"
             )
 
     @property
