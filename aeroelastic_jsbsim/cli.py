@@ -566,23 +566,49 @@ def _gradients(text: str) -> list[float]:
         raise UsageError(f"--gradients-ft {text!r}: expected comma-separated numbers (ft)") from None
 
 
+def _numbers(text: str, option: str) -> list[float]:
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UsageError(f"{option} {text!r}: expected comma-separated numbers") from None
+    if not out:
+        raise UsageError(f"{option} {text!r}: no values")
+    return out
+
+
 def cmd_gust_loads(args) -> int:
-    """CS-25.341(a) tuned discrete gust sweep (gust_loads.py) on all cores."""
-    import csv as _csv
+    """CS-25.341(a) tuned discrete gusts: one flight condition, or an envelope (envelope.py)."""
+    import json as _json
+    import time as _time
     from pathlib import Path
 
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
-    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, run_batch
+    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted
+    from aeroelastic_jsbsim.campaigns.correlated import CaseHistory, critical_csv_text, critical_loads
+    from aeroelastic_jsbsim.campaigns.envelope import cost_breakdown, run_campaign
     from aeroelastic_jsbsim.campaigns.gust_loads import (
+        FlightPoint,
         certification_from_config,
         design_gust_tas_fps,
-        gust_case_runner,
+        envelope_grid,
         gust_cases,
+        gust_peaks,
         peak_table,
     )
+    from aeroelastic_jsbsim.campaigns.store import HISTORIES, have_pyarrow, write_histories
+    from aeroelastic_jsbsim.outputs import write_text
 
     if args.mach is not None and args.kcas is not None:
         raise UsageError("give --mach or --kcas, not both")
+    envelope = args.altitudes_ft is not None or args.machs is not None
+    if envelope and (args.altitudes_ft is None or args.machs is None):
+        raise UsageError("an envelope needs both --altitudes-ft and --machs")
+    if envelope and (args.mach is not None or args.kcas is not None or args.altitude_ft is not None):
+        raise UsageError(
+            "give --altitudes-ft/--machs (an envelope) or --altitude-ft/--mach/--kcas (one point)"
+        )
+    if args.scheduler and args.jobs is not None:
+        raise UsageError("--jobs sizes the local cluster; the --scheduler cluster has its own workers")
     cfg = load_aircraft_dir(args.aircraft_dir)
     weights = certification_from_config(cfg)
     out = Path(args.output or "gust_loads")
@@ -590,60 +616,149 @@ def cmd_gust_loads(args) -> int:
         raise UsageError(f"-o/--output {out}: not a folder")
     hs = _gradients(args.gradients_ft) if args.gradients_ft else None
     kw = {"gradients_ft": hs} if hs else {}
-    cases = gust_cases(
-        cfg, out.resolve(), args.altitude_ft, args.mach, args.kcas, at_vd=args.at_vd, rigid=args.rigid, **kw
-    )
-    h0 = args.altitude_ft
-    uds = ", ".join(
-        f"H {c.gust_length_ft:g}: {design_gust_tas_fps(weights, c.gust_length_ft, h0, args.at_vd):.3f}"
-        for n, c in cases
-        if n.endswith("_up")
-    )
-    print(f"{cfg.name}: F_g {weights.alleviation(h0):.4f} at {h0:.0f} ft ({weights.source})")
-    print(f"U_ds (ft/s TAS): {uds}")
+    cases, keys = [], {}
+    if envelope:
+        alts = _numbers(args.altitudes_ft, "--altitudes-ft")
+        machs = _numbers(args.machs, "--machs")
+        points, skipped = envelope_grid(weights, alts, machs, args.at_vd)
+        v_lim, m_lim = weights.speed_limits(args.at_vd)
+        tag = "D" if args.at_vd else "C"
+        print(
+            f"{cfg.name}: {len(points)} of {len(alts) * len(machs)} points inside V_{tag} = {v_lim:g} kt EAS, "
+            f"M_{tag} = {m_lim:g} ({weights.source.split(';')[0]})"
+        )
+        for p, why in skipped:
+            print(f"  skipped {p.name}: {why}")
+        if not points:
+            raise UsageError("no point of the grid is inside the envelope")
+        lines = ["point,altitude_ft,mach,eas_kt,status,reason"]
+        from aeroelastic_jsbsim.campaigns.gust_loads import equivalent_airspeed_kt
+
+        for p, why in [(p, "") for p in points] + skipped:
+            eas = equivalent_airspeed_kt(p.altitude_ft, p.mach)
+            lines.append(
+                f"{p.name},{p.altitude_ft:g},{p.mach:g},{eas:.2f},{'skipped' if why else 'run'},{why}"
+            )
+        conditions_text = "\n".join(lines) + "\n"
+    else:
+        h0 = 20000.0 if args.altitude_ft is None else args.altitude_ft
+        points = [FlightPoint(h0, args.mach if args.kcas is None else float("nan"))]
+        conditions_text = None
+    for p in points:
+        single = not envelope
+        pc = gust_cases(
+            cfg,
+            out.resolve(),
+            p.altitude_ft,
+            args.mach if single else p.mach,
+            args.kcas if single else None,
+            at_vd=args.at_vd,
+            rigid=args.rigid,
+            prefix="" if single else p.name + "_",
+            **kw,
+        )
+        for name, c in pc:
+            keys[name] = {
+                "altitude_ft": c.altitude_ft,
+                "mach": float("nan") if c.mach is None else c.mach,
+                "mass_case": p.mass_case,
+                "gradient_ft": c.gust_length_ft,
+                "sense": 1.0 if c.gust_fps > 0 else -1.0,
+            }
+        cases += pc
+    if not envelope:
+        h0 = points[0].altitude_ft
+        uds = ", ".join(
+            f"H {c.gust_length_ft:g}: {design_gust_tas_fps(weights, c.gust_length_ft, h0, args.at_vd):.3f}"
+            for n, c in cases
+            if n.endswith("_up")
+        )
+        print(f"{cfg.name}: F_g {weights.alleviation(h0):.4f} at {h0:.0f} ft ({weights.source})")
+        print(f"U_ds (ft/s TAS): {uds}")
     try:
-        rep = run_batch(cases, gust_case_runner, out, n_workers=args.jobs)
+        run = run_campaign(
+            cases,
+            out,
+            peaks=lambda c, h: gust_peaks(c, h, cfg),
+            scheduler=args.scheduler,
+            n_workers=args.jobs,
+            write_csv=not args.no_case_csv,
+        )
     except BatchInterrupted:
         print("aeroelastic-jsbsim: interrupted", file=sys.stderr)
         return 130
+    rep = run.report
     for r in rep.results:
         if r.status == "failed":
             print(f"aeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
     if rep.failed:
         return 1
+    written = ["summary.csv", "peaks.csv"]
+    if conditions_text:
+        write_text(out / "conditions.csv", conditions_text, option="conditions.csv")
+        written.append("conditions.csv")
     table = peak_table(rep.results, cases)
     table.write_csv(out / "peaks.csv")
     width = max(len(c) for c in table.outputs) + 2
     print(
-        f"peak |increment| from the 1 g trim ({len(cases)} cases on {rep.n_workers} workers in "
-        f"{rep.wall_s:.1f} s)"
+        f"peak |increment| from the 1 g trim ({len(cases)} cases in {run.n_tasks} tasks on {rep.n_workers} "
+        f"workers in {rep.wall_s:.1f} s)"
     )
     print("H_ft".rjust(7) + "".join(f"{c:>{width}}" for c in table.outputs))
     for h, row in zip(table.gradients_ft, table.peaks, strict=True):
         print(f"{h:7g}" + "".join(f"{v:>{width}.5g}" for v in row))
     crit = table.critical()
     print("crit_H".rjust(7) + "".join(f"{crit[c][0]:>{width}g}" for c in table.outputs))
-    pngs = ""
+    hist = [CaseHistory(n, keys[n], run.outputs[n].columns, run.outputs[n].history) for n, _ in cases]
+    t_store = 0.0
+    if have_pyarrow():
+        t = _time.perf_counter()
+        write_histories(out / HISTORIES, ((h.name, h.keys, h.columns, h.history) for h in hist))
+        t_store = _time.perf_counter() - t
+        written.append(HISTORIES)
+    else:
+        print(
+            "aeroelastic-jsbsim: warning: no pyarrow (pip install 'aeroelastic-jsbsim[campaign]'): "
+            f"{HISTORIES} not written",
+            file=sys.stderr,
+        )
+    rows = critical_loads(hist)
+    if rows:
+        write_text(out / "critical.csv", critical_csv_text(rows), option="critical.csv")
+        written.append("critical.csv")
+    breakdown = cost_breakdown(run)
+    timing = {
+        "wall_s": rep.wall_s,
+        "n_cases": len(cases),
+        "n_tasks": run.n_tasks,
+        "n_workers": rep.n_workers,
+        "csv_write_s": run.write_s,
+        "parquet_write_s": t_store,
+        "per_case_s": breakdown,
+    }
+    write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")
+    written.append("timings.json")
     try:
         import matplotlib  # noqa: F401
 
+        from aeroelastic_jsbsim.campaigns.correlated import write_potatoes
         from aeroelastic_jsbsim.campaigns.plotting import plot_gust_histories, plot_gust_peaks
     except ImportError:
         print("aeroelastic-jsbsim: warning: no matplotlib: PNGs not written", file=sys.stderr)
     else:
         plot_gust_peaks(table, out / "peaks_vs_H.png")
-        hist = {}
+        series = {}
         for c, (_, _, case) in crit.items():
             if not case:
                 continue
-            with open(out / f"{case}.csv") as f:
-                rows = list(_csv.reader(f))
-            head, data = rows[0], np.array(rows[1:], float)
-            d = data[:, head.index(c)]
-            hist[c] = (case, data[:, head.index("time_s")], d - d[0])
-        plot_gust_histories(hist, out / "critical_histories.png")
-        pngs = ", peaks_vs_H.png, critical_histories.png"
-    print(f"wrote {out}/: one CSV per case, peaks.csv, summary.csv{pngs}")
+            o = run.outputs[case]
+            d = o.history[:, o.columns.index(c)]
+            series[c] = (case, o.history[:, o.columns.index("time_s")], d - d[0])
+        plot_gust_histories(series, out / "critical_histories.png")
+        written += ["peaks_vs_H.png", "critical_histories.png"]
+        written += [p.name for p in write_potatoes(hist, rows, out)]
+    n_csv = "" if args.no_case_csv else "one CSV per case, "
+    print(f"wrote {out}/: {n_csv}{', '.join(written)}")
     return 0
 
 
@@ -1147,9 +1262,16 @@ def build_parser() -> argparse.ArgumentParser:
         "aircraft_dir", help="aircraft folder with a [certification] table (e.g. aircraft/flex737)"
     )
     gl.add_argument(
-        "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="altitude, ft (default 20000)"
+        "--altitude-ft", type=_t("altitude_ft"), default=None, help="one point: altitude, ft (default 20000)"
     )
-    gl.add_argument("--mach", type=_t("mach"), default=None, help="Mach number (default 0.6)")
+    gl.add_argument("--mach", type=_t("mach"), default=None, help="one point: Mach number (default 0.6)")
+    gl.add_argument(
+        "--altitudes-ft",
+        default=None,
+        help="an envelope: comma-separated altitudes, ft (with --machs; the grid is clipped to V_C/M_C, "
+        "with --at-vd to V_D/M_D, from the TOML's [certification])",
+    )
+    gl.add_argument("--machs", default=None, help="an envelope: comma-separated Mach numbers")
     gl.add_argument("--kcas", type=_t("kcas"), default=None, help="KCAS, kt (instead of --mach)")
     gl.add_argument(
         "--gradients-ft",
@@ -1159,6 +1281,16 @@ def build_parser() -> argparse.ArgumentParser:
     gl.add_argument("--at-vd", action="store_true", help="U_ref halved (the gust at V_D)")
     gl.add_argument("--rigid", action="store_true", help="JSBSim alone (no elastic increments)")
     gl.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    gl.add_argument(
+        "--scheduler",
+        default=None,
+        help="address of a running Dask scheduler (tcp://host:8786): its workers need no shared folder",
+    )
+    gl.add_argument(
+        "--no-case-csv",
+        action="store_true",
+        help="no CSV per case (the histories are in histories.parquet)",
+    )
     gl.add_argument("-o", "--output", default=None, help="output folder (default gust_loads)")
     gl.set_defaults(func=cmd_gust_loads)
 

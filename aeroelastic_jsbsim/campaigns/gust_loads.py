@@ -45,6 +45,26 @@ class CertificationWeights:
     mzfw_lb: float
     zmo_ft: float
     source: str = ""
+    vc_keas: float | None = None  # design cruising speed V_C, kt EAS (CS-25.335(a))
+    mc: float | None = None  # design cruising Mach M_C
+    vd_keas: float | None = None  # design dive speed V_D, kt EAS (CS-25.335(b))
+    md: float | None = None  # design dive Mach M_D
+
+    def speed_limits(self, at_vd: bool = False) -> tuple[float, float]:
+        """(V kt EAS, Mach) bounding the envelope: V_C/M_C, or V_D/M_D for the gusts at V_D.
+
+        Raises
+        ------
+        AircraftConfigError
+            When the ``[certification]`` table lacks the speeds (naming the keys).
+        """
+        v, m = (self.vd_keas, self.md) if at_vd else (self.vc_keas, self.mc)
+        if v is None or m is None:
+            keys = "vd_keas, md" if at_vd else "vc_keas, mc"
+            raise AircraftConfigError(
+                f"the TOML's [certification] has no {keys}: an envelope campaign is clipped to them"
+            )
+        return v, m
 
     def alleviation(self, altitude_ft: float) -> float:
         """F_g at ``altitude_ft`` (:func:`gust_fields.flight_profile_alleviation`)."""
@@ -77,7 +97,68 @@ def certification_from_config(config: AircraftConfig) -> CertificationWeights:
     for key in ("mlw_lb", "mzfw_lb"):
         if vals[key] > vals["mtow_lb"]:
             raise AircraftConfigError(f"{where}: {key} = {vals[key]:g} exceeds mtow_lb = {vals['mtow_lb']:g}")
+    for key in ("vc_keas", "mc", "vd_keas", "md"):
+        if key in tab:
+            v = tab[key]
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+                raise AircraftConfigError(f"{where}: {key} must be a positive number, got {v!r}")
+            vals[key] = float(v)
+    for lo, hi in (("vc_keas", "vd_keas"), ("mc", "md")):
+        if lo in vals and hi in vals and vals[hi] <= vals[lo]:
+            raise AircraftConfigError(f"{where}: {hi} = {vals[hi]:g} must exceed {lo} = {vals[lo]:g}")
     return CertificationWeights(**vals, source=str(tab.get("source", "")))
+
+
+def equivalent_airspeed_kt(altitude_ft: float, mach: float) -> float:
+    """Equivalent airspeed (kt) of Mach ``mach`` at ``altitude_ft`` in the ISA."""
+    tas = estimated_tas_fps(altitude_ft, mach, None)
+    return tas * math.sqrt(units.isa_density_ratio(altitude_ft)) / units.FPS_PER_KT
+
+
+@dataclass(frozen=True)
+class FlightPoint:
+    """One point of an envelope campaign: altitude (ft), Mach and mass case ('' for the
+    aircraft folder's own loading).
+    """
+
+    altitude_ft: float
+    mach: float
+    mass_case: str = ""
+
+    @property
+    def name(self) -> str:
+        """``h25000_M0.650`` (and ``_<mass case>``): the prefix of its cases' names."""
+        tail = f"_{self.mass_case}" if self.mass_case else ""
+        return f"h{self.altitude_ft:05.0f}_M{self.mach:.3f}{tail}"
+
+
+def envelope_grid(
+    weights: CertificationWeights, altitudes_ft, machs, at_vd: bool = False, mass_cases=("",)
+) -> tuple[list[FlightPoint], list[tuple[FlightPoint, str]]]:
+    """The points of altitudes x Mach numbers (x mass cases) inside V_C/M_C (V_D/M_D).
+
+    Returns
+    -------
+    points : list of FlightPoint
+        The points run, altitude-major.
+    skipped : list of (FlightPoint, str)
+        The points outside, with the reason (EAS or Mach above the limit).
+    """
+    v_lim, m_lim = weights.speed_limits(at_vd)
+    tag = "D" if at_vd else "C"
+    points, skipped = [], []
+    for h in altitudes_ft:
+        for m in machs:
+            for mc in mass_cases:
+                p = FlightPoint(float(h), float(m), mc)
+                eas = equivalent_airspeed_kt(p.altitude_ft, p.mach)
+                if p.mach > m_lim + 1e-9:
+                    skipped.append((p, f"Mach {p.mach:g} above M_{tag} = {m_lim:g}"))
+                elif eas > v_lim + 1e-9:
+                    skipped.append((p, f"{eas:.1f} kt EAS above V_{tag} = {v_lim:g} kt"))
+                else:
+                    points.append(p)
+    return points, skipped
 
 
 def design_gust_tas_fps(
@@ -106,8 +187,10 @@ def gust_cases(
     gradients_ft=DEFAULT_GRADIENTS_FT,
     at_vd: bool = False,
     rigid: bool = False,
+    prefix: str = "",
 ) -> list[tuple[str, ManeuverCase]]:
-    """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case).
+    """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case;
+    ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope).
 
     Returns
     -------
@@ -132,7 +215,7 @@ def gust_cases(
     for h in hs:
         u_ds = design_gust_tas_fps(w, h, altitude_ft, at_vd)
         for sense, sign in (("up", 1.0), ("down", -1.0)):
-            name = f"H{h:03.0f}_{sense}"
+            name = f"{prefix}H{h:03.0f}_{sense}"
             out.append(
                 (
                     name,
@@ -170,24 +253,30 @@ def load_columns(result_columns, config: AircraftConfig) -> list[str]:
     return [c for c in cols if c in result_columns]
 
 
-def gust_case_runner(case: ManeuverCase) -> dict:
-    """One gust case on a batch worker: run it, write its CSV, return its extreme increments.
+def gust_peaks(columns, history: np.ndarray, config: AircraftConfig) -> dict[str, float]:
+    """The signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output
+    (:func:`load_columns`) minus its first (trimmed) row.
+    """
+    columns = list(columns)
+    peaks = {}
+    for c in load_columns(columns, config):
+        col = history[:, columns.index(c)]
+        d = col - col[0]
+        peaks[f"{c}_max"] = float(d.max())
+        peaks[f"{c}_min"] = float(d.min())
+    return peaks
 
-    Peaks: the signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output minus
-    its first (trimmed) row.
+
+def gust_case_runner(case: ManeuverCase) -> dict:
+    """One gust case on a batch worker: run it, write its CSV, return its extreme increments
+    (:func:`gust_peaks`).
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 
     res = run_maneuver(case)
-    cols = load_columns(res.columns, load_aircraft_dir(case.aircraft_dir))
-    peaks = {}
-    for c in cols:
-        d = res.column(c) - res.column(c)[0]
-        peaks[f"{c}_max"] = float(d.max())
-        peaks[f"{c}_min"] = float(d.min())
     return {
         "trim": {"alpha_deg": math.degrees(res.trim.alpha_rad), "mach": res.trim.mach},
-        "peaks": peaks,
+        "peaks": gust_peaks(res.columns, res.history, load_aircraft_dir(case.aircraft_dir)),
         "warnings": list(res.warnings),
     }
 

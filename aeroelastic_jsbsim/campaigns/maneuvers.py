@@ -13,6 +13,7 @@ import json
 import math
 import os
 import re
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -146,13 +147,58 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
     >>> res = run_maneuver(ManeuverCase("aircraft/flex737", duration_s=5.0))  # doctest: +SKIP
     >>> res.summary()["nz_cg_g"]  # doctest: +SKIP
     """
-    cfg = load_aircraft_dir(case.aircraft_dir)
+    sim = trimmed_simulation(case)
+    try:
+        return run_on(sim, case)
+    finally:
+        sim.close()
+
+
+SIMULATION_FIELDS = (
+    "aircraft_dir",
+    "altitude_ft",
+    "mach",
+    "kcas",
+    "bank_deg",
+    "load_factor",
+    "rigid",
+    "gust_lateral",
+    "output_dir",
+    "divergence_bound",
+    "allow_mass_mismatch",
+    "loads",
+    "aero",
+    "lags",
+    "mach_policy",
+)
+"""The :class:`ManeuverCase` fields that make its trimmed :class:`FlexibleSimulation` (with
+whether the gust is fed, :func:`simulation_key`); the others (inputs, gusts, duration, log)
+are run on it by :func:`run_on`."""
+
+
+def _fed(case: ManeuverCase) -> bool:
+    return case.gust_feed or case.von_karman_sigma_fps > 0.0
+
+
+def simulation_key(case: ManeuverCase) -> tuple:
+    """The flight condition and set-up of a case: cases with equal keys can share one trimmed
+    simulation (:meth:`FlexibleSimulation.reset_to_trim` between them).
+    """
+    return (*(getattr(case, f) for f in SIMULATION_FIELDS), _fed(case))
+
+
+def trimmed_simulation(case: ManeuverCase, config=None) -> FlexibleSimulation:
+    """The case's :class:`FlexibleSimulation`, trimmed and attached (the caller closes it).
+
+    ``config`` is the case's aircraft folder already read (default: read ``aircraft_dir``).
+    """
+    cfg = config or load_aircraft_dir(case.aircraft_dir)
     unknown = sorted({s.channel for s in case.inputs} - {k for k, c in cfg.controls.items() if c.command})
     if unknown:
         raise AircraftConfigError(
             f"input channel(s) {unknown} are not controls with a command_property in {cfg.folder.name}'s TOML"
         )
-    feed = case.gust_feed or case.von_karman_sigma_fps > 0.0
+    feed = _fed(case)
     if feed and case.turbulence_severity:
         raise ValueError(
             "turbulence (JSBSim's Milspec) and the Python-fed gust (gust_feed, von_karman_sigma_fps) "
@@ -173,21 +219,44 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         mach_policy=case.mach_policy,
         loads=case.loads,
     )
-    log = None
     try:
-        res = sim.trim(
+        sim.trim(
             case.altitude_ft,
             mach=case.mach if case.kcas is None else None,
             kcas=case.kcas,
             bank_deg=case.bank_deg,
             load_factor=case.load_factor,
         )
+    except Exception:
+        sim.close()
+        raise
+    return sim
+
+
+def run_on(sim: FlexibleSimulation, case: ManeuverCase, timings: dict | None = None) -> ManeuverResult:
+    """Run a case on a trimmed simulation of its condition (:func:`trimmed_simulation`; equal
+    :func:`simulation_key`): inputs, disturbances, ``duration_s`` of frames, the log.
+
+    The simulation is left at the end of the run (reset it with
+    :meth:`FlexibleSimulation.reset_to_trim` for the next case). ``timings``, when given,
+    receives ``gust_forces_s`` (the fed gust's precomputation) and ``frames_s`` (the frame
+    loop with the rows) in s.
+    """
+    t0 = time.perf_counter()
+    cfg = sim.config
+    if simulation_key(case)[-1] != sim.gust_feed:
+        raise ValueError("run_on: the case's gust feed differs from the simulation's")
+    feed = sim.gust_feed
+    res = sim.trim_result
+    log = None
+    try:
         sim.set_inputs(case.inputs)
         warnings = list(sim.warnings) + sim.input_saturation(case.duration_s)
         if case.turbulence_severity:
             set_turbulence(sim.link, case.turbulence_severity, seed=case.turbulence_seed)
         if feed:
             sim.set_gust_field(_fed_fields(case, sim))
+        t1 = time.perf_counter()
         cols, row = history_columns(sim, None if case.all_elastic else 4)
         log = CsvLog(case.csv, cols) if case.csv else None
         rows = [row()]
@@ -211,6 +280,8 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
                 log.row(r)
         path = log.finish() if log else None
         hist = np.array(rows)
+        if timings is not None:
+            timings.update(gust_forces_s=t1 - t0, frames_s=time.perf_counter() - t1)
         da = hist[:, cols.index("alpha_deg")] - np.degrees(res.alpha_rad)
         k = int(np.argmax(np.abs(da)))
         if abs(da[k]) > ALPHA_RANGE_DEG:
@@ -233,8 +304,6 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         raise
-    finally:
-        sim.close()
 
 
 def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
+
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverResult
 
 
@@ -339,3 +341,71 @@ def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
         paths.append(_save(fig, out, "fig5_linearization.png"))
         figs["fig5"] = "fig5_linearization.png"
     return figs, paths
+
+
+_UNITS = {
+    "shear_lbf": ("shear", "lbf"),
+    "bending_lbft": ("bending", "lbf ft"),
+    "torque_lbft": ("torque", "lbf ft"),
+}
+
+
+def plot_potato(pot, path: str | os.PathLike) -> Path:
+    """PNG of a correlated-loads envelope (:class:`correlated.Potato`).
+
+    Every frame's (x, y) of every case (grey dots), the convex hull (dashed) with its
+    vertices, and the critical points (maximum and minimum of x and of y) labelled with
+    their case and time.
+
+    Parameters
+    ----------
+    pot : correlated.Potato
+        The points, hull and critical loads of one monitor and pair.
+    path : path
+        The PNG to write (written to a temporary name and renamed).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from aeroelastic_jsbsim.campaigns.correlated import COMPONENTS
+
+    p = pot.points
+    fig, ax = plt.subplots(figsize=(8, 6.5))
+    ax.plot(
+        p[:, 0],
+        p[:, 1],
+        ".",
+        ms=1,
+        color="0.7",
+        rasterized=True,
+        label=f"{len(pot.cases)} cases, every frame",
+    )
+    h = np.append(pot.hull, pot.hull[0])
+    ax.plot(p[h, 0], p[h, 1], "k--", lw=1, label=f"convex hull ({pot.hull.size} vertices)")
+    ax.plot(p[pot.hull, 0], p[pot.hull, 1], "ko", ms=3)
+    ix, iy = COMPONENTS.index(pot.x), COMPONENTS.index(pot.y)
+    seen = set()
+    for r in pot.critical:
+        xy = (r.loads[ix], r.loads[iy])
+        if xy in seen:
+            continue
+        seen.add(xy)
+        ax.plot(*xy, "r*", ms=10)
+        tag = f"{r.component.split('_')[0]} {r.extreme}\n{r.case} t={r.time_s:.3f} s"
+        ax.annotate(tag, xy, xytext=(6, 6), textcoords="offset points", fontsize=7, color="r")
+    (nx, ux), (ny, uy) = _UNITS[pot.x], _UNITS[pot.y]
+    ax.set_xlabel(f"{nx} ({ux})")
+    ax.set_ylabel(f"{ny} ({uy})")
+    ax.set_title(f"{pot.monitor}: {ny} against {nx}, time-correlated (1 g + increments)", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.ticklabel_format(style="sci", scilimits=(-3, 4))
+    fig.tight_layout()
+    return _save(fig, Path(path).parent, Path(path).name)

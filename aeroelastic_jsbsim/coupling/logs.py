@@ -87,6 +87,33 @@ class CsvLog:
         return self._out.commit()
 
 
+def history_csv_text(columns: Sequence[str], history) -> str:
+    """The text :class:`CsvLog` writes for a whole history (the same bytes, 9 significant digits).
+
+    Parameters
+    ----------
+    columns : sequence of str
+        The header.
+    history : numpy.ndarray, shape (frames, len(columns))
+        The rows.
+
+    Returns
+    -------
+    str
+        Header and rows, each line ending in a newline.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> print(history_csv_text(["time_s", "x_ft"], np.array([[0.0, 1.5], [0.1, -2e-10]])), end="")
+    time_s,x_ft
+    0,1.5
+    0.1,-2e-10
+    """
+    fmt = ",".join(["%.9g"] * len(columns)) + "\n"  # '%.9g' % v == f"{v:.9g}" for every float
+    return ",".join(columns) + "\n" + "".join(map(fmt.__mod__, map(tuple, history.tolist())))
+
+
 def elastic_columns(elastic_labels: Sequence[str]) -> list[str]:
     """CSV column names of elastic coordinates: ``<label>_ft`` (model units, ft).
 

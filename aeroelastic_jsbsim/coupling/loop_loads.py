@@ -204,7 +204,9 @@ def loop_load_map(
     return out + c_el @ Z
 
 
-def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float):
+def gust_load_history(
+    models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float, caches=None
+):
     """Direct aerodynamic loads of a vertical gust on the force path (docs/method.md §11-12).
 
     The monitor zone GAF with the zone delays, by FFT (:func:`gust_response.zone_force_history`),
@@ -222,6 +224,8 @@ def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: 
         Sample time, s.
     qbar : float
         Dynamic pressure, psf.
+    caches : sequence of dict, optional
+        One transfer-function cache per model (:func:`gust_response.zone_force_history`).
 
     Returns
     -------
@@ -231,10 +235,11 @@ def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: 
     from aeroelastic_jsbsim.gusts.response import zone_force_history
 
     out = None
-    for m, weight in models_weights:
+    for i, (m, weight) in enumerate(models_weights):
         fm = m.fine_model()
         g = np.asarray(fm.monitor_gust_zone_gaf).reshape(fm.n_load_k, 3 * fm.n_monitors, -1)
-        f = zone_force_history(m, velocity, w_ref, dt_s, zone_gaf=g)[:, :, 0] * (qbar * weight)
+        c = None if caches is None else caches[i]
+        f = zone_force_history(m, velocity, w_ref, dt_s, zone_gaf=g, cache=c, orders=1)[:, :, 0] * (qbar * weight)
         out = f if out is None else out + f
     return out
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
@@ -152,6 +153,7 @@ class FlexibleSimulation:
         from aeroelastic_jsbsim.aircraft.config import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
 
+        t_init = time.perf_counter()
         if aero not in AERO_METHODS:
             raise AircraftConfigError(f"aero model must be one of {AERO_METHODS}, not {aero!r}")
         self.aero = aero
@@ -220,6 +222,8 @@ class FlexibleSimulation:
         self.n_q = len(self.elastic_labels)
         self.published = np.zeros(self.n_q + 4 * len(config.stations_in))
         self._run = self.link.fdm.run
+        # campaign cost breakdown (s): jsbsim_load_s (this constructor), trim_s, attach_s, rom_s
+        self.setup_timings: dict[str, float] = {"jsbsim_load_s": time.perf_counter() - t_init}
 
     # -- trim ----------------------------------------------------------------------------
     def trim(
@@ -242,8 +246,11 @@ class FlexibleSimulation:
         )
         if mode is None:
             mode = "pullup" if load_factor is not None else ("turn" if abs(bank_deg) > 0 else "level")
+        t0 = time.perf_counter()
         res = link.trim(mode)
+        t1 = time.perf_counter()
         self.attach(res)
+        self.setup_timings.update(trim_s=t1 - t0, attach_s=time.perf_counter() - t1)
         return res
 
     def attach(self, trim_res: TrimResult | None = None) -> None:
@@ -264,6 +271,7 @@ class FlexibleSimulation:
         if self.config.units == "SI":
             rho *= units.KGM3_PER_SLUGFT3
         mach = fdm["velocities/mach"]
+        t_rom = time.perf_counter()
         rom, model, note = rom_at(
             self.config,
             mach,
@@ -283,7 +291,9 @@ class FlexibleSimulation:
                 for i, w in mach_weights(self.config, mach, self.mach_policy)
             ]
             note += "; gust by the force path (zone GAFs, exact delays)"
+        self.setup_timings["rom_s"] = time.perf_counter() - t_rom
         self.rom, self.model = rom, model
+        self._transfer_caches: dict = {}  # gust-force transfer functions of this trim point
         self.notes.append(note)
         machs = [m for m, _ in self.config.models]
         if not self.rigid and not (min(machs) - 1e-3 <= mach <= max(machs) + 1e-3):
@@ -406,6 +416,38 @@ class FlexibleSimulation:
             self.set_gust_field({})
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
+        self._trim_state = link.trimmed_state()
+        self._restored = False
+        self._attached = (x.copy(), self._frame, list(self.warnings), list(self.notes))
+
+    def reset_to_trim(self) -> None:
+        """Back to the trim point of :meth:`attach`, as if just attached: JSBSim at the trimmed
+        state (:meth:`JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
+        vector, frame count, inputs, gust field and warnings as at the attach; the ROM, the
+        coupler and the gust-force transfer functions are kept. A campaign runs every case of
+        a flight condition from here (:mod:`campaigns.envelope`); the first call restores twice
+        (the first restore after JSBSim's trim leaves a different engine state), so every case
+        starts from the same state whatever ran before.
+        """
+        if not self.coupled:
+            raise JSBSimLinkError("reset_to_trim needs an attached simulation (trim first)")
+        for _ in range(1 if self._restored else 2):
+            self.link.restore_trimmed_state(self._trim_state)
+        self._restored = True
+        x0, frame0, warnings, notes = self._attached
+        self._x[:] = x0
+        self._out[:] = 0.0
+        self._frame = frame0
+        self.inputs = []
+        self.warnings, self.notes = list(warnings), list(notes)
+        if self.gust_feed:
+            self.link.fdm["atmosphere/turb-type"] = 0
+        self.link.set_external_wrench(np.zeros(6))
+        self._x_raw[: self.coupler.n_raw] = [g() for g in self._getters_all]
+        self._next_check = self._frame + 1
+        if self.gust_feed:
+            self.set_gust_field({})
+        self._evaluate(self._x, write=self.publish_every > 0)
 
     def _make_frame(self) -> Callable[[], bool]:
         """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
@@ -611,13 +653,18 @@ class FlexibleSimulation:
 
             w = fields["w"].derivatives(u * (t - t0_s))[0]
             qbar = 0.5 * self._rho_trim * u**2
-            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar))
+            caches = [
+                self._transfer_caches.setdefault(("loads", i), {}) for i in range(len(self._force_models))
+            ]
+            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar, caches))
         if "w" in fields and not self.rigid:
             lv = units.velocity_scale_to_model(self.config.units)
             w = fields["w"].derivatives(u * (t - t0_s))[0] * lv
             col = {f"gust_force_{lab}": i for i, lab in enumerate(m0.mode_labels)}
-            for m, weight in self._force_models:
-                f = zone_force_history(m, u * lv, w, dts)
+            for i, (m, weight) in enumerate(self._force_models):
+                f = zone_force_history(
+                    m, u * lv, w, dts, cache=self._transfer_caches.setdefault(("modes", i), {})
+                )
                 values += weight * f[:, [col[n] for n in names]]
         return InputHistory(names, start, dts, values)
 

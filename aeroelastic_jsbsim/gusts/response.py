@@ -311,6 +311,8 @@ def zone_force_history(
     interpolation: str = "smooth",
     chunk: int = 1024,
     zone_gaf: np.ndarray | None = None,
+    cache: dict | None = None,
+    orders: int = 3,
 ) -> np.ndarray:
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
 
@@ -335,6 +337,13 @@ def zone_force_history(
     zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
         Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
+    cache : dict, optional
+        Holds the transfer function sum_z Q_g,z(k) exp(-i omega tau_z) / U on the FFT's
+        frequency lines, keyed by the FFT length, U, dt_s and the interpolation: a campaign
+        that runs many gusts at one flight condition computes it once (the GAF interpolation
+        is most of the cost). One dict per (model, zone_gaf) pair: the caller keeps them apart.
+    orders : int
+        How many of [s, s_dot, s_ddot] to compute (1 to 3); the others are left zero.
 
     Returns
     -------
@@ -355,21 +364,29 @@ def zone_force_history(
     n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
     W = np.fft.rfft(w_ref, n)
     om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
-    kr = om * fm.ref_length / velocity
-    kr[0] = 1e-9 * kr[1]
-    tau = zone_delays(fm, velocity)
-    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
-    n_out = tab.table.shape[1]
-    S = np.empty((om.size, n_out), complex)
-    for s0 in range(0, om.size, chunk):
-        w = om[s0 : s0 + chunk]
-        delay = np.exp(-1j * w[:, None] * tau[None, :]) * (W[s0 : s0 + chunk, None] / velocity)
-        S[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
+    key = (n, float(velocity), float(dt_s), interpolation)
+    transfer = None if cache is None else cache.get(key)
+    if transfer is None:
+        kr = om * fm.ref_length / velocity
+        kr[0] = 1e-9 * kr[1]
+        tau = zone_delays(fm, velocity)
+        tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
+        transfer = np.empty((om.size, tab.table.shape[1]), complex)
+        for s0 in range(0, om.size, chunk):
+            w = om[s0 : s0 + chunk]
+            delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity
+            transfer[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
+        if cache is not None:
+            cache[key] = transfer
+    n_out = transfer.shape[1]
+    S = transfer * W[:, None]
     iw = (1j * om)[:, None]
     iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-    out = np.empty((nt, n_out, 3))
-    for j, spec in enumerate((S, iw * S, iw * iw * S)):
+    out = np.zeros((nt, n_out, 3))
+    spec = S
+    for j in range(orders):
         out[:, :, j] = np.fft.irfft(spec, n, axis=0)[:nt]
+        spec = iw * spec
     return out
 
 

@@ -532,6 +532,53 @@ class JSBSimLink:
             f[k] = v
         f.run_ic()
 
+    def trimmed_state(self) -> dict:
+        """What :meth:`restore_trimmed_state` needs to put JSBSim back at the current
+        (trimmed) point: the state as ``ic/`` values (:meth:`state_as_ic`), the trim's
+        command properties (pitch trim, elevator, aileron, rudder, roll and yaw trim,
+        throttle and mixture of every engine) and the spool speeds ``n1``, ``n2`` of turbine
+        engines.
+        """
+        f = self.fdm
+        n_eng = f.get_propulsion().get_num_engines()
+        cmds = [f"fcs/{c}-cmd-norm" for c in ("pitch-trim", "elevator", "aileron", "rudder")]
+        cmds += ["fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm"]
+        cmds += [f"fcs/{c}-cmd-norm[{i}]" for i in range(n_eng) for c in ("throttle", "mixture")]
+        spools = [f"propulsion/engine[{i}]/{k}" for i in range(n_eng) for k in ("n1", "n2")]
+        return {
+            "ic": self.state_as_ic(),
+            "commands": {p: f[p] for p in cmds if self._pm.hasNode(p)},
+            "engines": {p: f[p] for p in spools if self._pm.hasNode(p)},
+        }
+
+    def restore_trimmed_state(self, state: Mapping) -> None:
+        """Put JSBSim back at a point saved by :meth:`trimmed_state`, without trimming again.
+
+        ``reset_to_initial_conditions`` (every model re-initialised: tanks full again,
+        filters and engines reset, sim time 0), the trim's commands, ``run_ic`` at the saved
+        state, the engines running at the saved spool speeds, the gust properties zero. The
+        result does not depend on what ran before: measured on the 737 at 25,000 ft, Mach
+        0.7, 600 frames after a restore are bit-identical whether a quiet run or a gust run
+        came before, except after the very first restore following JSBSim's trim, whose
+        engine state differs by 4e-3 lbf of thrust: :class:`coupling.simulation.FlexibleSimulation`
+        therefore restores once right after the trim. Against the trimmed state itself
+        the restored one drifts 1.2e-3 ft/s in u over 5 s (the trimmed state's own drift
+        in 5 s: 1.7e-2 ft/s).
+        """
+        f = self.fdm
+        with silenced_output(self.quiet):
+            f.reset_to_initial_conditions(0)
+        for p, v in state["commands"].items():
+            f[p] = v
+        for a in ("north", "east", "down"):
+            f[f"atmosphere/gust-{a}-fps"] = 0.0
+        with silenced_output(self.quiet):
+            self.reinitialise(state["ic"])
+        f.get_propulsion().init_running(-1)
+        for p, v in state["engines"].items():
+            f[p] = v
+        self.update_force_location()
+
     # -- reading -------------------------------------------------------------------------
     def body_state(self) -> BodyState:
         """Body-axis state (JSBSim axes, ft/s, rad/s, rad)."""

@@ -147,6 +147,7 @@ def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, s
             f"mlw_lb = {c['mlw_lb']:.1f}",
             f"mzfw_lb = {c['mzfw_lb']:.1f}",
             f"zmo_ft = {c['zmo_ft']:.1f}",
+            *(f"{k} = {c[k]:g}" for k in ("vc_keas", "mc", "vd_keas", "md") if k in c),
             f"source = {_toml_string(c.get('source', ''))}",
             "",
         ]

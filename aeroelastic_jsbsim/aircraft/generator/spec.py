@@ -161,6 +161,10 @@ MONITOR_SURFACES = ("wing_left", "wing_right", "htail_left", "htail_right", "fin
 CERTIFICATION_KEYS = ("mtow_lb", "mlw_lb", "mzfw_lb", "zmo_ft")
 """The numeric keys of the optional ``[certification]`` table (lb, lb, lb, ft; CS-25.341 F_g)."""
 
+CERTIFICATION_SPEED_KEYS = ("vc_keas", "mc", "vd_keas", "md")
+"""Optional design speeds of ``[certification]`` (kt EAS, Mach; CS-25.335): the envelope of a
+``gust-loads`` campaign (V_C/M_C, and V_D/M_D for the half-amplitude gusts)."""
+
 
 @dataclass(frozen=True)
 class AircraftSpec:
@@ -425,14 +429,16 @@ def load_spec(path: str | Path) -> AircraftSpec:
     if cert is not None:
         if not isinstance(cert, dict):
             _fail(path, "certification", "must be a table")
-        extra = sorted(set(cert) - {*CERTIFICATION_KEYS, "source"})
+        known = (*CERTIFICATION_KEYS, *CERTIFICATION_SPEED_KEYS, "source")
+        extra = sorted(set(cert) - set(known))
         if extra:
             _fail(
                 path,
                 f"certification.{extra[0]}",
-                f"is not a known key (known: {', '.join((*CERTIFICATION_KEYS, 'source'))})",
+                f"is not a known key (known: {', '.join(known)})",
             )
-        vals = {key: sub(cert, "certification", key, "float") for key in CERTIFICATION_KEYS}
+        speeds = [k for k in CERTIFICATION_SPEED_KEYS if k in cert]
+        vals = {key: sub(cert, "certification", key, "float") for key in (*CERTIFICATION_KEYS, *speeds)}
         for key, v in vals.items():
             if v <= 0:
                 _fail(path, f"certification.{key}", f"must be positive, got {v}")
