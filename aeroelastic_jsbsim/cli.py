@@ -659,8 +659,8 @@ def cmd_gust_loads(args) -> int:
         )
         for name, c in pc:
             keys[name] = {
-                "altitude_ft": c.altitude_ft,
-                "mach": float("nan") if c.mach is None else c.mach,
+                "point_altitude_ft": c.altitude_ft,
+                "point_mach": float("nan") if c.mach is None else c.mach,
                 "mass_case": p.mass_case,
                 "gradient_ft": c.gust_length_ft,
                 "sense": 1.0 if c.gust_fps > 0 else -1.0,

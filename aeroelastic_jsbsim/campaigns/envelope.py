@@ -112,6 +112,23 @@ def _identity(x):
     return x
 
 
+def warm_worker() -> float:
+    """Import what a case needs (JSBSim, SciPy's interpolation, the coupling) on this
+    worker; the time it took (s), 0 when already imported. The client runs it on every
+    worker when a campaign starts, so that the imports are paid once per worker, in parallel.
+    """
+    if "imports_s" in _IMPORTED:
+        return 0.0
+    t0 = time.perf_counter()
+    import aeroelastic_jsbsim.campaigns.maneuvers  # noqa: F401
+    import aeroelastic_jsbsim.coupling.loop_loads  # noqa: F401
+    import aeroelastic_jsbsim.gusts.response  # noqa: F401
+    import aeroelastic_jsbsim.method.ptransform  # noqa: F401
+
+    _IMPORTED["imports_s"] = time.perf_counter() - t0
+    return _IMPORTED["imports_s"]
+
+
 # ---------------------------------------------------------------------------------------
 # The worker side
 # ---------------------------------------------------------------------------------------
@@ -171,15 +188,13 @@ def run_chunk(payload: AircraftPayload, chunk: Sequence[tuple[str, object]]) -> 
     writes nothing: its history comes back in a :class:`CaseOutput`; a failing case becomes
     a 'failed' output naming the exception, and the simulation is rebuilt for the next one.
     """
-    t_imp = time.perf_counter()
+    imports_s = warm_worker()  # 0 when the client warmed this worker already
     from aeroelastic_jsbsim.campaigns.maneuvers import run_on
 
-    first = not _IMPORTED
-    _IMPORTED.setdefault("imports_s", time.perf_counter() - t_imp)
     out = []
     for name, case in chunk:
-        timings: dict = {"imports_s": _IMPORTED["imports_s"]} if first else {}
-        first = False
+        timings: dict = {"imports_s": imports_s} if imports_s else {}
+        imports_s = 0.0
         t0 = time.perf_counter()
         try:
             sim = _simulation(payload, case, timings)
@@ -216,9 +231,12 @@ def run_chunk(payload: AircraftPayload, chunk: Sequence[tuple[str, object]]) -> 
 # ---------------------------------------------------------------------------------------
 
 
-def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int = 2) -> list[list]:
-    """The cases in tasks: one condition per task, a condition split so that there are about
-    ``per_worker`` tasks per worker (a few conditions on many workers), in case order.
+def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int = 1) -> list[list]:
+    """The cases in tasks, in case order.
+
+    One condition per task; with fewer conditions than ``per_worker`` x workers, each
+    condition is split so that every worker gets a task (each such worker then sets the
+    condition up once).
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import simulation_key
 
@@ -238,7 +256,8 @@ class CampaignRun:
     """A finished campaign on the client: the summary rows, every case's output, the timings.
 
     ``outputs`` maps a case name to its :class:`CaseOutput` (histories included);
-    ``write_s`` the client's time writing the case CSVs; ``wall_s`` the whole run.
+    ``write_s`` the client's time writing the case CSVs; ``wall_s`` the whole run;
+    ``import_s`` the workers' imports, summed.
     """
 
     report: BatchReport
@@ -246,6 +265,7 @@ class CampaignRun:
     wall_s: float
     write_s: float
     n_tasks: int
+    import_s: float = 0.0  # the workers' imports when the campaign started, summed (s)
 
 
 def run_campaign(
@@ -317,6 +337,7 @@ def run_campaign(
     with dask_client(scheduler, n_workers) as client:
         n_used = len(client.scheduler_info().get("workers", {}))
         local_pids = [] if scheduler else list(client.run(os.getpid).values())
+        import_s = sum(client.run(warm_worker).values())
         tasks = chunks(cases, n_used)
         from distributed import as_completed
 
@@ -366,7 +387,7 @@ def run_campaign(
             raise BatchInterrupted(report) from None
     report = BatchReport([results[n] for n in names], out.resolve(), time.perf_counter() - t0, n_used)
     write_summaries(report)
-    return CampaignRun(report, outputs, time.perf_counter() - t0, write_s, len(tasks))
+    return CampaignRun(report, outputs, time.perf_counter() - t0, write_s, len(tasks), import_s)
 
 
 def _abs_peaks(columns, history) -> dict[str, float]:
@@ -386,7 +407,7 @@ def cost_breakdown(run: CampaignRun) -> dict[str, float]:
         for k, v in o.timings.items():
             tot[k] = tot.get(k, 0.0) + float(v)
     b = {
-        "imports": tot.get("imports_s", 0.0),
+        "imports": tot.get("imports_s", 0.0) + run.import_s,
         "jsbsim_load": tot.get("jsbsim_load_s", 0.0) + tot.get("unpack_s", 0.0),
         "trim": tot.get("trim_s", 0.0),
         "rom_build": tot.get("rom_s", 0.0),

@@ -1,8 +1,8 @@
 """A campaign's histories in one columnar file (Parquet, pyarrow: the optional extra 'campaign').
 
 ``docs/campaigns.md``. One row per case and frame: the case keys first (``case``, then the
-columns of ``keys``, such as ``altitude_ft``, ``mach``, ``mass_case``, ``gradient_ft``,
-``sense``), then every history column of the case CSVs (same names and units). Case names
+columns of ``keys``, such as ``point_altitude_ft``, ``point_mach``, ``mass_case``,
+``gradient_ft``, ``sense``), then every history column of the case CSVs (same names and units). Case names
 and text keys are dictionary-encoded; one row group per case. pandas
 (``pandas.read_parquet``) and ``dask.dataframe.read_parquet`` read it directly, with
 ``filters=[("case", "==", name)]`` to pick cases.
@@ -68,6 +68,9 @@ def write_histories(
             sig = (tuple(keys), tuple(columns))
             if first is None:
                 first = sig
+                clash = sorted(set(keys) & {*columns, "case"})
+                if clash:
+                    raise ValueError(f"case keys {clash} are also history columns: rename them")
             elif sig != first:
                 raise ValueError(f"case {name!r}: its keys or columns differ from the first case's")
             n = history.shape[0]

@@ -204,8 +204,39 @@ def loop_load_map(
     return out + c_el @ Z
 
 
+def gust_load_transfer(models_weights, velocity: float, dt_s: float, n: int) -> np.ndarray:
+    """The monitor loads' gust transfer function (:func:`gust_response.zone_transfer` of the
+    monitor zone GAF), blended over the Mach table's models with their weights.
+
+    Parameters
+    ----------
+    models_weights : sequence of (ModalModel, float)
+        The Mach table's models (with gust zones and monitors) and their weights.
+    velocity : float
+        True airspeed U, ft/s.
+    dt_s : float
+        Sample time, s.
+    n : int
+        FFT length (:func:`gust_response.fft_length`).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n // 2 + 1, 3 nm)
+        Per unit qbar and gust velocity, in :func:`loads.load_output_names` order.
+    """
+    from aeroelastic_jsbsim.gusts.response import zone_transfer
+
+    out = None
+    for m, weight in models_weights:
+        fm = m.fine_model()
+        g = np.asarray(fm.monitor_gust_zone_gaf).reshape(fm.n_load_k, 3 * fm.n_monitors, -1)
+        t = weight * zone_transfer(m, velocity, dt_s, n, zone_gaf=g)
+        out = t if out is None else out + t
+    return out
+
+
 def gust_load_history(
-    models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float, caches=None
+    models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float, transfer=None
 ):
     """Direct aerodynamic loads of a vertical gust on the force path (docs/method.md §11-12).
 
@@ -224,29 +255,26 @@ def gust_load_history(
         Sample time, s.
     qbar : float
         Dynamic pressure, psf.
-    caches : sequence of dict, optional
-        One transfer-function cache per model (:func:`gust_response.zone_force_history`).
+    transfer : numpy.ndarray, optional
+        :func:`gust_load_transfer` for this U, dt_s and FFT length, already computed.
 
     Returns
     -------
     numpy.ndarray, shape (nt, 3 nm)
         Loads (lbf, lbf ft) in :func:`loads.load_output_names` order.
     """
-    from aeroelastic_jsbsim.gusts.response import zone_force_history
+    from aeroelastic_jsbsim.gusts.response import fft_length, zone_force_history
 
-    out = None
-    for i, (m, weight) in enumerate(models_weights):
-        fm = m.fine_model()
-        g = np.asarray(fm.monitor_gust_zone_gaf).reshape(fm.n_load_k, 3 * fm.n_monitors, -1)
-        c = None if caches is None else caches[i]
-        f = zone_force_history(m, velocity, w_ref, dt_s, zone_gaf=g, cache=c, orders=1)[:, :, 0] * (qbar * weight)
-        out = f if out is None else out + f
-    return out
+    if transfer is None:
+        transfer = gust_load_transfer(models_weights, velocity, dt_s, fft_length(np.size(w_ref), dt_s))
+    m0 = models_weights[0][0]
+    return zone_force_history(m0, velocity, w_ref, dt_s, transfer=transfer, orders=1)[:, :, 0] * qbar
 
 
 __all__ = [
     "LOAD_PROPERTY_SUFFIX",
     "gust_load_history",
+    "gust_load_transfer",
     "load_output_names",
     "loop_load_map",
 ]

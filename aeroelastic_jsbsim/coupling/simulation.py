@@ -431,6 +431,7 @@ class FlexibleSimulation:
         """
         if not self.coupled:
             raise JSBSimLinkError("reset_to_trim needs an attached simulation (trim first)")
+        self.link.set_external_wrench(np.zeros(6))  # before the restore's run_ic evaluates the forces
         for _ in range(1 if self._restored else 2):
             self.link.restore_trimmed_state(self._trim_state)
         self._restored = True
@@ -630,7 +631,7 @@ class FlexibleSimulation:
         (:func:`gust_response.zone_force_history`, the Mach table's models blended with the
         ROM's weights) from now on, sampled at a quarter frame (a frame beyond 30 s).
         """
-        from aeroelastic_jsbsim.gusts.response import zone_force_history
+        from aeroelastic_jsbsim.gusts.response import fft_length, zone_force_history, zone_transfer
 
         if "v" in fields:
             raise GustFeedError("the gust force path takes vertical gusts only: give gust_path='columns'")
@@ -648,24 +649,26 @@ class FlexibleSimulation:
         dts = self.link.dt_s / sub
         t = start + dts * np.arange(int(np.ceil(duration_s / dts)) + 2)
         values = np.zeros((t.size, len(names), 3))
+        n_fft = fft_length(t.size, dts)
         if "w" in fields and self.loads_on:  # the gust's direct loads, rigid or flexible
-            from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history
+            from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history, gust_load_transfer
 
             w = fields["w"].derivatives(u * (t - t0_s))[0]
             qbar = 0.5 * self._rho_trim * u**2
-            caches = [
-                self._transfer_caches.setdefault(("loads", i), {}) for i in range(len(self._force_models))
-            ]
-            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar, caches))
+            key = ("loads", n_fft, dts)
+            if key not in self._transfer_caches:
+                self._transfer_caches[key] = gust_load_transfer(self._force_models, u, dts, n_fft)
+            tr = self._transfer_caches[key]
+            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar, tr))
         if "w" in fields and not self.rigid:
             lv = units.velocity_scale_to_model(self.config.units)
             w = fields["w"].derivatives(u * (t - t0_s))[0] * lv
             col = {f"gust_force_{lab}": i for i, lab in enumerate(m0.mode_labels)}
-            for i, (m, weight) in enumerate(self._force_models):
-                f = zone_force_history(
-                    m, u * lv, w, dts, cache=self._transfer_caches.setdefault(("modes", i), {})
-                )
-                values += weight * f[:, [col[n] for n in names]]
+            key = ("modes", n_fft, dts)
+            if key not in self._transfer_caches:  # the Mach blend's transfer (linear in the model)
+                tr = sum(weight * zone_transfer(m, u * lv, dts, n_fft) for m, weight in self._force_models)
+                self._transfer_caches[key] = np.ascontiguousarray(tr[:, [col[n] for n in names]])
+            values += zone_force_history(m0, u * lv, w, dts, transfer=self._transfer_caches[key])
         return InputHistory(names, start, dts, values)
 
     def _feed_chunk(self, i: int) -> None:

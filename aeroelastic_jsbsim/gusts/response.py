@@ -302,6 +302,65 @@ def force_input_model(model: ModalModel) -> ModalModel:
     )
 
 
+def fft_length(nt: int, dt_s: float, pad_s: float = 10.0) -> int:
+    """The FFT length of :func:`zone_force_history`: a power of two >= nt + pad_s / dt_s."""
+    return int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
+
+
+def zone_transfer(
+    model: ModalModel,
+    velocity: float,
+    dt_s: float,
+    n: int,
+    interpolation: str = "smooth",
+    chunk: int = 1024,
+    zone_gaf: np.ndarray | None = None,
+) -> np.ndarray:
+    """The gust-to-force transfer function sum_z Q_g,z(k) exp(-i omega tau_z) / U on the
+    frequency lines of an n-point FFT at dt_s (docs/method.md §11).
+
+    The zone GAF of the fine table (:meth:`ModalModel.fine_model`) interpolated in k as
+    :func:`exact_gust_response` does; it is linear in the model, so the transfer of a Mach
+    blend is the blend of the transfers. Its cost (the GAF interpolation on every line) is
+    most of :func:`zone_force_history`'s: a campaign computes it once per flight condition.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    velocity : float
+        U, true airspeed (model units).
+    dt_s : float
+        Sample time (s).
+    n : int
+        FFT length (:func:`fft_length`).
+    interpolation : str
+        The GAF interpolation in k.
+    chunk : int
+        Frequency lines per block.
+    zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
+        Another zone GAF on the fine table in place of ``gust_zone_gaf``.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n // 2 + 1, n_out)
+        Per unit gust velocity (1 / (model velocity unit)).
+    """
+    _check_model(model)
+    fm = model.fine_model()
+    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
+    kr = om * fm.ref_length / velocity
+    kr[0] = 1e-9 * kr[1]
+    tau = zone_delays(fm, velocity)
+    tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
+    out = np.empty((om.size, tab.table.shape[1]), complex)
+    for s0 in range(0, om.size, chunk):
+        w = om[s0 : s0 + chunk]
+        delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity
+        out[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
+    return out
+
+
 def zone_force_history(
     model: ModalModel,
     velocity: float,
@@ -311,7 +370,7 @@ def zone_force_history(
     interpolation: str = "smooth",
     chunk: int = 1024,
     zone_gaf: np.ndarray | None = None,
-    cache: dict | None = None,
+    transfer: np.ndarray | None = None,
     orders: int = 3,
 ) -> np.ndarray:
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
@@ -334,20 +393,23 @@ def zone_force_history(
         Sample time (s).
     pad_s : float
         Zeros appended (s) before the FFT, so that the response dies out before it wraps.
+    interpolation : str
+        The GAF interpolation in k.
+    chunk : int
+        Frequency lines per block.
     zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
         Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
-    cache : dict, optional
-        Holds the transfer function sum_z Q_g,z(k) exp(-i omega tau_z) / U on the FFT's
-        frequency lines, keyed by the FFT length, U, dt_s and the interpolation: a campaign
-        that runs many gusts at one flight condition computes it once (the GAF interpolation
-        is most of the cost). One dict per (model, zone_gaf) pair: the caller keeps them apart.
+    transfer : numpy.ndarray, shape (n // 2 + 1, n_out), optional
+        The transfer function already computed (:func:`zone_transfer` for this U, dt_s and
+        n = :func:`fft_length`, or a Mach blend of them); then ``model`` and ``zone_gaf``
+        are not used.
     orders : int
         How many of [s, s_dot, s_ddot] to compute (1 to 3); the others are left zero.
 
     Returns
     -------
-    numpy.ndarray, shape (nt, n_modes, 3)
+    numpy.ndarray, shape (nt, n_out, 3)
         [s, s_dot, s_ddot] per mode (dimensionless, 1/s, 1/s^2), modes in model order.
 
     Example
@@ -357,36 +419,22 @@ def zone_force_history(
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
     (100, 26, 3)
     """
-    _check_model(model)
-    fm = model.fine_model()
     w_ref = np.asarray(w_ref, float).reshape(-1)
     nt = w_ref.size
-    n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
-    W = np.fft.rfft(w_ref, n)
-    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
-    key = (n, float(velocity), float(dt_s), interpolation)
-    transfer = None if cache is None else cache.get(key)
+    n = fft_length(nt, dt_s, pad_s)
     if transfer is None:
-        kr = om * fm.ref_length / velocity
-        kr[0] = 1e-9 * kr[1]
-        tau = zone_delays(fm, velocity)
-        tab = GafTable(fm.k, fm.gust_zone_gaf if zone_gaf is None else zone_gaf, interpolation)
-        transfer = np.empty((om.size, tab.table.shape[1]), complex)
-        for s0 in range(0, om.size, chunk):
-            w = om[s0 : s0 + chunk]
-            delay = np.exp(-1j * w[:, None] * tau[None, :]) / velocity
-            transfer[s0 : s0 + chunk] = np.einsum("wnz,wz->wn", tab(kr[s0 : s0 + chunk]), delay)
-        if cache is not None:
-            cache[key] = transfer
-    n_out = transfer.shape[1]
-    S = transfer * W[:, None]
+        transfer = zone_transfer(model, velocity, dt_s, n, interpolation, chunk, zone_gaf)
+    elif transfer.shape[0] != n // 2 + 1:
+        raise ValueError(f"transfer has {transfer.shape[0]} frequency lines, the FFT needs {n // 2 + 1}")
+    om = 2 * np.pi * np.fft.rfftfreq(n, dt_s)
+    S = transfer * np.fft.rfft(w_ref, n)[:, None]
     iw = (1j * om)[:, None]
     iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-    out = np.zeros((nt, n_out, 3))
-    spec = S
+    out = np.zeros((nt, transfer.shape[1], 3))
     for j in range(orders):
-        out[:, :, j] = np.fft.irfft(spec, n, axis=0)[:nt]
-        spec = iw * spec
+        out[:, :, j] = np.fft.irfft(S, n, axis=0)[:nt]
+        if j + 1 < orders:
+            S = iw * S
     return out
 
 
