@@ -624,8 +624,8 @@ def cmd_gust_loads(args) -> int:
         v_lim, m_lim = weights.speed_limits(args.at_vd)
         tag = "D" if args.at_vd else "C"
         print(
-            f"{cfg.name}: {len(points)} of {len(alts) * len(machs)} points inside V_{tag} = {v_lim:g} kt EAS, "
-            f"M_{tag} = {m_lim:g} ({weights.source.split(';')[0]})"
+            f"{cfg.name}: {len(points)} of {len(alts) * len(machs)} points inside "
+            f"V_{tag} = {v_lim:g} kt EAS, M_{tag} = {m_lim:g} (the TOML's [certification])"
         )
         for p, why in skipped:
             print(f"  skipped {p.name}: {why}")

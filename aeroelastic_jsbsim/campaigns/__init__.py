@@ -1,7 +1,9 @@
 """Runs of many cases and what they produce: manoeuvres, batches on Dask, gust loads, the report, plots.
 
-``maneuvers`` (a case, a manoeuvre, a JSBSim script), ``batch`` (Dask campaigns), ``gust_loads``
-(the CS-25 gust sweep), ``report`` (the paper's validation report), ``plotting`` (matplotlib).
+``maneuvers`` (a case, a manoeuvre, a JSBSim script), ``batch`` (Dask campaigns), ``envelope``
+(campaigns with the set-up done once, no shared folder), ``store`` (Parquet histories),
+``correlated`` (critical loads, potatoes), ``gust_loads`` (the CS-25 gust sweep), ``report``
+(the paper's validation report), ``plotting`` (matplotlib).
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public
@@ -12,6 +14,9 @@ _PUBLIC = {
     "run_maneuver": ".maneuvers",
     "run_script": ".maneuvers",
     "run_batch": ".batch",
+    "run_campaign": ".envelope",
+    "critical_loads": ".correlated",
+    "write_histories": ".store",
     "compute": ".report",
     "write_report": ".report",
 }

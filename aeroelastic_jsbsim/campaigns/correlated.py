@@ -1,5 +1,7 @@
-"""Correlated loads of a campaign: the critical cases per monitor station and component, and
-the envelopes ("potatoes") of time-correlated pairs with their convex hull.
+"""Correlated loads of a campaign: critical cases, and envelopes of time-correlated pairs.
+
+The critical cases per monitor station and component, and the envelopes ("potatoes") of
+time-correlated pairs with their convex hull.
 
 ``docs/campaigns.md``. A case's section loads are the history columns
 ``<monitor>_shear_lbf``, ``<monitor>_bending_lbft`` and ``<monitor>_torque_lbft`` (monitor
@@ -58,11 +60,31 @@ class CriticalLoad:
     @property
     def value(self) -> float:
         """The extreme value (the component's unit)."""
-        return self.loads[COMPONENTS.index(self.component)]
+        return self.load(self.component)
+
+    def load(self, component: str) -> float:
+        """One component at the instant of the extreme (:data:`COMPONENTS`)."""
+        return self.loads[COMPONENTS.index(component)]
 
 
 def monitors(columns: Sequence[str]) -> list[str]:
-    """The monitor stations with all three load columns, in column order."""
+    """The monitor stations with all three load columns, in column order.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        History columns.
+
+    Returns
+    -------
+    list of str
+        Monitor names (``<monitor>_shear_lbf`` and the two others present).
+
+    Examples
+    --------
+    >>> monitors(["time_s", "root_shear_lbf", "root_bending_lbft", "root_torque_lbft", "x_shear_lbf"])
+    ['root']
+    """
     cols = set(columns)
     out = []
     for c in columns:
@@ -110,8 +132,20 @@ def critical_loads(cases: Sequence[CaseHistory]) -> list[CriticalLoad]:
 
 
 def critical_csv_text(rows: Sequence[CriticalLoad]) -> str:
-    """``critical.csv``: monitor, component, extreme, value, case, the case's keys, time_s
-    and the three components at that instant (9 significant digits).
+    """The text of ``critical.csv``.
+
+    Columns: monitor, component, extreme, value, case, the case's keys, time_s and the three
+    components at that instant (9 significant digits).
+
+    Parameters
+    ----------
+    rows : sequence of CriticalLoad
+        :func:`critical_loads`.
+
+    Returns
+    -------
+    str
+        The CSV text, header first.
     """
     key_names = list(rows[0].keys) if rows else []
     buf = io.StringIO()
@@ -177,8 +211,23 @@ def potato(cases: Sequence[CaseHistory], monitor: str, x: str, y: str, critical=
 
 
 def write_potatoes(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list[Path]:
-    """The envelope PNGs ``potato_<monitor>_<x>_<y>.png`` of every monitor and
-    :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`).
+    """Write the envelope PNGs ``potato_<monitor>_<x>_<y>.png``.
+
+    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`).
+
+    Parameters
+    ----------
+    cases : sequence of CaseHistory
+        The campaign's cases.
+    critical : sequence of CriticalLoad
+        :func:`critical_loads` (labelled on the plots).
+    folder : path
+        Where the PNGs go.
+
+    Returns
+    -------
+    list of Path
+        The PNGs written.
     """
     from aeroelastic_jsbsim.campaigns.plotting import plot_potato
 

@@ -90,6 +90,18 @@ def unpack_aircraft(payload: AircraftPayload, root: str | os.PathLike | None = N
 
     ``root/aeroelastic-jsbsim-aircraft-<digest>/<name>`` (default root: the temporary
     folder); written to a scratch folder and renamed, so a half-written folder is never used.
+
+    Parameters
+    ----------
+    payload : AircraftPayload
+        :func:`pack_aircraft`.
+    root : path, optional
+        Where the folders go (default the temporary folder).
+
+    Returns
+    -------
+    Path
+        The aircraft folder.
     """
     base = Path(root or tempfile.gettempdir()) / f"{AIRCRAFT_CACHE_PREFIX}{payload.digest}"
     target = base / payload.name
@@ -113,9 +125,15 @@ def _identity(x):
 
 
 def warm_worker() -> float:
-    """Import what a case needs (JSBSim, SciPy's interpolation, the coupling) on this
-    worker; the time it took (s), 0 when already imported. The client runs it on every
+    """Import what a case needs on this worker; the time it took (s), 0 when already imported.
+
+    JSBSim, SciPy's interpolation, the coupling. The client runs it on every
     worker when a campaign starts, so that the imports are paid once per worker, in parallel.
+
+    Returns
+    -------
+    float
+        Seconds spent importing now.
     """
     if "imports_s" in _IMPORTED:
         return 0.0
@@ -187,6 +205,18 @@ def run_chunk(payload: AircraftPayload, chunk: Sequence[tuple[str, object]]) -> 
     Each case starts from the trimmed state (:meth:`FlexibleSimulation.reset_to_trim`) and
     writes nothing: its history comes back in a :class:`CaseOutput`; a failing case becomes
     a 'failed' output naming the exception, and the simulation is rebuilt for the next one.
+
+    Parameters
+    ----------
+    payload : AircraftPayload
+        The aircraft folder's files (:func:`pack_aircraft`).
+    chunk : sequence of (name, ManeuverCase)
+        Cases of one condition (equal :func:`maneuvers.simulation_key` but the folder).
+
+    Returns
+    -------
+    list of CaseOutput
+        One per case, in order.
     """
     imports_s = warm_worker()  # 0 when the client warmed this worker already
     from aeroelastic_jsbsim.campaigns.maneuvers import run_on
@@ -237,6 +267,20 @@ def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int 
     One condition per task; with fewer conditions than ``per_worker`` x workers, each
     condition is split so that every worker gets a task (each such worker then sets the
     condition up once).
+
+    Parameters
+    ----------
+    cases : sequence of (name, ManeuverCase)
+        The campaign.
+    n_workers : int
+        Workers of the cluster.
+    per_worker : int
+        Tasks per worker at least.
+
+    Returns
+    -------
+    list of list of (name, ManeuverCase)
+        The tasks.
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import simulation_key
 
@@ -278,8 +322,10 @@ def run_campaign(
     progress: bool = True,
     on_failure: Callable[[CaseResult], None] | None = None,
 ) -> CampaignRun:
-    """Run named :class:`~aeroelastic_jsbsim.campaigns.maneuvers.ManeuverCase` s of one
-    aircraft folder on Dask; the client writes ``NAME.csv`` per case and the summaries.
+    """Run named manoeuvre cases of one aircraft folder on Dask; the client writes the files.
+
+    The cases are :class:`~aeroelastic_jsbsim.campaigns.maneuvers.ManeuverCase` s; the client
+    writes ``NAME.csv`` per case and the summaries.
 
     Parameters
     ----------
@@ -395,10 +441,23 @@ def _abs_peaks(columns, history) -> dict[str, float]:
 
 
 def cost_breakdown(run: CampaignRun) -> dict[str, float]:
-    """Per-case cost (s) of a campaign by stage, from the workers' timings: the set-up stages
+    """Per-case cost (s) of a campaign by stage, from the workers' timings.
+
+    The set-up stages
     (imports, JSBSim load, trim, ROM build, the rest of the attach) summed over the campaign
     and divided by the number of cases, the per-case stages (reset, gust forces, frames)
     averaged, and the client's writing per case.
+
+    Parameters
+    ----------
+    run : CampaignRun
+        A finished campaign.
+
+    Returns
+    -------
+    dict of str to float
+        imports, jsbsim_load, trim, rom_build, attach_other, reset, gust_force_precompute,
+        frames, writing: s per case.
     """
     outs = [o for o in run.outputs.values() if o.status == "ok"]
     n = max(1, len(outs))

@@ -117,8 +117,9 @@ def equivalent_airspeed_kt(altitude_ft: float, mach: float) -> float:
 
 @dataclass(frozen=True)
 class FlightPoint:
-    """One point of an envelope campaign: altitude (ft), Mach and mass case ('' for the
-    aircraft folder's own loading).
+    """One point of an envelope campaign.
+
+    Altitude (ft), Mach and mass case ('' for the aircraft folder's own loading).
     """
 
     altitude_ft: float
@@ -189,8 +190,9 @@ def gust_cases(
     rigid: bool = False,
     prefix: str = "",
 ) -> list[tuple[str, ManeuverCase]]:
-    """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case;
-    ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope).
+    """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case).
+
+    ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope.
 
     Returns
     -------
@@ -254,8 +256,9 @@ def load_columns(result_columns, config: AircraftConfig) -> list[str]:
 
 
 def gust_peaks(columns, history: np.ndarray, config: AircraftConfig) -> dict[str, float]:
-    """The signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output
-    (:func:`load_columns`) minus its first (trimmed) row.
+    """The signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output.
+
+    The outputs of :func:`load_columns`, minus their first (trimmed) row.
     """
     columns = list(columns)
     peaks = {}
@@ -268,8 +271,9 @@ def gust_peaks(columns, history: np.ndarray, config: AircraftConfig) -> dict[str
 
 
 def gust_case_runner(case: ManeuverCase) -> dict:
-    """One gust case on a batch worker: run it, write its CSV, return its extreme increments
-    (:func:`gust_peaks`).
+    """One gust case on a batch worker: run it, write its CSV, return its extreme increments.
+
+    The increments of :func:`gust_peaks`.
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 

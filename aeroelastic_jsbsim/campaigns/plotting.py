@@ -374,8 +374,6 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from aeroelastic_jsbsim.campaigns.correlated import COMPONENTS
-
     p = pot.points
     fig, ax = plt.subplots(figsize=(8, 6.5))
     ax.plot(
@@ -390,10 +388,9 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     h = np.append(pot.hull, pot.hull[0])
     ax.plot(p[h, 0], p[h, 1], "k--", lw=1, label=f"convex hull ({pot.hull.size} vertices)")
     ax.plot(p[pot.hull, 0], p[pot.hull, 1], "ko", ms=3)
-    ix, iy = COMPONENTS.index(pot.x), COMPONENTS.index(pot.y)
     seen = set()
     for r in pot.critical:
-        xy = (r.loads[ix], r.loads[iy])
+        xy = (r.load(pot.x), r.load(pot.y))
         if xy in seen:
             continue
         seen.add(xy)

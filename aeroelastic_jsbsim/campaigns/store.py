@@ -21,7 +21,13 @@ HISTORIES = "histories.parquet"
 
 
 def have_pyarrow() -> bool:
-    """Whether pyarrow (the optional extra 'campaign') is installed."""
+    """Whether pyarrow (the optional extra 'campaign') is installed.
+
+    Returns
+    -------
+    bool
+        True when ``import pyarrow`` works.
+    """
     try:
         import pyarrow  # noqa: F401
     except ImportError:

@@ -205,8 +205,9 @@ def loop_load_map(
 
 
 def gust_load_transfer(models_weights, velocity: float, dt_s: float, n: int) -> np.ndarray:
-    """The monitor loads' gust transfer function (:func:`gust_response.zone_transfer` of the
-    monitor zone GAF), blended over the Mach table's models with their weights.
+    """The monitor loads' gust transfer function, blended over the Mach table's models.
+
+    :func:`gust_response.zone_transfer` of the monitor zone GAF, with the models' weights.
 
     Parameters
     ----------

@@ -316,8 +316,9 @@ def zone_transfer(
     chunk: int = 1024,
     zone_gaf: np.ndarray | None = None,
 ) -> np.ndarray:
-    """The gust-to-force transfer function sum_z Q_g,z(k) exp(-i omega tau_z) / U on the
-    frequency lines of an n-point FFT at dt_s (docs/method.md §11).
+    """The gust-to-force transfer function on the frequency lines of an n-point FFT.
+
+    sum_z Q_g,z(k) exp(-i omega tau_z) / U at dt_s (docs/method.md §11).
 
     The zone GAF of the fine table (:meth:`ModalModel.fine_model`) interpolated in k as
     :func:`exact_gust_response` does; it is linear in the model, so the transfer of a Mach
