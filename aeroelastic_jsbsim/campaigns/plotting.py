@@ -388,15 +388,29 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     h = np.append(pot.hull, pot.hull[0])
     ax.plot(p[h, 0], p[h, 1], "k--", lw=1, label=f"convex hull ({pot.hull.size} vertices)")
     ax.plot(p[pot.hull, 0], p[pot.hull, 1], "ko", ms=3)
-    seen = set()
+    tags: dict[tuple[float, float], list[str]] = {}  # coincident critical points share a label
     for r in pot.critical:
         xy = (r.load(pot.x), r.load(pot.y))
-        if xy in seen:
-            continue
-        seen.add(xy)
+        tags.setdefault(xy, [f"{r.case} t={r.time_s:.3f} s"]).insert(
+            -1, f"{r.component.split('_')[0]} {r.extreme}"
+        )
+    cx = 0.5 * (p[:, 0].min() + p[:, 0].max())
+    placed = {True: 0, False: 0}
+    for xy, words in tags.items():
         ax.plot(*xy, "r*", ms=10)
-        tag = f"{r.component.split('_')[0]} {r.extreme}\n{r.case} t={r.time_s:.3f} s"
-        ax.annotate(tag, xy, xytext=(6, 6), textcoords="offset points", fontsize=7, color="r")
+        left = xy[0] > cx  # labels point inwards, one line each, stacked apart
+        dy = 10 - 12 * placed[left]
+        placed[left] += 1
+        ax.annotate(
+            ", ".join(words[:-1]) + ": " + words[-1],
+            xy,
+            xytext=(-10 if left else 10, dy),
+            textcoords="offset points",
+            fontsize=7,
+            color="r",
+            ha="right" if left else "left",
+            arrowprops={"arrowstyle": "-", "color": "r", "lw": 0.5},
+        )
     (nx, ux), (ny, uy) = _UNITS[pot.x], _UNITS[pot.y]
     ax.set_xlabel(f"{nx} ({ux})")
     ax.set_ylabel(f"{ny} ({uy})")
