@@ -115,8 +115,20 @@ def test_loads_need_us_monitors_and_stations(cfg):
 
 
 def test_maneuver_loads_on_a_model_without_monitors_is_one_line(tmp_path, capsys):
-    from aeroelastic_jsbsim.cli import main
+    import shutil
+    from pathlib import Path
 
-    rc = main(["maneuver", "aircraft/flex747", "--duration-s", "1", "--loads", "-o", str(tmp_path / "x.csv")])
+    from aeroelastic_jsbsim.cli import main
+    from aeroelastic_jsbsim.model.modal import load_model
+
+    ac = tmp_path / "nomon"  # flex737 with its monitor stations removed from every model file
+    ac.mkdir()
+    shutil.copy(Path(FLEX737) / "flex737.toml", ac)
+    for f in Path(FLEX737).glob("*.npz"):
+        m = load_model(f)
+        fields = {k: None for k in ("monitor_points", "monitor_axes", "monitor_inertia", "monitor_gaf")}
+        fields.update(monitor_control_gaf=None, monitor_gust_gaf=None, monitor_gust_zone_gaf=None)
+        m.replace(monitor_names=(), **fields).save(ac / f.name)
+    rc = main(["maneuver", str(ac), "--duration-s", "1", "--loads", "-o", str(tmp_path / "x.csv")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "\n" not in err and "monitor stations" in err and "has 0" in err

@@ -63,7 +63,18 @@ class CriticalLoad:
         return self.load(self.component)
 
     def load(self, component: str) -> float:
-        """One component at the instant of the extreme (:data:`COMPONENTS`)."""
+        """One component at the instant of the extreme.
+
+        Parameters
+        ----------
+        component : str
+            One of :data:`COMPONENTS`.
+
+        Returns
+        -------
+        float
+            Its value (lbf or lbf ft).
+        """
         return self.loads[COMPONENTS.index(component)]
 
 
