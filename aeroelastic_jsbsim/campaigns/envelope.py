@@ -29,6 +29,7 @@ import os
 import sys
 import tempfile
 import time
+import uuid
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -388,8 +389,9 @@ def run_campaign(
         from distributed import as_completed
 
         ac = client.submit(_identity, payload, key=f"aircraft-{payload.digest}", pure=False)
+        token = uuid.uuid4().hex[:12]  # two campaigns on one scheduler never share a task key
         futures = {
-            client.submit(run_chunk, ac, chunk, key=f"cases-{i}-{chunk[0][0]}", retries=0): chunk
+            client.submit(run_chunk, ac, chunk, key=f"cases-{token}-{i}-{chunk[0][0]}", retries=0): chunk
             for i, chunk in enumerate(tasks)
         }
         try:
