@@ -16,6 +16,7 @@ plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -33,6 +34,7 @@ from aeroelastic_jsbsim.gusts.feed import (
     GustFeed,
     GustFeedError,
     InputHistory,
+    OneMinusCosineField,
     feed_names,
     field_extent_ft,
     gust_input_offsets,
@@ -294,6 +296,7 @@ class FlexibleSimulation:
         self.setup_timings["rom_s"] = time.perf_counter() - t_rom
         self.rom, self.model = rom, model
         self._transfer_caches: dict = {}  # gust-force transfer functions of this trim point
+        self._force_memo: tuple = (None, None, None)  # the last 1-cosine gust's forces (_force_history)
         self.notes.append(note)
         machs = [m for m, _ in self.config.models]
         if not self.rigid and not (min(machs) - 1e-3 <= mach <= max(machs) + 1e-3):
@@ -648,7 +651,22 @@ class FlexibleSimulation:
         sub = 4 if duration_s <= 30.0 else 1
         dts = self.link.dt_s / sub
         t = start + dts * np.arange(int(np.ceil(duration_s / dts)) + 2)
+        w_field, sign = fields.get("w"), 1.0
+        if isinstance(w_field, OneMinusCosineField) and w_field.amplitude_fps < 0.0:
+            # a down gust is the up gust's exact negative: computed as that, so that the two
+            # share one computation (below) and give the same bits alone or one after the other
+            sign, w_field = -1.0, dataclasses.replace(w_field, amplitude_fps=-w_field.amplitude_fps)
+            fields = {**fields, "w": w_field}
+        memo = (w_field, float(t0_s), float(start), float(duration_s))
+        if not isinstance(w_field, OneMinusCosineField):
+            memo = None
+        elif self._force_memo[0] == memo:
+            _, values, loads = self._force_memo
+            if loads is not None:
+                self._gust_loads = (start, dts, sign * loads)
+            return InputHistory(names, start, dts, sign * values)
         values = np.zeros((t.size, len(names), 3))
+        loads = None
         n_fft = fft_length(t.size, dts)
         if "w" in fields and self.loads_on:  # the gust's direct loads, rigid or flexible
             from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history, gust_load_transfer
@@ -659,7 +677,8 @@ class FlexibleSimulation:
             if key not in self._transfer_caches:
                 self._transfer_caches[key] = gust_load_transfer(self._force_models, u, dts, n_fft)
             tr = self._transfer_caches[key]
-            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar, tr))
+            loads = gust_load_history(self._force_models, u, w, dts, qbar, tr)
+            self._gust_loads = (start, dts, sign * loads)
         if "w" in fields and not self.rigid:
             lv = units.velocity_scale_to_model(self.config.units)
             w = fields["w"].derivatives(u * (t - t0_s))[0] * lv
@@ -669,7 +688,9 @@ class FlexibleSimulation:
                 tr = sum(weight * zone_transfer(m, u * lv, dts, n_fft) for m, weight in self._force_models)
                 self._transfer_caches[key] = np.ascontiguousarray(tr[:, [col[n] for n in names]])
             values += zone_force_history(m0, u * lv, w, dts, transfer=self._transfer_caches[key])
-        return InputHistory(names, start, dts, values)
+        if memo is not None:
+            self._force_memo = (memo, values, loads)
+        return InputHistory(names, start, dts, sign * values)
 
     def _feed_chunk(self, i: int) -> None:
         """Fed rows for frames i .. i + chunk (frame i ends at time0 + i dt)."""
