@@ -7,9 +7,10 @@ The tuned discrete gust sweep of CS-25.341(a) and the statistics of continuous t
 table (:func:`certification_from_config`); U_ds = U_ref F_g (H / 350)^(1/6) in EAS from
 :mod:`gust_fields`, turned into TAS at the case altitude (:func:`units.eas_to_tas_fps`). Each
 case is a manoeuvre with the gust fed from Python (:mod:`gust_feed`: JSBSim at the gust
-reference point, every ROM gust input at its own delay), run on all cores by
-:func:`batch.run_batch`. The peak increments from the 1 g trim of each output, per gradient
-H, give the critical H of each output (:func:`peak_table`).
+reference point, every ROM gust input at its own delay), run on all cores or a Dask cluster by
+:func:`envelope.run_campaign` (one flight condition or an envelope, :func:`envelope_grid`).
+The peak increments from the 1 g trim of each output, per gradient H, give the critical H of
+each output (:func:`peak_table`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import numpy as np
 
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
-from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult, run_maneuver
+from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult
 from aeroelastic_jsbsim.gusts.fields import design_gust_velocity_eas_fps, flight_profile_alleviation
 
 DEFAULT_GRADIENTS_FT = (30.0, 50.0, 75.0, 100.0, 130.0, 170.0, 210.0, 250.0, 300.0, 350.0)
@@ -268,21 +269,6 @@ def gust_peaks(columns, history: np.ndarray, config: AircraftConfig) -> dict[str
         peaks[f"{c}_max"] = float(d.max())
         peaks[f"{c}_min"] = float(d.min())
     return peaks
-
-
-def gust_case_runner(case: ManeuverCase) -> dict:
-    """One gust case on a batch worker: run it, write its CSV, return its extreme increments.
-
-    The increments of :func:`gust_peaks`.
-    """
-    from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
-
-    res = run_maneuver(case)
-    return {
-        "trim": {"alpha_deg": math.degrees(res.trim.alpha_rad), "mach": res.trim.mach},
-        "peaks": gust_peaks(res.columns, res.history, load_aircraft_dir(case.aircraft_dir)),
-        "warnings": list(res.warnings),
-    }
 
 
 @dataclass(frozen=True)
