@@ -114,12 +114,13 @@ def test_lateral_gust_and_a_model_without_zones_are_refused(cfg, tmp_path):
             sim.set_gust_field({"v": OneMinusCosineField(100.0, 10.0)})
     finally:
         sim.close()
+    # flex747 has gust zones since its models were rebuilt with them: a vertical gust is taken
     sim = FlexibleSimulation(load_aircraft_dir(AC.parent / "flex747"), output_dir=tmp_path)
     try:
         sim.trim(30000.0, mach=0.8)
         sim.step()  # no gust: the hands-off frame runs
-        with pytest.raises(GustFeedError, match="no gust zones"):
-            sim.set_gust_field({"w": OneMinusCosineField(100.0, 10.0)})
+        sim.set_gust_field({"w": OneMinusCosineField(100.0, 10.0)})
+        sim.step()
     finally:
         sim.close()
 

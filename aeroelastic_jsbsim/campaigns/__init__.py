@@ -1,8 +1,10 @@
 """Runs of many cases and what they produce: manoeuvres, batches on Dask, gust loads, the report, plots.
 
 ``maneuvers`` (a case, a manoeuvre, a JSBSim script), ``batch`` (Dask campaigns),
-``cluster_certs`` (TLS certificates for a Dask cluster), ``gust_loads``
-(the CS-25 gust sweep), ``report`` (the paper's validation report), ``plotting`` (matplotlib).
+``cluster_certs`` (TLS certificates for a Dask cluster), ``envelope`` (campaigns with the
+set-up done once, no shared folder), ``store`` (Parquet histories), ``correlated`` (critical
+loads, potatoes), ``gust_loads`` (the CS-25 gust sweep), ``report`` (the paper's validation
+report), ``plotting`` (matplotlib).
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public
@@ -14,6 +16,9 @@ _PUBLIC = {
     "run_script": ".maneuvers",
     "run_batch": ".batch",
     "make_certificates": ".cluster_certs",
+    "run_campaign": ".envelope",
+    "critical_loads": ".correlated",
+    "write_histories": ".store",
     "compute": ".report",
     "write_report": ".report",
 }

@@ -558,7 +558,18 @@ def _probe_scheduler(address: str, security=None, timeout_s: float | None = None
             comm.abort()
 
     from concurrent.futures import ThreadPoolExecutor
+    from urllib.parse import urlsplit
 
+    parts = urlsplit(address)
+    if parts.hostname and parts.port:  # a refused port is said at once (Dask's connect retries it)
+        import socket
+
+        try:
+            socket.create_connection((parts.hostname, parts.port), timeout=timeout_s).close()
+        except ConnectionRefusedError:
+            raise BatchSetupError(f"--scheduler {address}: cannot connect: connection refused") from None
+        except OSError:
+            pass  # Dask's connect below says what it is
     try:  # in a thread of its own: works whether or not the caller runs an event loop (Jupyter)
         with ThreadPoolExecutor(1) as pool:
             info = pool.submit(asyncio.run, asyncio.wait_for(ask(), timeout_s)).result()

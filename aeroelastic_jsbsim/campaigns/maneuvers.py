@@ -13,6 +13,7 @@ import json
 import math
 import os
 import re
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -216,7 +217,74 @@ def run_maneuver(
     >>> res = run_maneuver(ManeuverCase("aircraft/flex737", duration_s=5.0))  # doctest: +SKIP
     >>> res.summary()["nz_cg_g"]  # doctest: +SKIP
     """
-    cfg = load_aircraft_dir(case.aircraft_dir)
+    sim, session = trimmed_simulation(case, live=live, announce=announce)
+    try:
+        return run_on(sim, case, session=session)
+    except BaseException:
+        if session is not None:
+            session.close()
+        raise
+    finally:
+        sim.close()
+
+
+SIMULATION_FIELDS = (
+    "aircraft_dir",
+    "altitude_ft",
+    "mach",
+    "kcas",
+    "bank_deg",
+    "load_factor",
+    "rigid",
+    "output_dir",
+    "divergence_bound",
+    "allow_mass_mismatch",
+    "loads",
+    "aero",
+    "lags",
+    "mach_policy",
+    "static_correction",
+    "frozen_rom",
+    "loops",
+)
+"""The :class:`ManeuverCase` fields that make its trimmed :class:`FlexibleSimulation` (with
+its loop gains, :func:`simulation_key`); the others (inputs, gusts, duration, log) are run on
+it by :func:`run_on`."""
+
+
+def simulation_key(case: ManeuverCase) -> tuple:
+    """The flight condition and set-up of a case: cases with equal keys can share one trimmed
+    simulation (:meth:`FlexibleSimulation.reset_to_trim` between them).
+    """
+    return (*(getattr(case, f) for f in SIMULATION_FIELDS), tuple(sorted(case.loop_gains.items())))
+
+
+def trimmed_simulation(
+    case: ManeuverCase,
+    config=None,
+    live: LiveOptions | None = None,
+    announce: Callable[[str], None] | None = None,
+) -> tuple[FlexibleSimulation, LiveSession | None]:
+    """The case's :class:`FlexibleSimulation`, trimmed and attached, and its live session.
+
+    Parameters
+    ----------
+    case : ManeuverCase
+        The case (its :data:`SIMULATION_FIELDS`).
+    config : AircraftConfig, optional
+        The case's aircraft folder already read (default: read ``aircraft_dir``).
+    live : LiveOptions, optional
+        Real time, FlightGear, pilot input (:func:`run_maneuver`).
+    announce : callable, optional
+        As :func:`run_maneuver`'s.
+
+    Returns
+    -------
+    tuple
+        The simulation and the :class:`~aeroelastic_jsbsim.coupling.realtime.LiveSession`
+        (None without ``live``); the caller closes both.
+    """
+    cfg = config or load_aircraft_dir(case.aircraft_dir)
     unknown = sorted({s.channel for s in case.inputs} - {k for k, c in cfg.controls.items() if c.command})
     if unknown:
         raise AircraftConfigError(
@@ -240,23 +308,51 @@ def run_maneuver(
         rom_schedule=not case.frozen_rom,
         keep_network_outputs=bool(live and live.keep_aircraft_outputs),
     )
-    log = None
     session = None
     try:
         if live is not None:
             session = LiveSession(sim, live, sim.aircraft.aircraft_path, announce)
-        res = sim.trim(
+        sim.trim(
             case.altitude_ft,
             mach=case.mach if case.kcas is None else None,
             kcas=case.kcas,
             bank_deg=case.bank_deg,
             load_factor=case.load_factor,
         )
+    except Exception:
+        if session is not None:
+            session.close()
+        sim.close()
+        raise
+    return sim, session
+
+
+def run_on(
+    sim: FlexibleSimulation,
+    case: ManeuverCase,
+    timings: dict | None = None,
+    session: LiveSession | None = None,
+) -> ManeuverResult:
+    """Run a case on a trimmed simulation of its condition (:func:`trimmed_simulation`; equal
+    :func:`simulation_key`): inputs, disturbances, ``duration_s`` of frames, the log.
+
+    The simulation is left at the end of the run (reset it with
+    :meth:`FlexibleSimulation.reset_to_trim` for the next case). ``timings``, when given,
+    receives ``gust_forces_s`` (the fed gust's precomputation) and ``frames_s`` (the frame
+    loop with the rows) in s. ``session``: the live session of :func:`trimmed_simulation`,
+    started here and closed at the end of the run.
+    """
+    t0 = time.perf_counter()
+    cfg = sim.config
+    res = sim.trim_result
+    log = None
+    try:
         sim.set_inputs(case.inputs)
         warnings = list(sim.warnings) + sim.input_saturation(case.duration_s) + late_starts(case)
         fields, notes = case_gust_fields(case, sim)
         sim.notes.extend(notes)
         sim.set_gust_field(fields)
+        t1 = time.perf_counter()
         cols, row = history_columns(sim, None if case.all_elastic else 4)
         paced = session is not None and session.pacer is not None
         if paced:
@@ -291,6 +387,8 @@ def run_maneuver(
         warnings += [w for w in sim.warnings if w not in warnings]  # found during the run (schedule)
         if sim.schedule is not None:
             sim.notes.append(sim.schedule.summary())
+        if timings is not None:
+            timings.update(gust_forces_s=t1 - t0, frames_s=time.perf_counter() - t1)
         da, alpha, t_a = ext.worst
         if da > ALPHA_RANGE_DEG:
             warnings.append(
@@ -318,10 +416,6 @@ def run_maneuver(
         if log:
             log.fail(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
         raise
-    finally:
-        if session is not None:
-            session.close()
-        sim.close()
 
 
 def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:

@@ -16,8 +16,10 @@ plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/n
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
+import time
 from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
@@ -29,7 +31,7 @@ from aeroelastic_jsbsim.coupling.coupler import Coupler, TrimPoint, input_channe
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal
 from aeroelastic_jsbsim.coupling.schedule import FlightCondition, RomSchedule, ScheduleSettings, scheduled_rom
 from aeroelastic_jsbsim.gusts.feed import FEED_PREFIX, GustFeed, GustFeedError, InputHistory, feed_names
-from aeroelastic_jsbsim.gusts.fields import field_extent_ft
+from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField, field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
 
@@ -154,6 +156,7 @@ class FlexibleSimulation:
         from aeroelastic_jsbsim.method.methods import AERO_METHODS
         from aeroelastic_jsbsim.model.modal import load_model
 
+        t_init = time.perf_counter()
         if aero not in AERO_METHODS:
             raise AircraftConfigError(f"aero model must be one of {AERO_METHODS}, not {aero!r}")
         self.aero = aero
@@ -232,6 +235,8 @@ class FlexibleSimulation:
         self.n_q = len(self.elastic_labels)
         self.published = np.zeros(self.n_q + 4 * len(config.stations_in))
         self._run = self.link.fdm.run
+        # campaign cost breakdown (s): jsbsim_load_s (this constructor), trim_s, attach_s, rom_s
+        self.setup_timings: dict[str, float] = {"jsbsim_load_s": time.perf_counter() - t_init}
 
     # -- trim ----------------------------------------------------------------------------
     def trim(
@@ -254,8 +259,11 @@ class FlexibleSimulation:
         )
         if mode is None:
             mode = "pullup" if load_factor is not None else ("turn" if abs(bank_deg) > 0 else "level")
+        t0 = time.perf_counter()
         res = link.trim(mode)
+        t1 = time.perf_counter()
         self.attach(res)
+        self.setup_timings.update(trim_s=t1 - t0, attach_s=time.perf_counter() - t1)
         return res
 
     def attach(self, trim_res: TrimResult | None = None) -> None:
@@ -276,6 +284,7 @@ class FlexibleSimulation:
         if self.config.units == "SI":
             rho *= units.KGM3_PER_SLUGFT3
         mach = fdm["velocities/mach"]
+        t_rom = time.perf_counter()
         self.rom_condition = FlightCondition(mach, fdm["aero/qbar-psf"], rho, self.trim_point.vtrue_fps * lv)
         scheduled = self.schedule_settings is not None and not self.rigid and self.aero == "ptransform"
         if scheduled:
@@ -308,7 +317,10 @@ class FlexibleSimulation:
                 for i, w in mach_weights(self.config, mach, self.mach_policy)
             ]
             note += "; gust by the force path (zone GAFs, exact delays)"
+        self.setup_timings["rom_s"] = time.perf_counter() - t_rom
         self.rom, self.model = rom, model
+        self._transfer_caches: dict = {}  # gust-force transfer functions of this trim point
+        self._force_memo: tuple = (None, None, None)  # the last 1-cosine gust's forces (_force_history)
         self.notes.append(note)
         machs = [m for m, _ in self.config.models]
         if not self.rigid and not (min(machs) - 1e-3 <= mach <= max(machs) + 1e-3):
@@ -390,6 +402,39 @@ class FlexibleSimulation:
             self.schedule = RomSchedule(self, self.schedule_settings, self.rom_condition)
         self.step = self._make_frame()  # step() is the frame itself from now on
         self._evaluate(x, write=self.publish_every > 0)
+        self._trim_state = link.trimmed_state()
+        self._restored = False
+        self._attached = (x.copy(), self._frame, list(self.warnings), list(self.notes))
+
+    def reset_to_trim(self) -> None:
+        """Back to the trim point of :meth:`attach`, as if just attached: JSBSim at the trimmed
+        state (:meth:`JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
+        vector, frame count, inputs, gust field and warnings as at the attach; the ROM, the
+        coupler and the gust-force transfer functions are kept. A campaign runs every case of
+        a flight condition from here (:mod:`campaigns.envelope`); the first call restores twice
+        (the first restore after JSBSim's trim leaves a different engine state), so every case
+        starts from the same state whatever ran before.
+        """
+        if not self.coupled:
+            raise JSBSimLinkError("reset_to_trim needs an attached simulation (trim first)")
+        if self.schedule is not None:
+            raise JSBSimLinkError("reset_to_trim keeps the ROM of the attach: it needs rom_schedule=False")
+        self.link.set_external_wrench(np.zeros(6))  # before the restore's run_ic evaluates the forces
+        for _ in range(1 if self._restored else 2):
+            self.link.restore_trimmed_state(self._trim_state)
+        self._restored = True
+        x0, frame0, warnings, notes = self._attached
+        self._x[:] = x0
+        self._out[:] = 0.0
+        self._frame = frame0
+        self.inputs = []
+        self.warnings, self.notes = list(warnings), list(notes)
+        self.link.fdm["atmosphere/turb-type"] = 0
+        self.link.set_external_wrench(np.zeros(6))
+        self._x_raw[: self.coupler.n_raw] = [g() for g in self._getters_all]
+        self._next_check = self._frame + 1
+        self.set_gust_field({})
+        self._evaluate(self._x, write=self.publish_every > 0)
 
     def _coupler_for(self, rom, model):
         """The increments of a ROM and its :class:`coupler.Coupler` about the trim point of
@@ -596,7 +641,7 @@ class FlexibleSimulation:
         blended with the ROM's weights) from now on, sampled at a quarter frame (a frame beyond
         30 s).
         """
-        from aeroelastic_jsbsim.gusts.response import zone_force_history
+        from aeroelastic_jsbsim.gusts.response import ZoneForceKernel, fft_length, zone_force_history
 
         names = list(self.coupler.fed_inputs)
         u = self.trim_point.vtrue_fps
@@ -611,21 +656,46 @@ class FlexibleSimulation:
         sub = 4 if duration_s <= 30.0 else 1
         dts = self.link.dt_s / sub
         t = start + dts * np.arange(int(np.ceil(duration_s / dts)) + 2)
+        w_field, sign = fields.get("w"), 1.0
+        if isinstance(w_field, OneMinusCosineField) and w_field.amplitude_fps < 0.0:
+            # a down gust is the up gust's exact negative: computed as that, so that the two
+            # share one computation (below) and give the same bits alone or one after the other
+            sign, w_field = -1.0, dataclasses.replace(w_field, amplitude_fps=-w_field.amplitude_fps)
+            fields = {**fields, "w": w_field}
+        memo = (w_field, float(t0_s), float(start), float(duration_s))
+        if not isinstance(w_field, OneMinusCosineField):
+            memo = None
+        elif self._force_memo[0] == memo:
+            _, values, loads = self._force_memo
+            if loads is not None:
+                self._gust_loads = (start, dts, sign * loads)
+            return InputHistory(names, start, dts, sign * values)
         values = np.zeros((t.size, len(names), 3))
+        loads = None
+        n_fft = fft_length(t.size, dts)
         if "w" in fields and self.loads_on:  # the gust's direct loads, rigid or flexible
-            from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history
+            from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history, gust_load_transfer
 
             w = fields["w"].derivatives(u * (t - t0_s))[0]
             qbar = 0.5 * self._rho_trim * u**2
-            self._gust_loads = (start, dts, gust_load_history(self._force_models, u, w, dts, qbar))
+            key = ("loads", n_fft, dts)
+            if key not in self._transfer_caches:
+                self._transfer_caches[key] = gust_load_transfer(self._force_models, u, dts, n_fft)
+            tr = self._transfer_caches[key]
+            loads = gust_load_history(self._force_models, u, w, dts, qbar, tr)
+            self._gust_loads = (start, dts, sign * loads)
         if "w" in fields and not self.rigid:
             lv = units.velocity_scale_to_model(self.config.units)
             w = fields["w"].derivatives(u * (t - t0_s))[0] * lv
             col = {f"gust_force_{lab}": i for i, lab in enumerate(m0.mode_labels)}
-            for m, weight in self._force_models:
-                f = zone_force_history(m, u * lv, w, dts)
-                values += weight * f[:, [col[n] for n in names]]
-        return InputHistory(names, start, dts, values)
+            key = ("modes", n_fft, dts)
+            if key not in self._transfer_caches:  # the Mach blend's transfer (linear in the model)
+                tr = ZoneForceKernel.build(self._force_models, u * lv, dts, n_fft).transfer
+                self._transfer_caches[key] = np.ascontiguousarray(tr[:, [col[n] for n in names]])
+            values += zone_force_history(m0, u * lv, w, dts, transfer=self._transfer_caches[key])
+        if memo is not None:
+            self._force_memo = (memo, values, loads)
+        return InputHistory(names, start, dts, sign * values)
 
     def take_jsbsim_gusts(self, window_s: float = 2.0) -> None:
         """Gusts that JSBSim itself computes during the run (a script's ``atmosphere/cosine-gust/...``,

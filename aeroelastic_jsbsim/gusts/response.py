@@ -276,6 +276,11 @@ def force_input_model(model: ModalModel) -> ModalModel:
     )
 
 
+def fft_length(nt: int, dt_s: float, pad_s: float = 10.0) -> int:
+    """The FFT length of :func:`zone_force_history`: a power of two >= nt + pad_s / dt_s."""
+    return int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
+
+
 def zone_transfer(
     model: ModalModel,
     velocity: float,
@@ -347,8 +352,11 @@ class ZoneForceKernel:
         h = sum(w * zone_transfer(m, velocity, om, zone_gaf) for m, w in models_weights)
         return cls(np.asarray(h), int(n), float(dt_s))
 
-    def history(self, w_ref: np.ndarray) -> np.ndarray:
-        """(nt, n_out, 3): [s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before)."""
+    def history(self, w_ref: np.ndarray, orders: int = 3) -> np.ndarray:
+        """(nt, n_out, 3): [s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before).
+
+        Only the first ``orders`` are computed (the others stay 0).
+        """
         w_ref = np.asarray(w_ref, float).reshape(-1)
         nt = w_ref.size
         if nt > self.n:
@@ -356,9 +364,11 @@ class ZoneForceKernel:
         spec = self.transfer * np.fft.rfft(w_ref, self.n)[:, None]
         iw = (2j * np.pi * np.fft.rfftfreq(self.n, self.dt_s))[:, None]
         iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-        out = np.empty((nt, spec.shape[1], 3))
-        for j, sp in enumerate((spec, iw * spec, iw * iw * spec)):
-            out[:, :, j] = np.fft.irfft(sp, self.n, axis=0)[:nt]
+        out = np.zeros((nt, spec.shape[1], 3))
+        for j in range(orders):
+            out[:, :, j] = np.fft.irfft(spec, self.n, axis=0)[:nt]
+            if j + 1 < orders:
+                spec = iw * spec
         return out
 
 
@@ -369,6 +379,8 @@ def zone_force_history(
     dt_s: float,
     pad_s: float = 10.0,
     zone_gaf: np.ndarray | None = None,
+    transfer: np.ndarray | None = None,
+    orders: int = 3,
 ) -> np.ndarray:
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
 
@@ -393,10 +405,16 @@ def zone_force_history(
     zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
         Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
+    transfer : numpy.ndarray, shape (n // 2 + 1, n_out), optional
+        The transfer function already computed (:func:`zone_transfer` for this U, dt_s and
+        n = :func:`fft_length`, or a Mach blend of them); then ``model`` and ``zone_gaf``
+        are not used.
+    orders : int
+        How many of [s, s_dot, s_ddot] to compute (1 to 3); the others are left zero.
 
     Returns
     -------
-    numpy.ndarray, shape (nt, n_modes, 3)
+    numpy.ndarray, shape (nt, n_out, 3)
         [s, s_dot, s_ddot] per mode (dimensionless, 1/s, 1/s^2), modes in model order.
 
     Example
@@ -406,9 +424,13 @@ def zone_force_history(
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
     (100, 26, 3)
     """
-    nt = np.asarray(w_ref).size
-    n = int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
-    return ZoneForceKernel.build([(model, 1.0)], velocity, dt_s, n, zone_gaf).history(w_ref)
+    w_ref = np.asarray(w_ref, float).reshape(-1)
+    n = fft_length(w_ref.size, dt_s, pad_s)
+    if transfer is None:
+        return ZoneForceKernel.build([(model, 1.0)], velocity, dt_s, n, zone_gaf).history(w_ref, orders)
+    if transfer.shape[0] != n // 2 + 1:
+        raise ValueError(f"transfer has {transfer.shape[0]} frequency lines, the FFT needs {n // 2 + 1}")
+    return ZoneForceKernel(np.asarray(transfer), n, float(dt_s)).history(w_ref, orders)
 
 
 def convolution_gust_response(
