@@ -160,7 +160,10 @@ def test_new_aircraft_from_flex737_files_flies_as_flex737(tmp_path, capsys):
     assert main(["maneuver", str(out), *SHORT, "-o", str(tmp_path / "mine.csv"), *o]) == 0
     assert main(["maneuver", str(AC), *SHORT, "-o", str(tmp_path / "ref.csv"), *o]) == 0
     a, b = (np.loadtxt(tmp_path / f, delimiter=",", skiprows=1) for f in ("mine.csv", "ref.csv"))
-    assert a.shape == b.shape and np.array_equal(a, b)
+    # the same run to round-off: flex737's TOML also names sensors (its frame product has their
+    # rows, the new folder's has none), which moves the wrench's last bits (1e-10 lbf ft of 1e3)
+    assert a.shape == b.shape
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-9)
     q = (tmp_path / "mine.csv").read_text().splitlines()[0].split(",").index("q_deg_s")
     assert np.ptp(a[:, q]) > 0.5  # the doublet pitches the aircraft (deg/s)
     assert main(["new-aircraft", "--jsbsim", "737", "--model", str(MODELS[0]), "-o", str(out)]) == 2
