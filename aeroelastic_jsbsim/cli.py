@@ -1,22 +1,22 @@
 """Command-line interface: ``aeroelastic-jsbsim <command> ...``.
 
-Commands
---------
-demo            p-k and p-transform roots of a built-in example model, as a table
-flutter MODEL   p-k flutter sweep over velocities at one density
-rom MODEL       reduced-order model at one flight condition (--method ptransform|roger|minimum-state)
-freqresp MODEL  ROM frequency response against the direct solution with the full Q(k) (--method)
-import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06),
-                or, with --dlm, from the deck alone (doublet lattice, rigid surface on springs)
-maneuver DIR    trimmed flexible-aircraft manoeuvre in JSBSim (CSV, PNG rigid vs flexible, batch;
-                --aero ptransform|roger|minimum-state)
-gust-loads DIR  CS-25.341(a) tuned discrete gusts: H sweep up and down on all cores, peak table, PNGs
-linearize DIR   coupled trim-point linearization against the ROM roots (--json, --aero)
-report DIR|MODEL  the paper's Table 1 and Figs. 1-5 (report.md and PNGs in -o DIR)
-run SCRIPT      a JSBSim XML script with the flexible model attached
-build-aircraft  aircraft folder (modal models + TOML) from a spec file (the generator)
-gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
-new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
+Commands (``aeroelastic-jsbsim COMMAND --help`` gives each one's options)::
+
+    demo            p-k and p-transform roots of a built-in example model, as a table
+    flutter MODEL   p-k flutter sweep over velocities at one density
+    rom MODEL       reduced-order model at one flight condition (--method ptransform|roger|minimum-state)
+    freqresp MODEL  ROM frequency response against the direct solution with the full Q(k) (--method)
+    import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06),
+                    or, with --dlm, from the deck alone (doublet lattice, rigid surface on springs)
+    maneuver DIR    trimmed flexible-aircraft manoeuvre in JSBSim (CSV, PNG rigid vs flexible, batch;
+                    --aero ptransform|roger|minimum-state)
+    gust-loads DIR  CS-25.341(a) tuned discrete gusts: H sweep up and down on all cores, peak table, PNGs
+    linearize DIR   coupled trim-point linearization against the ROM roots (--json, --aero)
+    report DIR|MODEL  the paper's Table 1 and Figs. 1-5 (report.md and PNGs in -o DIR)
+    run SCRIPT      a JSBSim XML script with the flexible model attached
+    build-aircraft  aircraft folder (modal models + TOML) from a spec file (the generator)
+    gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
+    new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
 
 Exit status 0 on success, 2 on bad input (one line on stderr, no traceback).
 Units are the model's own (SI: m/s, kg/m^3; US: ft/s, slug/ft^3).

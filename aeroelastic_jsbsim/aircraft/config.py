@@ -98,14 +98,83 @@ class AircraftConfig:
     raw: dict = field(repr=False, default_factory=dict)
 
 
+def builtin_aircraft_root() -> Path | None:
+    """The folder of the built-in aircraft (``flex737``, ``flex747``), or None.
+
+    In an installed wheel they are package data, ``aeroelastic_jsbsim/data/aircraft/`` (mapped
+    from the repository's top-level ``aircraft/`` when the wheel is built); in a checkout, that
+    top-level ``aircraft/`` folder itself.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The folder holding one sub-folder per built-in aircraft; None when neither exists.
+    """
+    package = Path(__file__).resolve().parents[1]
+    shipped = package / "data" / "aircraft"
+    if shipped.is_dir():
+        return shipped
+    checkout = package.parent
+    if (checkout / "pyproject.toml").is_file() and (checkout / "aircraft").is_dir():
+        return checkout / "aircraft"
+    return None
+
+
+def builtin_aircraft() -> tuple[str, ...]:
+    """Names of the built-in aircraft, sorted (``("flex737", "flex747")``).
+
+    Returns
+    -------
+    tuple of str
+        The sub-folders of :func:`builtin_aircraft_root` that hold an aircraft TOML.
+    """
+    root = builtin_aircraft_root()
+    if root is None:
+        return ()
+    return tuple(sorted(d.name for d in root.iterdir() if d.is_dir() and (d / f"{d.name}.toml").is_file()))
+
+
+def resolve_aircraft_dir(folder: str | os.PathLike) -> Path:
+    """The aircraft folder a user names: a folder path, or a built-in aircraft's name.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        A folder (``aircraft/flex737``, ``./my737``); or a bare name (``flex737``) that is not a
+        folder in the working directory, looked up among :func:`builtin_aircraft`.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    AircraftConfigError
+        Neither a folder nor a built-in aircraft (the message lists the built-in ones).
+
+    Examples
+    --------
+    >>> resolve_aircraft_dir("flex737").name
+    'flex737'
+    """
+    d = Path(folder)
+    if d.is_dir():
+        return d
+    name = os.fspath(folder)
+    if name in builtin_aircraft():
+        return builtin_aircraft_root() / name
+    known = ", ".join(builtin_aircraft()) or "none installed"
+    raise AircraftConfigError(f"aircraft folder {d} does not exist (built-in aircraft: {known})")
+
+
 def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     """Read and check ``folder/<name>.toml``.
 
-    The single ``*.toml`` of the folder besides the generator's ``spec.toml``.
+    The single ``*.toml`` of the folder besides the generator's ``spec.toml``. ``folder`` may
+    also name a built-in aircraft (``flex737``): :func:`resolve_aircraft_dir`.
     """
-    d = Path(folder)
-    if not d.is_dir():
-        raise AircraftConfigError(f"aircraft folder {d} does not exist")
+    d = resolve_aircraft_dir(folder)
     tomls = sorted(p for p in d.glob("*.toml") if p.name != "spec.toml")
     if len(tomls) != 1:
         raise AircraftConfigError(

@@ -428,8 +428,8 @@ def check_mass(config, link, allow: bool = False, tolerance: float = DEFAULT_TOL
     NotFreeFlyingError
         A model without rigid translation modes (whatever ``allow``).
 
-    Example
-    -------
+    Examples
+    --------
     >>> check_mass(load_aircraft_dir("aircraft/flex737"), sim.link)  # doctest: +SKIP
     []
     """

@@ -283,8 +283,8 @@ def unit_rigid_modes(model: ModalModel, grid_modes, grid_xyz, cg, tol: float = 1
         No ``rigid<j>`` modes, shapes that do not fit, or 0 Hz modes that do not span
         exactly ``n_r`` rigid directions (a mechanism, or too few grid points).
 
-    Example
-    -------
+    Examples
+    --------
     >>> free = unit_rigid_modes(imported, phi0_at_grids, grid_xyz_ft, cg_ft)  # doctest: +SKIP
     >>> free.mode_labels[:6]  # doctest: +SKIP
     ('f', 'g', 'h', 'phi', 'theta', 'psi')
@@ -388,8 +388,8 @@ def new_aircraft(
     NewAircraftError
         Bad files or folder; :class:`mass_check.MassMismatchError` for the mass check.
 
-    Example
-    -------
+    Examples
+    --------
     >>> new_aircraft("737", ["M060.npz"], "my737")  # doctest: +SKIP
     """
     out = Path(out_dir)

@@ -141,8 +141,8 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
     -------
     ManeuverResult
 
-    Example
-    -------
+    Examples
+    --------
     >>> res = run_maneuver(ManeuverCase("aircraft/flex737", duration_s=5.0))  # doctest: +SKIP
     >>> res.summary()["nz_cg_g"]  # doctest: +SKIP
     """
@@ -338,8 +338,8 @@ def run_script(
     every 1200 frames. At the attach the model's rigid-body properties are checked against
     JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
 
-    Example
-    -------
+    Examples
+    --------
     >>> out = run_script("737_cruise.xml", "aircraft/flex737")  # doctest: +SKIP
     >>> out.attached_at_s  # doctest: +SKIP
     """

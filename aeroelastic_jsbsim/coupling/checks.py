@@ -198,8 +198,8 @@ def linearize_coupled(sim: FlexibleSimulation, min_elastic_hz: float = 1.0) -> L
         | |l_c| - |l_r| | / |l_r| (undamped natural frequency), damping_ratio_error =
         |zeta_c - zeta_r|.
 
-    Example
-    -------
+    Examples
+    --------
     >>> out = linearize_coupled(sim)  # doctest: +SKIP
     >>> out.max_frequency_error < 0.01  # doctest: +SKIP
     True

@@ -123,8 +123,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
     list of InputChannel
         In the order of first appearance; ``kind`` 'gust' for names starting ``gust_``.
 
-    Example
-    -------
+    Examples
+    --------
     >>> s = SyntheticIncrements(None, None, None, None, [], ["elevator", "elevator_rate", "gust_w"])
     >>> [(c.name, c.kind, c.col, c.col_rate) for c in input_channels(s)]
     [('elevator', 'control', 0, 1), ('gust_w', 'gust', 2, None)]
@@ -425,8 +425,8 @@ class Coupler:
     [lbf ft]) in JSBSim body axes; station accelerations ft/s^2 in JSBSim body axes (x fwd,
     y right, z down), then nz = -a_z / g0.
 
-    Example
-    -------
+    Examples
+    --------
     >>> sys_ = SyntheticIncrements(np.zeros((3, 3)), np.zeros((3, 1)), np.array([0, 1]),
     ...                            np.array([2]), ["w", "q", "eta"], ["elevator"])
     >>> trim = TrimPoint(np.zeros(11), np.zeros(3), {"fcs/elevator-pos-rad": 0.0}, 700.0, 1.0, np.eye(3))

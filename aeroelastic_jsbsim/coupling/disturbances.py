@@ -91,8 +91,8 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
         Naming the spec and the option: an unknown channel, kind or option, a value that
         is not a number, or one out of :data:`INPUT_LIMITS`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> parse_input("aileron-step:amplitude_deg=-1,start_s=0.5").amplitude_deg
     -1.0
     """

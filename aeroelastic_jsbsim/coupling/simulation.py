@@ -119,8 +119,8 @@ class FlexibleSimulation:
         The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     >>> sim = FlexibleSimulation(load_aircraft_dir("aircraft/flex737"))  # doctest: +SKIP
     >>> sim.trim(altitude_ft=20000, mach=0.65)  # JSBSim trims, ROM built, coupler on  # doctest: +SKIP

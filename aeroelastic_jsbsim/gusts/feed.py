@@ -220,8 +220,8 @@ def gust_input_offsets(
     dict
         Input name -> offset (ft), >= 0 for a zone behind the reference point.
 
-    Example
-    -------
+    Examples
+    --------
     >>> class M: gust_zone_names = ("wing_1",); gust_zone_x = [40.0]; gust_reference_x = 0.0
     >>> gust_input_offsets(M(), ["gust_wing_1", "gust_vertical"])
     {'gust_wing_1': 40.0, 'gust_vertical': 0.0}
@@ -270,8 +270,8 @@ class GustFeed:
         forces per unit qbar, :func:`gust_response.zone_force_history`); they need no axis
         or offset.
 
-    Example
-    -------
+    Examples
+    --------
     >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_vertical"],
     ...                 {"gust_vertical": "w"}, {"gust_vertical": 0.0})
     >>> float(feed.input_table([0.2])[0, 0]) == 10.0 / 500.0

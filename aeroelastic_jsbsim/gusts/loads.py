@@ -104,8 +104,8 @@ def add_load_outputs(
     ReducedOrderModel
         Outputs :func:`load_output_names` added after the ROM's own (model units).
 
-    Example
-    -------
+    Examples
+    --------
     >>> # rom = add_load_outputs(build_rom(model, rho, V), model)   # model with monitors
     """
     if not model.n_monitors:

@@ -341,8 +341,8 @@ def zone_force_history(
     numpy.ndarray, shape (nt, n_modes, 3)
         [s, s_dot, s_ddot] per mode (dimensionless, 1/s, 1/s^2), modes in model order.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.model.modal import load_model  # doctest: +SKIP
     >>> m = load_model("aircraft/flex737/flex737_M060.npz")  # doctest: +SKIP
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP

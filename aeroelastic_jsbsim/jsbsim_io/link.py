@@ -237,8 +237,8 @@ def trimmed_mass_properties(fdm, altitude_ft: float = 20000.0, kcas: float = 280
     ``fdm`` is a ``jsbsim.FGFDMExec`` with the model loaded; it is left trimmed. Returns
     :func:`read_mass_properties`. Raises ``jsbsim.TrimFailureError`` if the trim fails.
 
-    Example
-    -------
+    Examples
+    --------
     >>> import jsbsim
     >>> fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())  # doctest: +SKIP
     >>> fdm.load_model("737")  # doctest: +SKIP

@@ -38,7 +38,7 @@ points of the table from the fit (and from ``fit_error``). A fit whose apparent 
 exceeds the structural mass at the flight condition (mu - qbar tau^2 A2 not positive
 definite: spurious fast divergent roots) is refused by :func:`state_space`.
 
-State space in MFP axes (tau = b/U; p -> tau d/dt), z = (e_dot, e, lag states):
+State space in MFP axes (tau = b/U; p -> tau d/dt), z = (e_dot, e, lag states)::
 
     M_bar e_ddot = -K_bar e - C_bar e_dot + qbar x_aero
                    + qbar (A0_u u + tau A1_u u_dot + tau^2 A2_u u_ddot) - mu_c dc_ddot,
@@ -418,8 +418,8 @@ def roger_fit(
     -------
     RationalFit
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> fit = roger_fit(typical_section(flap=True), 4)
     >>> fit.n_lag_states
@@ -735,8 +735,8 @@ def build_rfa_rom(
     -------
     (ReducedOrderModel, RationalFit)
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> rom, f = build_rfa_rom(typical_section(flap=True), 1.225, 40.0, "roger", 4)
     >>> rom.n_states, f.n_lag_states
