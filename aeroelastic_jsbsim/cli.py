@@ -946,7 +946,7 @@ def cmd_gust(args) -> int:
 
 
 def _add_trim_args(p) -> None:
-    p.add_argument("aircraft_dir", help="aircraft folder (e.g. aircraft/flex737)")
+    p.add_argument("aircraft_dir", help="aircraft folder, or a built-in aircraft's name (flex737, flex747)")
     p.add_argument(
         "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="trim altitude, ft (default 20000)"
     )
@@ -1144,7 +1144,7 @@ def build_parser() -> argparse.ArgumentParser:
         "gust-loads", help="CS-25.341(a) tuned discrete gust sweep (H 30-350 ft, up and down)"
     )
     gl.add_argument(
-        "aircraft_dir", help="aircraft folder with a [certification] table (e.g. aircraft/flex737)"
+        "aircraft_dir", help="aircraft folder with a [certification] table, or a built-in name (flex737)"
     )
     gl.add_argument(
         "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="altitude, ft (default 20000)"
@@ -1170,7 +1170,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ru = sub.add_parser("run", help="run a JSBSim script with the flexible model attached")
     ru.add_argument("script", help="JSBSim script (.xml)")
-    ru.add_argument("--aircraft-dir", default="aircraft/flex737")
+    ru.add_argument("--aircraft-dir", default="flex737", help="aircraft folder or built-in name (flex737)")
     ru.add_argument("--rigid", action="store_true")
     ru.add_argument("-o", "--output", help="CSV time history ('-': stdout, not with --json)")
     ru.add_argument("--json", action="store_true", help="write the run's summary as JSON to stdout")

@@ -1,4 +1,5 @@
-"""The documentation the code points to exists: docs/method.md sections, the README module table."""
+"""The documentation the code points to exists: docs/method.md sections, the module table of
+docs/reference/modules.md, the command reference generated from the parser."""
 
 from __future__ import annotations
 
@@ -46,6 +47,7 @@ def _documented_files() -> list[Path]:
     files = sorted(PACKAGE.rglob("*.py")) + sorted((REPO / "scripts").glob("*.py"))
     files += sorted((REPO / "tests").glob("*.py"))
     files += [REPO / "README.md", REPO / "docs" / "validation.md"]
+    files += sorted((REPO / "docs").glob("*/*.md")) + sorted((REPO / "docs" / "examples").glob("*.py"))
     files += sorted((REPO / "aircraft").glob("*/README.md"))
     return [f for f in files if f.is_file()]
 
@@ -106,10 +108,13 @@ def test_pending_list_is_not_stale():
     assert not done, f"no old citations left in {done}: remove them from OLD_CITATIONS_PENDING"
 
 
-def _readme_module_table() -> set[str]:
-    text = (REPO / "README.md").read_text(encoding="utf-8")
+MODULES_PAGE = REPO / "docs" / "reference" / "modules.md"
+
+
+def _module_table() -> set[str]:
+    text = MODULES_PAGE.read_text(encoding="utf-8")
     m = re.search(r"^\| module \|.*\n\|[-| ]+\|\n((?:\|.*\n)+)", text, flags=re.M)
-    assert m, "README.md has no '| module | ...' table"
+    assert m, "docs/reference/modules.md has no '| module | ...' table"
     names: set[str] = set()
     for row in m.group(1).splitlines():
         first = row.split("|")[1]
@@ -130,11 +135,12 @@ def _module_names() -> set[str]:
     return names
 
 
-def test_readme_module_table_lists_exactly_the_package_modules():
+def test_module_table_lists_exactly_the_package_modules():
     files = _module_names()
-    table = _readme_module_table()
+    table = _module_table()
     assert table == files, (
-        f"README module table: missing {sorted(files - table)}, not a module {sorted(table - files)}"
+        f"docs/reference/modules.md module table: missing {sorted(files - table)}, "
+        f"not a module {sorted(table - files)}"
     )
 
 
@@ -331,3 +337,45 @@ def test_numpydoc_pending_list_is_not_stale():
     modules = _package_modules()
     done = sorted(rel for rel in NUMPYDOC_PENDING if rel not in modules or not _numpydoc_gaps(modules[rel]))
     assert not done, f"{done} pass (or are gone): remove them from NUMPYDOC_PENDING"
+
+
+def test_command_reference_equals_the_help_of_every_command():
+    """The docs' command reference (docs/_ext/cli_help.py, rendered by the ``cli-reference``
+    directive) is what ``aeroelastic-jsbsim COMMAND --help`` prints, for the program and every
+    command: each help text is run from the command line and compared, and each appears verbatim
+    in the reference's source."""
+    import importlib.util
+    import os
+    import subprocess
+    import sys
+
+    spec = importlib.util.spec_from_file_location("cli_help", REPO / "docs" / "_ext" / "cli_help.py")
+    cli_help = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cli_help)
+    helps = cli_help.command_helps()
+    from aeroelastic_jsbsim.cli import build_parser
+
+    parser = build_parser()
+    (sub,) = [a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction"]
+    assert list(helps) == ["", *sub.choices], "the reference must hold the program and every command"
+    assert len(sub.choices) >= 10
+
+    env = {**os.environ, "COLUMNS": str(cli_help.WIDTH), "PYTHONPATH": str(REPO)}
+    procs = {
+        name: subprocess.Popen(
+            [sys.executable, "-m", "aeroelastic_jsbsim", *([name] if name else []), "--help"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            cwd=REPO,
+        )
+        for name in helps
+    }
+    source = "\n".join(cli_help.reference_rst(helps))
+    for name, proc in procs.items():
+        out, err = proc.communicate(timeout=120)
+        assert proc.returncode == 0, f"{name or 'program'} --help: {err}"
+        assert out == helps[name][1], f"the reference of {name or 'the program'!r} is not its --help"
+        block = "\n".join(("    " + line) if line else "" for line in out.rstrip("\n").splitlines())
+        assert block in source, f"{name or 'the program'!r}: --help not verbatim in the reference"

@@ -313,8 +313,14 @@ def test_defect11_all_elastic_logs_every_elastic_coordinate(tmp_path, capsys):
 
 
 def test_defect11_readme_documents_every_batch_key_and_example_files_validate(tmp_path):
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## Batch files", 1)[1].split("\n## ", 1)[0]
+    section = (ROOT / "docs" / "reference" / "batch-cases.md").read_text()
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("cli_help", ROOT / "docs" / "_ext" / "cli_help.py")
+    cli_help = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cli_help)  # the docs' command reference, generated from the parser
+    text = "\n".join(p.read_text() for p in sorted((ROOT / "docs").glob("*/*.md")))
+    text += "\n".join(h for _, h in cli_help.command_helps().values())
     for key in BATCH_KEYS:
         assert f"| `{key}` |" in section, key
     for k in CASE_KEYS.values():
@@ -339,14 +345,14 @@ def test_defect11_readme_documents_every_batch_key_and_example_files_validate(tm
 
 
 def test_defect11_readme_python_example_runs_in_the_models_units(tmp_path):
-    text = (ROOT / "README.md").read_text()
-    code = text.split("## Python API", 1)[1].split("```python", 1)[1].split("```", 1)[0]
+    page = ROOT / "docs" / "tutorials" / "first-run.md"
+    code = page.read_text().split("## Python API", 1)[1].split("```python", 1)[1].split("```", 1)[0]
     cwd = os.getcwd()
     (tmp_path / "aircraft").symlink_to(ROOT / "aircraft")  # the example's relative paths; its files go here
     os.chdir(tmp_path)
     try:
         ns: dict = {}
-        exec(compile(code, "README.md", "exec"), ns)
+        exec(compile(code, str(page), "exec"), ns)
     finally:
         os.chdir(cwd)
     model, rom = ns["model"], ns["rom"]
