@@ -177,7 +177,6 @@ D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/coupling/simulation.py",
     "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/method/rfa.py",
-    "aeroelastic_jsbsim/aircraft/config.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/coupling/checks.py",
@@ -222,7 +221,6 @@ def test_docstring_pending_list_is_not_stale():
 # work this round owns them). Remove a module when it passes; a listed module that passes fails
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/aircraft/config.py",
     "aeroelastic_jsbsim/coupling/checks.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
@@ -242,13 +240,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/method/rfa.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
-    "aeroelastic_jsbsim/aircraft/generator/build.py",
-    "aeroelastic_jsbsim/aircraft/generator/geometry.py",
-    "aeroelastic_jsbsim/aircraft/generator/jsbsim_data.py",
-    "aeroelastic_jsbsim/aircraft/generator/loads.py",
-    "aeroelastic_jsbsim/aircraft/generator/modes.py",
-    "aeroelastic_jsbsim/aircraft/generator/panels.py",
-    "aeroelastic_jsbsim/aircraft/generator/structure.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)

@@ -42,8 +42,9 @@ import numpy as np
 
 @dataclass(frozen=True)
 class ControlSpec:
-    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense;
-    ``command`` the JSBSim normalised command property that moves it (for input signals).
+    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense.
+
+    ``command`` is the JSBSim normalised command property that moves it (for input signals).
     """
 
     prop: str
@@ -62,7 +63,20 @@ one is refused (:func:`unfilled_entries`)."""
 
 
 def unfilled_entries(table, prefix: str = "") -> list[str]:
-    """Dotted keys of a parsed TOML whose value is still :data:`TO_FILL`."""
+    """Dotted keys of a parsed TOML whose value is still :data:`TO_FILL`.
+
+    Parameters
+    ----------
+    table : dict
+        The parsed TOML (or a table of it).
+    prefix : str
+        Dotted key of ``table`` itself (``""`` at the top).
+
+    Returns
+    -------
+    list of str
+        Dotted keys (``controls.spoiler.jsbsim_property``), in the file's order.
+    """
     out: list[str] = []
     if isinstance(table, dict):
         for k, v in table.items():
@@ -171,8 +185,31 @@ def resolve_aircraft_dir(folder: str | os.PathLike) -> Path:
 def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     """Read and check ``folder/<name>.toml``.
 
-    The single ``*.toml`` of the folder besides the generator's ``spec.toml``. ``folder`` may
-    also name a built-in aircraft (``flex737``): :func:`resolve_aircraft_dir`.
+    The single ``*.toml`` of the folder besides the generator's ``spec.toml``.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The aircraft folder, or a built-in aircraft's name (``flex737``):
+        :func:`resolve_aircraft_dir`.
+
+    Returns
+    -------
+    AircraftConfig
+        The folder's JSBSim aircraft, units, Mach table of model files, controls, gusts, stations
+        and outputs.
+
+    Raises
+    ------
+    AircraftConfigError
+        A missing folder or file, a bad or missing entry, or an entry still ``TO FILL``
+        (one line naming the file and the entry).
+
+    Examples
+    --------
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> cfg.jsbsim_aircraft, [m for m, _ in cfg.models]
+    ('737', [0.3, 0.5, 0.6, 0.7, 0.78])
     """
     d = resolve_aircraft_dir(folder)
     tomls = sorted(p for p in d.glob("*.toml") if p.name != "spec.toml")
@@ -248,9 +285,26 @@ def mach_weights(
 ) -> list[tuple[int, float]]:
     """Which models of the Mach table :func:`rom_at` uses at ``mach``, with their weights.
 
-    Returns [(index, 1.0)] for the nearest model (a tie midway takes the lower Mach; the
-    'nearest' policy, one model, or ``mach`` at or beyond the table's ends), else
-    [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i) (linear in Mach).
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its Mach table).
+    mach : float
+        The flight Mach number.
+    mach_policy : {"interpolate", "nearest"}
+        Blend the two neighbouring models linearly in Mach, or take the nearest one.
+
+    Returns
+    -------
+    list of (int, float)
+        [(index, 1.0)] for the nearest model (a tie midway takes the lower Mach; the 'nearest'
+        policy, one model, or ``mach`` at or beyond the table's ends), else
+        [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i).
+
+    Examples
+    --------
+    >>> mach_weights(load_aircraft_dir("flex737"), 0.65)
+    [(2, 0.5), (3, 0.5)]
     """
     machs = np.array([m for m, _ in config.models])
     if mach_policy not in ("interpolate", "nearest"):

@@ -34,14 +34,40 @@ class Surface:
     control_span: tuple[float, float]  # fractions of the surface span (root 0 -> tip 1)
 
     def at(self, eta):
-        """Leading-edge point and chord at span fraction eta (0 root, 1 tip)."""
+        """Leading-edge point and chord at span fraction eta (0 root, 1 tip).
+
+        Parameters
+        ----------
+        eta : float or numpy.ndarray
+            Span fraction(s).
+
+        Returns
+        -------
+        le : numpy.ndarray, shape (..., 3)
+            Leading-edge point(s) (ft, structural frame).
+        chord : float or numpy.ndarray
+            Local chord(s) (ft).
+        """
         eta = np.asarray(eta, float)
         le = self.root_le + eta[..., None] * (self.tip_le - self.root_le)
         c = self.root_chord + eta * (self.tip_chord - self.root_chord)
         return le, c
 
     def point(self, eta, chord_fraction):
-        """Point at span fraction ``eta`` and chord fraction ``chord_fraction``."""
+        """Point at span fraction ``eta`` and chord fraction ``chord_fraction``.
+
+        Parameters
+        ----------
+        eta : float or numpy.ndarray
+            Span fraction(s) (0 root, 1 tip).
+        chord_fraction : float or numpy.ndarray
+            Fraction of the local chord aft of the leading edge (0 leading edge, 1 trailing edge).
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., 3)
+            The point(s) (ft, structural frame).
+        """
         le, c = self.at(eta)
         return le + (np.asarray(chord_fraction) * c)[..., None] * np.array([1.0, 0.0, 0.0])
 
@@ -57,8 +83,29 @@ def trapezoid(
 ) -> tuple[Surface, float]:
     """One side of a trapezoidal surface with its MAC quarter chord at x = ``ac_x_ft``.
 
-    ``span_ft`` is the tip-to-tip span (the fin: its height). ``side`` = +1 (right) or -1
-    (left), 0 for the fin. Returns the surface and its mean aerodynamic chord (ft).
+    Parameters
+    ----------
+    name : str
+        The surface's name (``wing_right``, ``fin``, ...).
+    s : SurfaceSpec
+        Its shape from the spec: taper, sweep, dihedral, root position.
+    area_ft2 : float
+        Tip-to-tip area (ft^2; the fin: its own).
+    span_ft : float
+        Tip-to-tip span (ft; the fin: its height).
+    ac_x_ft : float
+        x of the mean aerodynamic chord's quarter-chord point (ft, structural frame).
+    side : int
+        +1 (right), -1 (left), 0 for the fin.
+    vertical : bool
+        A vertical surface (the fin): the span runs along +z.
+
+    Returns
+    -------
+    surface : Surface
+        The side's planform.
+    mac_ft : float
+        Its mean aerodynamic chord (ft).
     """
     taper = s.taper
     if vertical:
@@ -104,7 +151,20 @@ class Geometry:
 
 
 def fuselage_radius(x, fus: FuselageSpec) -> np.ndarray:
-    """Fuselage radius (ft) along x: elliptic nose, constant, tail cone taper (>= 0.6 ft)."""
+    """Fuselage radius (ft) along x: elliptic nose, constant, tail cone taper (>= 0.6 ft).
+
+    Parameters
+    ----------
+    x : float or numpy.ndarray
+        Stations along the fuselage (ft, structural frame).
+    fus : FuselageSpec
+        The spec's fuselage: length, radius, nose and tail lengths.
+
+    Returns
+    -------
+    numpy.ndarray
+        Radius at each x (ft), at least 0.6 ft.
+    """
     x = np.asarray(x, float)
     radius, nose, cone = fus.radius_ft, fus.nose_length_ft, fus.tail_cone_start_ft
     r = np.full(x.shape, radius)
@@ -116,7 +176,21 @@ def fuselage_radius(x, fus: FuselageSpec) -> np.ndarray:
 
 
 def build_geometry(spec: AircraftSpec, jsb: JsbsimAircraft) -> Geometry:
-    """Planforms from JSBSim's metrics (areas, span, arms from AERORP) and the spec's shapes."""
+    """Planforms from JSBSim's metrics (areas, span, arms from AERORP) and the spec's shapes.
+
+    Parameters
+    ----------
+    spec : AircraftSpec
+        The spec file's surface shapes and fuselage.
+    jsb : JsbsimAircraft
+        JSBSim's wing, tail and fin areas, span and arms (ft, ft^2).
+
+    Returns
+    -------
+    Geometry
+        Both wing and tail halves, the fin, the wing's mean aerodynamic chord (ft) and the
+        fuselage.
+    """
     x_ac = jsb.aero_rp_ft[0]
     if spec.htail.span_ft is None or spec.fin.span_ft is None:
         raise SpecError(f"{spec.path}: keys 'htail.span_ft' and 'fin.span_ft' are required")

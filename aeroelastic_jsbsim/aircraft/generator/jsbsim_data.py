@@ -69,6 +69,17 @@ def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
     Metrics the spec overrides (``wing.area_ft2``, ``wing.span_ft``, ``htail.area_ft2``,
     ``htail.arm_ft``, ``fin.area_ft2``, ``fin.arm_ft``) replace JSBSim's.
 
+    Parameters
+    ----------
+    spec : AircraftSpec
+        The generator's spec file, read (``[jsbsim] aircraft`` and the calibration condition).
+
+    Returns
+    -------
+    JsbsimAircraft
+        JSBSim's metrics (ft, ft^2), its trimmed mass (slug), CG (ft) and inertia (slug ft^2), and
+        the mass layout the structure is calibrated to.
+
     Raises
     ------
     SpecError

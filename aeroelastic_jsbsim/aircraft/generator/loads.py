@@ -52,7 +52,25 @@ class GustZones:
 def gust_zones(grid: dlm.PanelGrid, specs: tuple[GustZoneSpec, ...], where: str = "spec") -> GustZones:
     """Split the boxes of each spec group into bands along x (module docstring).
 
-    Raises SpecError when a group names no box or a box is in no group.
+    Parameters
+    ----------
+    grid : dlm.PanelGrid
+        The aircraft's doublet-lattice boxes (ft, paper axes X aft, Y starboard, Z up).
+    specs : tuple of GustZoneSpec
+        The spec's ``[[gust_zones]]`` groups: surfaces, longest band (ft), fewest bands.
+    where : str
+        What to name in an error (the spec file).
+
+    Returns
+    -------
+    GustZones
+        Zone names ``<group>_<i>``, leading edges x (ft), band lengths (ft), and the zone of
+        each box (n,).
+
+    Raises
+    ------
+    SpecError
+        A group names no box, or a box is in no group.
     """
     xj = grid.downwash_point[:, 0]
     zone = np.full(grid.n, -1, int)
@@ -125,7 +143,33 @@ def build_monitors(
     phi: np.ndarray,
     where: str = "spec",
 ) -> Monitors:
-    """Points, axes, box weights and inertia matrices of the spec's monitor stations."""
+    """Points, axes, box weights and inertia matrices of the spec's monitor stations.
+
+    Force summation outboard of each cut (module docstring; docs/method.md §12).
+
+    Parameters
+    ----------
+    specs : tuple of MonitorSpec
+        The spec's ``[[monitors]]``: surface and span station (ft), or a fuselage cut at x (ft)
+        with its side.
+    geo : Geometry
+        The planforms (ft).
+    st : Structure
+        The stick model: nodes and lumped masses.
+    grid : dlm.PanelGrid
+        The doublet-lattice boxes.
+    phi : numpy.ndarray, shape (n_dof, N)
+        Mode shapes at the structural DOFs (rigid then elastic).
+    where : str
+        What to name in an error (the spec file).
+
+    Returns
+    -------
+    Monitors
+        Per station: the point (ft), the unit shear, bending and torque axes (paper axes), the box
+        weights of the aerodynamic load rows and the inertia matrix (shear lbf, moments lbf ft per
+        unit modal acceleration).
+    """
     surfs = {s.name: s for s in geo.surfaces}
     xyz = st.model.xyz
     nd = st.model.n_dof

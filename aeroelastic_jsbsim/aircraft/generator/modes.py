@@ -44,7 +44,23 @@ def _word(component: str, part: str) -> str:
 
 
 def describe_modes(st: Structure, mass_matrix: np.ndarray, phis: np.ndarray) -> list[str]:
-    """Names like ``sym-wing-bending-1`` from symmetry and the largest strain-energy share."""
+    """Names like ``sym-wing-bending-1`` from symmetry and the largest strain-energy share.
+
+    Parameters
+    ----------
+    st : Structure
+        The stick model the modes belong to.
+    mass_matrix : numpy.ndarray, shape (n_dof, n_dof)
+        Its mass matrix (slug, slug ft^2).
+    phis : numpy.ndarray, shape (n_dof, n_modes)
+        Elastic mode shapes.
+
+    Returns
+    -------
+    list of str
+        One name per mode: ``sym``, ``anti`` or ``mixed``, the component and part with the largest
+        strain energy, and a count per name.
+    """
     mirror = beam.mirror_dofs(st.model)
     out, count = [], {}
     for j in range(phis.shape[1]):
@@ -63,7 +79,27 @@ def describe_modes(st: Structure, mass_matrix: np.ndarray, phis: np.ndarray) -> 
 def build_modes(
     st: Structure, cg: np.ndarray, max_frequency_hz: float, min_elastic: int, damping_ratio: float
 ) -> ModeSet:
-    """Rigid modes about ``cg`` and at least ``min_elastic`` elastic modes up to ``max_frequency_hz``."""
+    """Rigid modes about ``cg`` and at least ``min_elastic`` elastic modes up to ``max_frequency_hz``.
+
+    Parameters
+    ----------
+    st : Structure
+        The stick model (ft, slug).
+    cg : numpy.ndarray, shape (3,)
+        The reference point of the rigid-body modes (ft, structural frame).
+    max_frequency_hz : float
+        Keep the elastic modes up to this frequency (Hz).
+    min_elastic : int
+        Keep at least this many elastic modes.
+    damping_ratio : float
+        Modal damping ratio of every elastic mode (zeta).
+
+    Returns
+    -------
+    ModeSet
+        Labels ``f g h phi theta psi`` then the elastic modes, mean-axis elastic shapes scaled to a
+        largest translation of 1 ft, and the generalized mass, stiffness and damping (N, N).
+    """
     stiff = beam.stiffness_matrix(st.model)
     mass = beam.mass_matrix(st.model)
     modes = beam.free_free_modes(stiff, mass, n_elastic=min_elastic, max_frequency_hz=max_frequency_hz)

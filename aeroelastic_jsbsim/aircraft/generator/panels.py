@@ -27,7 +27,20 @@ def _fractions(breaks, counts):
 
 
 def build_panels(geo: Geometry, ps: PanelSpec) -> dlm.PanelGrid:
-    """Full-span panel grid (left wing, right wing, left and right tail, fin)."""
+    """Full-span panel grid (left wing, right wing, left and right tail, fin).
+
+    Parameters
+    ----------
+    geo : Geometry
+        The planforms (ft).
+    ps : PanelSpec
+        The spec's panel counts (spanwise and chordwise per surface).
+
+    Returns
+    -------
+    dlm.PanelGrid
+        The doublet-lattice boxes of every surface, one grid.
+    """
     semi_w = geo.wing_r.tip_le[1]
     eta_f = geo.fuselage.radius_ft / semi_w
     a0, a1 = geo.wing_r.control_span
@@ -62,14 +75,40 @@ def build_panels(geo: Geometry, ps: PanelSpec) -> dlm.PanelGrid:
 
 
 def panel_eta(surf: Surface, pts: np.ndarray) -> np.ndarray:
-    """Span fraction (root 0, tip 1) of points on a surface."""
+    """Span fraction (root 0, tip 1) of points on a surface.
+
+    Parameters
+    ----------
+    surf : Surface
+        The surface (along y; the fin along z).
+    pts : numpy.ndarray, shape (n, 3)
+        Points (ft, structural frame).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Span fraction of each point.
+    """
     if surf.name == "fin":
         return (pts[:, 2] - surf.root_le[2]) / (surf.tip_le[2] - surf.root_le[2])
     return (pts[:, 1] - surf.root_le[1]) / (surf.tip_le[1] - surf.root_le[1])
 
 
 def panel_chord_fraction(surf: Surface, pts: np.ndarray) -> np.ndarray:
-    """Chord fraction (leading edge 0, trailing edge 1) of points on a surface."""
+    """Chord fraction (leading edge 0, trailing edge 1) of points on a surface.
+
+    Parameters
+    ----------
+    surf : Surface
+        The surface.
+    pts : numpy.ndarray, shape (n, 3)
+        Points (ft, structural frame).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Chord fraction of each point at its span station.
+    """
     le, c = surf.at(panel_eta(surf, pts))
     return (pts[:, 0] - le[:, 0]) / c
 
@@ -78,6 +117,22 @@ def spline_matrices(grid: dlm.PanelGrid, geo: Geometry, st: Structure, frac: flo
     """Rigid-chord spline (n, 6, ndof): motion of each box's point at chord fraction ``frac``.
 
     Interpolated linearly between the two beam nodes around the box's span station.
+
+    Parameters
+    ----------
+    grid : dlm.PanelGrid
+        The boxes.
+    geo : Geometry
+        The planforms (which surface each box is on).
+    st : Structure
+        The stick model (its nodes along each surface).
+    frac : float
+        Chord fraction of the box point moved (0.25: load point, 0.75: downwash point).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_boxes, 6, n_dof)
+        Translation and rotation of each box's point per unit structural DOF.
     """
     xyz = st.model.xyz
     nd = st.model.n_dof
@@ -99,8 +154,21 @@ def spline_matrices(grid: dlm.PanelGrid, geo: Geometry, st: Structure, frac: flo
 def control_fields(grid: dlm.PanelGrid, geo: Geometry):
     """Unit control rotations at the boxes' downwash points.
 
-    Returns trans (n, 3, nc), rot (n, 3, nc) and the hinge of each control side:
-    name -> list of (surface, a, b, gain).
+    Parameters
+    ----------
+    grid : dlm.PanelGrid
+        The boxes.
+    geo : Geometry
+        The planforms and their control surfaces (hinge lines, gains).
+
+    Returns
+    -------
+    trans : numpy.ndarray, shape (n_boxes, 3, nc)
+        Translation (ft per rad) of each box's downwash point per unit control rotation.
+    rot : numpy.ndarray, shape (n_boxes, 3, nc)
+        Rotation (rad per rad) of each box.
+    hinges : dict of str to list
+        Control name -> list of (surface, hinge point a, hinge point b, gain) of each side.
     """
     pj = grid.downwash_point
     pc = grid.point(0.5)
@@ -139,6 +207,23 @@ def control_mass_matrix(st: Structure, control_items, hinges, phi) -> np.ndarray
     """Inertial coupling mu_c (N, nc) of unit control-surface accelerations with the modes.
 
     The sum over the surfaces' mass items of m u_i(r_p) . d_p + theta_i^T J_p omega_p.
+
+    Parameters
+    ----------
+    st : Structure
+        The stick model and its lumped mass items.
+    control_items : list of (str, int, str, float)
+        (control name, mass item index, surface, gain) of every control-surface mass item
+        (:func:`~aeroelastic_jsbsim.aircraft.generator.structure.build_structure`).
+    hinges : dict of str to list
+        From :func:`control_fields`.
+    phi : numpy.ndarray, shape (n_dof, N)
+        Mode shapes at the structural DOFs.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, nc)
+        mu_c (slug ft per rad), in the model's control order.
     """
     xyz = st.model.xyz
     nd = st.model.n_dof

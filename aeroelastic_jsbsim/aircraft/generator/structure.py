@@ -41,17 +41,60 @@ class StructureBuilder:
     masses: list = field(default_factory=list)
 
     def node(self, p, comp) -> int:
-        """Add a node at ``p`` (ft) of component ``comp``; return its index."""
+        """Add a node at ``p`` (ft) of component ``comp``; return its index.
+
+        Parameters
+        ----------
+        p : array_like, shape (3,)
+            Position (ft, structural frame).
+        comp : str
+            The component it belongs to (``wing_right``, ``fuselage``, ...).
+
+        Returns
+        -------
+        int
+            The new node's index.
+        """
         self.xyz.append(np.asarray(p, float))
         self.comp.append(comp)
         return len(self.xyz) - 1
 
     def element(self, a, b, ei_y, ei_z, gj, comp, yref=(1.0, 0.0, 0.0), ea=0.0):
-        """Add a beam element between nodes ``a`` and ``b`` (stiffness lbf ft^2)."""
+        """Add a beam element between nodes ``a`` and ``b`` (stiffness lbf ft^2).
+
+        Parameters
+        ----------
+        a, b : int
+            End nodes.
+        ei_y, ei_z : float
+            Bending stiffnesses about the section's y and z axes (lbf ft^2).
+        gj : float
+            Torsional stiffness (lbf ft^2).
+        comp : str
+            The component it belongs to.
+        yref : array_like, shape (3,)
+            A vector fixing the section's y axis (not along the element).
+        ea : float
+            Axial stiffness (lbf); 0 takes a stiff default, 1000 max(EI, GJ) / L^2 (near-rigid axially).
+        """
         self.elements.append(beam.BeamElement(a, b, ea, ei_y, ei_z, gj, tuple(yref), comp))
 
     def mass(self, node, m, pos, inertia_diag, group):
-        """Add a lumped mass ``m`` (slug) at ``pos`` (ft) carried by ``node``."""
+        """Add a lumped mass ``m`` (slug) at ``pos`` (ft) carried by ``node``.
+
+        Parameters
+        ----------
+        node : int
+            The carrying node (rigid offset to ``pos``).
+        m : float
+            Mass (slug).
+        pos : array_like, shape (3,)
+            Position (ft, structural frame).
+        inertia_diag : array_like, shape (3,)
+            Moments of inertia about its own centre (slug ft^2), xx, yy, zz (each at least 0.01 m).
+        group : str
+            The mass group it is calibrated with (:func:`calibrate_masses`).
+        """
         off = np.asarray(pos, float) - self.xyz[node]
         j = np.diag(np.maximum(np.asarray(inertia_diag, float), m * 0.01)) if m > 0 else np.diag(inertia_diag)
         self.masses.append(beam.LumpedMass(node, float(m), tuple(off), tuple(map(tuple, j)), group))
@@ -70,7 +113,20 @@ class Structure:
 
 
 def spanwise_nodes(n_elem: int, extra=()) -> np.ndarray:
-    """Span fractions of the beam nodes: ``n_elem`` equal elements plus the ``extra`` stations."""
+    """Span fractions of the beam nodes: ``n_elem`` equal elements plus the ``extra`` stations.
+
+    Parameters
+    ----------
+    n_elem : int
+        Number of equal elements from root (0) to tip (1).
+    extra : sequence of float
+        Further span fractions to hold a node (control-surface ends, monitor cuts).
+
+    Returns
+    -------
+    numpy.ndarray
+        Sorted span fractions, duplicates removed.
+    """
     eta = np.unique(np.round(np.r_[np.linspace(0, 1, n_elem + 1), list(extra)], 6))
     keep = [eta[0]]
     for e in eta[1:]:
@@ -90,8 +146,23 @@ def _semi_span(surf: Surface) -> float:
 def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> tuple[Structure, list]:
     """Stick model with mass groups calibrated to JSBSim's loaded mass, CG and inertia.
 
-    Returns the structure and the control-surface mass items (name, item index, surface, gain)
-    from which :func:`~aeroelastic_jsbsim.aircraft.generator.panels.control_mass_matrix` builds mu_c.
+    Parameters
+    ----------
+    spec : AircraftSpec
+        The spec's stiffness, mass layout and element counts.
+    jsb : JsbsimAircraft
+        JSBSim's trimmed loading (mass slug, CG ft, inertia slug ft^2) to calibrate to.
+    geo : Geometry
+        The planforms the beams follow.
+
+    Returns
+    -------
+    structure : Structure
+        The beam FE model, its fuselage nodes, the chains of each surface, the calibrated scale of
+        each mass group, the lumped masses and the wing's node span fractions.
+    control_items : list of (str, int, str, float)
+        The control-surface mass items (name, item index, surface, gain) from which
+        :func:`~aeroelastic_jsbsim.aircraft.generator.panels.control_mass_matrix` builds mu_c.
     """
     sb = StructureBuilder()
     fus_spec = spec.fuselage
@@ -378,6 +449,22 @@ def calibrate_masses(items, scalable, jsb: JsbsimAircraft, where: str = "spec") 
 
     The product of inertia I_xz is left to the layout: a JSBSim table's value need not be
     reachable by a physical mass layout (docs/generator.md).
+
+    Parameters
+    ----------
+    items : list of LumpedMass
+        Every lumped mass item, with its group.
+    scalable : sequence of str
+        The groups whose masses are scaled.
+    jsb : JsbsimAircraft
+        The loading to match.
+    where : str
+        What to name in an error (the spec file).
+
+    Returns
+    -------
+    dict of str to float
+        Group -> scale factor s_g.
     """
     groups = sorted({it[0] for it in items})
     rows = _group_moments(items, groups)
