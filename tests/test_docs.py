@@ -181,7 +181,6 @@ D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/coupling/checks.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
-    "aeroelastic_jsbsim/aircraft/mass_check.py",
 }
 
 
@@ -228,15 +227,12 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/sources/dlm.py",
     "aeroelastic_jsbsim/method/freqresp.py",
     "aeroelastic_jsbsim/gusts/feed.py",
-    "aeroelastic_jsbsim/gusts/fields.py",
     "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/gusts/loads.py",
     "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
-    "aeroelastic_jsbsim/aircraft/mass_check.py",
     "aeroelastic_jsbsim/model/modal.py",
-    "aeroelastic_jsbsim/aircraft/new_aircraft.py",
     "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/method/rfa.py",
     "aeroelastic_jsbsim/coupling/simulation.py",

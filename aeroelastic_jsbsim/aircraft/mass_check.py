@@ -38,8 +38,10 @@ class MassMismatchError(ValueError):
 
 
 class NotFreeFlyingError(MassMismatchError):
-    """The model has no rigid-body translation modes (clamped, or rigid modes of unknown
-    direction): it cannot fly on JSBSim, whatever the override.
+    """The model has no rigid-body translation modes: it cannot fly on JSBSim.
+
+    Clamped, or its rigid modes are of unknown direction (Nastran's ``rigid1, ...``); refused
+    whatever the override.
     """
 
 
@@ -151,6 +153,13 @@ class Mismatch:
     unit: str
 
     def describe(self) -> str:
+        """One line: the quantity, the model's value and unit, and JSBSim's.
+
+        Returns
+        -------
+        str
+            ``"mass 3325.66 slug (model) against 17128.6 (JSBSim)"``.
+        """
         return (
             f"{self.quantity} {self.model_value:.6g} {self.unit} (model) "
             f"against {self.jsbsim_value:.6g} (JSBSim)"
@@ -212,7 +221,23 @@ def require_match(
 ) -> None:
     """Raise :class:`MassMismatchError` (one line naming both values) beyond the tolerance.
 
-    ``what`` names the two sides (e.g. ``"aircraft/flex737 on JSBSim's B747"``).
+    Parameters
+    ----------
+    model : RigidBodyProperties
+        The modal model's rigid-body properties (:func:`model_rigid_properties`).
+    jsbsim : RigidBodyProperties
+        JSBSim's at the trim (:func:`jsbsim_rigid_properties`).
+    ref_chord_ft : float
+        The reference chord (ft) the CG differences are relative to.
+    what : str
+        Names the two sides (e.g. ``"aircraft/flex737 on JSBSim's B747"``).
+    tolerance : float
+        Largest relative difference accepted (0.02: 2 %).
+
+    Raises
+    ------
+    MassMismatchError
+        Mass, CG or a moment of inertia beyond ``tolerance``.
     """
     bad = compare_rigid_properties(model, jsbsim, ref_chord_ft, tolerance)
     if bad:
@@ -223,9 +248,19 @@ def require_match(
 
 
 def jsbsim_rigid_properties(mp) -> RigidBodyProperties:
-    """JSBSim's mass properties (:func:`jsbsim_link.read_mass_properties`: slug, CG in inches,
-    body-axis J in slug ft^2) as :class:`RigidBodyProperties` (CG in ft, structural frame; the
-    diagonal of J, which is the same in JSBSim's body axes and the paper's).
+    """JSBSim's mass properties as :class:`RigidBodyProperties`.
+
+    Parameters
+    ----------
+    mp : MassProperties
+        From :func:`aeroelastic_jsbsim.jsbsim_io.link.read_mass_properties`: mass (slug), CG
+        (inches, structural frame), body-axis J (slug ft^2).
+
+    Returns
+    -------
+    RigidBodyProperties
+        CG in ft (structural frame); the diagonal of J, which is the same in JSBSim's body axes
+        and the paper's.
     """
     return RigidBodyProperties(
         mass_slug=float(mp.mass),
@@ -235,9 +270,18 @@ def jsbsim_rigid_properties(mp) -> RigidBodyProperties:
 
 
 def loading_rigid_properties(loading: dict) -> RigidBodyProperties | None:
-    """The aircraft TOML's ``[loading]`` table (``mass_slug``, ``cg_ft`` or ``cg_in``,
-    ``inertia_about_cg_slugft2 = {xx, yy, zz}``) as :class:`RigidBodyProperties`; None when the
-    table gives no mass. Missing CG or moments are NaN (not compared).
+    """The aircraft TOML's ``[loading]`` table as :class:`RigidBodyProperties`.
+
+    Parameters
+    ----------
+    loading : dict
+        The parsed table: ``mass_slug``, ``cg_ft`` or ``cg_in``, ``inertia_about_cg_slugft2 =
+        {xx, yy, zz}``.
+
+    Returns
+    -------
+    RigidBodyProperties or None
+        None when the table gives no mass; a missing CG or moment is NaN (not compared).
     """
     if not loading or "mass_slug" not in loading:
         return None
@@ -257,9 +301,25 @@ def loading_rigid_properties(loading: dict) -> RigidBodyProperties | None:
 def relative_differences(
     model: RigidBodyProperties, jsbsim: RigidBodyProperties, ref_chord_ft: float
 ) -> dict[str, float]:
-    """Signed differences, model minus JSBSim, in the measure of the tolerance: mass and
-    Ixx, Iyy, Izz relative to JSBSim's value, each CG coordinate relative to the reference
-    chord (NaN where the model has no value).
+    """Signed differences, model minus JSBSim, in the measure of the tolerance.
+
+    Mass and Ixx, Iyy, Izz relative to JSBSim's value, each CG coordinate relative to the
+    reference chord.
+
+    Parameters
+    ----------
+    model : RigidBodyProperties
+        The modal model's rigid-body properties.
+    jsbsim : RigidBodyProperties
+        JSBSim's.
+    ref_chord_ft : float
+        The reference chord (ft).
+
+    Returns
+    -------
+    dict of str to float
+        ``mass``, ``cg_x``, ``cg_y``, ``cg_z``, ``Ixx``, ``Iyy``, ``Izz`` -> signed relative
+        difference (NaN where the model has no value).
     """
     out = {"mass": (model.mass_slug - jsbsim.mass_slug) / jsbsim.mass_slug}
     for name, a, b in zip(("cg_x", "cg_y", "cg_z"), model.cg_ft, jsbsim.cg_ft, strict=True):
@@ -271,9 +331,10 @@ def relative_differences(
 
 @dataclass(frozen=True)
 class MassCheck:
-    """The outcome of :func:`check_mass`: the sides compared (``"<file>"`` for each model,
-    ``"[loading]"`` for the TOML's table) with their :func:`relative_differences`, and the
-    one-line messages of those beyond the tolerance.
+    """The outcome of :func:`check_mass`.
+
+    The sides compared (``"<file>"`` for each model, ``"[loading]"`` for the TOML's table) with
+    their :func:`relative_differences`, and the one-line messages of those beyond the tolerance.
     """
 
     jsbsim: RigidBodyProperties
@@ -283,7 +344,13 @@ class MassCheck:
     messages: tuple[str, ...]
 
     def largest(self) -> dict[str, float]:
-        """Largest |relative difference| of each quantity over everything compared."""
+        """Largest |relative difference| of each quantity over everything compared.
+
+        Returns
+        -------
+        dict of str to float
+            Quantity -> largest absolute relative difference (NaN when nothing was compared).
+        """
         keys = ("mass", "cg_x", "cg_y", "cg_z", "Ixx", "Iyy", "Izz")
         vals = {k: [abs(d[k]) for d in self.differences.values() if np.isfinite(d[k])] for k in keys}
         return {k: max(v) if v else float("nan") for k, v in vals.items()}

@@ -119,7 +119,19 @@ class JsbsimDefaults:
 
 
 def read_jsbsim_defaults(name: str) -> JsbsimDefaults:
-    """Load JSBSim's ``name`` (its own data folder), ``run_ic`` and read its default loading."""
+    """Load JSBSim's ``name`` (its own data folder), ``run_ic`` and read its default loading.
+
+    Parameters
+    ----------
+    name : str
+        A folder of ``jsbsim.get_default_root_dir()/aircraft`` (``737``, ``B747``).
+
+    Returns
+    -------
+    JsbsimDefaults
+        Its mass properties at the default loading, mean chord (ft) and a test for the
+        properties it has.
+    """
     import jsbsim
 
     from aeroelastic_jsbsim.jsbsim_io.link import read_mass_properties, silenced_output
@@ -169,9 +181,19 @@ def _idx(model: ModalModel, label: str) -> int | None:
 def control_sign(model: ModalModel, name: str) -> float | None:
     """The sign of a usual control: the model's steady moment against JSBSim's convention.
 
-    +1 when the model's positive rotation of ``name`` gives the moment of JSBSim's positive
-    deflection (:data:`DEFAULT_CONTROLS`) at the smallest tabulated k, -1 when the opposite;
-    None when it cannot be told (another name, no such rigid mode, a negligible moment).
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its control GAF and rigid-body modes).
+    name : str
+        The control (``elevator``, ``aileron``, ``rudder``: :data:`DEFAULT_CONTROLS`).
+
+    Returns
+    -------
+    float or None
+        +1 when the model's positive rotation of ``name`` gives the moment of JSBSim's positive
+        deflection at the smallest tabulated k, -1 when the opposite; None when it cannot be told
+        (another name, no such rigid mode, a negligible moment).
     """
     if name not in DEFAULT_CONTROLS or name not in model.control_names:
         return None
@@ -188,7 +210,21 @@ def control_sign(model: ModalModel, name: str) -> float | None:
 
 
 def gust_direction(model: ModalModel, name: str) -> tuple[float, float, float] | None:
-    """(0, 0, 1) vertical or (0, 1, 0) lateral, from the name or the gust GAF; None if unclear."""
+    """(0, 0, 1) vertical or (0, 1, 0) lateral, from the name or the gust GAF; None if unclear.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its gust GAF on the rigid-body modes).
+    name : str
+        The gust input (``vertical``, ``lateral`` or another name).
+
+    Returns
+    -------
+    tuple of float or None
+        The unit gust direction in paper axes; None when neither the name nor the GAF (ten times
+        more force on h than on g, or the reverse) tells.
+    """
     low = name.lower()
     if "vert" in low:
         return (0.0, 0.0, 1.0)
@@ -211,6 +247,11 @@ def station_offsets_ft(model: ModalModel) -> np.ndarray:
     A unit rotation omega about the reference point moves a point at r by omega x r, so the
     rotation columns of ``station_modes`` give r. A station's f, g, h columns must be unit
     translations, else its rigid columns are taken as not filled in.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A US-unit model with rigid-body modes and stations.
 
     Returns
     -------

@@ -250,13 +250,38 @@ class FrozenField:
     velocity: np.ndarray
 
     def at(self, x_ft: np.ndarray) -> np.ndarray:
-        """Gust velocity at distances ``x_ft`` (linear interpolation; zero outside the record)."""
+        """Gust velocity at distances ``x_ft`` (linear interpolation; zero outside the record).
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray
+            Distances along the flight path from the start of the record (ft).
+
+        Returns
+        -------
+        numpy.ndarray
+            Gust velocity at each distance (the unit of the record).
+        """
         return np.interp(np.asarray(x_ft, float), self.x_ft, self.velocity, left=0.0, right=0.0)
 
     def time_history(self, time_s: np.ndarray, airspeed_fps: float, delay_ft: float = 0.0) -> np.ndarray:
         """What a point ``delay_ft`` behind the reference meets at ``time_s``, flying at V.
 
         The reference point is at x = V t; a point delay_ft aft of it is at V t - delay_ft.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray
+            Times (s) from the start of the record.
+        airspeed_fps : float
+            True airspeed V (ft/s).
+        delay_ft : float
+            Distance of the point aft of the reference point (ft).
+
+        Returns
+        -------
+        numpy.ndarray
+            Gust velocity at each time (the unit of the record).
         """
         return self.at(airspeed_fps * np.asarray(time_s, float) - delay_ft)
 
