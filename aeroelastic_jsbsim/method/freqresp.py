@@ -27,9 +27,26 @@ from aeroelastic_jsbsim.model.modal import ModalModel
 def input_columns(rom: ReducedOrderModel, name: str) -> tuple[list[int], list[int]]:
     """Columns of a static input and its derivatives, with their orders (docs/method.md §16).
 
-    From the ROM's explicit input groups (never from names). ``name`` is a control or
-    ``gust_<g>``. Returns (columns, derivative orders). Raises KeyError naming the static
-    inputs when ``name`` is not one.
+    From the ROM's explicit input groups (never from names).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The ROM.
+    name : str
+        A control or ``gust_<g>``.
+
+    Returns
+    -------
+    columns : list of int
+        Columns of B and D holding the input, its rate and its acceleration (those it has).
+    orders : list of int
+        The derivative order of each column (0, 1, 2).
+
+    Raises
+    ------
+    KeyError
+        ``name`` is not a static input (the message names them).
     """
     groups = {g.name: g for g in rom.input_derivatives()}
     if name not in groups:
@@ -43,8 +60,32 @@ def input_columns(rom: ReducedOrderModel, name: str) -> tuple[list[int], list[in
 def rom_response(rom: ReducedOrderModel, control: str, omegas: np.ndarray, outputs=None) -> np.ndarray:
     """ROM response of ``outputs`` (names; default all) to the static input ``control``.
 
-    A thin call to :meth:`ReducedOrderModel.frequency_response`: (n_omega, n_outputs) complex,
-    per radian of a control or per unit w_g/U of a gust.
+    A thin call to :meth:`ReducedOrderModel.frequency_response`.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The ROM.
+    control : str
+        A control (per radian) or ``gust_<g>`` (per unit w_g/U).
+    omegas : numpy.ndarray, shape (m,)
+        Circular frequencies (rad/s).
+    outputs : sequence of str, optional
+        Output names (``rom.output_names``); default all.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (m, n_outputs)
+        The response per unit input (output units per rad, or per unit w_g/U).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from aeroelastic_jsbsim.method.ptransform import build_rom
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> rom = build_rom(typical_section(flap=True), 1.225, 50.0)
+    >>> rom_response(rom, "flap", np.array([1.0, 10.0]), ["pitch"]).shape
+    (2, 1)
     """
     return rom.frequency_response(control, np.asarray(omegas, float), outputs)
 
@@ -103,9 +144,22 @@ def direct_modal_response(
 def output_map(model: ModalModel, outputs) -> tuple[np.ndarray, np.ndarray]:
     """Rows mapping modal displacements and accelerations to the named outputs.
 
-    Returns (Pd, Pa), each (n_outputs, N): output = Pd e0 + Pa e0_ddot. Names: elastic mode
-    labels (displacements) and ``<station>_acc_X|Y|Z`` (paper axes). Raises KeyError naming
-    the valid outputs.
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its labels and stations).
+    outputs : sequence of str
+        Elastic mode labels (displacements) and ``<station>_acc_X|Y|Z`` (paper axes).
+
+    Returns
+    -------
+    Pd, Pa : numpy.ndarray, shape (n_outputs, N)
+        output = Pd e0 + Pa e0_ddot.
+
+    Raises
+    ------
+    KeyError
+        An unknown output (the message names the valid ones).
     """
     n = model.n_modes
     Pd = np.zeros((len(outputs), n))
@@ -134,7 +188,27 @@ def direct_outputs(
 ) -> np.ndarray:
     """Direct solution of the named outputs (as the ROM's) per unit static input.
 
-    Returns (m, n_outputs) complex; (m, n_outputs, n_inputs) when ``control`` is a list.
+    The modal equations with the full Q(k) at each frequency (docs/method.md §14).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (units its own).
+    density, velocity : float
+        Flight condition (kg/m^3 and m/s, or slug/ft^3 and ft/s).
+    control : str or list of str
+        A control (per radian) or ``gust_<g>`` (per unit w_g/U); or a list of them.
+    omegas : numpy.ndarray, shape (m,)
+        Circular frequencies (rad/s), > 0.
+    outputs : sequence of str
+        Output names as the ROM's (:func:`output_map`).
+    interpolation : {"smooth", "linear"}
+        Interpolation of Q(k) in k.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        Shape (m, n_outputs); (m, n_outputs, n_inputs) when ``control`` is a list.
     """
     omegas = np.asarray(omegas, float)
     Pd, Pa = output_map(model, list(outputs))

@@ -255,6 +255,11 @@ class ModalModel:
         """The model on its ``fine_k`` table (itself when it has none).
 
         k, gaf, control_gaf and gust_gaf replaced by their fine versions (docs/method.md §11).
+
+        Returns
+        -------
+        ModalModel
+            The model on the fine table, or this model.
         """
         if self.fine_k is None:
             return self
@@ -290,14 +295,32 @@ class ModalModel:
         return np.array([i for i, s in enumerate(self.mode_labels) if s not in RIGID_LABELS], int)
 
     def index_of(self, label: str) -> int | None:
-        """Index of the mode labelled ``label``, or None."""
+        """Index of the mode labelled ``label``, or None.
+
+        Parameters
+        ----------
+        label : str
+            A mode label (``h``, ``theta``, ``e01_sym_wing_bending_1``).
+
+        Returns
+        -------
+        int or None
+            Its position in model order.
+        """
         try:
             return self.mode_labels.index(label)
         except ValueError:
             return None
 
     def in_vacuo_frequencies(self) -> np.ndarray:
-        """Undamped natural frequencies (rad/s) of all modes, in model order (0 for rigid)."""
+        """Undamped natural frequencies (rad/s) of all modes, in model order (0 for rigid).
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            The square roots of the eigenvalues of (stiffness, mass), rad/s, each assigned to the
+            mode its eigenvector is most made of.
+        """
         # Modes are not assumed uncoupled: solve the generalized problem and assign each
         # eigenvector to the mode it is most made of.
         import scipy.linalg
@@ -315,14 +338,36 @@ class ModalModel:
         return out
 
     def replace(self, **changes) -> ModalModel:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Field name -> new value.
+
+        Returns
+        -------
+        ModalModel
+            The changed copy.
+
+        Raises
+        ------
+        ModelError
+            The changed model does not validate.
+        """
         data = {f.name: getattr(self, f.name) for f in fields(self)}
         data.update(changes)
         return ModalModel(**data)
 
     # ------------------------------------------------------------------ I/O
     def save(self, path: str | Path) -> None:
-        """Write the model to ``path`` (``.npz``), atomically (write then rename)."""
+        """Write the model to ``path`` (``.npz``), atomically (write then rename).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write (docs/reference/model-file.md gives its arrays).
+        """
         path = Path(path)
         arrays = {
             "mass": self.mass,
@@ -523,7 +568,19 @@ def load_model(path: str | Path) -> ModalModel:
 
 
 def validate(model: ModalModel) -> None:
-    """Check shapes, values and consistency; raise :class:`ModelError` naming the array."""
+    """Check shapes, values and consistency; raise :class:`ModelError` naming the array.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model to check.
+
+    Raises
+    ------
+    ModelError
+        The first array found wrong: missing, wrong shape, NaN or inf, k not increasing, mass
+        not symmetric positive definite, unknown or duplicated labels.
+    """
     src = model.source
 
     def fail(name, what):

@@ -100,7 +100,18 @@ class PanelGrid:
         return lm[:, 0]
 
     def point(self, chord_fraction: float) -> np.ndarray:
-        """Mid-span point at a fraction of the box chord (0.25: load point l, 0.75: j)."""
+        """Mid-span point at a fraction of the box chord (0.25: load point l, 0.75: j).
+
+        Parameters
+        ----------
+        chord_fraction : float
+            Fraction of the box chord aft of its leading edge.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3)
+            The point of every box (the grid's length unit).
+        """
         p1, _, _, _, b1, lm, _ = self._parts()
         return p1 + chord_fraction * lm + 0.5 * b1
 
@@ -115,11 +126,29 @@ class PanelGrid:
         return self.point(0.75)
 
     def select(self, mask) -> PanelGrid:
-        """The boxes where ``mask`` (boolean or index array) selects."""
+        """The boxes where ``mask`` (boolean or index array) selects.
+
+        Parameters
+        ----------
+        mask : numpy.ndarray
+            Boolean (n,) or an index array.
+
+        Returns
+        -------
+        PanelGrid
+            The selected boxes, in order.
+        """
         return PanelGrid(self.corners[mask], self.surface[mask])
 
     def to_panelaero(self) -> dict:
-        """A fresh PanelAero ``aerogrid`` dict (new arrays every call)."""
+        """A fresh PanelAero ``aerogrid`` dict (new arrays every call).
+
+        Returns
+        -------
+        dict
+            PanelAero's keys (``l``, ``A``, ``N``, ``offset_l``, ``offset_j``, ...), the boxes in
+            this grid's order.
+        """
         p1, p4, l1, l2, b1, lm, bm = self._parts()
         return {
             "l": lm[:, 0].copy(),
@@ -135,7 +164,18 @@ class PanelGrid:
 
 
 def concat_grids(grids: Sequence[PanelGrid]) -> PanelGrid:
-    """One grid holding the boxes of ``grids`` in order."""
+    """One grid holding the boxes of ``grids`` in order.
+
+    Parameters
+    ----------
+    grids : sequence of PanelGrid
+        The grids to join.
+
+    Returns
+    -------
+    PanelGrid
+        Their boxes, one after the other.
+    """
     return PanelGrid(np.concatenate([g.corners for g in grids]), np.concatenate([g.surface for g in grids]))
 
 
@@ -150,11 +190,27 @@ def surface_panels(
 ) -> PanelGrid:
     """Boxes of a trapezoidal surface with streamwise side edges.
 
-    The surface runs from side a (leading-edge point ``le_a``, chord ``chord_a``) to side b.
-    ``span_fractions`` (0 .. 1, increasing) are the strip edges from a to b and
-    ``chord_fractions`` (0 .. 1) the box edges along the local chord. Side a must be the
-    "left" side in PanelAero's sense (smaller y for a horizontal surface whose normal should
-    point up). Boxes are ordered strip by strip, leading edge first within a strip.
+    The surface runs from side a to side b. Side a must be the "left" side in PanelAero's sense
+    (smaller y for a horizontal surface whose normal should point up). Boxes are ordered strip by
+    strip, leading edge first within a strip.
+
+    Parameters
+    ----------
+    le_a, le_b : sequence of float, shape (3,)
+        Leading-edge points of sides a and b (length unit of the model).
+    chord_a, chord_b : float
+        Chords of sides a and b.
+    span_fractions : sequence of float
+        Strip edges from a (0) to b (1), increasing.
+    chord_fractions : sequence of float
+        Box edges along the local chord, 0 (leading edge) to 1 (trailing edge).
+    name : str
+        The surface's name, kept per box (``PanelGrid.surface``).
+
+    Returns
+    -------
+    PanelGrid
+        (n_strips x n_chordwise) boxes.
     """
     le_a, le_b = np.asarray(le_a, float), np.asarray(le_b, float)
     s = np.asarray(span_fractions, float)
@@ -180,9 +236,26 @@ def aic_matrices(
 ) -> np.ndarray:
     """PanelAero pressure-from-normalwash matrices Qjj (nk, n, n), cp = Qjj @ w.
 
-    ``k_reduced`` are Nastran reduced frequencies k = omega b / U with b = ``ref_length``;
-    PanelAero receives omega / U = k / b. The steady (VLM) part is computed once per Mach
-    number; the DLM increment once per k (k = 0: none). Every call gets a fresh grid copy.
+    PanelAero receives omega / U = k / b. The steady (VLM) part is computed once per Mach number;
+    the DLM increment once per k (k = 0: none). Every call gets a fresh grid copy.
+
+    Parameters
+    ----------
+    grid : PanelGrid
+        The boxes.
+    mach : float
+        Mach number.
+    k_reduced : sequence of float
+        Nastran reduced frequencies k = omega b / U.
+    ref_length : float
+        The reference semi-chord b (the grid's length unit).
+    progress : callable, optional
+        Called with a short message per k (a progress line).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nk, n, n)
+        Qjj at each k.
     """
     from panelaero import DLM, VLM
 
@@ -208,8 +281,25 @@ def motion_normalwash(
 ) -> np.ndarray:
     """Normalwash (flow angle, PanelAero's w) of rigid-chord panel motions, (n, ncol) complex.
 
-    normal (n, 3); trans_j (n, 3, ncol) translation at each box's 3/4-chord point; rot_j
-    (n, 3, ncol) its rotation. w = theta . (n x X) - i (k/b) d . n (module docstring).
+    w = theta . (n x X) - i (k/b) d . n (module docstring).
+
+    Parameters
+    ----------
+    normal : numpy.ndarray, shape (n, 3)
+        Box normals.
+    trans_j : numpy.ndarray, shape (n, 3, ncol)
+        Translation at each box's 3/4-chord point per unit motion.
+    rot_j : numpy.ndarray, shape (n, 3, ncol)
+        Its rotation (rad).
+    k : float
+        Reduced frequency.
+    ref_length : float
+        Reference semi-chord b.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n, ncol)
+        The normalwash of each motion.
     """
     nxX = np.cross(normal, X_AXIS)
     slope = np.einsum("jc,jcm->jm", nxX, rot_j)
@@ -224,6 +314,26 @@ def gust_normalwash(
 
     With the penetration phase exp(-i k (x_j - x0)/b): the gust is met first at x0
     (docs/method.md §11).
+
+    Parameters
+    ----------
+    normal : numpy.ndarray, shape (n, 3)
+        Box normals.
+    x_j : numpy.ndarray, shape (n,)
+        x of each box's 3/4-chord point.
+    directions : numpy.ndarray, shape (ng, 3)
+        Unit gust-velocity directions (paper axes).
+    k : float
+        Reduced frequency.
+    ref_length : float
+        Reference semi-chord b.
+    x0 : float
+        x of the gust reference point.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n, ng)
+        The normalwash of each gust.
     """
     phase = np.exp(-1j * k * (x_j - x0) / ref_length)
     return (normal @ np.asarray(directions, float).T) * phase[:, None]
@@ -234,9 +344,25 @@ def hinge_rotation_field(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Translation (n, 3) and rotation (n, 3) of points for a unit rotation about a hinge.
 
-    The hinge axis runs a -> b (right-hand rule); only the boxes where ``on_surface`` move;
-    ``gain`` (n,) scales each box (e.g. -1 on the right aileron of an antisymmetric aileron
-    pair).
+    The hinge axis runs a -> b (right-hand rule); only the boxes where ``on_surface`` move.
+
+    Parameters
+    ----------
+    points : numpy.ndarray, shape (n, 3)
+        The points moved (box 3/4-chord points).
+    on_surface : numpy.ndarray of bool, shape (n,)
+        Which points are on the control surface.
+    hinge_a, hinge_b : numpy.ndarray, shape (3,)
+        Two points of the hinge line.
+    gain : numpy.ndarray, shape (n,)
+        Scale of each box (e.g. -1 on the right aileron of an antisymmetric aileron pair).
+
+    Returns
+    -------
+    trans : numpy.ndarray, shape (n, 3)
+        Translation of each point per radian.
+    rot : numpy.ndarray, shape (n, 3)
+        Rotation of each point (rad per rad).
     """
     e = np.asarray(hinge_b, float) - np.asarray(hinge_a, float)
     e /= np.linalg.norm(e)
@@ -258,10 +384,31 @@ def gust_zone_normalwash(
 ) -> np.ndarray:
     """Normalwash (n, nz) of a unit gust angle along ``direction`` (3,) on each gust zone alone.
 
-    Column z is the gust on the boxes of zone z (``zone_of_box`` (n,) int, -1: in no zone)
-    with the phase exp(-i k (x_j - x_z)/b) referenced at the zone's own leading edge x_z
-    (``zone_x`` (nz,)), docs/method.md §11. With the zone delays put back,
+    Column z is the gust on the boxes of zone z with the phase exp(-i k (x_j - x_z)/b) referenced
+    at the zone's own leading edge x_z, docs/method.md §11. With the zone delays put back,
     sum_z column_z exp(-i k (x_z - x0)/b) is :func:`gust_normalwash` on the zoned boxes.
+
+    Parameters
+    ----------
+    normal : numpy.ndarray, shape (n, 3)
+        Box normals.
+    x_j : numpy.ndarray, shape (n,)
+        x of each box's 3/4-chord point.
+    zone_of_box : numpy.ndarray of int, shape (n,)
+        The zone of each box, -1 for none.
+    zone_x : numpy.ndarray, shape (nz,)
+        Each zone's leading edge x_z.
+    direction : numpy.ndarray, shape (3,)
+        Unit gust-velocity direction.
+    k : float
+        Reduced frequency.
+    ref_length : float
+        Reference semi-chord b.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n, nz)
+        The normalwash of the gust on each zone.
     """
     zone_x = np.asarray(zone_x, float)
     zone_of_box = np.asarray(zone_of_box, int)
@@ -309,14 +456,40 @@ def generalized_aero_forces(
 ) -> GafSet:
     """Motion, control and gust GAFs from the AICs ``qjj`` (nk, n, n).
 
-    mode_trans_l (n, 3, N): mode translations at the load points (1/4 chord) of the boxes;
-    mode_trans_j, mode_rot_j (n, 3, N): at the downwash points (3/4 chord);
-    control_trans_j, control_rot_j (n, 3, nc): unit control-surface rotations (hinge fields);
-    gust_directions (ng, 3): unit gust-velocity directions. Q = H^T diag(A) Qjj W.
-    gust_zones: optional (zone_of_box (n,) int, zone_x (nz,), direction (3,)): one gust
-    column per zone (:func:`gust_zone_normalwash`). load_weights: optional (n, nl) force
-    weights G (load = sum_j G_jl cp_j A_j per unit qbar, e.g. a monitor station's shear,
-    bending and torque of the box forces outboard of it): load GAF rows G^T diag(A) Qjj W.
+    Q = H^T diag(A) Qjj W; load GAF rows G^T diag(A) Qjj W.
+
+    Parameters
+    ----------
+    grid : PanelGrid
+        The boxes.
+    qjj : numpy.ndarray of complex, shape (nk, n, n)
+        From :func:`aic_matrices`.
+    k_reduced : sequence of float
+        The reduced frequencies of ``qjj``.
+    ref_length : float
+        Reference semi-chord b.
+    mode_trans_l : numpy.ndarray, shape (n, 3, N)
+        Mode translations at the boxes' load points (1/4 chord).
+    mode_trans_j, mode_rot_j : numpy.ndarray, shape (n, 3, N)
+        Mode translations and rotations at the downwash points (3/4 chord).
+    control_trans_j, control_rot_j : numpy.ndarray, shape (n, 3, nc)
+        Unit control-surface rotations (:func:`hinge_rotation_field`).
+    gust_directions : numpy.ndarray, shape (ng, 3)
+        Unit gust-velocity directions.
+    gust_x0 : float
+        x of the gust reference point.
+    gust_zones : tuple of (numpy.ndarray, numpy.ndarray, numpy.ndarray), optional
+        (zone_of_box (n,) int, zone_x (nz,), direction (3,)): one gust column per zone
+        (:func:`gust_zone_normalwash`).
+    load_weights : numpy.ndarray, shape (n, nl), optional
+        Force weights G (load = sum_j G_jl cp_j A_j per unit qbar, e.g. a monitor station's
+        shear, bending and torque of the box forces outboard of it).
+
+    Returns
+    -------
+    GafSet
+        The GAFs per unit dynamic pressure (QHH convention), with the load rows when
+        ``load_weights`` is given.
     """
     normal = grid.normal
     area = grid.area
@@ -355,6 +528,21 @@ def generalized_aero_forces(
 
 
 def panel_forces(grid: PanelGrid, qjj_k: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Panel forces per unit dynamic pressure (n, 3, ncol) of normalwash ``w`` (n, ncol)."""
+    """Panel forces per unit dynamic pressure (n, 3, ncol) of normalwash ``w`` (n, ncol).
+
+    Parameters
+    ----------
+    grid : PanelGrid
+        The boxes.
+    qjj_k : numpy.ndarray of complex, shape (n, n)
+        Qjj at one k.
+    w : numpy.ndarray of complex, shape (n, ncol)
+        Normalwash columns.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n, 3, ncol)
+        cp A n of each box.
+    """
     cp = qjj_k @ w
     return grid.normal[:, :, None] * (grid.area[:, None] * cp)[:, None, :]
