@@ -176,7 +176,6 @@ D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
     "aeroelastic_jsbsim/jsbsim_io/link.py",
-    "aeroelastic_jsbsim/method/rfa.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/coupling/checks.py",
@@ -231,7 +230,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/campaigns/report.py",
-    "aeroelastic_jsbsim/method/rfa.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }
 

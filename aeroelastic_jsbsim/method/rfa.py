@@ -103,6 +103,7 @@ class RationalFit:
 
     @property
     def n_lags(self) -> int:
+        """Number of lag roots nL."""
         return self.lags.size
 
     @property
@@ -116,7 +117,18 @@ class RationalFit:
         return float(np.max(self.column_error)) if self.column_error.size else 0.0
 
     def group_error(self, group: str) -> float:
-        """``fit_error`` over the "motion", "control" or "gust" columns only (0 if none)."""
+        """``fit_error`` over the "motion", "control" or "gust" columns only (0 if none).
+
+        Parameters
+        ----------
+        group : {"motion", "control", "gust"}
+            The columns.
+
+        Returns
+        -------
+        float
+            Largest column error of the group (relative to each column's largest |Q|).
+        """
         n, c = self.n_motion, self.n_control
         sl = {"motion": slice(0, n), "control": slice(n, n + c), "gust": slice(n + c, None)}[group]
         e = self.column_error[sl]
@@ -134,7 +146,18 @@ class RationalFit:
 
 # ----------------------------------------------------------------------------------- the data
 def gaf_columns(model: ModalModel) -> np.ndarray:
-    """[Q | Qc | Qg] over the model's table: complex (nk, N, N + nc + ng)."""
+    """[Q | Qc | Qg] over the model's table: complex (nk, N, N + nc + ng).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (nk, N, N + nc + ng)
+        Motion, control and gust GAF columns side by side.
+    """
     return np.concatenate([model.gaf, model.control_gaf, model.gust_gaf], axis=2)
 
 
@@ -161,7 +184,22 @@ def _column_scale(model: ModalModel, q: np.ndarray) -> np.ndarray:
 
 
 def column_errors(model: ModalModel, fit_q: np.ndarray, q: np.ndarray | None = None) -> np.ndarray:
-    """Per column: max over k and rows of |fit_q - Q|, over max |Q| of the column (the table)."""
+    """Per column: max over k and rows of |fit_q - Q|, over max |Q| of the column (the table).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its table).
+    fit_q : numpy.ndarray of complex, shape (nk, N, N + nc + ng)
+        The fitted columns on the table's k.
+    q : numpy.ndarray of complex, optional
+        The columns fitted to (default :func:`gaf_columns` of ``model``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N + nc + ng,)
+        Relative error of each column.
+    """
     q = gaf_columns(model) if q is None else q
     return np.max(np.abs(fit_q - q), axis=(0, 1)) / _column_scale(model, q)
 
@@ -189,9 +227,10 @@ class _Problem:
         return G, X
 
     def eliminated(self, lags):
-        """(G~, y~, recover) with A1, A2 eliminated: G~ (m, 2nk, nL) per column (two kinds:
-        the slope-held columns and the others), y~ (2nk, N, m); recover(c) -> (A1, A2) from
-        lag coefficients c (nL, N, m).
+        """(G~, y~, recover) with A1, A2 eliminated.
+
+        G~ (m, 2nk, nL) per column (two kinds: the slope-held columns and the others), y~ (2nk, N, m);
+        recover(c) -> (A1, A2) from lag coefficients c (nL, N, m).
         """
         G, X = self.basis(lags)
         m = self.y.shape[2]
@@ -279,7 +318,20 @@ def _problem(model: ModalModel, weights, constrain_k) -> tuple[_Problem, np.ndar
 
 # ----------------------------------------------------------------------------------- starts
 def modal_reduced_frequencies(model: ModalModel, velocity: float | None) -> np.ndarray:
-    """Reduced frequencies k = omega b / U of the elastic in-vacuo modes inside the table."""
+    """Reduced frequencies k = omega b / U of the elastic in-vacuo modes inside the table.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    velocity : float or None
+        True airspeed U (model units); None spreads four k geometrically over the table.
+
+    Returns
+    -------
+    numpy.ndarray
+        The modal k, clipped to the table's positive range.
+    """
     k = np.asarray(model.k, float)
     kpos = k[k > 0]
     if velocity is None:
@@ -291,8 +343,25 @@ def modal_reduced_frequencies(model: ModalModel, velocity: float | None) -> np.n
 
 
 def initial_lags(model: ModalModel, n_lags: int, velocity: float | None = None, extra_k=()) -> np.ndarray:
-    """Lag roots spread geometrically over the modal (and ``extra_k``, e.g. flutter) reduced
-    frequencies: from half the lowest to 1.5 times the highest (within the table).
+    """Lag roots spread geometrically over the modal (and ``extra_k``) reduced frequencies.
+
+    From half the lowest to 1.5 times the highest (within the table).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    n_lags : int
+        Number of lag roots.
+    velocity : float, optional
+        True airspeed (model units) of the modal k; None spreads over the table.
+    extra_k : sequence of float
+        Further reduced frequencies (e.g. the flutter k).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_lags,)
+        Lag roots (reduced frequency).
     """
     km = np.concatenate([modal_reduced_frequencies(model, velocity), np.asarray(extra_k, float)])
     k = np.asarray(model.k, float)
@@ -336,10 +405,11 @@ coefficients grow without bound and cancel: an ill-conditioned state space."""
 
 
 def _optimise_lags(prob: _Problem, starts, cols, optimise: bool) -> np.ndarray:
-    """Lag roots minimising the weighted squared error of the columns ``cols`` (variable
-    projection: nonlinear least squares on log beta, the lag coefficients re-solved linearly),
-    best of ``starts``; roots within [k_min / 10, k_max] of the table, neighbours at least
-    LAG_RATIO apart.
+    """Lag roots minimising the weighted squared error of the columns ``cols``.
+
+    Variable projection: nonlinear least squares on log beta, the lag coefficients re-solved
+    linearly, best of ``starts``; roots within [k_min / 10, k_max] of the table, neighbours at
+    least LAG_RATIO apart.
     """
     k = prob.k
     lo, hi = np.log(k[0] * 0.1), np.log(k[-1])
@@ -380,8 +450,10 @@ def _lag_starts(model, n_lags, velocity, extra_k, lags, k):
 
 
 def _lag_columns(model: ModalModel) -> slice:
-    """Columns whose error chooses the lag roots: motion and control. The gust columns, with
-    their penetration delay exp(-i k x / b), take the same roots with their own coefficients.
+    """Columns whose error chooses the lag roots: motion and control.
+
+    The gust columns, with their penetration delay exp(-i k x / b), take the same roots with their
+    own coefficients.
     """
     return slice(0, model.n_modes + model.n_controls)
 
@@ -473,20 +545,29 @@ def minimum_state_fit(
 
     Parameters
     ----------
-    model : ModalModel.
-    n_lags : lag states nL (default max(4, ceil(N/2))).
-    velocity, lags, constrain_k, weights, extra_k : as :func:`roger_fit`.
-    optimise_lags : the lag roots R = -diag(beta) are those of an optimised Roger fit with nL
-        lags (motion and control columns); False (or given ``lags``) keeps the starting roots.
-    n_starts : starting D matrices: a rank-one reduction of the Roger lag matrices at the same
-        roots, then random ones (seeded by ``seed``); the best fit is kept.
-    max_iter : cap on alternating iterations per start.
-    tol : stop when the weighted squared error falls by less than this fraction in one
-        iteration.
+    model : ModalModel
+        The modal model.
+    n_lags : int, optional
+        Lag states nL (default max(4, ceil(N/2))).
+    velocity, lags, constrain_k, weights, extra_k
+        As :func:`roger_fit`.
+    n_starts : int
+        Starting D matrices: a rank-one reduction of the Roger lag matrices at the same roots,
+        then random ones (seeded by ``seed``); the best fit is kept.
+    max_iter : int
+        Cap on alternating iterations per start.
+    tol : float
+        Stop when the weighted squared error falls by less than this fraction in one iteration.
+    seed : int
+        Seed of the random starting D matrices (the same seed, the same fit).
+    optimise_lags : bool
+        The lag roots R = -diag(beta) are those of an optimised Roger fit with nL lags (motion
+        and control columns); False (or given ``lags``) keeps the starting roots.
 
     Returns
     -------
-    RationalFit with D, E set.
+    RationalFit
+        With D, E set.
     """
     n = model.n_modes
     n_lags = _check_lags(max(4, -(-n // 2)) if n_lags is None else n_lags)
@@ -560,7 +641,26 @@ def minimum_state_fit(
 
 
 def fit(model: ModalModel, method: str, n_lags: int | None = None, velocity: float | None = None, **kw):
-    """``roger_fit`` or ``minimum_state_fit`` by name (``METHODS``); n_lags None: 4 for Roger."""
+    """``roger_fit`` or ``minimum_state_fit`` by name (``METHODS``); n_lags None: 4 for Roger.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    method : {"roger", "minimum-state"}
+        The fit.
+    n_lags : int, optional
+        Lag roots (Roger default 4, minimum-state max(4, ceil(N/2))).
+    velocity : float, optional
+        True airspeed (model units) of the modal reduced frequencies that start the lag roots.
+    **kw
+        Further options of the fit.
+
+    Returns
+    -------
+    RationalFit
+        The fit.
+    """
     if method == "roger":
         return roger_fit(model, 4 if n_lags is None else n_lags, velocity, **kw)
     if method == "minimum-state":
@@ -570,8 +670,20 @@ def fit(model: ModalModel, method: str, n_lags: int | None = None, velocity: flo
 
 # ----------------------------------------------------------------------------------- state space
 def rfa_input_layout(model: ModalModel):
-    """Explicit input groups of an RFA model (docs/method.md §16): as the p-transform's, plus
-    the gusts' accelerations (order 2), which drive the gust columns' apparent mass A2.
+    """Explicit input groups of an RFA model (docs/method.md §16).
+
+    As the p-transform's, plus the gusts' accelerations (order 2), which drive the gust columns'
+    apparent mass A2.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its controls and gusts).
+
+    Returns
+    -------
+    InputLayout
+        The input names and their groups (:func:`~aeroelastic_jsbsim.method.statespace.input_layout`).
     """
     from aeroelastic_jsbsim.method.statespace import input_layout
 
@@ -579,14 +691,49 @@ def rfa_input_layout(model: ModalModel):
 
 
 def rfa_input_names(model: ModalModel) -> list[str]:
-    """Inputs of an RFA model, as :func:`rfa_input_layout` names them."""
+    """Inputs of an RFA model, as :func:`rfa_input_layout` names them.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+
+    Returns
+    -------
+    list of str
+        ``<control>``, ``<control>_rate``, ``<control>_accel``, ``gust_<g>``, ... in column order.
+    """
     return list(rfa_input_layout(model).names)
 
 
 def state_space(fit: RationalFit, model: ModalModel, density: float, velocity: float):
     """(A, B, state_names) of the RFA model in MFP axes at one flight condition (module docstring).
 
-    Inputs as :func:`rfa_input_names`. Units are the model's own.
+    Parameters
+    ----------
+    fit : RationalFit
+        The Roger or minimum-state fit.
+    model : ModalModel
+        The modal model it was fitted to (units its own).
+    density : float
+        Air density (kg/m^3 or slug/ft^3).
+    velocity : float
+        True airspeed (m/s or ft/s).
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (n, n)
+        State matrix, z = (e_dot, e, lag states).
+    B : numpy.ndarray, shape (n, n_inputs)
+        Input matrix, inputs as :func:`rfa_input_names`.
+    state_names : tuple of str
+        The states' names.
+
+    Raises
+    ------
+    ValueError
+        A density or velocity not positive, a fit of another model, or an apparent mass that
+        makes mu - qbar tau^2 A2 not positive definite.
     """
     if not (density > 0 and np.isfinite(density)):
         raise ValueError(f"density must be positive and finite, got {density}")
@@ -657,10 +804,28 @@ def body_state_space(fit: RationalFit, model: ModalModel, density: float, veloci
     the state (their columns vanish: no steady force, and the lags are driven by rates), and
     so does psi: its remaining column is the steady identity Re Q_psi(0) - b dIm Q_g/dk (0),
     which the fit holds as the table has it (the slope of the rigid columns is held); it must
-    be below body_axes.IDENTITY_TOL of the column's steady force. C_acc, D_acc: the station
-    accelerations Phi e_ddot (paper axes), the same physical rows as in MFP axes.
-    State order: body_axes.body_layout (rigid rates, angles, elastic rates and
-    displacements), then the lag states.
+    be below body_axes.IDENTITY_TOL of the column's steady force.
+
+    Parameters
+    ----------
+    fit : RationalFit
+        The fit.
+    model : ModalModel
+        The modal model (with rigid-body modes).
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+
+    Returns
+    -------
+    A, B : numpy.ndarray
+        State and input matrices. State order: body_axes.body_layout (rigid rates, angles,
+        elastic rates and displacements), then the lag states.
+    state_names : tuple of str
+        The states' names.
+    C_acc, D_acc : numpy.ndarray
+        The station accelerations Phi e_ddot (paper axes), the same physical rows as in MFP axes.
     """
     from aeroelastic_jsbsim.method.body_axes import IDENTITY_TOL, body_layout
 
@@ -782,6 +947,30 @@ def rom_from_state_space(
     Im >= 0; no p-transform fields (T_hat, A_hat, B_hat, blocks: None). Every state not in
     ``rigid_states`` (the lag states too) is a dynamic (elastic) state. The input groups are
     :func:`rfa_input_layout`'s.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    A, B : numpy.ndarray
+        State and input matrices.
+    state_names, input_names : sequence of str
+        Their names.
+    density, velocity : float
+        The flight condition (model units).
+    axes : {"mfp", "body"}
+        The axes of the realization.
+    C_acc, D_acc : numpy.ndarray
+        Station-acceleration rows.
+    disp_rows : sequence of int
+        The states of the elastic displacements (the displacement outputs).
+    rigid_states : sequence of str
+        The rigid-body states (all others are dynamic).
+
+    Returns
+    -------
+    ReducedOrderModel
+        The RFA model as the package's state-space object.
     """
     from aeroelastic_jsbsim.method.statespace import ReducedOrderModel
 
@@ -826,5 +1015,23 @@ def rom_from_state_space(
 
 
 def n_lag_states(rom) -> int:
-    """Number of aerodynamic lag states of a state-space model (0 for the p-transform)."""
+    """Number of aerodynamic lag states of a state-space model (0 for the p-transform).
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The model.
+
+    Returns
+    -------
+    int
+        The states whose names start with ``lag``.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.method.ptransform import build_rom
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> n_lag_states(build_rom(typical_section(), 1.225, 50.0))
+    0
+    """
     return sum(1 for s in rom.state_names if s.startswith("lag"))
