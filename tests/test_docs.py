@@ -178,7 +178,6 @@ D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
-    "aeroelastic_jsbsim/coupling/checks.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
 }
 
@@ -219,14 +218,12 @@ def test_docstring_pending_list_is_not_stale():
 # work this round owns them). Remove a module when it passes; a listed module that passes fails
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/coupling/checks.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/gusts/response.py",
-    "aeroelastic_jsbsim/gusts/loads.py",
     "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/campaigns/report.py",

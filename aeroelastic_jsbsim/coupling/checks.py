@@ -1,6 +1,8 @@
-"""Checks of the coupled simulation at a trim point: the coupled linearization against the ROM
-(the paper's Fig. 5), the eigensystem realization algorithm, and the integration fidelity of the
-frame loop (the elastic roots the coupled loop itself produces at its frame rate).
+"""Checks of the coupled simulation at a trim point.
+
+The coupled linearization against the ROM (the paper's Fig. 5), the eigensystem realization
+algorithm, and the integration fidelity of the frame loop (the elastic roots the coupled loop
+itself produces at its frame rate).
 
 Results are dataclasses with ``to_json()`` (the ``linearize --json`` output); the measured
 figures on flex737 are in ``docs/validation.md`` ("Coupled simulation").
@@ -20,12 +22,25 @@ _LIN_STATES = ("Vt", "Alpha", "Beta", "P", "Q", "R", "Phi", "Theta")
 
 
 def jsbsim_linear_rigid(sim: FlexibleSimulation) -> tuple[np.ndarray, np.ndarray]:
-    """JSBSim's own linearization (``FGLinearization``, finite differences of its
-    derivatives at the current state) as (A12, A8): A12 on JSBSim's 12 states (Vt, alpha,
-    theta, q, beta, phi, p, psi, r, lat, lon, alt), A8 on (u, v, w, p, q, r, phi, theta)
-    in JSBSim body axes and units. A8 = T A_sub T^-1 with (u, v, w) = Vt (cos a cos b,
-    sin b, sin a cos b); psi, lat, lon, alt are dropped (no force depends on psi, lat, lon;
-    the altitude column, the density gradient, is below 1e-5 per ft here). dt restored.
+    """JSBSim's own linearization (``FGLinearization``) of the rigid aircraft as (A12, A8).
+
+    Finite differences of JSBSim's derivatives at the current state: A12 on JSBSim's 12 states
+    (Vt, alpha, theta, q, beta, phi, p, psi, r, lat, lon, alt), A8 on (u, v, w, p, q, r, phi,
+    theta) in JSBSim body axes and units. A8 = T A_sub T^-1 with (u, v, w) = Vt (cos a cos b,
+    sin b, sin a cos b); psi, lat, lon, alt are dropped (no force depends on psi, lat, lon; the
+    altitude column, the density gradient, is below 1e-5 per ft here). dt restored.
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed (its JSBSim instance is linearized as it stands).
+
+    Returns
+    -------
+    A12 : numpy.ndarray, shape (12, 12)
+        On JSBSim's 12 states.
+    A8 : numpy.ndarray, shape (8, 8)
+        On (u, v, w, p, q, r, phi, theta), JSBSim body axes, ft, s, rad.
     """
     import jsbsim
 
@@ -56,11 +71,21 @@ _DERIV_PROPS = BODY_ACCEL_PROPERTIES  # u v w p q r phi theta derivatives, body 
 
 
 def jsbsim_fd_rigid(sim: FlexibleSimulation) -> np.ndarray:
-    """A8 (JSBSim body axes and units, states u v w p q r phi theta) by central differences
-    of JSBSim's own derivatives: each perturbed state is set through the ``ic/`` properties
-    and evaluated by ``run_ic()`` (all models run with dt = 0, nothing integrated). Works
-    in turns, where ``FGLinearization`` does not return (JSBSim 1.3.3). Leaves JSBSim
-    re-initialised at the trim state (same state, integrator histories reset).
+    """A8 of the rigid aircraft by central differences of JSBSim's own derivatives.
+
+    JSBSim body axes and units, states u v w p q r phi theta: each perturbed state is set through
+    the ``ic/`` properties and evaluated by ``run_ic()`` (all models run with dt = 0, nothing
+    integrated). Works in turns, where ``FGLinearization`` does not return (JSBSim 1.3.3).
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed; left re-initialised at the trim state (same state, integrator histories reset).
+
+    Returns
+    -------
+    numpy.ndarray, shape (8, 8)
+        A8 on (u, v, w, p, q, r, phi, theta), JSBSim body axes, ft, s, rad.
     """
     f = sim.link.fdm
     x0 = np.array([f[p] for p in BODY_STATE_PROPERTIES[:8]])
@@ -119,17 +144,28 @@ class ElasticRootMatch:
 
     @property
     def frequency_hz(self) -> float:
+        """Undamped natural frequency of the ROM root (Hz)."""
         return float(abs(self.rom) / 2 / np.pi)
 
     @property
     def frequency_error(self) -> float:
+        """| |coupled| - |rom| | / |rom| (undamped natural frequency)."""
         return _frequency_error(self.rom, self.coupled)
 
     @property
     def damping_ratio_error(self) -> float:
+        """|zeta_coupled - zeta_rom|."""
         return _damping_error(self.rom, self.coupled)
 
     def to_json(self) -> dict:
+        """JSON-ready dict of the match.
+
+        Returns
+        -------
+        dict
+            ``rom``, ``coupled`` ([re, im] pairs, 1/s), ``frequency_hz``, ``frequency_error``,
+            ``damping_ratio_error``.
+        """
         return {
             "rom": _pair(self.rom),
             "coupled": _pair(self.coupled),
@@ -158,14 +194,23 @@ class LinearizationResult:
 
     @property
     def max_frequency_error(self) -> float:
+        """Largest frequency error over the elastic matches (0 when none)."""
         return max((m.frequency_error for m in self.elastic_matches), default=0.0)
 
     @property
     def max_damping_ratio_error(self) -> float:
+        """Largest damping-ratio error over the elastic matches (0 when none)."""
         return max((m.damping_ratio_error for m in self.elastic_matches), default=0.0)
 
     def to_json(self) -> dict:
-        """JSON-ready dict (roots as [re, im] pairs sorted by |lambda|, then Im)."""
+        """JSON-ready dict (roots as [re, im] pairs sorted by |lambda|, then Im).
+
+        Returns
+        -------
+        dict
+            The ``linearize --json`` output: the trim, the ROM's note, the ROM and coupled roots,
+            the elastic matches, the rigid roots and the largest errors.
+        """
         return {
             "trim": dict(self.trim),
             "rom_note": self.rom_note,
@@ -246,11 +291,37 @@ def linearize_coupled(sim: FlexibleSimulation, min_elastic_hz: float = 1.0) -> L
 
 
 def era_roots(y: np.ndarray, dt_s: float, block_rows: int = 4, rel_tol: float = 1e-9) -> np.ndarray:
-    """Continuous-time roots ``log(mu) / dt`` (1/s) of a discrete free response by the
-    eigensystem realization algorithm: ``y`` (outputs x frames) = C Phi^k x0; each output
-    row scaled to unit RMS; block Hankel matrices H0, H1 (``block_rows`` block rows); order
-    = singular values of H0 above ``rel_tol`` times the largest; ``Phi_r = S^-1/2 U^T H1 V
-    S^-1/2`` is a realization of the one-frame map restricted to what the response excites.
+    """Continuous-time roots ``log(mu) / dt`` (1/s) of a discrete free response (ERA).
+
+    The eigensystem realization algorithm: ``y`` (outputs x frames) = C Phi^k x0; each output row
+    scaled to unit RMS; block Hankel matrices H0, H1 (``block_rows`` block rows); order = singular
+    values of H0 above ``rel_tol`` times the largest; ``Phi_r = S^-1/2 U^T H1 V S^-1/2`` is a
+    realization of the one-frame map restricted to what the response excites.
+
+    Parameters
+    ----------
+    y : numpy.ndarray, shape (n_outputs, n_frames)
+        The free response, one row per output.
+    dt_s : float
+        Frame interval (s).
+    block_rows : int
+        Block rows of the Hankel matrices.
+    rel_tol : float
+        Singular values kept, relative to the largest.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The identified continuous-time roots (1/s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(400) * 0.01
+    >>> y = np.exp(-0.5 * t) * np.cos(2 * np.pi * 3.0 * t)
+    >>> roots = era_roots(y[None, :], 0.01)
+    >>> bool(np.allclose(sorted(roots.imag)[-1], 2 * np.pi * 3.0))
+    True
     """
     y = np.asarray(y, float)
     sc = y.std(axis=1)
@@ -275,29 +346,43 @@ class FidelityMatch:
 
     @property
     def rom_frequency_hz(self) -> float:
+        """Undamped natural frequency of the ROM root (Hz)."""
         return float(abs(self.rom) / 2 / np.pi)
 
     @property
     def simulated_frequency_hz(self) -> float:
+        """Undamped natural frequency of the identified root (Hz)."""
         return float(abs(self.simulated) / 2 / np.pi)
 
     @property
     def rom_damping_ratio(self) -> float:
+        """Damping ratio of the ROM root."""
         return damping_ratio(self.rom)
 
     @property
     def simulated_damping_ratio(self) -> float:
+        """Damping ratio of the identified root."""
         return damping_ratio(self.simulated)
 
     @property
     def frequency_error(self) -> float:
+        """| |simulated| - |rom| | / |rom| (undamped natural frequency)."""
         return _frequency_error(self.rom, self.simulated)
 
     @property
     def damping_ratio_error(self) -> float:
+        """|zeta_simulated - zeta_rom|."""
         return _damping_error(self.rom, self.simulated)
 
     def to_json(self) -> dict:
+        """JSON-ready dict of the match.
+
+        Returns
+        -------
+        dict
+            ``rom``, ``simulated`` ([re, im] pairs, 1/s), their frequencies (Hz) and damping ratios,
+            and the two errors.
+        """
         return {
             "rom": _pair(self.rom),
             "simulated": _pair(self.simulated),
@@ -312,8 +397,9 @@ class FidelityMatch:
 
 @dataclass(frozen=True)
 class IntegrationFidelity:
-    """What :func:`integration_fidelity` identified: the matched modes, the frame rate (Hz)
-    and the number of frames of each recorded response.
+    """What :func:`integration_fidelity` identified.
+
+    The matched modes, the frame rate (Hz) and the number of frames of each recorded response.
     """
 
     frame_rate_hz: float
@@ -323,13 +409,23 @@ class IntegrationFidelity:
 
     @property
     def max_frequency_error(self) -> float:
+        """Largest frequency error over the matched modes."""
         return max(m.frequency_error for m in self.modes)
 
     @property
     def max_damping_ratio_error(self) -> float:
+        """Largest damping-ratio error over the matched modes."""
         return max(m.damping_ratio_error for m in self.modes)
 
     def to_json(self) -> dict:
+        """JSON-ready dict (``linearize --json``'s ``integration_fidelity``).
+
+        Returns
+        -------
+        dict
+            ``method``, ``frame_rate_hz``, ``frames``, ``modes`` (each match's dict) and the largest
+            errors.
+        """
         return {
             "method": self.method,
             "frame_rate_hz": self.frame_rate_hz,
@@ -370,6 +466,8 @@ def integration_fidelity(
         Length of each recorded response, s.
     amplitude, seed
         Size (model units) and seed of the perturbation.
+    min_elastic_hz : float
+        Elastic ROM roots below this frequency (Hz) are not matched.
 
     Returns
     -------

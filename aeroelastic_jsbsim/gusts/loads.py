@@ -42,15 +42,34 @@ from aeroelastic_jsbsim.model.modal import LOAD_COMPONENTS, ModalModel
 
 
 def load_unit_suffix(units: str) -> tuple[str, str]:
-    """(force, moment) unit suffixes of output names: ('lbf', 'lbft') or ('N', 'Nm')."""
+    """(force, moment) unit suffixes of output names: ('lbf', 'lbft') or ('N', 'Nm').
+
+    Parameters
+    ----------
+    units : {"US", "SI"}
+        The model's units.
+
+    Returns
+    -------
+    tuple of str
+        The force and moment suffixes.
+    """
     return ("lbf", "lbft") if units == "US" else ("N", "Nm")
 
 
 def load_output_names(model: ModalModel) -> tuple[str, ...]:
     """Load output names, monitor by monitor.
 
-    ``<monitor>_shear_lbf``, ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` (US units; N
-    and Nm for SI).
+    Parameters
+    ----------
+    model : ModalModel
+        A model with monitor stations.
+
+    Returns
+    -------
+    tuple of str
+        ``<monitor>_shear_lbf``, ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` (US units;
+        N and Nm for SI), in the order of ``model.monitor_names``.
     """
     force, moment = load_unit_suffix(model.units)
     units = dict(zip(LOAD_COMPONENTS, (force, moment, moment), strict=True))
@@ -201,11 +220,30 @@ def trim_loads(
     elastic coordinates; equations: the generalized forces of the h and theta modes and of the
     elastic modes, with the weight (``gravity`` along -Z, model units) as generalized force
     -g mu[:, h] (the mode h is a unit translation along +Z; the reference point is the CG).
-    Lift is along +Z in the paper's axes; the elevator is the control named ``elevator``.
+    Lift is along +Z in the paper's axes (docs/method.md §12).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A free-flying model with monitor stations (rigid modes about the CG).
+    density : float
+        Air density (kg/m^3 or slug/ft^3).
+    velocity : float
+        True airspeed (m/s or ft/s).
+    gravity : float
+        Acceleration of gravity in the model's units (9.80665 m/s^2 or 32.174 ft/s^2).
+    load_factor : float
+        The trimmed load factor (g).
+    flexible : bool
+        Solve for the elastic deflection too (False: the rigid aircraft's loads).
+    elevator : str
+        The control that trims pitch.
 
     Returns
     -------
     TrimLoads
+        Pitch angle (rad), elevator (rad), elastic coordinates, and the shear, bending and torque
+        at each monitor: total, aerodynamic and gravity/inertial parts.
     """
     ih, it = model.index_of("h"), model.index_of("theta")
     if ih is None or it is None:
