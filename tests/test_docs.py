@@ -175,7 +175,6 @@ def test_every_module_imports_without_the_optional_extras():
 D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
-    "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
@@ -224,7 +223,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/gusts/response.py",
-    "aeroelastic_jsbsim/jsbsim_io/link.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/coupling/simulation.py",

@@ -1,5 +1,7 @@
-"""A thin wrapper of JSBSim's ``FGFDMExec``: bound property nodes, initial conditions, trim,
-mass properties, the external force and moment, silenced C++ output.
+"""A thin wrapper of JSBSim's ``FGFDMExec``.
+
+Bound property nodes, initial conditions, trim, mass properties, the external force and
+moment, silenced C++ output.
 
 Units: JSBSim works in ft, slug, lbf, rad, s; every conversion is in :mod:`units`.
 Verified on JSBSim 1.3.3 (tests/test_jsbsim_link.py pins each item): external-reaction
@@ -150,7 +152,18 @@ class CapturedOutput:
     text: str = ""
 
     def reason(self, patterns: Sequence[str] = _REASON_PATTERNS) -> str | None:
-        """The first line naming JSBSim's reason for a failure (ANSI colours stripped)."""
+        """The first line naming JSBSim's reason for a failure (ANSI colours stripped).
+
+        Parameters
+        ----------
+        patterns : sequence of str
+            Lower-case phrases searched for, in order (``"could not open"``, ..., ``"failed"``).
+
+        Returns
+        -------
+        str or None
+            The first line holding the first phrase found; None when none is.
+        """
         lines = [_ANSI.sub("", ln).strip() for ln in self.text.splitlines()]
         for pat in patterns:
             for ln in lines:
@@ -161,10 +174,22 @@ class CapturedOutput:
 
 @contextlib.contextmanager
 def silenced_output(enabled: bool = True, stderr: bool = False):
-    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file:
+    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file.
+
     JSBSim writes its banner, trim reports, errors and the 737's socket messages with C++
-    streams, whatever the debug level. Yields a :class:`CapturedOutput` whose ``text`` holds
-    what was written (for JSBSim's own reason when a call fails).
+    streams, whatever the debug level.
+
+    Parameters
+    ----------
+    enabled : bool
+        False leaves the output alone (the context then captures nothing).
+    stderr : bool
+        Redirect file descriptor 2 too.
+
+    Yields
+    ------
+    CapturedOutput
+        Its ``text`` holds what was written (for JSBSim's own reason when a call fails).
     """
     captured = CapturedOutput()
     if not enabled:
@@ -231,11 +256,24 @@ def read_mass_properties(fdm) -> MassProperties:
 
 
 def trimmed_mass_properties(fdm, altitude_ft: float = 20000.0, kcas: float = 280.0) -> MassProperties:
-    """Trim JSBSim level at ``altitude_ft`` (ft) and ``kcas`` (kt) with its engines running
-    (``do_trim(1)``, JSBSim's output silenced) and read its mass properties there.
+    """Trim JSBSim level and read its mass properties there.
 
-    ``fdm`` is a ``jsbsim.FGFDMExec`` with the model loaded; it is left trimmed. Returns
-    :func:`read_mass_properties`. Raises ``jsbsim.TrimFailureError`` if the trim fails.
+    At ``altitude_ft`` and ``kcas`` with its engines running (``do_trim(1)``, JSBSim's output
+    silenced). Raises ``jsbsim.TrimFailureError`` if the trim fails.
+
+    Parameters
+    ----------
+    fdm : jsbsim.FGFDMExec
+        With the model loaded; it is left trimmed.
+    altitude_ft : float
+        Altitude above sea level (ft).
+    kcas : float
+        Calibrated airspeed (kt).
+
+    Returns
+    -------
+    MassProperties
+        :func:`read_mass_properties` at the trim.
 
     Examples
     --------
@@ -262,9 +300,20 @@ _TRIM_AXIS = re.compile(
 
 
 def trim_failure_reason(text: str) -> str:
-    """JSBSim's trim report (debug level 1) condensed to one line: the axes it could not
-    trim ("Sorry, udot doesn't appear to be trimmable") and each failed axis with its
-    control's value and the residual against the tolerance.
+    """JSBSim's trim report (debug level 1) condensed to one line.
+
+    The axes it could not trim ("Sorry, udot doesn't appear to be trimmable") and each failed axis
+    with its control's value and the residual against the tolerance.
+
+    Parameters
+    ----------
+    text : str
+        What JSBSim printed during the trim.
+
+    Returns
+    -------
+    str
+        The reasons joined by ``"; "``, or ``"JSBSim gave no reason"``.
     """
     text = _ANSI.sub("", text)
     sorry = sorted({m.group(1) for m in re.finditer(r"Sorry, (\w+) doesn't appear to be trimmable", text)})
@@ -338,7 +387,15 @@ class JSBSimLink:
 
     # -- setup ---------------------------------------------------------------------------
     def load_script(self, script_path: str | os.PathLike, dt_s: float = 0.0) -> None:
-        """Load a JSBSim script (its aircraft must be this one's model name)."""
+        """Load a JSBSim script (its aircraft must be this one's model name).
+
+        Parameters
+        ----------
+        script_path : str or path-like
+            The script (.xml).
+        dt_s : float
+            Frame interval (s); 0 keeps the script's own.
+        """
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
             raise JSBSimLinkError(f"script uses aircraft {name!r}, the link has {self.aircraft.model_name!r}")
@@ -374,7 +431,25 @@ class JSBSimLink:
 
     # -- properties ----------------------------------------------------------------------
     def node(self, name: str, create: bool = False):
-        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error."""
+        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error.
+
+        Parameters
+        ----------
+        name : str
+            The property (``velocities/u-fps``).
+        create : bool
+            Create it when it does not exist (for ``aeroelastic/`` outputs).
+
+        Returns
+        -------
+        FGPropertyNode
+            The node.
+
+        Raises
+        ------
+        JSBSimLinkError
+            The property does not exist and ``create`` is False.
+        """
         n = self._nodes.get(name)
         if n is None:
             n = self._pm.get_node(name, create)
@@ -384,28 +459,74 @@ class JSBSimLink:
         return n
 
     def get(self, name: str) -> float:
-        """Value of a property through its bound node."""
+        """Value of a property through its bound node.
+
+        Parameters
+        ----------
+        name : str
+            The property.
+
+        Returns
+        -------
+        float
+            Its value (JSBSim units).
+        """
         return self.node(name).get_double_value()
 
     def set(self, name: str, value: float) -> None:
-        """Write a property through its bound node (it must exist)."""
+        """Write a property through its bound node (it must exist).
+
+        Parameters
+        ----------
+        name : str
+            The property.
+        value : float
+            The value (JSBSim units).
+        """
         self.node(name).set_double_value(float(value))
 
     def publish(self, name: str, value: float) -> None:
-        """Write ``aeroelastic/<name>`` (created on first use), e.g. ``publish('eta-1', x)``
-        or ``publish('pilot/nz', n)``: visible to JSBSim outputs and script conditions.
+        """Write ``aeroelastic/<name>`` (created on first use).
+
+        E.g. ``publish('eta-1', x)`` or ``publish('pilot/nz', n)``: visible to JSBSim outputs and
+        script conditions.
+
+        Parameters
+        ----------
+        name : str
+            The property below ``aeroelastic/``.
+        value : float
+            The value.
         """
         self.node(f"{PUBLISH_ROOT}/{name}", create=True).set_double_value(float(value))
 
     def declare(self, names: Iterable[str]) -> None:
-        """Create ``aeroelastic/<name>`` nodes now (value 0): call before :meth:`load_script`
-        or ``set_output_directive`` so that JSBSim's outputs and events can use them.
+        """Create ``aeroelastic/<name>`` nodes now (value 0).
+
+        Call before :meth:`load_script` or ``set_output_directive`` so that JSBSim's outputs and
+        events can use them.
+
+        Parameters
+        ----------
+        names : iterable of str
+            The properties below ``aeroelastic/``.
         """
         for n in names:
             self.node(f"{PUBLISH_ROOT}/{n}", create=True)
 
     def publisher(self, names: Iterable[str]) -> Publisher:
-        """Bound writers for many ``aeroelastic/<name>`` properties at once."""
+        """Bound writers for many ``aeroelastic/<name>`` properties at once.
+
+        Parameters
+        ----------
+        names : iterable of str
+            The properties below ``aeroelastic/`` (created).
+
+        Returns
+        -------
+        Publisher
+            Writes all of them from one array per frame.
+        """
         return Publisher([self.node(f"{PUBLISH_ROOT}/{n}", create=True) for n in names])
 
     # -- initial conditions and trim -----------------------------------------------------
@@ -422,8 +543,28 @@ class JSBSimLink:
         latitude_deg: float | None = None,
         longitude_deg: float | None = None,
     ) -> None:
-        """Set JSBSim's ``ic/`` properties and run the initial condition. Exactly one of
-        ``mach``, ``kcas``. ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
+        """Set JSBSim's ``ic/`` properties and run the initial condition.
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude above sea level (ft).
+        mach : float, optional
+            Mach number (exactly one of ``mach``, ``kcas``).
+        kcas : float, optional
+            Calibrated airspeed (kt).
+        bank_deg : float
+            Bank angle (deg) of a coordinated turn.
+        gamma_deg : float
+            Flight-path angle (deg).
+        heading_deg : float
+            True heading (deg).
+        load_factor : float, optional
+            Sets ``ic/targetNlf`` (pull-up trim, g).
+        engines_running : bool
+            Start the engines.
+        latitude_deg, longitude_deg : float, optional
+            Geodetic position (deg); JSBSim's defaults otherwise.
         """
         if (mach is None) == (kcas is None):
             raise JSBSimLinkError("give exactly one of mach, kcas")
@@ -451,11 +592,25 @@ class JSBSimLink:
         self.update_force_location()
 
     def trim(self, mode: str = "level") -> TrimResult:
-        """JSBSim's own trim (``FGFDMExec.do_trim``). Modes: 'level'/'full' (all axes),
-        'longitudinal', 'turn' (coordinated turn at the bank of the initial condition),
-        'pullup' (``load_factor`` of the initial condition), 'ground'. Raises
-        :class:`TrimError` on failure. The external force and moment are left as they are
-        (trim sees them).
+        """JSBSim's own trim (``FGFDMExec.do_trim``).
+
+        The external force and moment are left as they are (trim sees them).
+
+        Parameters
+        ----------
+        mode : {"level", "full", "longitudinal", "turn", "pullup", "ground"}
+            'level'/'full' trim all axes, 'turn' a coordinated turn at the bank of the initial
+            condition, 'pullup' the ``load_factor`` of the initial condition.
+
+        Returns
+        -------
+        TrimResult
+            The trimmed state.
+
+        Raises
+        ------
+        TrimError
+            JSBSim could not trim (the message names its reason).
         """
         key = mode.lower()
         if key not in TRIM_MODES:
@@ -479,7 +634,18 @@ class JSBSimLink:
         return self.trim_result(key)
 
     def trim_result(self, mode: str = "") -> TrimResult:
-        """The current state described as a trim point."""
+        """The current state described as a trim point.
+
+        Parameters
+        ----------
+        mode : str
+            The trim mode to record.
+
+        Returns
+        -------
+        TrimResult
+            Altitude, speeds, angles, controls and throttle of the current state.
+        """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
         return TrimResult(
@@ -505,8 +671,12 @@ class JSBSimLink:
         )
 
     def state_as_ic(self) -> dict[str, float]:
-        """The current JSBSim state as ``ic/`` values (body velocities and rates, attitude,
-        position), for :meth:`reinitialise`.
+        """The current JSBSim state as ``ic/`` values, for :meth:`reinitialise`.
+
+        Returns
+        -------
+        dict of str to float
+            ``ic/`` property -> value: body velocities and rates, attitude, position.
         """
         f = self.fdm
         ic = {
@@ -524,8 +694,14 @@ class JSBSimLink:
         return ic
 
     def reinitialise(self, ic: Mapping[str, float]) -> None:
-        """Set ``ic/`` values (e.g. from :meth:`state_as_ic`) and ``run_ic()`` there (all
-        models evaluated with dt = 0, integrator histories reset).
+        """Set ``ic/`` values and ``run_ic()`` there.
+
+        All models evaluated with dt = 0, integrator histories reset.
+
+        Parameters
+        ----------
+        ic : mapping of str to float
+            ``ic/`` property -> value (e.g. from :meth:`state_as_ic`).
         """
         f = self.fdm
         for k, v in ic.items():
@@ -534,54 +710,115 @@ class JSBSimLink:
 
     # -- reading -------------------------------------------------------------------------
     def body_state(self) -> BodyState:
-        """Body-axis state (JSBSim axes, ft/s, rad/s, rad)."""
+        """Body-axis state (JSBSim axes, ft/s, rad/s, rad).
+
+        Returns
+        -------
+        BodyState
+            u, v, w, p, q, r, phi, theta, psi, alpha, beta.
+        """
         return BodyState(*(n.get_double_value() for n in self._state_nodes))
 
     def body_state_array(self) -> np.ndarray:
-        """(u, v, w, p, q, r, phi, theta, psi, alpha, beta) as an array (fast path)."""
+        """(u, v, w, p, q, r, phi, theta, psi, alpha, beta) as an array (fast path).
+
+        Returns
+        -------
+        numpy.ndarray, shape (11,)
+            JSBSim body axes, ft/s, rad/s, rad.
+        """
         return np.array([n.get_double_value() for n in self._state_nodes])
 
     def body_accelerations(self) -> np.ndarray:
-        """(udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]),
-        body axes, as computed at the end of the last frame.
+        """Body-axis accelerations as computed at the end of the last frame.
+
+        Returns
+        -------
+        numpy.ndarray, shape (8,)
+            (udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]).
         """
         return np.array([n.get_double_value() for n in self._accel_nodes])
 
     def mass_properties(self) -> MassProperties:
-        """Current mass properties (:func:`read_mass_properties`)."""
+        """Current mass properties (:func:`read_mass_properties`).
+
+        Returns
+        -------
+        MassProperties
+            Mass (slug), CG (in, structural frame), inertia (slug ft^2, body axes).
+        """
         return read_mass_properties(self.fdm)
 
     def surface_positions_rad(self, surfaces: Mapping[str, str]) -> dict[str, float]:
-        """Surface positions (rad) by name, from ``{name: JSBSim property}`` (the aircraft
-        folder's ``[controls]``).
+        """Surface positions (rad) by name.
+
+        Parameters
+        ----------
+        surfaces : mapping of str to str
+            ``{name: JSBSim property}`` (the aircraft folder's ``[controls]``).
+
+        Returns
+        -------
+        dict of str to float
+            Name -> position (rad).
         """
         return {k: self.get(p) for k, p in surfaces.items()}
 
     def wind_body_fps(self) -> np.ndarray:
-        """Air-mass velocity in JSBSim body axes (ft/s): ``u-fps - u-aero-fps`` etc. (steady
-        wind plus gusts and turbulence). A downward gust has a positive z component.
+        """Air-mass velocity in JSBSim body axes (ft/s).
+
+        ``u-fps - u-aero-fps`` etc. (steady wind plus gusts and turbulence).
+
+        Returns
+        -------
+        numpy.ndarray, shape (3,)
+            A downward gust has a positive z component.
         """
         return np.array([a.get_double_value() - b.get_double_value() for a, b in self._wind_nodes])
 
     # -- writing -------------------------------------------------------------------------
     def set_external_force_lbf(self, force_body_lbf: Sequence[float]) -> None:
-        """Body-axis force (JSBSim axes, lbf) applied at the CG from the next frame on."""
+        """Body-axis force (JSBSim axes, lbf) applied at the CG from the next frame on.
+
+        Parameters
+        ----------
+        force_body_lbf : sequence of float, shape (3,)
+            Fx, Fy, Fz (lbf), JSBSim body axes (x forward, z down).
+        """
         for n, v in zip(self._force_nodes, force_body_lbf, strict=True):
             n.set_double_value(float(v))
 
     def set_external_moment_lbft(self, moment_body_lbft: Sequence[float]) -> None:
-        """Body-axis moment (JSBSim axes, lbf ft) from the next frame on."""
+        """Body-axis moment (JSBSim axes, lbf ft) from the next frame on.
+
+        Parameters
+        ----------
+        moment_body_lbft : sequence of float, shape (3,)
+            L, M, N (lbf ft), JSBSim body axes.
+        """
         for n, v in zip(self._moment_nodes, moment_body_lbft, strict=True):
             n.set_double_value(float(v))
 
     def wrench_setters(self) -> list:
-        """The six bound writers of (Fx, Fy, Fz [lbf], L, M, N [lbf ft]) (JSBSim body axes),
-        for a frame loop that writes them without any lookup.
+        """The six bound writers of (Fx, Fy, Fz [lbf], L, M, N [lbf ft]) (JSBSim body axes).
+
+        For a frame loop that writes them without any lookup.
+
+        Returns
+        -------
+        list of callable
+            One ``set_double_value`` per component.
         """
         return [n.set_double_value for n in self._force_nodes + self._moment_nodes]
 
     def set_external_wrench(self, force_moment_body: Sequence[float]) -> None:
-        """(Fx, Fy, Fz [lbf], L, M, N [lbf ft]) in JSBSim body axes, at the CG."""
+        """(Fx, Fy, Fz [lbf], L, M, N [lbf ft]) in JSBSim body axes, at the CG.
+
+        Parameters
+        ----------
+        force_moment_body : sequence of float, shape (6,)
+            The force and moment.
+        """
         f = self._force_nodes
         m = self._moment_nodes
         f[0].set_double_value(force_moment_body[0])
@@ -598,7 +835,18 @@ class JSBSimLink:
         self.frames_since_cg_update = 0
 
     def step(self, frames: int = 1) -> bool:
-        """Run ``frames`` JSBSim frames; False when JSBSim asks to stop (script end)."""
+        """Run ``frames`` JSBSim frames; False when JSBSim asks to stop (script end).
+
+        Parameters
+        ----------
+        frames : int
+            Number of frames.
+
+        Returns
+        -------
+        bool
+            True while JSBSim runs on.
+        """
         ok = True
         run = self.fdm.run
         for _ in range(frames):
@@ -612,6 +860,7 @@ class JSBSimLink:
 
     @property
     def sim_time_s(self) -> float:
+        """JSBSim's simulation time (s)."""
         return self.fdm.get_sim_time()
 
 
