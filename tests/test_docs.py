@@ -177,7 +177,6 @@ D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/coupling/simulation.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
-    "aeroelastic_jsbsim/campaigns/maneuvers.py",
 }
 
 
@@ -223,7 +222,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/gusts/response.py",
-    "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }

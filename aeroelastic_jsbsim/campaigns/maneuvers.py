@@ -1,6 +1,7 @@
-"""Manoeuvres and JSBSim scripts with the flexible aircraft: ManeuverCase, run_maneuver,
-run_script, and the case format shared by the command line and batch files (CASE_KEYS,
-case_from_values, load_batch, batch_runner).
+"""Manoeuvres and JSBSim scripts with the flexible aircraft.
+
+ManeuverCase, run_maneuver, run_script, and the case format shared by the command line and
+batch files (CASE_KEYS, case_from_values, load_batch, batch_runner).
 
 Results are dataclasses (:class:`ManeuverResult`, :class:`ScriptResult`) with ``to_json()``.
 """
@@ -105,16 +106,39 @@ class ManeuverResult:
     warnings: list[str] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
-        """One column of the history (frames,)."""
+        """One column of the history.
+
+        Parameters
+        ----------
+        name : str
+            The column (``nz_pilot_g``, ``q_deg_s``, ...; :attr:`columns`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (frames,)
+            Its values, in the unit its name carries.
+        """
         return self.history[:, self.columns.index(name)]
 
     def summary(self) -> dict[str, tuple[float, float]]:
-        """(min, max) of the load factors of the ``[outputs]`` stations and of the pitch rate."""
+        """(min, max) of the load factors of the ``[outputs]`` stations and of the pitch rate.
+
+        Returns
+        -------
+        dict of str to (float, float)
+            Column -> (min, max).
+        """
         cols = [c for c in [*self.load_factor_columns, "q_deg_s"] if c in self.columns]
         return {c: (float(self.column(c).min()), float(self.column(c).max())) for c in cols}
 
     def to_json(self) -> dict:
-        """Trim, file, notes, warnings, columns, frame count and :meth:`summary` (not the history)."""
+        """Trim, file, notes, warnings, columns, frame count and :meth:`summary` (not the history).
+
+        Returns
+        -------
+        dict
+            JSON-ready.
+        """
         trim = dataclasses.asdict(self.trim)
         trim["throttle_norm"] = list(trim["throttle_norm"])
         return {
@@ -238,12 +262,23 @@ def run_maneuver(case: ManeuverCase) -> ManeuverResult:
 
 
 def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
-    """Default band limit of fed turbulence (Hz): the lower of the frame's Nyquist frequency
-    and the top of the model's GAF table, f = k_max U / (2 pi b).
+    """Default band limit of fed turbulence (Hz).
 
-    Above k_max the ROM's gust forces are extrapolated, and its lag-free gust columns pass
-    the gust-rate spectrum (rising as f^(1/3) for von Karman) straight to the station
-    accelerations; the turbulence above it carries under 1 % of the gust variance (flex737).
+    The lower of the frame's Nyquist frequency and the top of the model's GAF table,
+    f = k_max U / (2 pi b). Above k_max the ROM's gust forces are extrapolated, and its lag-free
+    gust columns pass the gust-rate spectrum (rising as f^(1/3) for von Karman) straight to the
+    station accelerations; the turbulence above it carries under 1 % of the gust variance
+    (flex737).
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Attached (its ROM, frame interval and true airspeed).
+
+    Returns
+    -------
+    float
+        The band limit (Hz).
     """
     lv = 1.0 if sim.config.units == "US" else 0.3048
     u_model = sim.trim_point.vtrue_fps * lv
@@ -252,9 +287,10 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
 
 
 def _fed_fields(case: ManeuverCase, sim: FlexibleSimulation) -> dict:
-    """The Python-fed gust fields of a case (:mod:`gust_feed`), field x = 0 at the reference
-    point now: the 1-cosine gust's front reaches it at ``gust_start_s``; the von Karman record
-    covers the run and the distance to the rearmost gust input.
+    """The Python-fed gust fields of a case (:mod:`gust_feed`), field x = 0 at the reference point now.
+
+    The 1-cosine gust's front reaches it at ``gust_start_s``; the von Karman record covers the run
+    and the distance to the rearmost gust input.
     """
     from aeroelastic_jsbsim.gusts.feed import OneMinusCosineField, SampledField, SumField
     from aeroelastic_jsbsim.gusts.fields import synthesize_von_karman
@@ -284,9 +320,11 @@ taxi speeds the p-transform at V ~ 0 is meaningless (README "JSBSim scripts").""
 
 @dataclass(frozen=True)
 class ScriptResult:
-    """A JSBSim script run: when the coupling attached (s, or None), start and end times (s),
-    the final state (ft, deg, ft/s), the CSV written (or None), the airspeed above which the
-    coupling may attach (kt) and the warnings.
+    """A JSBSim script run.
+
+    When the coupling attached (s, or None), start and end times (s), the final state (ft, deg,
+    ft/s), the CSV written (or None), the airspeed above which the coupling may attach (kt) and the
+    warnings.
     """
 
     script: str
@@ -307,6 +345,13 @@ class ScriptResult:
     warnings: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
+        """Every field, JSON-ready (``run --json``).
+
+        Returns
+        -------
+        dict
+            The fields by name.
+        """
         out = dataclasses.asdict(self)
         out["notes"] = list(self.notes)
         out["warnings"] = list(self.warnings)
@@ -327,20 +372,45 @@ def run_script(
     """Run a JSBSim script with the flexible model attached to its aircraft.
 
     Events, ``<output>`` directives and conditions run as in JSBSim (the ``aeroelastic/``
-    properties are declared in the augmented aircraft, so outputs can log them). The
-    coupling is attached at the first frame where (1) the script's trim has completed
+    properties are declared in the augmented aircraft, so outputs can log them). The coupling is
+    attached at the first frame where (1) the script's trim has completed
     (``simulation/trim-completed``; scripts trim in an event; a script without
-    ``do_simple_trim`` needs no trim), (2) no gear carries weight (``gear/wow`` 0) and
-    (3) the calibrated airspeed is at least ``couple_above_kcas`` (kt, default
-    :data:`COUPLING_MIN_KCAS`). Before that the aircraft is rigid (ground phases, take-off
-    roll); once attached the coupling stays on. The CSV's ``coupled`` column and the
-    returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
-    every 1200 frames. At the attach the model's rigid-body properties are checked against
-    JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
+    ``do_simple_trim`` needs no trim), (2) no gear carries weight (``gear/wow`` 0) and (3) the
+    calibrated airspeed is at least ``couple_above_kcas``. Before that the aircraft is rigid
+    (ground phases, take-off roll); once attached the coupling stays on. At the attach the
+    model's rigid-body properties are checked against JSBSim's (:func:`mass_check.check_mass`).
+
+    Parameters
+    ----------
+    script : str or path-like
+        The JSBSim script (.xml).
+    aircraft_dir : str or path-like
+        The aircraft folder, or a built-in aircraft's name; its JSBSim aircraft must be the
+        script's.
+    rigid : bool
+        Never attach the coupling.
+    csv : str or path-like, optional
+        The CSV time history to write (``-``: stdout).
+    output_dir : str or path-like, optional
+        Folder for JSBSim's own ``<output>`` files.
+    progress : callable, optional
+        ``progress(t_s)`` is called every 1200 frames.
+    couple_above_kcas : float
+        Calibrated airspeed (kt) from which the coupling may attach (default
+        :data:`COUPLING_MIN_KCAS`).
+    all_elastic : bool
+        Log every elastic coordinate (default the first 4).
+    allow_mass_mismatch : bool
+        Make a rigid-body mismatch with JSBSim a warning instead of an error.
+
+    Returns
+    -------
+    ScriptResult
+        When the coupling attached (``attached_at_s``, None: never), the final state, the CSV.
 
     Examples
     --------
-    >>> out = run_script("737_cruise.xml", "aircraft/flex737")  # doctest: +SKIP
+    >>> out = run_script("737_cruise.xml", "flex737")  # doctest: +SKIP
     >>> out.attached_at_s  # doctest: +SKIP
     """
     cfg = load_aircraft_dir(aircraft_dir)
@@ -421,8 +491,10 @@ def run_script(
 
 @dataclass(frozen=True)
 class CaseKey:
-    """One manoeuvre setting: its batch key (the command-line option without ``--``, with
-    ``_``), the :class:`ManeuverCase` field it sets, type, limits, unit and default.
+    """One manoeuvre setting: its batch key and the :class:`ManeuverCase` field it sets.
+
+    The key is the command-line option without ``--``, with ``_``; with its type, limits, unit and
+    default.
     """
 
     key: str
@@ -436,6 +508,13 @@ class CaseKey:
     help: str = ""
 
     def describe_range(self) -> str:
+        """The accepted range in words (``"> 0 and <= 5"``, ``"true or false"``).
+
+        Returns
+        -------
+        str
+            The range.
+        """
         if self.kind is bool:
             return "true or false"
         lo = "" if self.lo is None else f"{'>' if self.lo_open else '>='} {self.lo:g}"
@@ -443,8 +522,22 @@ class CaseKey:
         return " and ".join(x for x in (lo, hi) if x) or "finite"
 
     def check(self, value):
-        """The value converted to ``kind``; ValueError (without the key: the caller names
-        it) when the type or the range is wrong.
+        """The value converted to ``kind``.
+
+        Parameters
+        ----------
+        value : object
+            The value from a batch file or the command line.
+
+        Returns
+        -------
+        object
+            The value, converted (an integer-valued float to int for an int key).
+
+        Raises
+        ------
+        ValueError
+            The type or the range is wrong (without the key: the caller names it).
         """
         if self.kind is bool:
             if not isinstance(value, bool):
@@ -568,7 +661,18 @@ BATCH_KEYS = ("name", "input", "aero", *CASE_KEYS)
 
 
 def option_type(key: str) -> Callable[[str], float]:
-    """An argparse ``type`` that checks the option against :data:`CASE_KEYS`."""
+    """An argparse ``type`` that checks the option against :data:`CASE_KEYS`.
+
+    Parameters
+    ----------
+    key : str
+        The case key (``altitude_ft``).
+
+    Returns
+    -------
+    callable
+        str -> the checked value; raises ``argparse.ArgumentTypeError`` naming the range.
+    """
     import argparse
 
     spec = CASE_KEYS[key]
@@ -598,8 +702,28 @@ def _parse_inputs(value) -> list[InputSignal]:
 def case_from_values(
     values: dict, aircraft_dir: str, csv: str | None = None, output_dir: str | None = None
 ) -> ManeuverCase:
-    """A validated :class:`ManeuverCase` from batch keys (``input`` a list of specs or of
-    :class:`InputSignal`); ValueError naming the key.
+    """A validated :class:`ManeuverCase` from batch keys.
+
+    Parameters
+    ----------
+    values : dict
+        Batch keys -> values (``input`` a list of specs or of :class:`InputSignal`).
+    aircraft_dir : str
+        The aircraft folder or built-in name.
+    csv : str, optional
+        The case's CSV.
+    output_dir : str, optional
+        Folder for JSBSim's own output files.
+
+    Returns
+    -------
+    ManeuverCase
+        The case.
+
+    Raises
+    ------
+    ValueError
+        A key unknown, of the wrong type or out of range (the message names it).
     """
     kw: dict = {}
     for key, v in values.items():
@@ -743,8 +867,18 @@ def load_batch(
 
 
 def batch_runner(case: ManeuverCase) -> dict:
-    """One batch case on a worker (:func:`batch.run_batch`): run it, write its CSV, and
-    return the trim values, the peak |value| of each output column and the warnings.
+    """One batch case on a worker (:func:`batch.run_batch`): run it and write its CSV.
+
+    Parameters
+    ----------
+    case : ManeuverCase
+        The case (its ``csv`` set).
+
+    Returns
+    -------
+    dict
+        ``trim`` (the trim values), ``peaks`` (the peak |value| of each output column) and
+        ``warnings``.
     """
     out = run_maneuver(case)
     tr = out.trim
