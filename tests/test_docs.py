@@ -220,7 +220,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/gusts/feed.py",
-    "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/coupling/simulation.py",

@@ -47,7 +47,24 @@ class CertificationWeights:
     source: str = ""
 
     def alleviation(self, altitude_ft: float) -> float:
-        """F_g at ``altitude_ft`` (:func:`gust_fields.flight_profile_alleviation`)."""
+        """F_g at ``altitude_ft`` (:func:`~aeroelastic_jsbsim.gusts.fields.flight_profile_alleviation`).
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude (ft).
+
+        Returns
+        -------
+        float
+            The flight profile alleviation factor F_g, CS-25.341(a)(6).
+
+        Examples
+        --------
+        >>> w = CertificationWeights(174200.0, 146300.0, 138300.0, 41000.0)
+        >>> 0 < w.alleviation(0.0) < w.alleviation(41000.0) == 1.0
+        True
+        """
         return flight_profile_alleviation(self.mtow_lb, self.mlw_lb, self.mzfw_lb, self.zmo_ft, altitude_ft)
 
 
@@ -55,6 +72,16 @@ def certification_from_config(config: AircraftConfig) -> CertificationWeights:
     """The aircraft TOML's ``[certification]`` table.
 
     Keys ``mtow_lb``, ``mlw_lb``, ``mzfw_lb`` (lb), ``zmo_ft`` (ft) and ``source`` (text).
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (:func:`~aeroelastic_jsbsim.aircraft.config.load_aircraft_dir`).
+
+    Returns
+    -------
+    CertificationWeights
+        The design weights, Z_mo and their source.
 
     Raises
     ------
@@ -83,13 +110,45 @@ def certification_from_config(config: AircraftConfig) -> CertificationWeights:
 def design_gust_tas_fps(
     weights: CertificationWeights, gradient_ft: float, altitude_ft: float, at_vd: bool = False
 ) -> float:
-    """U_ds in TAS (ft/s) at ``altitude_ft`` for gradient H (CS-25.341(a)(5), ISA density)."""
+    """U_ds in TAS (ft/s) at ``altitude_ft`` for gradient H (CS-25.341(a)(5), ISA density).
+
+    Parameters
+    ----------
+    weights : CertificationWeights
+        The design weights (for F_g).
+    gradient_ft : float
+        Gust gradient H (ft), 30 to 350.
+    altitude_ft : float
+        Altitude (ft).
+    at_vd : bool
+        At V_D (half the reference gust velocity) instead of V_C.
+
+    Returns
+    -------
+    float
+        The design gust velocity, true airspeed (ft/s).
+    """
     eas = design_gust_velocity_eas_fps(gradient_ft, altitude_ft, weights.alleviation(altitude_ft), at_vd)
     return units.eas_to_tas_fps(eas, altitude_ft)
 
 
 def estimated_tas_fps(altitude_ft: float, mach: float | None, kcas: float | None) -> float:
-    """True airspeed (ft/s, ISA) of the trim, for the run length only (EAS taken for CAS)."""
+    """True airspeed (ft/s, ISA) of the trim, for the run length only (EAS taken for CAS).
+
+    Parameters
+    ----------
+    altitude_ft : float
+        Altitude (ft).
+    mach : float or None
+        Mach number (or None with ``kcas``).
+    kcas : float or None
+        Calibrated airspeed (kt).
+
+    Returns
+    -------
+    float
+        The estimated true airspeed (ft/s).
+    """
     sigma = units.isa_density_ratio(altitude_ft)
     if kcas is not None:
         return kcas * units.FPS_PER_KT / math.sqrt(sigma)
@@ -108,6 +167,23 @@ def gust_cases(
     rigid: bool = False,
 ) -> list[tuple[str, ManeuverCase]]:
     """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case).
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft, with a ``[certification]`` table.
+    out_dir : str or pathlib.Path
+        The folder of the cases' CSVs.
+    altitude_ft : float
+        Trim altitude (ft).
+    mach, kcas : float, optional
+        Trim Mach or calibrated airspeed (kt); Mach 0.6 when neither is given.
+    gradients_ft : sequence of float
+        Gust gradients H (ft), each 30 to 350 (default :data:`DEFAULT_GRADIENTS_FT`).
+    at_vd : bool
+        The gusts at V_D (half the reference gust velocity).
+    rigid : bool
+        Fly the rigid aircraft.
 
     Returns
     -------
@@ -159,9 +235,21 @@ def gust_cases(
 def load_columns(result_columns, config: AircraftConfig) -> list[str]:
     """The outputs whose peaks are tabulated.
 
-    The n_z of the ``[outputs]`` load-factor stations, the vertical acceleration of every
-    other station, the Fz and My increments, and (runs with section loads) the bending
-    moment of every monitor station (``<monitor>_bending_lbft``).
+    The n_z of the ``[outputs]`` load-factor stations, the vertical acceleration of every other
+    station, the Fz and My increments, and (runs with section loads) the bending moment of every
+    monitor station (``<monitor>_bending_lbft``).
+
+    Parameters
+    ----------
+    result_columns : sequence of str
+        The columns of a case's history.
+    config : AircraftConfig
+        The aircraft (its stations and ``[outputs]``).
+
+    Returns
+    -------
+    list of str
+        The tabulated columns present in ``result_columns``.
     """
     cols = [f"nz_{s}_g" for s in config.load_factor_stations]
     cols += [f"az_{s}_ft_s2" for s in config.stations_in if s not in config.load_factor_stations]
@@ -173,8 +261,16 @@ def load_columns(result_columns, config: AircraftConfig) -> list[str]:
 def gust_case_runner(case: ManeuverCase) -> dict:
     """One gust case on a batch worker: run it, write its CSV, return its extreme increments.
 
-    Peaks: the signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output minus
-    its first (trimmed) row.
+    Parameters
+    ----------
+    case : ManeuverCase
+        One case of :func:`gust_cases`.
+
+    Returns
+    -------
+    dict
+        ``trim`` (alpha_deg, mach), ``peaks`` (the signed extremes ``<col>_max``, ``<col>_min``
+        of each tabulated output minus its first, trimmed, row) and ``warnings``.
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
 
@@ -208,7 +304,10 @@ class PeakTable:
     def critical(self) -> dict[str, tuple[float, float, str]]:
         """Output -> (critical H (ft), its peak |increment|, the case).
 
-        H is nan (and the case '') for an output that never moves (a rigid sweep's increments).
+        Returns
+        -------
+        dict of str to (float, float, str)
+            H is nan (and the case '') for an output that never moves (a rigid sweep's increments).
         """
         out = {}
         for j, c in enumerate(self.outputs):
@@ -220,7 +319,18 @@ class PeakTable:
         return out
 
     def write_csv(self, path: str | Path) -> Path:
-        """The table (one row per H, then one ``critical_H_ft`` row)."""
+        """The table (one row per H, then one ``critical_H_ft`` row).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The CSV to write.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+        """
         p = Path(path)
         with p.open("w", newline="") as f:
             w = csv.writer(f)
@@ -235,8 +345,22 @@ class PeakTable:
 def peak_table(results, cases) -> PeakTable:
     """The :class:`PeakTable` of a finished sweep.
 
-    From ``batch.BatchReport.results`` and the cases of :func:`gust_cases`; a failed case
-    raises, naming it.
+    Parameters
+    ----------
+    results : sequence of CaseResult
+        ``batch.BatchReport.results``.
+    cases : sequence of (str, ManeuverCase)
+        The cases of :func:`gust_cases`.
+
+    Returns
+    -------
+    PeakTable
+        Per H and output, the larger peak of the up and down gusts.
+
+    Raises
+    ------
+    RuntimeError
+        A case did not finish (naming it).
     """
     by_name = {r.case: r for r in results}
     failed = [r.case for r in results if r.status not in ("ok", "skipped")]
@@ -262,7 +386,21 @@ def peak_table(results, cases) -> PeakTable:
 def psd_welch(x: np.ndarray, dt_s: float, segment_s: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
     """One-sided PSD per Hz of a record (Welch, Hann window, half overlap, mean removed).
 
-    Returns (f_hz, G) with sum(G) df = var(x) (to the window's leakage).
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (n,)
+        The record.
+    dt_s : float
+        Sample interval (s).
+    segment_s : float
+        Segment length (s), at most the record.
+
+    Returns
+    -------
+    f_hz : numpy.ndarray
+        Frequencies (Hz).
+    G : numpy.ndarray
+        PSD (unit of x squared per Hz), sum(G) df = var(x) (to the window's leakage).
     """
     from scipy.signal import welch
 
@@ -274,8 +412,20 @@ def psd_welch(x: np.ndarray, dt_s: float, segment_s: float = 20.0) -> tuple[np.n
 def turbulence_statistics(result: ManeuverResult, sigma_w_fps: float, skip_s: float = 2.0) -> dict:
     """Standard deviation and A-bar = sigma_out / sigma_w of each output of a turbulence run.
 
-    Outputs: the n_z, a_z and increment columns; the first ``skip_s`` s are left out; A-bar
-    per ft/s of gust RMS.
+    Parameters
+    ----------
+    result : ManeuverResult
+        The run.
+    sigma_w_fps : float
+        RMS of the turbulence fed (ft/s).
+    skip_s : float
+        The first seconds left out (s).
+
+    Returns
+    -------
+    dict
+        Output (the n_z, a_z and increment columns) -> its standard deviation and A-bar (per
+        ft/s of gust RMS).
     """
     t = result.column("time_s")
     keep = t >= t[0] + skip_s
