@@ -62,6 +62,18 @@ def _load(path: str):
 
 # --------------------------------------------------------------------------- commands
 def cmd_flutter(args) -> int:
+    """``flutter MODEL``: p-k flutter sweep at one density (docs/method.md §3, §15).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     model = _load(args.model)
@@ -115,6 +127,18 @@ def cmd_flutter(args) -> int:
 
 
 def cmd_rom(args) -> int:
+    """``rom MODEL``: the ROM at one flight condition, its roots against p-k (docs/method.md §4-§6).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import time
     from pathlib import Path
 
@@ -180,6 +204,18 @@ def cmd_rom(args) -> int:
 
 
 def cmd_freqresp(args) -> int:
+    """``freqresp MODEL``: ROM frequency response against the direct solution (docs/method.md §14).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.freqresp import direct_outputs, input_columns, rom_response
 
     f = np.asarray(args.frequencies_hz, float)
@@ -280,6 +316,18 @@ def _print_roots(rom) -> None:
 
 
 def cmd_demo(args) -> int:
+    """``demo``: p-k and p-transform roots of the built-in typical section.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.flutter import pk_sweep
     from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.sources.examples import strip_aircraft
@@ -304,6 +352,18 @@ def cmd_demo(args) -> int:
 
 
 def cmd_import_nastran(args) -> int:
+    """``import-nastran BDF``: a model file from a Nastran SOL 145 run or, with ``--dlm``, its deck.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.sources.nastran import import_nastran
 
     if args.dlm:
@@ -501,6 +561,18 @@ def _batch(args) -> int:
 
 
 def cmd_maneuver(args) -> int:
+    """``maneuver AIRCRAFT``: a trimmed manoeuvre in JSBSim, rigid and flexible, or a ``--batch``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.campaigns.maneuvers import run_maneuver
     from aeroelastic_jsbsim.outputs import check_output_path
 
@@ -567,7 +639,18 @@ def _gradients(text: str) -> list[float]:
 
 
 def cmd_gust_loads(args) -> int:
-    """CS-25.341(a) tuned discrete gust sweep (gust_loads.py) on all cores."""
+    """``gust-loads AIRCRAFT``: CS-25.341(a) tuned discrete gust sweep on all cores.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 1 if a case failed, 130 when interrupted.
+    """
     import csv as _csv
     from pathlib import Path
 
@@ -648,6 +731,18 @@ def cmd_gust_loads(args) -> int:
 
 
 def cmd_linearize(args) -> int:
+    """``linearize AIRCRAFT``: the coupled linearization at the trim against the ROM (Fig. 5).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import integration_fidelity, linearize_coupled
     from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
@@ -734,6 +829,18 @@ def _stdout_to_stderr(enabled: bool = True):
 
 
 def cmd_run(args) -> int:
+    """``run SCRIPT``: a JSBSim script with the flexible model attached once airborne.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.campaigns.maneuvers import run_script
     from aeroelastic_jsbsim.outputs import check_output_path
 
@@ -783,7 +890,18 @@ def cmd_run(args) -> int:
 
 
 def cmd_report(args) -> int:
-    """report AIRCRAFT_DIR | MODEL: the paper's Table 1 and Figs. 1-5 (report.py) into -o DIR."""
+    """``report AIRCRAFT | MODEL``: the paper's Table 1 and Figs. 1-5 into ``-o DIR``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import os
 
     from aeroelastic_jsbsim.campaigns.report import compute, write_report
@@ -830,7 +948,18 @@ def cmd_report(args) -> int:
 
 
 def cmd_build_aircraft(args) -> int:
-    """``build-aircraft SPEC -o DIR``: the generator (docs/generator.md)."""
+    """``build-aircraft SPEC -o DIR``: the generator (docs/generator.md).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import time
 
     from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
@@ -850,8 +979,18 @@ def cmd_build_aircraft(args) -> int:
 
 
 def cmd_new_aircraft(args) -> int:
-    """``new-aircraft --jsbsim NAME --model M1.npz [...] -o DIR`` (README 'An aircraft folder
-    from your own model files')."""
+    """``new-aircraft --jsbsim NAME --model M1.npz [...] -o DIR``: an aircraft folder from your models.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.aircraft.new_aircraft import new_aircraft
 
     res = new_aircraft(
@@ -886,7 +1025,18 @@ def _t(key: str):
 
 
 def cmd_gust(args) -> int:
-    """``gust MODEL``: zoned ROM against the exact 1-cosine gust response (docs/method.md §11, §12, §14)."""
+    """``gust MODEL``: zoned ROM against the exact 1-cosine gust response (docs/method.md §11, §12, §14).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.gusts import response as gr
     from aeroelastic_jsbsim.gusts.loads import load_output_names, trim_loads
     from aeroelastic_jsbsim.units import G0_FTPS2, G0_MPS2
@@ -977,6 +1127,15 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: the program and every command with its options.
+
+    The command reference of the docs is generated from it (docs/reference/commands.rst).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Its sub-commands set ``func``, the ``cmd_*`` function that runs them.
+    """
     p = _Parser(prog="aeroelastic-jsbsim", description=__doc__.split("\n\n")[0])
     p.add_argument("--version", action="version", version=f"aeroelastic-jsbsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -1266,6 +1425,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line: ``aeroelastic-jsbsim COMMAND [options]``.
+
+    Bad input (a missing file, a value out of range, a model or aircraft folder that does not
+    load) prints one line on stderr and returns 2, with no traceback.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 2 on bad input, 130 when interrupted, or the command's own.
+    """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
