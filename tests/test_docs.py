@@ -175,7 +175,6 @@ def test_every_module_imports_without_the_optional_extras():
 D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/coupling/simulation.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
-    "aeroelastic_jsbsim/coupling/disturbances.py",
 }
 
 
@@ -216,7 +215,6 @@ def test_docstring_pending_list_is_not_stale():
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/coupling/coupler.py",
-    "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/campaigns/report.py",

@@ -39,6 +39,24 @@ class InputSignal:
         return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else t / self.ramp_s
 
     def value_deg(self, t: float) -> float:
+        """The surface command added to the trim value at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Simulation time (s).
+
+        Returns
+        -------
+        float
+            Deflection (deg), JSBSim's sign of the channel.
+
+        Examples
+        --------
+        >>> s = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=1.0, period_s=2.0)
+        >>> s.value_deg(0.5), s.value_deg(1.5), s.value_deg(2.5), s.value_deg(4.0)
+        (0.0, 2.0, -2.0, 0.0)
+        """
         a, t0 = self.amplitude_deg, self.start_s
         e = self._edge
         if self.kind == "step":
@@ -129,7 +147,17 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
 
 def set_turbulence(link: JSBSimLink, severity: int, windspeed_20ft_kt: float = 30.0, seed: int = 1) -> None:
     """JSBSim's MIL-F-8785C Dryden turbulence (``atmosphere/turb-type`` 3), seeded.
-    ``severity`` 1..7 (JSBSim's probability-of-exceedance table), wind at 20 ft (kt).
+
+    Parameters
+    ----------
+    link : JSBSimLink
+        The JSBSim instance.
+    severity : int
+        1..7 (JSBSim's probability-of-exceedance table).
+    windspeed_20ft_kt : float
+        Wind at 20 ft (kt).
+    seed : int
+        JSBSim's random seed.
     """
     f = link.fdm
     f["atmosphere/randomseed"] = int(seed)
@@ -141,8 +169,22 @@ def set_turbulence(link: JSBSimLink, severity: int, windspeed_20ft_kt: float = 3
 def start_cosine_gust(
     link: JSBSimLink, amplitude_fps: float, length_ft: float, vtrue_fps: float, vertical: bool = True
 ) -> None:
-    """JSBSim's 1-cosine gust of gradient length ``length_ft`` (ramp up over H, down over H:
-    full length 2 H), upward (or to the right), local frame, starting now.
+    """JSBSim's 1-cosine gust of gradient length ``length_ft``, starting now.
+
+    Ramp up over H, down over H (full length 2 H), upward (or to the right), local frame.
+
+    Parameters
+    ----------
+    link : JSBSimLink
+        The JSBSim instance.
+    amplitude_fps : float
+        Peak gust velocity (ft/s), upward (or to the right) positive.
+    length_ft : float
+        Gradient length H (ft).
+    vtrue_fps : float
+        True airspeed (ft/s): JSBSim's ramp times are H / V.
+    vertical : bool
+        A vertical gust (False: lateral).
     """
     f = link.fdm
     h_s = length_ft / vtrue_fps
