@@ -174,7 +174,6 @@ def test_every_module_imports_without_the_optional_extras():
 # can only shrink.
 D_IGNORE_PENDING = {
     "aeroelastic_jsbsim/coupling/simulation.py",
-    "aeroelastic_jsbsim/coupling/coupler.py",
 }
 
 
@@ -214,7 +213,6 @@ def test_docstring_pending_list_is_not_stale():
 # work this round owns them). Remove a module when it passes; a listed module that passes fails
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/campaigns/report.py",

@@ -158,8 +158,21 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
 def input_columns(
     b: np.ndarray, channels: Sequence[InputChannel]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(b0, b1, b2): the columns of ``b`` that take each channel's signal, rate and
-    acceleration, one column per channel (zero where the channel has no such column).
+    """(b0, b1, b2): the columns of ``b`` that take each channel's signal, rate and acceleration.
+
+    One column per channel, zero where the channel has no such column.
+
+    Parameters
+    ----------
+    b : numpy.ndarray, shape (n, n_inputs)
+        An input matrix (dGB's rows).
+    channels : sequence of InputChannel
+        From :func:`input_channels`.
+
+    Returns
+    -------
+    b0, b1, b2 : numpy.ndarray, shape (n, n_channels)
+        The signal, rate and acceleration columns of each channel.
     """
     n, ns = b.shape[0], len(channels)
     out = []
@@ -178,8 +191,28 @@ def foh_discretisation(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Exact discretisation of ``x' = A x + B u`` for u linear between samples (first-order hold).
 
-    Returns (Phi, G0, G1) with ``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]``, from one
-    matrix exponential of ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``.
+    From one matrix exponential of ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``.
+
+    Parameters
+    ----------
+    a : numpy.ndarray, shape (n, n)
+        State matrix A (1/s).
+    b : numpy.ndarray, shape (n, m)
+        Input matrix B.
+    dt_s : float
+        Sample interval (s).
+
+    Returns
+    -------
+    Phi, G0, G1 : numpy.ndarray
+        ``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]``; shapes (n, n), (n, m), (n, m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> phi, g0, g1 = foh_discretisation(np.array([[-1.0]]), np.array([[1.0]]), 0.1)
+    >>> bool(np.isclose(phi[0, 0], np.exp(-0.1))), bool(np.isclose(g0[0, 0] + g1[0, 0], 1 - np.exp(-0.1)))
+    (True, True)
     """
     n, m = b.shape
     big = np.zeros((n + 2 * m, n + 2 * m))
@@ -204,10 +237,12 @@ class TrimPoint:
 
     @property
     def alpha0_rad(self) -> float:
+        """Angle of attack at the trim (rad)."""
         return float(self.body_state[9])
 
     @property
     def beta0_rad(self) -> float:
+        """Sideslip at the trim (rad)."""
         return float(self.body_state[10])
 
 
@@ -247,14 +282,22 @@ class IncrementDiscretisation:
 
     @property
     def n_d(self) -> int:
+        """Number of elastic (dynamic) states."""
         return len(self.elastic_names)
 
     @property
     def n_s(self) -> int:
+        """Number of input channels."""
         return len(self.channels)
 
     def discrete_elastic_roots(self) -> np.ndarray:
-        """Continuous-time roots the elastic-state map reproduces at this dt: log(eig Phi)/dt (1/s)."""
+        """Continuous-time roots the elastic-state map reproduces at this dt: log(eig Phi)/dt (1/s).
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            One per elastic state.
+        """
         return np.log(np.linalg.eigvals(self.Phi).astype(complex)) / self.dt_s
 
 
@@ -590,11 +633,12 @@ class Coupler:
         return self.discretisation.S
 
     def _live_raw(self) -> np.ndarray:
-        """Which raw readings can change the wrench or the published vector (bool, per raw
-        property): the columns reached from the wrench rows of F and the rows of P, closed
-        over the history rows that feed them. A reading whose column is exactly zero there
-        (flex737: phi, theta, whose dGA columns are zero, ``docs/method.md §5``) only reaches
-        its own history row, never an output, and need not be read each frame.
+        """Which raw readings can change the wrench or the published vector (bool, per raw property).
+
+        The columns reached from the wrench rows of F and the rows of P, closed over the history rows
+        that feed them. A reading whose column is exactly zero there (flex737: phi, theta, whose dGA
+        columns are zero, ``docs/method.md §5``) only reaches its own history row, never an output,
+        and need not be read each frame.
         """
         na = self.n_aug
         f_nz = self.F != 0.0
@@ -608,14 +652,29 @@ class Coupler:
         return cols[self.raw_offset : self.raw_offset + self.n_raw].copy()
 
     def frame_layout(self, live: Sequence[int]) -> tuple[np.ndarray, int, int, np.ndarray]:
-        """A reordering of :attr:`vec` for a cheaper per-frame product (same map, columns and
-        history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
-        | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
-        other readings with a non-zero F column | the readings F does not use]``. The
-        history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
-        wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
-        s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into :attr:`raw_props`). Returns (order, lo, hi, Fx).
+        """A reordering of :attr:`vec` for a cheaper per-frame product.
+
+        The same map, columns and history rows permuted alike: ``x = vec[order]`` is
+        ``[history whose F column is zero | the rest of the history | 1 | the raw readings live
+        (read every frame) | the other readings with a non-zero F column | the readings F does
+        not use]``. The history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives
+        ``[x_k[:n_aug] | wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of
+        64 x 79, the s_{k-2} history, the u, phi, theta history and the six readings only
+        published).
+
+        Parameters
+        ----------
+        live : sequence of int
+            Raw indices (into :attr:`raw_props`) read every frame.
+
+        Returns
+        -------
+        order : numpy.ndarray of int
+            The permutation of :attr:`vec`.
+        lo, hi : int
+            The slice of ``x`` that ``Fx`` multiplies.
+        Fx : numpy.ndarray
+            F's rows and columns in that order, zero columns dropped.
         """
         na, o_raw = self.n_aug, self.raw_offset
         nz = (self.F != 0.0).any(axis=0)
@@ -632,8 +691,14 @@ class Coupler:
         return order, lo, hi, self.F[rows][:, order[lo:hi]]
 
     def start(self, elastic_state: Sequence[float] | None = None) -> None:
-        """History at trim: z = 0, s = 0 (the readings at trim give z = s = 0) and the elastic
-        states x_D = ``elastic_state`` (model units, order :attr:`elastic_names`; default 0).
+        """History at trim: z = 0, s = 0 and the elastic states x_D = ``elastic_state``.
+
+        The readings at trim give z = s = 0.
+
+        Parameters
+        ----------
+        elastic_state : sequence of float, optional
+            Initial elastic states (model units, order :attr:`elastic_names`); default 0.
         """
         self.vec[:] = 0.0
         self.vec[-1] = 1.0
@@ -641,9 +706,21 @@ class Coupler:
             self.vec[: self.n_elastic] = np.asarray(elastic_state, float)  # eta = x_D at s = 0
 
     def frame(self, raw: Sequence[float], publish: bool = False):
-        """One frame: the readings after ``run()`` (order :attr:`raw_props`) -> the wrench for
-        the next ``run()`` (6,) and, with ``publish``, the published vector at t_k (see
-        :attr:`P`; else None).
+        """One frame: the readings after ``run()`` -> the wrench for the next ``run()``.
+
+        Parameters
+        ----------
+        raw : sequence of float
+            The readings, order :attr:`raw_props` (JSBSim units).
+        publish : bool
+            Also return the published vector at t_k (see :attr:`P`).
+
+        Returns
+        -------
+        wrench : numpy.ndarray, shape (6,)
+            Fx, Fy, Fz (lbf), L, M, N (lbf ft), JSBSim body axes.
+        published : numpy.ndarray or None
+            The published vector, or None without ``publish``.
         """
         vec = self.vec
         vec[self.raw_offset : self.raw_offset + self.n_raw] = raw
