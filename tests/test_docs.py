@@ -173,7 +173,6 @@ def test_every_module_imports_without_the_optional_extras():
 # pyproject.toml; a module listed here that no longer has the entry fails the test, so the list
 # can only shrink.
 D_IGNORE_PENDING = {
-    "aeroelastic_jsbsim/coupling/simulation.py",
 }
 
 
@@ -216,7 +215,6 @@ NUMPYDOC_PENDING = {
     "aeroelastic_jsbsim/gusts/feed.py",
     "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/campaigns/report.py",
-    "aeroelastic_jsbsim/coupling/simulation.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)

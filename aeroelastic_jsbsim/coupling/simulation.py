@@ -1,5 +1,6 @@
-"""The flexible aircraft in JSBSim: trim, attach (ROM at the trim point), frame loop, publishing,
-divergence.
+"""The flexible aircraft in JSBSim.
+
+Trim, attach (ROM at the trim point), frame loop, publishing, divergence.
 
 ``docs/method.md §7-9`` (the paper's Eq. 1-2). JSBSim trims first (the rigid aircraft: the
 increments vanish at trim, ``docs/method.md §7``), then the ROM is built at the trim point
@@ -47,8 +48,23 @@ class SimulationDiverged(JSBSimLinkError):
 def published_names(
     config: AircraftConfig, elastic_labels: Sequence[str], monitor_names: Sequence[str] = ()
 ) -> list[str]:
-    """Names under ``aeroelastic/`` this package publishes for an aircraft (with section loads:
-    ``loads/<monitor>/{shear-lbf,bending-lbft,torque-lbft}`` for ``monitor_names``).
+    """Names under ``aeroelastic/`` this package publishes for an aircraft.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its stations).
+    elastic_labels : sequence of str
+        The elastic modes published (``aeroelastic/<mode>``).
+    monitor_names : sequence of str
+        Monitor stations whose section loads are published
+        (``loads/<monitor>/{shear-lbf,bending-lbft,torque-lbft}``).
+
+    Returns
+    -------
+    list of str
+        The names, below ``aeroelastic/``: modes, ``<station>/accel-{x,y,z}-ft_sec2``,
+        ``<station>/nz-g``, then the loads.
     """
     from aeroelastic_jsbsim.coupling.loop_loads import LOAD_PROPERTY_SUFFIX
 
@@ -231,8 +247,33 @@ class FlexibleSimulation:
         load_factor: float | None = None,
         mode: str | None = None,
     ) -> TrimResult:
-        """Initial condition and JSBSim's trim (level; 'turn' when bank_deg != 0; 'pullup'
-        when load_factor is given), then :meth:`attach`. Angles deg, speeds kt.
+        """Initial condition and JSBSim's trim, then :meth:`attach`.
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude above sea level (ft).
+        mach : float, optional
+            Mach number (Mach 0.65 when neither ``mach`` nor ``kcas`` is given).
+        kcas : float, optional
+            Calibrated airspeed (kt).
+        bank_deg : float
+            Bank angle of a steady coordinated turn (deg).
+        load_factor : float, optional
+            Pull-up trim at this load factor (g).
+        mode : str, optional
+            JSBSim's trim mode (default: 'level'; 'turn' when bank_deg != 0; 'pullup' when
+            load_factor is given).
+
+        Returns
+        -------
+        TrimResult
+            The trimmed state.
+
+        Raises
+        ------
+        TrimError
+            JSBSim could not trim (its reason in the message).
         """
         if mach is None and kcas is None:
             mach = 0.65
@@ -247,10 +288,17 @@ class FlexibleSimulation:
         return res
 
     def attach(self, trim_res: TrimResult | None = None) -> None:
-        """Take the current (trimmed) JSBSim state as the trim point, check the model's
-        rigid-body mass, CG and inertia against JSBSim's there (:func:`mass_check.check_mass`:
-        refused beyond 2 % unless ``allow_mass_mismatch``), build the ROM there and switch the
-        coupling on (rigid mode: only the station publishing).
+        """Take the current (trimmed) JSBSim state as the trim point and switch the coupling on.
+
+        Checks the model's rigid-body mass, CG and inertia against JSBSim's there
+        (:func:`~aeroelastic_jsbsim.aircraft.mass_check.check_mass`: refused beyond 2 % unless
+        ``allow_mass_mismatch``), builds the ROM there and couples it (rigid mode: only the station
+        publishing).
+
+        Parameters
+        ----------
+        trim_res : TrimResult, optional
+            The trim to record (default: the current state, mode ``"attached"``).
         """
         link = self.link
         self.warnings.extend(check_mass(self.config, link, allow=self.allow_mass_mismatch))
@@ -408,13 +456,14 @@ class FlexibleSimulation:
         self._evaluate(x, write=self.publish_every > 0)
 
     def _make_frame(self) -> Callable[[], bool]:
-        """The whole coupled frame (what :meth:`step` is once coupled): inputs, ``run()``,
-        the live readings into x, the frame count and, when due, :meth:`_check` (the
-        published vector is a map of the history before this frame's update), one
-        ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview slice), the six
-        wrench writes. Everything the frame touches is bound in advance (bound node
-        methods, views): no per-frame allocation beyond Python floats. Rigid mode: no
-        readings, product or writes (the readings are taken on the evaluation frames).
+        """The whole coupled frame (what :meth:`step` is once coupled).
+
+        Inputs, ``run()``, the live readings into x, the frame count and, when due, :meth:`_check`
+        (the published vector is a map of the history before this frame's update), one
+        ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview slice), the six wrench
+        writes. Everything the frame touches is bound in advance (bound node methods, views): no
+        per-frame allocation beyond Python floats. Rigid mode: no readings, product or writes (the
+        readings are taken on the evaluation frames).
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -464,9 +513,10 @@ class FlexibleSimulation:
         return frame
 
     def _make_fed_frame(self) -> Callable[[], bool]:
-        """The frame of :meth:`_make_frame` with the gust fed from Python: before ``run()``
-        JSBSim's gust at the reference point, after it the fed gust readings (one slice of
-        the precomputed table, :meth:`set_gust_field`) next to JSBSim's readings.
+        """The frame of :meth:`_make_frame` with the gust fed from Python.
+
+        Before ``run()`` JSBSim's gust at the reference point, after it the fed gust readings (one
+        slice of the precomputed table, :meth:`set_gust_field`) next to JSBSim's readings.
         """
         sim, run = self, self._run
         dot = self._F.dot
@@ -574,9 +624,10 @@ class FlexibleSimulation:
         return self.feed
 
     def _jsbsim_gust_offset_ft(self, lscale: float) -> float:
-        """JSBSim's aerodynamic reference point (``metrics/aero-rp-x-in``, structural frame) aft
-        of the model's gust reference point (ft): where the rigid aircraft meets the field on
-        the force path (:class:`gust_feed.GustFeed`, ``reference_offset_ft``).
+        """JSBSim's aerodynamic reference point aft of the model's gust reference point (ft).
+
+        ``metrics/aero-rp-x-in``, structural frame: where the rigid aircraft meets the field on the
+        force path (:class:`~aeroelastic_jsbsim.gusts.feed.GustFeed`, ``reference_offset_ft``).
         """
         x_rp = self.link.get("metrics/aero-rp-x-in") / units.IN_PER_FT
         return float(x_rp - float(self.model.gust_reference_x) * lscale)
@@ -584,9 +635,11 @@ class FlexibleSimulation:
     def _force_history(
         self, fields: dict, t0_s: float, lscale: float, duration_s: float | None
     ) -> InputHistory:
-        """The force path's fed inputs: the generalized gust forces per unit qbar of every mode
-        (:func:`gust_response.zone_force_history`, the Mach table's models blended with the
-        ROM's weights) from now on, sampled at a quarter frame (a frame beyond 30 s).
+        """The force path's fed inputs, from now on.
+
+        The generalized gust forces per unit qbar of every mode
+        (:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`, the Mach table's models
+        blended with the ROM's weights), sampled at a quarter frame (a frame beyond 30 s).
         """
         from aeroelastic_jsbsim.gusts.response import zone_force_history
 
@@ -633,9 +686,24 @@ class FlexibleSimulation:
     def frame_variant(
         self, reads: bool = True, product: bool = True, writes: bool = True
     ) -> Callable[[], bool]:
-        """The coupled frame with parts left out, for profiling (``scripts/bench_coupling.py
-        --profile``): ``run()``, then the per-frame reads, the matrix product and the six
-        wrench writes where asked, without inputs, frame count or evaluation.
+        """The coupled frame with parts left out, for profiling (``scripts/bench_coupling.py --profile``).
+
+        ``run()``, then the per-frame reads, the matrix product and the six wrench writes where asked,
+        without inputs, frame count or evaluation.
+
+        Parameters
+        ----------
+        reads : bool
+            Do the per-frame reads.
+        product : bool
+            Do the matrix product.
+        writes : bool
+            Do the six wrench writes.
+
+        Returns
+        -------
+        callable
+            ``frame() -> bool``, False when JSBSim stops.
         """
         if not self.coupled or self.rigid:
             raise JSBSimLinkError("frame_variant needs a trimmed flexible (not rigid) simulation")
@@ -670,14 +738,24 @@ class FlexibleSimulation:
         return self._frame
 
     def frame_state(self) -> np.ndarray:
-        """A copy of the coupler's frame vector in :attr:`Coupler.vec` order: ``[eta, z_R, s,
-        s_prev | raw readings | 1]`` (model units; eta are the elastic states, equal to x_D at
-        zero input rates).
+        """A copy of the coupler's frame vector in :attr:`Coupler.vec` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[eta, z_R, s, s_prev | raw readings | 1]`` (model units; eta are the elastic states,
+            equal to x_D at zero input rates).
         """
         return self._x[self._pos].copy()
 
     def set_frame_state(self, vec: np.ndarray) -> None:
-        """Overwrite the coupler's frame vector (order of :meth:`frame_state`)."""
+        """Overwrite the coupler's frame vector (order of :meth:`frame_state`).
+
+        Parameters
+        ----------
+        vec : numpy.ndarray
+            The frame vector.
+        """
         self._x[:] = np.asarray(vec, float)[self._order]
 
     @property
@@ -701,15 +779,17 @@ class FlexibleSimulation:
 
     @property
     def loads(self) -> np.ndarray:
-        """(n_monitors, 3) section loads (shear lbf, bending lbf ft, torque lbf ft; monitor
-        axes) at the last evaluated frame (``loads=True``).
+        """(n_monitors, 3) section loads at the last evaluated frame (``loads=True``).
+
+        Shear lbf, bending lbf ft, torque lbf ft, in each monitor's axes.
         """
         return self.published[self._n_pub_st :].reshape(-1, 3)
 
     # -- the frame -----------------------------------------------------------------------
     def _evaluate(self, vec: np.ndarray, write: bool) -> None:
-        """Published quantities from the frame vector; checks for divergence; writes the
-        ``aeroelastic/`` properties when ``write``.
+        """Published quantities from the frame vector; checks for divergence.
+
+        Writes the ``aeroelastic/`` properties when ``write``.
         """
         pub = self._P @ vec
         if self._gust_loads is not None:
@@ -731,15 +811,32 @@ class FlexibleSimulation:
                 st(v)
 
     def set_inputs(self, inputs: Sequence[InputSignal]) -> None:
-        """Surface inputs applied from the next frame on (added to the trim commands)."""
+        """Surface inputs applied from the next frame on (added to the trim commands).
+
+        Parameters
+        ----------
+        inputs : sequence of InputSignal
+            The signals (several on one channel add up).
+        """
         for sig in inputs:
             if sig.channel not in self._cmd_nodes:
                 raise AircraftConfigError(f"no command property for input channel {sig.channel!r}")
         self.inputs = list(inputs)
 
     def input_saturation(self, t_end_s: float) -> list[str]:
-        """Warnings for the inputs whose command (trim plus input, normalised) leaves JSBSim's
-        -1..1 range before ``t_end_s`` (s): the surface then stops at its limit, in deg.
+        """Warnings for the inputs whose command leaves JSBSim's -1..1 range before ``t_end_s``.
+
+        The command is the trim's plus the input, normalised; the surface then stops at its limit.
+
+        Parameters
+        ----------
+        t_end_s : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of str
+            One warning per channel that saturates (when, and the limit in deg).
         """
         out = []
         t = np.arange(self.time_s, t_end_s + 1e-9, self.link.dt_s)
@@ -764,13 +861,19 @@ class FlexibleSimulation:
             self._cmd_nodes[ch].set_double_value(self._cmd_trim[ch] + d / self.command_gain[ch])
 
     def step(self) -> bool:
-        """One JSBSim frame with the coupling; False when a script ends. Once coupled
-        (:meth:`attach`) the instance's ``step`` is the frame of :meth:`_make_frame` itself.
-        Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
+        """One JSBSim frame with the coupling; False when a script ends.
+
+        Once coupled (:meth:`attach`) the instance's ``step`` is the frame of :meth:`_make_frame`
+        itself. Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
         preallocated buffer, a 58-double copy, six writes; on publishing frames also the
-        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector
-        (6 more reads, one product) for logs and the divergence check; every 120 frames the
-        force location follows the CG.
+        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector (6 more
+        reads, one product) for logs and the divergence check; every 120 frames the force location
+        follows the CG.
+
+        Returns
+        -------
+        bool
+            True while JSBSim runs on.
         """
         if self.inputs:
             self._apply_inputs()
@@ -798,16 +901,29 @@ class FlexibleSimulation:
 
     @property
     def time_s(self) -> float:
+        """JSBSim's simulation time (s)."""
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
+        """Close JSBSim and remove the patched aircraft's temporary folder."""
         self.link.close()
         self.aircraft.cleanup()
 
 
 def trim_point(link: JSBSimLink, surfaces: Iterable[str] = ()) -> TrimPoint:
-    """The current (trimmed) JSBSim state as the perturbation reference: body state, wind,
-    the surface positions ``surfaces`` (rad), true airspeed, mass and inertia matrix.
+    """The current (trimmed) JSBSim state as the perturbation reference.
+
+    Parameters
+    ----------
+    link : JSBSimLink
+        The JSBSim instance, trimmed.
+    surfaces : iterable of str
+        JSBSim properties of the surface positions (rad) to record.
+
+    Returns
+    -------
+    TrimPoint
+        Body state, wind, the surface positions (rad), true airspeed, mass and inertia matrix.
     """
     mp = link.mass_properties()
     return TrimPoint(
