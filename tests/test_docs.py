@@ -168,12 +168,10 @@ def test_every_module_imports_without_the_optional_extras():
     assert out.stdout.strip() == "", f"imported at module level: {out.stdout.strip()}"
 
 
-# Modules whose per-file ignore of ruff's docstring rules (D) is still in pyproject.toml because
-# other work this round is rewriting them. Remove a module here when its entry goes from
-# pyproject.toml; a module listed here that no longer has the entry fails the test, so the list
-# can only shrink.
-D_IGNORE_PENDING = {
-}
+# Modules whose per-file ignore of ruff's docstring rules (D) is still in pyproject.toml (empty:
+# every package module passes them). A module listed here that no longer has the entry fails the
+# test, so the list can only shrink.
+D_IGNORE_PENDING: set[str] = set()
 
 
 def _docstring_ignores() -> dict[str, list[str]]:
