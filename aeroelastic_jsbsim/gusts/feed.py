@@ -61,7 +61,30 @@ class OneMinusCosineField:
     front_ft: float = 0.0
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The gust w (ft/s), dw/dx (1/s) and d2w/dx2 (1/(ft s)) at field positions ``x_ft`` (n,)."""
+        """The gust and its first two x-derivatives at field positions ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s).
+        dw : numpy.ndarray, shape (n,)
+            dw/dx (1/s).
+        ddw : numpy.ndarray, shape (n,)
+            d2w/dx2 (1/(ft s)).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> f = OneMinusCosineField(gradient_ft=100.0, amplitude_fps=20.0, front_ft=0.0)
+        >>> w, dw, ddw = f.derivatives(np.array([100.0]))
+        >>> float(w[0]), abs(float(dw[0])) < 1e-12
+        (20.0, True)
+        """
         s = np.asarray(x_ft, float) - self.front_ft
         h, a = float(self.gradient_ft), float(self.amplitude_fps)
         inside = (s >= 0.0) & (s <= 2.0 * h)
@@ -91,18 +114,24 @@ class SampledField:
 
     @classmethod
     def from_frozen(cls, field: FrozenField, max_cycles_per_ft: float | None = None) -> SampledField:
-        """Derivatives of a periodic record (:func:`gust_fields.synthesize_von_karman`) by FFT.
+        """Derivatives of a periodic record by FFT.
 
-        Exact at the samples for the trigonometric series the synthesis sums.
+        The record of :func:`~aeroelastic_jsbsim.gusts.fields.synthesize_von_karman`; exact at the
+        samples for the trigonometric series the synthesis sums.
 
         Parameters
         ----------
         field : FrozenField
             A periodic record on a uniform grid.
         max_cycles_per_ft : float, optional
-            Spatial frequency (cycles/ft) above which the record's lines are removed (values
-            and derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U,
-            e.g. the frame's Nyquist frequency, so that the frames do not alias the field.
+            Spatial frequency (cycles/ft) above which the record's lines are removed (values and
+            derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U, e.g. the frame's
+            Nyquist frequency, so that the frames do not alias the field.
+
+        Returns
+        -------
+        SampledField
+            The record (band-limited) with its first and second x-derivatives.
         """
         x = np.asarray(field.x_ft, float)
         w = np.asarray(field.velocity, float)
@@ -120,7 +149,18 @@ class SampledField:
         return cls(x, w, np.fft.irfft(ik * spec, n), np.fft.irfft(ik * ik * spec, n))
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside)."""
+        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside).
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        tuple of numpy.ndarray, each shape (n,)
+            w (ft/s), dw/dx (1/s), d2w/dx2 (1/(ft s)).
+        """
         x = np.asarray(x_ft, float)
         return tuple(  # type: ignore[return-value]
             np.interp(x, self.x_ft, v, left=0.0, right=0.0)
@@ -135,7 +175,18 @@ class SumField:
     parts: tuple
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``."""
+        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        tuple of numpy.ndarray, each shape (n,)
+            w (ft/s), dw/dx (1/s), d2w/dx2 (1/(ft s)).
+        """
         out = [np.zeros(np.shape(x_ft)) for _ in range(3)]
         for p in self.parts:
             for acc, v in zip(out, p.derivatives(x_ft), strict=True):
@@ -170,7 +221,18 @@ class InputHistory:
             raise GustFeedError(f"InputHistory dt_s must be > 0, got {self.dt_s!r}")
 
     def table(self, time_s: np.ndarray) -> np.ndarray:
-        """(n_t, n, 3): the histories at ``time_s``, linear between samples, 0 outside."""
+        """The histories at ``time_s``, linear between samples, 0 outside.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray, shape (n_t,)
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_t, n, 3)
+            [s, s_dot, s_ddot] of each input at each time.
+        """
         v = np.asarray(self.values)
         f = (np.asarray(time_s, float) - self.t0_s) / self.dt_s
         i = np.floor(f).astype(int)
@@ -186,6 +248,16 @@ def field_extent_ft(field) -> float:
     """The field position (ft) beyond which a field is zero.
 
     The 1-cosine gust's end, a record's last sample, the largest of a sum's parts.
+
+    Parameters
+    ----------
+    field : OneMinusCosineField, SampledField or SumField
+        The field.
+
+    Returns
+    -------
+    float
+        The position (ft).
     """
     if isinstance(field, OneMinusCosineField):
         return float(field.front_ft + 2.0 * field.gradient_ft)
@@ -304,11 +376,37 @@ class GustFeed:
                 raise GustFeedError(f"gust input {name!r} has no offset")
 
     def position_ft(self, time_s: np.ndarray, offset_ft: float = 0.0) -> np.ndarray:
-        """Field position met at ``time_s`` by a point ``offset_ft`` aft of the reference."""
+        """Field position met at ``time_s`` by a point ``offset_ft`` aft of the reference.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray
+            Times (s).
+        offset_ft : float
+            Distance of the point aft of the gust reference point (ft).
+
+        Returns
+        -------
+        numpy.ndarray
+            U (t - t0) - offset (ft).
+        """
         return self.airspeed_fps * (np.asarray(time_s, float) - self.t0_s) - offset_ft
 
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
-        """(n, 3 n_in): per input [s, s_dot, s_ddot] (rad, rad/s, rad/s^2) at each time."""
+        """Per ROM gust input [s, s_dot, s_ddot] (rad, rad/s, rad/s^2) at each time.
+
+        s = w / U at the input's own offset; from :attr:`history` for the inputs it holds.
+
+        Parameters
+        ----------
+        time_s : sequence of float
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3 n_in)
+            Three columns per input, in the order of :attr:`inputs`.
+        """
         t = np.asarray(time_s, float)
         u = float(self.airspeed_fps)
         out = np.zeros((t.size, 3 * len(self.inputs)))
@@ -331,10 +429,20 @@ class GustFeed:
         return out
 
     def reference_wind_ned(self, time_s: Sequence[float]) -> np.ndarray:
-        """The wind JSBSim's aircraft meets (``reference_offset_ft``), local NED frame, (n, 3) ft/s.
+        """The wind JSBSim's aircraft meets (``reference_offset_ft``), local NED frame (ft/s).
 
-        As ``atmosphere/gust-{north,east,down}-fps``: an upward gust is a negative down wind,
-        a starboard gust points along (-sin psi, cos psi, 0).
+        As ``atmosphere/gust-{north,east,down}-fps``: an upward gust is a negative down wind, a
+        starboard gust points along (-sin psi, cos psi, 0).
+
+        Parameters
+        ----------
+        time_s : sequence of float
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3)
+            North, east, down wind (ft/s).
         """
         t = np.asarray(time_s, float)
         x = self.position_ft(t, self.reference_offset_ft)
@@ -350,8 +458,19 @@ class GustFeed:
     def frame_rows(self, time_s: Sequence[float], dt_s: float) -> tuple[np.ndarray, np.ndarray]:
         """What the frames ending at ``time_s`` need.
 
-        Returns (the NED wind to set before each ``run()`` (n, 3), the fed readings after it
-        (n, 6 n_in) in the order of :func:`feed_names`).
+        Parameters
+        ----------
+        time_s : sequence of float
+            End times of the frames (s).
+        dt_s : float
+            Frame interval (s): the readings at t_k + dt are the predictor's.
+
+        Returns
+        -------
+        wind_ned : numpy.ndarray, shape (n, 3)
+            The NED wind to set before each ``run()`` (ft/s).
+        readings : numpy.ndarray, shape (n, 6 n_in)
+            The fed readings after it, in the order of :func:`feed_names`.
         """
         t = np.asarray(time_s, float)
         now, nxt = self.input_table(t), self.input_table(t + dt_s)
@@ -364,5 +483,21 @@ class GustFeed:
 
 
 def feed_names(inputs: Sequence[str]) -> list[str]:
-    """Raw-reading names of the fed gust inputs: ``feed:<input>:<slot>`` for :data:`FEED_SLOTS`."""
+    """Raw-reading names of the fed gust inputs: ``feed:<input>:<slot>`` for :data:`FEED_SLOTS`.
+
+    Parameters
+    ----------
+    inputs : sequence of str
+        ROM gust input names.
+
+    Returns
+    -------
+    list of str
+        Six names per input.
+
+    Examples
+    --------
+    >>> feed_names(["gust_vertical"])[:2]
+    ['feed:gust_vertical:s', 'feed:gust_vertical:s_dot']
+    """
     return [f"{FEED_PREFIX}{name}:{slot}" for name in inputs for slot in FEED_SLOTS]
