@@ -210,7 +210,6 @@ def test_docstring_pending_list_is_not_stale():
 # work this round owns them). Remove a module when it passes; a listed module that passes fails
 # the test, so the list can only shrink.
 NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/gusts/response.py",
     "aeroelastic_jsbsim/campaigns/report.py",
 }
 

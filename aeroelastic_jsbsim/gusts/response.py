@@ -85,13 +85,43 @@ class GustCase:
         return np.arange(int(round(self.duration_s / self.dt_s)) + 1) * self.dt_s
 
     def velocity_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """Gust velocity w_g (model units) at time t at a point delay_s behind x0."""
+        """Gust velocity w_g (model units) at time t at a point delay_s behind x0.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times (s).
+        velocity : float
+            True airspeed U (model units).
+        delay_s : float
+            Delay of the point behind the gust reference point x0 (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            w_g (model units, upward positive).
+        """
         return one_minus_cosine(
             velocity * (np.asarray(t) - self.start_s - delay_s), self.gradient, self.amplitude
         )
 
     def rate_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """D w_g / dt at time t (model units per second)."""
+        """D w_g / dt at time t (model units per second).
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times (s).
+        velocity : float
+            True airspeed U (model units).
+        delay_s : float
+            Delay of the point behind x0 (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            dw_g/dt (model units per second).
+        """
         s = velocity * (np.asarray(t) - self.start_s - delay_s)
         h = self.gradient
         inside = (s >= 0) & (s <= 2 * h)
@@ -108,7 +138,23 @@ class GustResponse:
     energy_above_table: float = 0.0
 
     def output(self, name: str) -> np.ndarray:
-        """Time history of output ``name``; KeyError naming the outputs otherwise."""
+        """Time history of output ``name``.
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`names`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (nt,)
+            The output (model units).
+
+        Raises
+        ------
+        KeyError
+            An unknown output (the message names the outputs).
+        """
         try:
             return self.y[:, self.names.index(name)]
         except ValueError:
@@ -121,19 +167,55 @@ def _check_model(model: ModalModel) -> None:
 
 
 def zone_delays(model: ModalModel, velocity: float) -> np.ndarray:
-    """tau_z = (x_z - x0) / U (s) of every zone."""
+    """tau_z = (x_z - x0) / U (s) of every zone.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    velocity : float
+        True airspeed U (model units).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_zones,)
+        Delays (s).
+    """
     return (np.asarray(model.gust_zone_x) - model.gust_reference_x) / velocity
 
 
 def output_names(model: ModalModel) -> tuple[str, ...]:
-    """``<station>_acc_Z``, the elastic coordinates by label, then the monitor loads."""
+    """``<station>_acc_Z``, the elastic coordinates by label, then the monitor loads.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model.
+
+    Returns
+    -------
+    tuple of str
+        The output names of the gust responses.
+    """
     el = tuple(model.mode_labels[i] for i in model.elastic_indices)
     loads = load_output_names(model) if model.n_monitors else ()
     return tuple(f"{s}_acc_Z" for s in model.station_names) + el + loads
 
 
 def zoned_model(model: ModalModel) -> ModalModel:
-    """The fine-table model whose gust inputs are the zones (vertical gust)."""
+    """The fine-table model whose gust inputs are the zones (vertical gust).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+
+    Returns
+    -------
+    ModalModel
+        Its :meth:`~aeroelastic_jsbsim.model.modal.ModalModel.fine_model` with the zone GAFs as
+        gust columns.
+    """
     _check_model(model)
     fine = model.fine_model()
     return fine.replace(
@@ -146,7 +228,24 @@ def zoned_model(model: ModalModel) -> ModalModel:
 def zoned_rom(
     model: ModalModel, density: float, velocity: float, interpolation: str = "smooth"
 ) -> ReducedOrderModel:
-    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs."""
+    """The p-transform ROM (mfp axes) with one gust input per zone and the load outputs.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+
+    Returns
+    -------
+    ReducedOrderModel
+        The zoned ROM (inputs ``gust_<zone>``, their rates).
+    """
     zm = zoned_model(model)
     rom = build_rom(zm, density, velocity, axes="mfp", interpolation=interpolation)
     return add_load_outputs(rom, zm, interpolation) if zm.n_monitors else rom
@@ -155,7 +254,26 @@ def zoned_rom(
 def rom_gust_response(
     model: ModalModel, rom: ReducedOrderModel, case: GustCase, velocity: float, names=None
 ) -> GustResponse:
-    """Time response of the zoned ROM: zone z driven by w_g(t - tau_z)/U and its rate."""
+    """Time response of the zoned ROM: zone z driven by w_g(t - tau_z)/U and its rate.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model with gust zones.
+    rom : ReducedOrderModel
+        Its :func:`zoned_rom`.
+    case : GustCase
+        The gust.
+    velocity : float
+        True airspeed (model units).
+    names : sequence of str, optional
+        Outputs (default :func:`output_names`).
+
+    Returns
+    -------
+    GustResponse
+        The outputs on the case's time grid.
+    """
     from scipy.signal import lsim
 
     t = case.time
@@ -184,7 +302,27 @@ def exact_gust_response(
 ) -> GustResponse:
     """The exact frequency-domain solution on the case's time grid (module docstring).
 
-    record_s : padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    case : GustCase
+        The gust.
+    record_s : float, optional
+        Padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies solved per batch (memory).
+
+    Returns
+    -------
+    GustResponse
+        The outputs of :func:`output_names` and ``energy_above_table``.
     """
     return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=False)
 
@@ -201,8 +339,30 @@ def gust_force_histories(
     """The gust's own forces, exactly, by frequency-domain convolution (docs/method.md §11).
 
     The generalized forces ``force_<label>`` = qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U]
-    of every mode, and the direct aerodynamic gust loads of the monitors (load output names),
-    on the case's time grid. No states: the gust is known in advance.
+    of every mode, and the direct aerodynamic gust loads of the monitors (load output names), on
+    the case's time grid. No states: the gust is known in advance.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    case : GustCase
+        The gust.
+    record_s : float, optional
+        Padded record (s), as :func:`exact_gust_response`.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies per batch.
+
+    Returns
+    -------
+    GustResponse
+        ``force_<label>`` per mode and the monitors' direct gust loads.
     """
     return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=True)
 
@@ -276,9 +436,25 @@ def force_input_rom(
 ) -> ReducedOrderModel:
     """The p-transform ROM (mfp axes, fine table) driven by generalized forces.
 
-    Its inputs are ``gust_force_<label>`` (per unit qbar: a unit input is a generalized force qbar on that
-    mode), with the monitor loads as outputs (their inertial part only for these inputs: the
-    direct aerodynamic gust loads come with the forces, :func:`gust_force_histories`).
+    Its inputs are ``gust_force_<label>`` (per unit qbar: a unit input is a generalized force qbar
+    on that mode), with the monitor loads as outputs (their inertial part only for these inputs:
+    the direct aerodynamic gust loads come with the forces, :func:`gust_force_histories`).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+
+    Returns
+    -------
+    ReducedOrderModel
+        The ROM.
     """
     fake = force_input_model(model)
     rom = build_rom(fake, density, velocity, axes="mfp", interpolation=interpolation)
@@ -290,8 +466,18 @@ def force_input_model(model: ModalModel) -> ModalModel:
 
     One gust column ``force_<label>`` per mode, the identity at every k (a unit input is a
     generalized force qbar on that mode, in the model's units), no direct gust loads at the
-    monitors; the ROM built from it (any axes) is :func:`force_input_rom` or, in body axes,
-    the coupled loop's ROM on the force path (docs/method.md §7, §11).
+    monitors; the ROM built from it (any axes) is :func:`force_input_rom` or, in body axes, the
+    coupled loop's ROM on the force path (docs/method.md §7, §11).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+
+    Returns
+    -------
+    ModalModel
+        The force-input model.
     """
     fm = model.fine_model()
     n, nk = fm.n_modes, fm.k.size
@@ -315,9 +501,9 @@ def zone_force_history(
     """Generalized gust forces per unit qbar, and their two time derivatives, of a sampled gust.
 
     s_n(t) = IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W(omega) / U] (docs/method.md §11), the
-    force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference
-    point (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot
-    by i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
+    force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference point
+    (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot by
+    i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
     (:meth:`ModalModel.fine_model`), interpolated in k as :func:`exact_gust_response` does.
 
     Parameters
@@ -332,6 +518,10 @@ def zone_force_history(
         Sample time (s).
     pad_s : float
         Zeros appended (s) before the FFT, so that the response dies out before it wraps.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies per batch.
     zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
         Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
@@ -384,6 +574,26 @@ def convolution_gust_response(
     """Response of :func:`force_input_rom` to the gust forces of :func:`gust_force_histories`.
 
     The motion-induced aerodynamics from the ROM, the gust's own forces and direct loads exact.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model with gust zones.
+    rom : ReducedOrderModel
+        Its :func:`force_input_rom`.
+    forces : GustResponse
+        From :func:`gust_force_histories`.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    names : sequence of str, optional
+        Outputs (default :func:`output_names`).
+
+    Returns
+    -------
+    GustResponse
+        The outputs on the forces' time grid.
     """
     from scipy.signal import lsim
 
@@ -405,8 +615,18 @@ def convolution_gust_response(
 def compare(rom: GustResponse, exact: GustResponse) -> dict:
     """Peak and largest errors of every output, relative to the exact peak.
 
-    peak_error is signed, (max|rom| - max|exact|)/max|exact|; largest_error is
-    max|rom - exact| / max|exact|.
+    Parameters
+    ----------
+    rom : GustResponse
+        The ROM's response.
+    exact : GustResponse
+        The exact one (same outputs and grid).
+
+    Returns
+    -------
+    dict
+        ``peak_error``: output -> signed (max|rom| - max|exact|)/max|exact|; ``largest_error``:
+        output -> max|rom - exact| / max|exact|.
     """
     out = {"peak_error": {}, "largest_error": {}}
     for name in exact.names:
