@@ -206,12 +206,10 @@ def test_docstring_pending_list_is_not_stale():
     assert not done, f"no per-file D ignore left for {done}: remove them from D_IGNORE_PENDING"
 
 
-# Modules whose public functions do not all have numpydoc Parameters/Returns sections yet (other
-# work this round owns them). Remove a module when it passes; a listed module that passes fails
-# the test, so the list can only shrink.
-NUMPYDOC_PENDING = {
-    "aeroelastic_jsbsim/campaigns/report.py",
-}
+# Modules whose public functions do not all have numpydoc Parameters/Returns sections yet (empty:
+# every package module has them). A listed module that passes fails the test, so the list can
+# only shrink.
+NUMPYDOC_PENDING: set[str] = set()
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)
 

@@ -60,7 +60,26 @@ class LinearModels:
 def build_models(
     model: ModalModel, density: float, velocity: float, roger_lags: int = 4, ms_lags: int | None = None
 ) -> LinearModels:
-    """p-transform, Roger and minimum-state ROMs (body axes when the model has rigid modes)."""
+    """p-transform, Roger and minimum-state ROMs (body axes when the model has rigid modes).
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    roger_lags : int
+        Lag roots of the Roger fit.
+    ms_lags : int, optional
+        Lag states of the minimum-state fit (default max(4, ceil(N/2))).
+
+    Returns
+    -------
+    LinearModels
+        The three ROMs at the condition, their build times, fit errors and lag counts.
+    """
     from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.method.rfa import build_rfa_rom
 
@@ -91,9 +110,19 @@ def _freq_hz(z: complex) -> float:
 def root_table(lm: LinearModels) -> dict:
     """p-k roots (MFP, oscillatory) and each model's nearest eigenvalue, with error figures.
 
-    Returns ``{"pk": [...], "<model>": [...], "errors": {model: {max_freq_error,
-    max_zeta_error, n_roots}}}``; errors over the p-k roots with damping ratio < ZETA_MAX,
-    frequency error relative (|Im| in Hz), damping-ratio error absolute.
+    Errors over the p-k roots with damping ratio < ZETA_MAX, frequency error relative (|Im| in Hz),
+    damping-ratio error absolute.
+
+    Parameters
+    ----------
+    lm : LinearModels
+        From :func:`build_models`.
+
+    Returns
+    -------
+    dict
+        ``{"pk": [...], "<model>": [...], "errors": {model: {max_freq_error, max_zeta_error,
+        n_roots}}}``.
     """
     from aeroelastic_jsbsim.method.ptransform import independent_roots
 
@@ -119,14 +148,38 @@ def root_table(lm: LinearModels) -> dict:
 
 # ------------------------------------------------------------------------------ Figs. 1-2
 def load_factor_stations(model: ModalModel, preferred=("pilot", "cg")) -> list[str]:
-    """The stations of Figs. 1-2: pilot and CG when the model has them, else its first two."""
+    """The stations of Figs. 1-2: pilot and CG when the model has them, else its first two.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model (its stations).
+    preferred : sequence of str
+        The stations wanted.
+
+    Returns
+    -------
+    list of str
+        Station names.
+    """
     names = list(model.station_names)
     st = [s for s in preferred if s in names]
     return st or names[:2]
 
 
 def g0(units_name: str) -> float:
-    """Standard gravity in the model's units (ft/s^2 or m/s^2)."""
+    """Standard gravity in the model's units (ft/s^2 or m/s^2).
+
+    Parameters
+    ----------
+    units_name : {"US", "SI"}
+        The model's units.
+
+    Returns
+    -------
+    float
+        32.174 ft/s^2 or 9.80665 m/s^2.
+    """
     from aeroelastic_jsbsim.units import G0_FTPS2, G0_MPS2
 
     return G0_FTPS2 if units_name.upper() == "US" else G0_MPS2
@@ -135,8 +188,22 @@ def g0(units_name: str) -> float:
 def frequency_responses(lm: LinearModels, control: str, stations, f_hz: np.ndarray) -> dict:
     """n_z per degree of ``control`` (paper Z up: +1 g is an upward acceleration of one g).
 
-    Returns ``{"f_hz", "direct": (nf, ns), model: (nf, ns), "errors": {model: {station:
-    max |H - H_direct| / max |H_direct|}}}``.
+    Parameters
+    ----------
+    lm : LinearModels
+        From :func:`build_models`.
+    control : str
+        The control input.
+    stations : sequence of str
+        The stations (:func:`load_factor_stations`).
+    f_hz : numpy.ndarray, shape (nf,)
+        Frequencies (Hz).
+
+    Returns
+    -------
+    dict
+        ``{"f_hz", "direct": (nf, ns), model: (nf, ns), "errors": {model: {station:
+        max |H - H_direct| / max |H_direct|}}}``.
     """
     from aeroelastic_jsbsim.method.freqresp import direct_outputs, rom_response
 
@@ -158,7 +225,26 @@ def frequency_responses(lm: LinearModels, control: str, stations, f_hz: np.ndarr
 
 # ------------------------------------------------------------------------------ Fig. 3
 def doublet(t: np.ndarray, amplitude: float, start: float, period: float, ramp: float) -> np.ndarray:
-    """The doublet with C2 ramps (disturbances.InputSignal 'doublet' shape), in amplitude's units."""
+    """The doublet with C2 ramps (disturbances.InputSignal 'doublet' shape), in amplitude's units.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times (s).
+    amplitude : float
+        Amplitude (any unit).
+    start : float
+        Start time (s).
+    period : float
+        Period (s): +amplitude for period/2, then -amplitude for period/2.
+    ramp : float
+        Length of each edge (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        The signal at ``t``.
+    """
 
     def edge(x):
         x = np.clip(x / ramp, 0.0, 1.0)
@@ -179,8 +265,29 @@ def linear_time_responses(
     """The doublet's n_z by every linear model against the exact IFFT reference (docs/method.md §14).
 
     The reference is checked by halving the step and doubling the record (``convergence``);
-    ``errors[model][station]`` is the largest |n_z - n_z,exact| over the window relative to
-    the peak |n_z,exact| (the increment over 1 g of the linear models).
+    ``errors[model][station]`` is the largest |n_z - n_z,exact| over the window relative to the
+    peak |n_z,exact| (the increment over 1 g of the linear models).
+
+    Parameters
+    ----------
+    lm : LinearModels
+        From :func:`build_models`.
+    control : str
+        The control input.
+    stations : sequence of str
+        The stations.
+    t_end_s : float
+        End of the window (s).
+    dt_s : float
+        Time step (s).
+    record_s : float
+        The exact solution's padded record (s).
+
+    Returns
+    -------
+    dict
+        ``t``, ``u_deg``, ``stations``, ``exact`` and each model's n_z (nt, ns), ``errors`` and
+    ``convergence``.
     """
     from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response
 
@@ -229,10 +336,27 @@ def linear_time_responses(
 def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=None) -> dict:
     """The Fig. 3 doublet in JSBSim: rigid, p-transform and both RFA models (maneuvers.run_maneuver).
 
-    Every flexible run uses the table's model nearest ``mach`` (``mach_policy='nearest'``), so
-    the runs differ by their aerodynamic model only. ``errors[model][station]``: largest
+    Every flexible run uses the table's model nearest ``mach`` (``mach_policy='nearest'``), so the
+    runs differ by their aerodynamic model only. ``errors[model][station]``: largest
     |n_z - n_z,p-transform| relative to the p-transform's largest |n_z - n_z,rigid| (the peak
     increment over rigid), as the paper's Fig. 3.
+
+    Parameters
+    ----------
+    aircraft_dir : str or path-like
+        The aircraft folder or built-in name.
+    mach : float
+        Trim Mach number.
+    altitude_ft : float
+        Trim altitude (ft).
+    output_dir : str or path-like, optional
+        Folder for JSBSim's own output files.
+
+    Returns
+    -------
+    dict
+        ``runs`` (each run's :class:`ManeuverResult`), ``wall_s``, ``columns``, ``increment`` (the
+    p-transform's peak over rigid) and ``errors``.
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT, ManeuverCase, run_maneuver
 
@@ -266,10 +390,26 @@ def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=No
 def coupled_short_period(aircraft_dir, mach: float, altitude_ft: float, output_dir=None) -> dict:
     """The coupled linearization's short-period root (level flight) with each model's increments.
 
-    ``{"JSBSim alone": root, "<model>": root}`` (1/s): the oscillatory rigid-body root of
-    JSBSim's finite-difference Jacobian plus each model's Delta_G_A (checks.linearize_coupled)
-    nearest JSBSim's own short period. It shows what the increments of each model add to
-    JSBSim's rigid-body dynamics, which is where the JSBSim runs of Fig. 3 differ.
+    The oscillatory rigid-body root of JSBSim's finite-difference Jacobian plus each model's
+    Delta_G_A (checks.linearize_coupled) nearest JSBSim's own short period. It shows what the
+    increments of each model add to JSBSim's rigid-body dynamics, which is where the JSBSim runs
+    of Fig. 3 differ.
+
+    Parameters
+    ----------
+    aircraft_dir : str or path-like
+        The aircraft folder or built-in name.
+    mach : float
+        Trim Mach number.
+    altitude_ft : float
+        Trim altitude (ft).
+    output_dir : str or path-like, optional
+        Folder for JSBSim's own output files.
+
+    Returns
+    -------
+    dict
+        ``{"JSBSim alone": root, "<model>": root}`` (1/s).
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import jsbsim_fd_rigid, linearize_coupled
@@ -300,8 +440,20 @@ def coupled_short_period(aircraft_dir, mach: float, altitude_ft: float, output_d
 def longitudinal(rom, vectors: np.ndarray) -> np.ndarray:
     """Per eigenvector (columns): True when most of its weight is on longitudinal states.
 
-    Longitudinal: u, w, q, theta and the elastic coordinates (and rates) whose labels do not
-    say 'anti'; the lag states are left out of the measure.
+    Longitudinal: u, w, q, theta and the elastic coordinates (and rates) whose labels do not say
+    'anti'; the lag states are left out of the measure.
+
+    Parameters
+    ----------
+    rom : ReducedOrderModel
+        The model (its state names).
+    vectors : numpy.ndarray, shape (n_states, n)
+        Eigenvectors.
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (n,)
+        Which are longitudinal.
     """
     lat = {"v", "p", "r", "phi"}
     lon_rows, all_rows = [], []
@@ -316,7 +468,25 @@ def longitudinal(rom, vectors: np.ndarray) -> np.ndarray:
 
 
 def coupled_linearizations(aircraft_dir, mach: float, altitude_ft: float, output_dir=None) -> dict:
-    """The ROM (p-transform, nearest Mach) against the coupled linearization, level and 30 deg bank."""
+    """The ROM (p-transform, nearest Mach) against the coupled linearization, level and 30 deg bank.
+
+    Parameters
+    ----------
+    aircraft_dir : str or path-like
+        The aircraft folder or built-in name.
+    mach : float
+        Trim Mach number.
+    altitude_ft : float
+        Trim altitude (ft).
+    output_dir : str or path-like, optional
+        Folder for JSBSim's own output files.
+
+    Returns
+    -------
+    dict
+        Per case (level, 30 deg bank): the linearization, the ROM's longitudinal roots, the coupled
+    roots, the matches and their largest errors.
+    """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import linearize_coupled
     from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
@@ -378,7 +548,30 @@ def compute(
     velocity: float | None = None,
     output_dir=None,
 ) -> Report:
-    """All the report's numbers, for an aircraft folder (JSBSim trim) or a lone model file."""
+    """All the report's numbers, for an aircraft folder (JSBSim trim) or a lone model file.
+
+    Parameters
+    ----------
+    aircraft_dir : str or path-like, optional
+        An aircraft folder or built-in name (JSBSim runs included).
+    model_path : str or path-like, optional
+        A lone model file (linear parts only), with ``density`` and ``velocity``.
+    mach : float
+        Trim Mach number (aircraft).
+    altitude_ft : float
+        Trim altitude (ft, aircraft).
+    density : float, optional
+        Air density (model units; model file).
+    velocity : float, optional
+        True airspeed (model units; model file).
+    output_dir : str or path-like, optional
+        Folder for JSBSim's own output files.
+
+    Returns
+    -------
+    Report
+        Table 1 and the data of Figs. 1-5, with notes and the time taken.
+    """
     from aeroelastic_jsbsim.model.modal import load_model
 
     t0 = time.perf_counter()
@@ -431,7 +624,21 @@ def _pct(x: float) -> str:
 
 
 def markdown(rep: Report, figures: dict) -> str:
-    """report.md: the tables, each figure by file name with what it shows and its error figures."""
+    """report.md: the tables, each figure by file name with what it shows and its error figures.
+
+    Parameters
+    ----------
+    rep : Report
+        From :func:`compute`.
+    figures : dict
+        What :func:`~aeroelastic_jsbsim.campaigns.plotting.report_figures` returns: figure ->
+    file name.
+
+    Returns
+    -------
+    str
+        The Markdown text.
+    """
     lm = rep.lm
     L = [f"# Validation report: {rep.title}", "", f"Flight condition: {rep.condition}.", ""]
     L += [
@@ -618,7 +825,20 @@ def markdown(rep: Report, figures: dict) -> str:
 
 
 def write_report(rep: Report, out_dir) -> list[Path]:
-    """DIR/report.md and its PNGs (each written to a partial file and renamed when complete)."""
+    """DIR/report.md and its PNGs (each written to a partial file and renamed when complete).
+
+    Parameters
+    ----------
+    rep : Report
+        From :func:`compute`.
+    out_dir : str or path-like
+        The folder to write.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNGs, then report.md.
+    """
     from aeroelastic_jsbsim.campaigns.plotting import report_figures
     from aeroelastic_jsbsim.outputs import write_text
 
