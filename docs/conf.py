@@ -47,11 +47,17 @@ myst_heading_anchors = 3
 # Markdown pages link to the repository's files (scripts, tests, aircraft folders) by relative
 # path; those are not documents of the site, so MyST leaves them as plain links.
 suppress_warnings: list[str] = []
+# Every cross-reference must resolve, to the package's own objects as to the pages: a stale
+# :func:`old_module.name` in a docstring fails the build like a broken :doc: link. Objects of
+# other libraries are not linked (no intersphinx: the build runs offline).
+nitpicky = True
+nitpick_ignore_regex = [(r"py:.*", r"(numpy|scipy|collections|os|pathlib|argparse|typing|jsbsim|control|dask)(\..*)?")]
 
 # API reference: autosummary over the subpackages, numpydoc for the docstrings.
 autosummary_generate = True
 autosummary_imported_members = False
-autodoc_default_options = {"members": True, "member-order": "bysource"}
+# every public function of a module, whether or not its __all__ names it
+autodoc_default_options = {"members": True, "member-order": "bysource", "ignore-module-all": True}
 autodoc_typehints = "none"  # numpydoc's Parameters carry the types
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False

@@ -1,6 +1,6 @@
 """Aircraft folders: the TOML and its Mach table of models, the mass check, new-aircraft, the generator.
 
-``config`` (:func:`load_aircraft_dir`, the ROM at a flight condition), ``mass_check`` (is the
+``config`` (:func:`~.load_aircraft_dir`, the ROM at a flight condition), ``mass_check`` (is the
 model the aircraft JSBSim flies?), ``new_aircraft`` (a folder from the user's own model files)
 and ``generator`` (a flexible model of any JSBSim aircraft from a spec, docs/generator.md).
 """

@@ -4,7 +4,7 @@ An aircraft folder (``aircraft/flex737/``) holds ``<name>.toml`` (schema 1: ``[j
 ``[conventions] units``, ``[[models]] mach/file``, ``[controls.<c>] jsbsim_property, sign,
 command_property``, ``[gusts.<g>] direction``, ``[stations.<s>] position_in``, ``[outputs]
 load_factor_stations, acceleration_stations``, ``[reference] point_ft, ref_chord_ft`` and
-``[loading]`` for the rigid-body check of :func:`mass_check.check_mass`; README.md documents
+``[loading]`` for the rigid-body check of :func:`~.check_mass`; README.md documents
 every key) and one modal model per Mach number. An entry still :data:`TO_FILL` (written by
 ``new-aircraft``) is refused. Everything aircraft-specific the simulation needs (JSBSim property
 names, station names) comes from there.
@@ -341,11 +341,11 @@ def rom_at(
     aero : str
         One of :data:`AERO_METHODS`: the p-transform or an RFA model (docs/method.md §13).
     n_lags : int, optional
-        Lag roots of an RFA (:func:`rfa.build_rfa_rom`'s default when None).
+        Lag roots of an RFA (:func:`~.build_rfa_rom`'s default when None).
     gust_forces : bool
         The p-transform ROM of each model's fine table with unit generalized-force inputs
         ``gust_force_<label>`` instead of its gust columns
-        (:func:`gust_response.force_input_model`: the coupled loop's force path for a known
+        (:func:`~.force_input_model`: the coupled loop's force path for a known
         gust, docs/method.md §11); the models need gust zones.
 
     Returns

@@ -6,10 +6,10 @@ is taken from them: the Mach table (each file's ``mach``), the controls, gusts a
 (their names), the station positions (from the rigid columns of ``station_modes``: a unit
 rotation about the reference point moves a point at r by omega x r). What they cannot say is
 inferred where a rule exists, else written as ``"TO FILL"`` with a ``# TO FILL`` comment, and
-a folder holding such an entry is refused (:func:`aircraft.unfilled_entries`):
+a folder holding such an entry is refused (:func:`~.unfilled_entries`):
 
 * controls named ``elevator``, ``aileron``, ``rudder`` get JSBSim's usual properties
-  (:data:`DEFAULT_CONTROLS`) when the JSBSim aircraft has them, and their sign from the model's
+  (``DEFAULT_CONTROLS``) when the JSBSim aircraft has them, and their sign from the model's
   own steady moment per radian (Re Q_c at the smallest k on theta, phi, psi) against the
   moment of JSBSim's positive deflection (elevator trailing edge down: nose down; left aileron
   trailing edge down: right wing down; rudder trailing edge left: nose left). Every other
@@ -21,11 +21,11 @@ a folder holding such an entry is refused (:func:`aircraft.unfilled_entries`):
   the translation-rotation coupling of the rigid block).
 
 Nastran's 0 Hz modes (``import-nastran`` labels them ``rigid1, ...``) are rigid-body motions of
-unknown direction, mass-normalised about no particular point; :func:`unit_rigid_modes` turns
+unknown direction, mass-normalised about no particular point; ``unit_rigid_modes`` turns
 them into the unit rigid-body modes about the CG a free-flying model needs, from their
 eigenvectors at the grid points (an exact change of the modal basis: no new Nastran run).
 
-The folder is checked as every run is (:func:`mass_check.compare_models`): the models'
+The folder is checked as every run is (:func:`~.compare_models`): the models'
 rigid-body mass, CG and inertia against JSBSim's at its default loading (after ``run_ic``;
 the loading does not depend on the flight condition), refused beyond 2 % unless allowed.
 """
@@ -91,7 +91,7 @@ class NewAircraftError(ValueError):
 
 @dataclass(frozen=True)
 class NewAircraftResult:
-    """What :func:`new_aircraft` wrote.
+    """What :func:`~.new_aircraft` wrote.
 
     The TOML, the copied model files (Mach, name), the dotted keys left to fill, the largest
     difference of each quantity in the mass check, and its warnings (allowed mismatches).
@@ -108,7 +108,7 @@ class NewAircraftResult:
 class JsbsimDefaults:
     """A stock JSBSim aircraft at its default loading.
 
-    Its mass properties (:func:`jsbsim_link.read_mass_properties`), mean chord (ft) and a
+    Its mass properties (:func:`~.read_mass_properties`), mean chord (ft) and a
     test for the properties it has.
     """
 
@@ -186,7 +186,7 @@ def control_sign(model: ModalModel, name: str) -> float | None:
     model : ModalModel
         The modal model (its control GAF and rigid-body modes).
     name : str
-        The control (``elevator``, ``aileron``, ``rudder``: :data:`DEFAULT_CONTROLS`).
+        The control (``elevator``, ``aileron``, ``rudder``: ``DEFAULT_CONTROLS``).
 
     Returns
     -------
@@ -289,7 +289,7 @@ def unit_rigid_modes(model: ModalModel, grid_modes, grid_xyz, cg, tol: float = 1
 
     Nastran's 0 Hz Lanczos modes span the rigid-body motions but are arbitrary (mass-
     normalised) combinations of them. With Phi0 their eigenvectors at some grid points and
-    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`rigid.rigid_body_modes`:
+    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`~.rigid.rigid_body_modes`:
     translations along X, Y, Z, rotations about X, Y, Z through the CG), Phi_R = Phi0 T
     (least squares; each direction must be reproduced to ``tol``). The model is then taken to
     the basis e = S e' with S = blockdiag(T, I): mass, stiffness and damping S^T (.) S, every
@@ -427,7 +427,7 @@ def new_aircraft(
     Raises
     ------
     NewAircraftError
-        Bad files or folder; :class:`mass_check.MassMismatchError` for the mass check.
+        Bad files or folder; :class:`~.MassMismatchError` for the mass check.
 
     Examples
     --------

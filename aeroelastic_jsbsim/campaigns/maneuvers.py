@@ -44,7 +44,7 @@ class ManeuverCase:
     Gusts: by default JSBSim's own cosine gust (``gust_fps``) and Milspec turbulence
     (``turbulence_severity``). With ``gust_feed`` (implied by ``von_karman_sigma_fps`` > 0)
     the 1-cosine gust, and the von Karman turbulence synthesised from ``turbulence_seed``,
-    are fed from Python (:mod:`gust_feed`): to JSBSim at the gust reference point and to each
+    are fed from Python (:mod:`~.feed`): to JSBSim at the gust reference point and to each
     ROM gust input at its own delay, with exact rates; Milspec is then refused.
     """
 
@@ -88,7 +88,7 @@ class ManeuverResult:
     """One manoeuvre's time history.
 
     ``history`` (frames, columns) with ``columns`` (units in the names, see
-    :func:`logs.history_columns`); ``csv`` the written file (or None); ``notes`` what the ROM
+    :func:`~.history_columns`); ``csv`` the written file (or None); ``notes`` what the ROM
     build said; ``elastic_columns``, ``load_factor_columns``, ``acceleration_columns``: the
     columns of the elastic coordinates and of the aircraft folder's ``[outputs]`` stations
     (n_z, vertical acceleration); ``warnings`` the limits reached (surface saturation, Mach
@@ -111,7 +111,7 @@ class ManeuverResult:
         Parameters
         ----------
         name : str
-            The column (``nz_pilot_g``, ``q_deg_s``, ...; :attr:`columns`).
+            The column (``nz_pilot_g``, ``q_deg_s``, ...; ``columns``).
 
         Returns
         -------
@@ -287,7 +287,7 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
 
 
 def _fed_fields(case: ManeuverCase, sim: FlexibleSimulation) -> dict:
-    """The Python-fed gust fields of a case (:mod:`gust_feed`), field x = 0 at the reference point now.
+    """The Python-fed gust fields of a case (:mod:`~.feed`), field x = 0 at the reference point now.
 
     The 1-cosine gust's front reaches it at ``gust_start_s``; the von Karman record covers the run
     and the distance to the rearmost gust input.
@@ -378,7 +378,7 @@ def run_script(
     ``do_simple_trim`` needs no trim), (2) no gear carries weight (``gear/wow`` 0) and (3) the
     calibrated airspeed is at least ``couple_above_kcas``. Before that the aircraft is rigid
     (ground phases, take-off roll); once attached the coupling stays on. At the attach the
-    model's rigid-body properties are checked against JSBSim's (:func:`mass_check.check_mass`).
+    model's rigid-body properties are checked against JSBSim's (:func:`~.check_mass`).
 
     Parameters
     ----------
@@ -655,7 +655,7 @@ CASE_KEYS: dict[str, CaseKey] = {
 }
 """Batch keys (also the command-line options, ``--altitude-ft`` for ``altitude_ft``) and
 their limits; ``name``, ``input`` (a list of input specs) and ``aero`` (one of
-:data:`aircraft.AERO_METHODS`) are the other batch keys."""
+:data:`~.AERO_METHODS`) are the other batch keys."""
 
 BATCH_KEYS = ("name", "input", "aero", *CASE_KEYS)
 
@@ -707,7 +707,7 @@ def case_from_values(
     Parameters
     ----------
     values : dict
-        Batch keys -> values (``input`` a list of specs or of :class:`InputSignal`).
+        Batch keys -> values (``input`` a list of specs or of :class:`~.InputSignal`).
     aircraft_dir : str
         The aircraft folder or built-in name.
     csv : str, optional
@@ -780,7 +780,7 @@ def load_batch(
     ----------
     path : path
         JSON: a list of case objects, or ``{"defaults": {...}, "cases": [...]}``. Keys
-        :data:`BATCH_KEYS` (README "Batch files"); ``name`` defaults to ``case001``, ...
+        ``BATCH_KEYS`` (README "Batch files"); ``name`` defaults to ``case001``, ...
     aircraft_dir : str
         The aircraft folder (the same for every case).
     out_dir : path
@@ -867,7 +867,7 @@ def load_batch(
 
 
 def batch_runner(case: ManeuverCase) -> dict:
-    """One batch case on a worker (:func:`batch.run_batch`): run it and write its CSV.
+    """One batch case on a worker (:func:`~.run_batch`): run it and write its CSV.
 
     Parameters
     ----------

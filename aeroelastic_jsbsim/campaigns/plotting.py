@@ -202,7 +202,7 @@ def _save(fig, out: Path, name: str) -> Path:
 
 
 def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
-    """The report's PNGs (Figs. 1-5, :mod:`report`) in folder ``out``.
+    """The report's PNGs (Figs. 1-5, :mod:`~.report`) in folder ``out``.
 
     Parameters
     ----------

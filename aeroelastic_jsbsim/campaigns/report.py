@@ -355,7 +355,7 @@ def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=No
     Returns
     -------
     dict
-        ``runs`` (each run's :class:`ManeuverResult`), ``wall_s``, ``columns``, ``increment`` (the
+        ``runs`` (each run's :class:`~.ManeuverResult`), ``wall_s``, ``columns``, ``increment`` (the
     p-transform's peak over rigid) and ``errors``.
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT, ManeuverCase, run_maneuver

@@ -1,6 +1,6 @@
 """The coupled flexible aircraft: the ROM's dynamic increments advanced beside each JSBSim frame.
 
-``coupler`` (the frame map, docs/method.md §8), ``simulation`` (:class:`FlexibleSimulation`: trim,
+``coupler`` (the frame map, docs/method.md §8), ``simulation`` (:class:`~.FlexibleSimulation`: trim,
 attach, frames, publishing), ``disturbances`` (surface inputs, gusts, turbulence), ``logs`` (the
 CSV history), ``loop_loads`` (section loads in the loop, §12), ``checks`` (the coupled
 linearization and integration checks).

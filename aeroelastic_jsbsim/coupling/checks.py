@@ -447,7 +447,7 @@ def integration_fidelity(
     """Elastic roots as the coupled simulation produces them at its frame rate.
 
     The free response of the real coupled loop (JSBSim's ``run()`` plus
-    :meth:`FlexibleSimulation.step`, the coupler's frame map, ``docs/method.md §8``) is
+    :meth:`~.FlexibleSimulation.step`, the coupler's frame map, ``docs/method.md §8``) is
     recorded from the trim point after a random perturbation of the elastic states eta
     (``amplitude`` times a seeded standard normal vector, model units: ft and ft/s of the
     1-ft-scaled modes), once with +eta0 and once with -eta0 from the same re-initialised

@@ -10,7 +10,7 @@ moment to write before the next ``run()``, in one matrix product:
    relative to the ground: ``velocities/u-fps``), rates p, q, r, Euler angles phi, theta minus
    their values at trim (:class:`TrimPoint`). Vectors are rotated from body axes to the trim
    flight path by alpha0 (beta0) and given the paper's signs in one 3x3 matrix,
-   :func:`units.body_to_paper_stability_matrix` (``P T_bs^T``). Angles: theta keeps its sign,
+   :func:`~.body_to_paper_stability_matrix` (``P T_bs^T``). Angles: theta keeps its sign,
    phi changes sign; they are *not* rotated (their columns in dGA carry no aerodynamics,
    ``docs/method.md §5``; :class:`IncrementDiscretisation` reports the size of those columns
    so that this stays checked). Inputs: surface deflections (rad, JSBSim property times a
@@ -21,7 +21,7 @@ moment to write before the next ``run()``, in one matrix product:
    acceleration increments. ``Delta F_b = m T_bs P (du, dv, dw)dot`` (lbf) and
    ``Delta M_b = J_b T_bs P (dp, dq, dr)dot`` (lbf ft), m and J_b from JSBSim at trim,
    applied through one BODY-frame external force at the CG and one BODY-frame external moment
-   (:func:`jsbsim_aircraft.build_augmented_aircraft`). The rows phi, theta (kinematics) are not
+   (:func:`~.build_augmented_aircraft`). The rows phi, theta (kinematics) are not
    applied (they are zero).
 3. **D rows -> elastic states**, advanced once per frame by the exact discretisation of
    ``x_D' = A_DD x_D + A_DR z_R + B_D delta`` with first-order-hold inputs
@@ -46,7 +46,7 @@ moment to write before the next ``run()``, in one matrix product:
    later. That term is part of G_NL.
 
 Everything here is linear algebra on arrays (numpy, scipy); JSBSim appears only as the names
-of the properties read (:mod:`jsbsim_link`).
+of the properties read (:mod:`~.link`).
 """
 
 from __future__ import annotations
@@ -417,7 +417,7 @@ class Coupler:
 
     The frame is linear in the raw JSBSim readings and its own history, so it is folded into a
     single matrix ``F`` acting on ``vec = [eta_{k-1}, z_{k-1}, s_{k-1}, s_{k-2} | raw_k | 1]``
-    where ``raw_k`` are the properties read after JSBSim's ``run()`` (:attr:`raw_props`: u v
+    where ``raw_k`` are the properties read after JSBSim's ``run()`` (``raw_props``: u v
     w p q r phi theta, the control surface positions, then u/v/w-aero when gusts are coupled,
     then, with stations, the total body forces and angular accelerations) and the trim offsets
     sit in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
@@ -437,7 +437,7 @@ class Coupler:
     trim : TrimPoint
         Trim values, mass and inertia (JSBSim axes and units).
     controls : mapping
-        ROM control name -> :class:`ControlSpec` (every control channel of ``system``).
+        ROM control name -> :class:`~.config.ControlSpec` (every control channel of ``system``).
     model_units : str
         'US' or 'SI'.
     gust_axes : mapping, optional
@@ -458,8 +458,8 @@ class Coupler:
     station_arms_ft : ndarray, optional
         (n_st, 3) station positions relative to the CG, JSBSim body axes, ft.
     gust_feed : bool
-        The gust channels are fed from Python (:mod:`gust_feed`): six readings per gust
-        channel named :func:`gust_feed.feed_names` (the gust angle and its two time
+        The gust channels are fed from Python (:mod:`~.feed`): six readings per gust
+        channel named :func:`~.feed_names` (the gust angle and its two time
         derivatives at t_k and at t_{k+1}, from the known field) replace the wind readings,
         the backward differences and the predictor of those channels (``gust_coupled`` is
         then ignored).
@@ -652,7 +652,7 @@ class Coupler:
         return cols[self.raw_offset : self.raw_offset + self.n_raw].copy()
 
     def frame_layout(self, live: Sequence[int]) -> tuple[np.ndarray, int, int, np.ndarray]:
-        """A reordering of :attr:`vec` for a cheaper per-frame product.
+        """A reordering of ``vec`` for a cheaper per-frame product.
 
         The same map, columns and history rows permuted alike: ``x = vec[order]`` is
         ``[history whose F column is zero | the rest of the history | 1 | the raw readings live
@@ -665,12 +665,12 @@ class Coupler:
         Parameters
         ----------
         live : sequence of int
-            Raw indices (into :attr:`raw_props`) read every frame.
+            Raw indices (into ``raw_props``) read every frame.
 
         Returns
         -------
         order : numpy.ndarray of int
-            The permutation of :attr:`vec`.
+            The permutation of ``vec``.
         lo, hi : int
             The slice of ``x`` that ``Fx`` multiplies.
         Fx : numpy.ndarray
@@ -698,7 +698,7 @@ class Coupler:
         Parameters
         ----------
         elastic_state : sequence of float, optional
-            Initial elastic states (model units, order :attr:`elastic_names`); default 0.
+            Initial elastic states (model units, order ``elastic_names``); default 0.
         """
         self.vec[:] = 0.0
         self.vec[-1] = 1.0
@@ -711,9 +711,9 @@ class Coupler:
         Parameters
         ----------
         raw : sequence of float
-            The readings, order :attr:`raw_props` (JSBSim units).
+            The readings, order ``raw_props`` (JSBSim units).
         publish : bool
-            Also return the published vector at t_k (see :attr:`P`).
+            Also return the published vector at t_k (see ``P``).
 
         Returns
         -------

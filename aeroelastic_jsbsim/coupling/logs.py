@@ -14,7 +14,7 @@ from aeroelastic_jsbsim.outputs import SafeOutput
 class CsvLog:
     """CSV time history written as it goes to ``path + '.partial'``.
 
-    Renamed to ``path`` by :meth:`finish` only (:class:`outputs.SafeOutput`): a failed run
+    Renamed to ``path`` by :meth:`finish` only (:class:`~.SafeOutput`): a failed run
     never leaves a file that looks complete (the partial file stays, flushed, ending with a
     ``# FAILED: ...`` line). Only a regular file is ever replaced at ``path``; ``-`` writes
     to stdout.
@@ -130,7 +130,7 @@ def history_columns(
     JSBSim applies (``atmosphere/total-wind-*``, ft/s; up and east in the local frame).
     With section loads (``sim.loads_on``) last ``<monitor>_shear_lbf``,
     ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` per monitor (monitor axes, 1 g trim
-    loads plus increments, :mod:`loop_loads`). docs/method.md §9.
+    loads plus increments, :mod:`~.loop_loads`). docs/method.md §9.
 
     Parameters
     ----------

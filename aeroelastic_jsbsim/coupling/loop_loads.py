@@ -1,9 +1,9 @@
 """Section loads at the monitor stations in the coupled JSBSim loop (docs/method.md §12).
 
-The load of monitor m is the 1 g trim load (:func:`loads.trim_loads` at the trim density and
+The load of monitor m is the 1 g trim load (:func:`~.trim_loads` at the trim density and
 airspeed, flexible unless the run is rigid) plus an increment that is linear in the
-coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
-:func:`loads.add_load_outputs`:
+coupler's frame vector (``coupler.Coupler.maps``), by force summation like
+:func:`~.add_load_outputs`:
 
 - inertia of the rigid motion: ``-M_L[rigid] a_rigid``, with a_rigid (default, 'rom') the
   body-axis ROM's rigid accelerations at the state JSBSim flies (u_dot, v_dot - U r,
@@ -17,14 +17,14 @@ coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
   ROM's elastic accelerations (the rows the station accelerations use);
 - aerodynamics of the elastic motion: for each root, the first-order fit of the load GAF at
   that root's fit frequency applied to the root's part of the ROM state (as
-  :func:`loads.add_load_outputs` does; quasi-steady, k -> 0, for a ROM without ``T_hat``);
+  :func:`~.add_load_outputs` does; quasi-steady, k -> 0, for a ROM without ``T_hat``);
 - aerodynamics of the rigid motion: quasi-steady, ``qbar (b / U) I1_L`` on the body rates
   (u v w p q r for f g h phi theta psi; the steady columns of the angles cancel against the
   climb they cause, docs/method.md §5);
 - controls: quasi-steady ``qbar (R0_Lc delta + (b / U) I1_Lc delta_dot)`` (rigid runs, whose
   frame keeps no input history: without the rate term);
 - gusts: on the force path the direct load of the gust field, exact (FFT with the monitor
-  zone GAF ``monitor_gust_zone_gaf`` and the zone delays, :func:`gust_response.zone_force_history`),
+  zone GAF ``monitor_gust_zone_gaf`` and the zone delays, :func:`~.zone_force_history`),
   added at each evaluation from a table; on the column path quasi-steady with
   ``monitor_gust_gaf``.
 
@@ -91,7 +91,7 @@ def loop_load_map(
     Returns
     -------
     numpy.ndarray, shape (3 nm, n_vec)
-        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order, monitor axes.
+        Loads (lbf, lbf ft) in :func:`~.load_output_names` order, monitor axes.
     """
     if not model.n_monitors:
         raise ValueError(f"{model.source}: the model has no monitor stations (monitor_names)")
@@ -207,7 +207,7 @@ def loop_load_map(
 def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: float, qbar: float):
     """Direct aerodynamic loads of a vertical gust on the force path (docs/method.md §11-12).
 
-    The monitor zone GAF with the zone delays, by FFT (:func:`gust_response.zone_force_history`),
+    The monitor zone GAF with the zone delays, by FFT (:func:`~.zone_force_history`),
     blended over the Mach table's models.
 
     Parameters
@@ -226,7 +226,7 @@ def gust_load_history(models_weights, velocity: float, w_ref: np.ndarray, dt_s: 
     Returns
     -------
     numpy.ndarray, shape (nt, 3 nm)
-        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order.
+        Loads (lbf, lbf ft) in :func:`~.load_output_names` order.
     """
     from aeroelastic_jsbsim.gusts.response import zone_force_history
 

@@ -4,9 +4,9 @@ Trim, attach (ROM at the trim point), frame loop, publishing, divergence.
 
 ``docs/method.md §7-9`` (the paper's Eq. 1-2). JSBSim trims first (the rigid aircraft: the
 increments vanish at trim, ``docs/method.md §7``), then the ROM is built at the trim point
-(:func:`aircraft.rom_at`) and the coupler attached (:class:`coupler.Coupler`).
+(:func:`~.rom_at`) and the coupler attached (:class:`~.Coupler`).
 
-Frame loop: one matrix product of :class:`coupler.Coupler` per frame, bound property reads
+Frame loop: one matrix product of :class:`~.Coupler` per frame, bound property reads
 and writes. Published properties (JSBSim units and axes):
 ``aeroelastic/<mode>`` (elastic coordinates, model units: ft per the model's mode scaling),
 ``aeroelastic/<station>/accel-{x,y,z}-ft_sec2`` (specific force at the station, JSBSim body
@@ -81,7 +81,7 @@ class FlexibleSimulation:
     Parameters
     ----------
     config : AircraftConfig
-        The aircraft folder (:func:`aircraft.load_aircraft_dir`).
+        The aircraft folder (:func:`~.load_aircraft_dir`).
     rigid : bool
         JSBSim alone (no increments, no elastic states), with the rigid station accelerations
         still published, for side-by-side runs.
@@ -94,7 +94,7 @@ class FlexibleSimulation:
     publish_every : int
         Frames between updates of the ``aeroelastic/`` properties (0: never, the fastest loop).
     mach_policy : str
-        'interpolate' or 'nearest' (:func:`aircraft.rom_at`).
+        'interpolate' or 'nearest' (:func:`~.rom_at`).
     divergence_bound : float
         Largest |elastic displacement| (model units) before :class:`SimulationDiverged`.
     evaluate_every : int
@@ -105,16 +105,16 @@ class FlexibleSimulation:
         The coupler's predictor (default) or the one-frame-late increment (for comparison).
     allow_mass_mismatch : bool
         Run even when the model's rigid-body mass, CG or inertia differ from JSBSim's at the
-        trim beyond 2 % (:func:`mass_check.check_mass`); the mismatch is then a warning.
+        trim beyond 2 % (:func:`~.check_mass`); the mismatch is then a warning.
     gust_feed : bool
-        Gusts fed from Python (:mod:`gust_feed`, :meth:`set_gust_field`): a known field drives
+        Gusts fed from Python (:mod:`~.feed`, :meth:`set_gust_field`): a known field drives
         JSBSim's rigid aircraft at the gust reference point through
         ``atmosphere/gust-{north,east,down}-fps`` (set before every ``run()``) and each ROM
         gust input at its own position, with exact rates. JSBSim's own turbulence is
         switched off at :meth:`attach`; do not start its cosine gust.
     aero : str
         The aerodynamic model: 'ptransform' (default), 'roger' or 'minimum-state'
-        (:func:`aircraft.rom_at`; an RFA's lag states are dynamic states of the increments,
+        (:func:`~.rom_at`; an RFA's lag states are dynamic states of the increments,
         docs/method.md §7, §13).
     n_lags : int, optional
         Lag roots of an RFA model (its default when None).
@@ -128,11 +128,11 @@ class FlexibleSimulation:
         'auto' (default): 'forces' with ``gust_feed``, the p-transform and a model with gust
         zones, else 'columns'. The force path takes vertical gusts only.
     loads : bool
-        Section loads at the model's monitor stations (:mod:`loop_loads`: 1 g trim loads plus
+        Section loads at the model's monitor stations (:mod:`~.loop_loads`: 1 g trim loads plus
         increments), published as ``aeroelastic/loads/<monitor>/{shear-lbf,bending-lbft,
         torque-lbft}`` and in :attr:`loads` (needs monitors, stations and a US model).
     loads_rigid_inertia : str
-        The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
+        The loads' inertia of the rigid motion (:func:`~.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
 
     Examples
@@ -458,7 +458,7 @@ class FlexibleSimulation:
     def _make_frame(self) -> Callable[[], bool]:
         """The whole coupled frame (what :meth:`step` is once coupled).
 
-        Inputs, ``run()``, the live readings into x, the frame count and, when due, :meth:`_check`
+        Inputs, ``run()``, the live readings into x, the frame count and, when due, ``_check``
         (the published vector is a map of the history before this frame's update), one
         ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview slice), the six wrench
         writes. Everything the frame touches is bound in advance (bound node methods, views): no
@@ -513,7 +513,7 @@ class FlexibleSimulation:
         return frame
 
     def _make_fed_frame(self) -> Callable[[], bool]:
-        """The frame of :meth:`_make_frame` with the gust fed from Python.
+        """The frame of ``_make_frame`` with the gust fed from Python.
 
         Before ``run()`` JSBSim's gust at the reference point, after it the fed gust readings (one
         slice of the precomputed table, :meth:`set_gust_field`) next to JSBSim's readings.
@@ -585,7 +585,7 @@ class FlexibleSimulation:
         ----------
         fields : dict
             'w' (vertical, + up) and/or 'v' (lateral, + starboard) -> a field of
-            :mod:`gust_feed` (ft, ft/s TAS); {} for no gust.
+            :mod:`~.feed` (ft, ft/s TAS); {} for no gust.
         t0_s : float, optional
             Time (s) at which the gust reference point is at field position 0 (default now);
             it moves at the trim true airspeed U.
@@ -738,7 +738,7 @@ class FlexibleSimulation:
         return self._frame
 
     def frame_state(self) -> np.ndarray:
-        """A copy of the coupler's frame vector in :attr:`Coupler.vec` order.
+        """A copy of the coupler's frame vector in ``Coupler.vec`` order.
 
         Returns
         -------
@@ -863,7 +863,7 @@ class FlexibleSimulation:
     def step(self) -> bool:
         """One JSBSim frame with the coupling; False when a script ends.
 
-        Once coupled (:meth:`attach`) the instance's ``step`` is the frame of :meth:`_make_frame`
+        Once coupled (:meth:`attach`) the instance's ``step`` is the frame of ``_make_frame``
         itself. Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
         preallocated buffer, a 58-double copy, six writes; on publishing frames also the
         ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector (6 more

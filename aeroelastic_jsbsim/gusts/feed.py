@@ -15,7 +15,7 @@ through ``atmosphere/gust-{north,east,down}-fps`` (set before each ``run()``; JS
 cosine gust and turbulence stay off, so nothing is counted twice).
 
 Fields: :class:`OneMinusCosineField` (the CS-25 discrete gust, exact derivatives) and
-:class:`SampledField` (a frozen record, e.g. :func:`gust_fields.synthesize_von_karman`, with
+:class:`SampledField` (a frozen record, e.g. :func:`~.synthesize_von_karman`, with
 its derivatives by spectral differentiation of the periodic record, linearly interpolated
 between samples like the values).
 """
@@ -30,7 +30,7 @@ import numpy as np
 from aeroelastic_jsbsim.gusts.fields import FrozenField, one_minus_cosine
 
 FEED_PREFIX = "feed:"
-"""Raw-reading names of the Python-fed gust inputs in :attr:`coupler.Coupler.raw_props`."""
+"""Raw-reading names of the Python-fed gust inputs in ``coupler.Coupler.raw_props``."""
 
 FEED_SLOTS = ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next")
 """Per gust input, the six fed readings: gust angle and its two time derivatives at the
@@ -339,7 +339,7 @@ class GustFeed:
         quasi-steady gust lift acts, so that the rigid response is not early on the forces).
     history : InputHistory, optional
         Inputs whose values are precomputed histories (the force path: the generalized gust
-        forces per unit qbar, :func:`gust_response.zone_force_history`); they need no axis
+        forces per unit qbar, :func:`~.zone_force_history`); they need no axis
         or offset.
 
     Examples
@@ -395,7 +395,7 @@ class GustFeed:
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
         """Per ROM gust input [s, s_dot, s_ddot] (rad, rad/s, rad/s^2) at each time.
 
-        s = w / U at the input's own offset; from :attr:`history` for the inputs it holds.
+        s = w / U at the input's own offset; from ``history`` for the inputs it holds.
 
         Parameters
         ----------
@@ -405,7 +405,7 @@ class GustFeed:
         Returns
         -------
         numpy.ndarray, shape (n, 3 n_in)
-            Three columns per input, in the order of :attr:`inputs`.
+            Three columns per input, in the order of ``inputs``.
         """
         t = np.asarray(time_s, float)
         u = float(self.airspeed_fps)

@@ -143,7 +143,7 @@ class GustResponse:
         Parameters
         ----------
         name : str
-            One of :attr:`names`.
+            One of ``names``.
 
         Returns
         -------
@@ -504,7 +504,7 @@ def zone_force_history(
     force on mode n over qbar, from the vertical gust ``w_ref`` met at the gust reference point
     (zero before its first sample), by FFT on the zero-padded record; s_dot and s_ddot by
     i omega and -omega^2 on the same spectrum. The zone GAF of the fine table
-    (:meth:`ModalModel.fine_model`), interpolated in k as :func:`exact_gust_response` does.
+    (:meth:`~.fine_model`), interpolated in k as :func:`exact_gust_response` does.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """JSBSim itself: the ``FGFDMExec`` wrapper, trim, property names, and the aircraft XML patched at run time.
 
-``link`` (:class:`JSBSimLink`, trim, mass properties, docs/method.md §9) and ``aircraft_xml``
+``link`` (:class:`~.JSBSimLink`, trim, mass properties, docs/method.md §9) and ``aircraft_xml``
 (the augmented aircraft with its external force and moment, script names). No aeroelastics.
 """
 

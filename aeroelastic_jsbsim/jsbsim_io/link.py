@@ -3,7 +3,7 @@
 Bound property nodes, initial conditions, trim, mass properties, the external force and
 moment, silenced C++ output.
 
-Units: JSBSim works in ft, slug, lbf, rad, s; every conversion is in :mod:`units`.
+Units: JSBSim works in ft, slug, lbf, rad, s; every conversion is in :mod:`~.units`.
 Verified on JSBSim 1.3.3 (tests/test_jsbsim_link.py pins each item): external-reaction
 properties ``external_reactions/NAME/{x,y,z,magnitude,location-[xyz]-in}`` and
 ``.../{l,m,n,magnitude-lbsft}``, force = magnitude * (x, y, z) not normalised at run time;
@@ -12,7 +12,7 @@ and ``{p,q,r}dot-rad_sec2`` are body-axis derivatives (``{u,v,w}idot`` are inert
 components), so an injected force changes them by exactly F/m and J^-1 M on the same frame.
 JSBSim's ``run()`` first integrates the state with the derivatives of the previous frame, then
 evaluates all forces at the new state: a force written after reading the state at t_k acts on
-the derivatives at t_{k+1} (:mod:`coupler` predicts for that).
+the derivatives at t_{k+1} (:mod:`~.coupler` predicts for that).
 """
 
 from __future__ import annotations
@@ -230,7 +230,7 @@ def silenced_output(enabled: bool = True, stderr: bool = False):
 
 
 def read_mass_properties(fdm) -> MassProperties:
-    """JSBSim's current mass properties, as :class:`rigid.MassProperties`.
+    """JSBSim's current mass properties, as :class:`~.MassProperties`.
 
     Parameters
     ----------
@@ -242,7 +242,7 @@ def read_mass_properties(fdm) -> MassProperties:
     MassProperties
         ``mass`` slug; ``cg`` (3,) structural frame (x aft, y right, z up), inches;
         ``inertia`` (3, 3) JSBSim's body-axis inertia matrix J about the CG (``M = J w_dot``,
-        x fwd, y right, z down), slug ft^2 (:func:`units.inertia_jsbsim_to_paper` for paper
+        x fwd, y right, z down), slug ft^2 (:func:`~.inertia_jsbsim_to_paper` for paper
         axes).
     """
     with warnings.catch_warnings():  # get_J returns an np.matrix
@@ -338,8 +338,8 @@ def trim_failure_reason(text: str) -> str:
 class JSBSimLink:
     """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
 
-    Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
-    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``quiet``
+    Parameters: ``aircraft`` (an :class:`~.AugmentedAircraft` or a model name, built with
+    :func:`~.build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``quiet``
     (no JSBSim banner or trim chatter), ``output_dir`` (JSBSim's output path; default the
     current folder: JSBSim's own default is its installed data root).
 

@@ -60,7 +60,7 @@ def input_columns(rom: ReducedOrderModel, name: str) -> tuple[list[int], list[in
 def rom_response(rom: ReducedOrderModel, control: str, omegas: np.ndarray, outputs=None) -> np.ndarray:
     """ROM response of ``outputs`` (names; default all) to the static input ``control``.
 
-    A thin call to :meth:`ReducedOrderModel.frequency_response`.
+    A thin call to :meth:`~.frequency_response`.
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ One home for everything that finds, follows and completes the roots of a frequen
 first-order system z_dot = A(omega) z:
 
 - :func:`converge_roots` iterates each root's fit frequency omega until it equals the root's own
-  |Im lambda| (p-k style), by Rayleigh refinement of the root's eigenpair (:func:`_rayleigh_qep`)
+  |Im lambda| (p-k style), by Rayleigh refinement of the root's eigenpair (``_rayleigh_qep``)
   or by full eigen-solutions that pick the eigenvalue by eigenvector correlation (:func:`mac`);
 - :func:`follow_roots` continues a set of roots in speed, one root per tracked mode, halving
   the speed step until every root continues its own branch (eigenvector correlation, no
@@ -398,7 +398,7 @@ converged again with full eigen-solutions."""
 def _rayleigh(mats: np.ndarray, lam0: np.ndarray, x0: np.ndarray, steps: int = 6):
     """Rayleigh quotient iteration, batched: the eigenpair of each matrix nearest (lam0, x0).
 
-    The linear case P(lam) = A - lam I of :func:`_rayleigh_qep`: y = (A - lam I)^-1 x,
+    The linear case P(lam) = A - lam I of ``_rayleigh_qep``: y = (A - lam I)^-1 x,
     lam <- lam + (x^H x) / (x^H y), x <- y / |y|.
     """
     n = mats.shape[-1]

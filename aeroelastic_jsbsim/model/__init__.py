@@ -1,6 +1,6 @@
 """The modal model: the method's input data (docs/method.md §1).
 
-``modal`` holds :class:`ModalModel` (mass, stiffness, damping, the GAF table Q(k), stations,
+``modal`` holds :class:`~.ModalModel` (mass, stiffness, damping, the GAF table Q(k), stations,
 zones, monitors) and its file format; ``rigid`` the rigid-body kinematics and mass properties
 that the structure, the JSBSim link and the coupler share. Nothing here imports the rest of the
 package.

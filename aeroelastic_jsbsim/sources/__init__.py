@@ -3,7 +3,7 @@
 ``nastran`` reads a SOL 145 run (OP4/f06 and bulk data), ``nastran_dlm`` builds a model from a
 deck with the package's doublet lattice (``dlm``, PanelAero), ``beam`` is the stick-model FE,
 ``theodorsen``, ``examples`` and ``goland`` are models with an independent truth. Each returns
-a :class:`~aeroelastic_jsbsim.model.ModalModel`; none imports the method.
+a :class:`~.modal.ModalModel`; none imports the method.
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public

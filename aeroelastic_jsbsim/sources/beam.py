@@ -533,7 +533,7 @@ def mean_axes(Phi_e: np.ndarray, Phi_r: np.ndarray, M: np.ndarray) -> np.ndarray
     Phi_e : numpy.ndarray, shape (ndof, n)
         Elastic mode shapes.
     Phi_r : numpy.ndarray, shape (ndof, 6)
-        Rigid-body unit motions (:func:`rigid_body_modes`).
+        Rigid-body unit motions (:func:`~.rigid.rigid_body_modes`).
     M : numpy.ndarray, shape (ndof, ndof)
         Mass matrix.
 

@@ -152,7 +152,7 @@ def typical_section(
     k_max: float = 3.0,
     gust: bool = True,
 ) -> ModalModel:
-    """The Theodorsen typical section of Hodges & Pierce Ch. 5 as a :class:`ModalModel`.
+    """The Theodorsen typical section of Hodges & Pierce Ch. 5 as a :class:`~.ModalModel`.
 
     Modes: ``plunge`` (h of the elastic axis, positive DOWN, m) and ``pitch`` (theta about
     the elastic axis, positive nose up, rad), as in Hodges & Pierce Ch. 5:
@@ -670,7 +670,7 @@ def strip_aircraft(
         outboard strips, right trailing edge down and left up > 0), ``rudder`` (all-moving
         fin about its quarter chord, trailing edge to port > 0). Gusts ``vertical`` (upward)
         and/or ``lateral`` (toward +Y): Sears per strip, per unit w_g/U, penetration phase
-        exp(-i k (x - x_nose)/b). Stations :data:`STATIONS`. ``real_root_k = k[0]``.
+        exp(-i k (x - x_nose)/b). Stations ``STATIONS``. ``real_root_k = k[0]``.
 
     Raises
     ------
