@@ -904,10 +904,11 @@ def cmd_report(args) -> int:
     """
     import os
 
+    from aeroelastic_jsbsim.aircraft.config import builtin_aircraft
     from aeroelastic_jsbsim.campaigns.report import compute, write_report
 
     target = args.target
-    is_dir = os.path.isdir(target)
+    is_dir = os.path.isdir(target) or (not os.path.exists(target) and target in builtin_aircraft())
     if not is_dir and not os.path.isfile(target):
         raise UsageError(f"report: {target} is neither an aircraft folder nor a model file")
     if is_dir and (args.density is not None or args.velocity is not None):
@@ -1351,7 +1352,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the paper's Table 1 and Figs. 1-5: p-transform, Roger, "
         "minimum-state, exact (report.md and PNGs)",
     )
-    rp.add_argument("target", help="aircraft folder (JSBSim runs) or a lone model file (.npz)")
+    rp.add_argument("target", help="aircraft folder or built-in name (JSBSim runs), or a model file (.npz)")
     rp.add_argument("--mach", type=_t("mach"), default=None, help="aircraft: trim Mach (default 0.65)")
     rp.add_argument(
         "--altitude-ft",
