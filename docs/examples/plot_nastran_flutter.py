@@ -6,8 +6,9 @@ The public MSC Nastran SOL 145 case ``bah_plane`` (a free-free wing and tail, fr
 repository; ``tests/data/bah_plane``) imported with
 :func:`aeroelastic_jsbsim.sources.nastran.import_nastran` (the deck, its QHH matrices in
 OUTPUT4 and the eigenvalue table of the f06), then swept with the package's p-k method at
-Mach 0.2 and sea-level density. The dots are Nastran's FLUTTER SUMMARY for the same points:
-the roots agree, and mode 4 crosses to instability near 394 m/s at 3.18 Hz as Nastran prints.
+Mach 0.2 and sea-level density. The dots are Nastran's FLUTTER SUMMARY for the same points
+(the eight elastic modes; the two rigid-body roots are left out on both sides): the roots
+agree, and mode 4 crosses to instability near 394 m/s at 3.18 Hz as Nastran prints.
 """
 
 import csv
@@ -39,6 +40,8 @@ for j in elastic:
     ax_f.plot(sweep.velocities, sweep.frequency_hz[:, j], lw=1.2, color=line.get_color())
 for p in points:
     pr = [r for r in rows if int(r["point"]) == p]
+    if float(pr[0]["frequency"]) < 0.5:
+        continue  # the rigid-body roots (points 1 and 2): left out on both sides
     v = [float(r["velocity"]) for r in pr]
     ax_g.plot(v, [float(r["damping"]) for r in pr], "k.", ms=3)
     ax_f.plot(v, [float(r["frequency"]) for r in pr], "k.", ms=3)
