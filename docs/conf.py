@@ -75,6 +75,7 @@ sphinx_gallery_conf = {
     "matplotlib_animations": False,
     "image_scrapers": ("matplotlib",),
     "reset_modules": ("matplotlib",),
+    "write_computation_times": False,  # each example page gives its own running time
 }
 
 html_theme = "alabaster"
