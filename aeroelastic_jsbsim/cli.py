@@ -1282,7 +1282,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--plot", help="PNG of rigid against flexible (runs both; needs matplotlib)")
     m.add_argument(
         "--batch",
-        help="JSON file of cases (README 'Batch files'; the options above are every case's defaults)",
+        help="JSON file of cases (docs/reference/batch-cases.md; the options above are each case's defaults)",
     )
     m.add_argument(
         "--jobs",

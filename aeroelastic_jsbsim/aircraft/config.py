@@ -4,8 +4,8 @@ An aircraft folder (``aircraft/flex737/``) holds ``<name>.toml`` (schema 1: ``[j
 ``[conventions] units``, ``[[models]] mach/file``, ``[controls.<c>] jsbsim_property, sign,
 command_property``, ``[gusts.<g>] direction``, ``[stations.<s>] position_in``, ``[outputs]
 load_factor_stations, acceleration_stations``, ``[reference] point_ft, ref_chord_ft`` and
-``[loading]`` for the rigid-body check of :func:`~.check_mass`; README.md documents
-every key) and one modal model per Mach number. An entry still :data:`TO_FILL` (written by
+``[loading]`` for the rigid-body check of :func:`~.check_mass`; docs/reference/aircraft-toml.md
+documents every key) and one modal model per Mach number. An entry still :data:`TO_FILL` (written by
 ``new-aircraft``) is refused. Everything aircraft-specific the simulation needs (JSBSim property
 names, station names) comes from there.
 
@@ -226,8 +226,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         more = f" (and {len(todo) - 4} more)" if len(todo) > 4 else ""
         raise AircraftConfigError(
             f"{tomls[0]}: {len(todo)} entr{'y' if len(todo) == 1 else 'ies'} still {TO_FILL!r} (marked "
-            f"# TO FILL by new-aircraft): {', '.join(todo[:4])}{more}; fill them in (README 'An aircraft "
-            "folder from your own model files')"
+            f"# TO FILL by new-aircraft): {', '.join(todo[:4])}{more}; fill them in "
+            "(docs/tutorials/own-aircraft.md)"
         )
     try:
         jsb = cfg["jsbsim"]["aircraft"]

@@ -106,7 +106,7 @@ def model_rigid_properties(model: ModalModel, reference_point_ft: np.ndarray) ->
             raise NotFreeFlyingError(
                 f"{model.source or 'model'}: modes {', '.join(unknown)} are zero-frequency modes of unknown "
                 "direction (Nastran's 0 Hz modes): replace them by unit rigid-body modes f g h phi theta psi "
-                "about the CG to fly on JSBSim (README 'From a Nastran SOL 145 run')"
+                "about the CG to fly on JSBSim (docs/howto/nastran-deck.md)"
             )
         raise NotFreeFlyingError(
             f"{model.source or 'model'}: no rigid translation mode (f, g, h): a clamped model "

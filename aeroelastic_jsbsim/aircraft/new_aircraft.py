@@ -405,8 +405,7 @@ def new_aircraft(
         A stock JSBSim aircraft (``jsbsim.get_default_root_dir()/aircraft/<name>``).
     model_paths : sequence of path
         One model file (.npz, docs/method.md §1) per Mach number, free-free: unit rigid-body
-        modes ``f g h phi theta psi`` about the reference point (README 'An aircraft folder
-        from your own model files').
+        modes ``f g h phi theta psi`` about the reference point (docs/tutorials/own-aircraft.md).
     out_dir : path
         The folder to write (created; must not hold an aircraft TOML already).
     name : str, optional

@@ -315,7 +315,7 @@ def _fed_fields(case: ManeuverCase, sim: FlexibleSimulation) -> dict:
 COUPLING_MIN_KCAS = 100.0
 """Calibrated airspeed (kt) below which :func:`run_script` keeps the aircraft rigid: the
 ROMs are built for flight (the lowest Mach of flex737's table is 0.3); on the ground or at
-taxi speeds the p-transform at V ~ 0 is meaningless (README "JSBSim scripts")."""
+taxi speeds the p-transform at V ~ 0 is meaningless (docs/howto/jsbsim-script.md)."""
 
 
 @dataclass(frozen=True)
@@ -780,7 +780,7 @@ def load_batch(
     ----------
     path : path
         JSON: a list of case objects, or ``{"defaults": {...}, "cases": [...]}``. Keys
-        ``BATCH_KEYS`` (README "Batch files"); ``name`` defaults to ``case001``, ...
+        ``BATCH_KEYS`` (docs/reference/batch-cases.md); ``name`` defaults to ``case001``, ...
     aircraft_dir : str
         The aircraft folder (the same for every case).
     out_dir : path

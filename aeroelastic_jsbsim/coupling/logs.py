@@ -119,7 +119,7 @@ def history_columns(
     the first ``n_modes`` elastic coordinates (None: all; :func:`elastic_columns`), the
     injected increments ``fz_increment_lbf``, ``my_increment_lbft`` and ``coupled``.
 
-    Axes and signs (README "CSV columns"): angles, rates, surface positions and ``az_*``
+    Axes and signs (docs/reference/csv-columns.md): angles, rates, surface positions and ``az_*``
     (station specific force, ft/s^2) are JSBSim's (body x forward, y starboard, z down:
     ``az`` is about -32.2 in level flight); ``nz_*`` is the load factor, positive up (1 g
     level); the elastic coordinates are the modal amplitudes in the model's units and axes
