@@ -1,23 +1,24 @@
 """Command-line interface: ``aeroelastic-jsbsim <command> ...``.
 
-Commands
---------
-demo            p-k and p-transform roots of a built-in example model, as a table
-flutter MODEL   p-k flutter sweep over velocities at one density
-rom MODEL       reduced-order model at one flight condition (--method ptransform|roger|minimum-state)
-freqresp MODEL  ROM frequency response against the direct solution with the full Q(k) (--method)
-import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06),
-                or, with --dlm, from the deck alone (doublet lattice, rigid surface on springs)
-maneuver DIR    trimmed flexible-aircraft manoeuvre in JSBSim (CSV, PNG rigid vs flexible, batch;
-                --aero ptransform|roger|minimum-state)
-gust-loads DIR  CS-25.341(a) tuned discrete gusts: H sweep up and down on all cores, peak table, PNGs
-linearize DIR   coupled trim-point linearization against the ROM roots (--json, --aero)
-report DIR|MODEL  the paper's Table 1 and Figs. 1-5 (report.md and PNGs in -o DIR)
-run SCRIPT      a JSBSim XML script with the flexible model attached
-build-aircraft  aircraft folder (modal models + TOML) from a spec file (the generator)
-gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
-new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
-cluster-certs DIR  a CA and TLS certificates for a Dask cluster (docs/security.md)
+Commands (``aeroelastic-jsbsim COMMAND --help`` gives each one's options)::
+
+    demo            p-k and p-transform roots of a built-in example model, as a table
+    flutter MODEL   p-k flutter sweep over velocities at one density
+    rom MODEL       reduced-order model at one flight condition (--method ptransform|roger|minimum-state)
+    freqresp MODEL  ROM frequency response against the direct solution with the full Q(k) (--method)
+    import-nastran  build a model file from a Nastran SOL 145 run (BDF + OUTPUT4 QHH + OP2/f06),
+                    or, with --dlm, from the deck alone (doublet lattice, rigid surface on springs)
+    maneuver DIR    trimmed flexible-aircraft manoeuvre in JSBSim (CSV, PNG rigid vs flexible, batch;
+                    --aero ptransform|roger|minimum-state)
+    gust-loads DIR  CS-25.341(a) tuned discrete gusts: H sweep up and down on all cores, peak table, PNGs
+    linearize DIR   coupled trim-point linearization against the ROM roots (--json, --aero)
+    report DIR|MODEL  the paper's Table 1 and Figs. 1-5 (report.md and PNGs in -o DIR)
+    run SCRIPT      a JSBSim XML script with the flexible model attached
+    build-aircraft  aircraft folder (modal models + TOML) from a spec file (the generator)
+    gust MODEL      linear 1-cosine gust response, zoned ROM against the exact solution (no JSBSim)
+    new-aircraft    aircraft folder (TOML) on a JSBSim aircraft from the user's own model files
+    cluster-certs DIR  a CA and TLS certificates for a Dask cluster (docs/security.md)
+    ase DIR         aeroservoelastic loop margins and critical gain (docs/ase.md)
 
 Exit status 0 on success, 2 on bad input (one line on stderr, no traceback: the errors of
 ``aeroelastic_jsbsim.errors.InputError`` and the files the system refuses, ``OSError``), 3 for
@@ -67,6 +68,18 @@ def _load(path: str):
 
 # --------------------------------------------------------------------------- commands
 def cmd_flutter(args) -> int:
+    """``flutter MODEL``: p-k flutter sweep at one density (docs/method.md §3, §15).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.flutter import pk_sweep
 
     model = _load(args.model)
@@ -120,6 +133,18 @@ def cmd_flutter(args) -> int:
 
 
 def cmd_rom(args) -> int:
+    """``rom MODEL``: the ROM at one flight condition, its roots against p-k (docs/method.md §4-§6).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import time
     from pathlib import Path
 
@@ -186,6 +211,18 @@ def cmd_rom(args) -> int:
 
 
 def cmd_freqresp(args) -> int:
+    """``freqresp MODEL``: ROM frequency response against the direct solution (docs/method.md §14).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.freqresp import direct_outputs, input_columns, rom_response
 
     f = np.asarray(args.frequencies_hz, float)
@@ -290,6 +327,18 @@ def _print_roots(rom) -> None:
 
 
 def cmd_demo(args) -> int:
+    """``demo``: p-k and p-transform roots of the built-in typical section.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.method.flutter import pk_sweep
     from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.sources.examples import strip_aircraft
@@ -317,6 +366,18 @@ def cmd_demo(args) -> int:
 
 
 def cmd_import_nastran(args) -> int:
+    """``import-nastran BDF``: a model file from a Nastran SOL 145 run or, with ``--dlm``, its deck.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.outputs import check_output_path
     from aeroelastic_jsbsim.sources.nastran import import_nastran
 
@@ -360,7 +421,8 @@ def cmd_import_nastran(args) -> int:
 
 def _check_lags(args, option: str = "aero") -> None:
     """``--lags`` only with an RFA ``--aero``/``--method``, and positive; ``--no-static-correction``
-    only with the p-transform."""
+    only with the p-transform.
+    """
     method = getattr(args, option)
     if not args.static_correction and method != "ptransform":
         raise UsageError(
@@ -649,6 +711,18 @@ def _batch(args) -> int:
 
 
 def cmd_maneuver(args) -> int:
+    """``maneuver AIRCRAFT``: a trimmed manoeuvre in JSBSim, rigid and flexible, or a ``--batch``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.campaigns.maneuvers import run_maneuver
     from aeroelastic_jsbsim.outputs import check_output_path
 
@@ -745,7 +819,18 @@ def _numbers(text: str, option: str) -> list[float]:
 
 
 def cmd_gust_loads(args) -> int:
-    """CS-25.341(a) tuned discrete gusts: one flight condition, or an envelope (envelope.py)."""
+    """``gust-loads AIRCRAFT``: CS-25.341(a) tuned discrete gusts, one condition or an envelope.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 1 if a case failed, 130 when interrupted.
+    """
     import json as _json
     import time as _time
     from pathlib import Path
@@ -995,6 +1080,18 @@ def cmd_ase(args) -> int:
 
 
 def cmd_linearize(args) -> int:
+    """``linearize AIRCRAFT``: the coupled linearization at the trim against the ROM (Fig. 5).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import integration_fidelity, linearize_coupled
     from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
@@ -1093,6 +1190,18 @@ def _stdout_to_stderr(enabled: bool = True):
 
 
 def cmd_run(args) -> int:
+    """``run SCRIPT``: a JSBSim script with the flexible model attached once airborne.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.campaigns.maneuvers import run_script
     from aeroelastic_jsbsim.outputs import check_output_path
 
@@ -1177,13 +1286,25 @@ def cmd_run(args) -> int:
 
 
 def cmd_report(args) -> int:
-    """report AIRCRAFT_DIR | MODEL: the paper's Table 1 and Figs. 1-5 (report.py) into -o DIR."""
+    """``report AIRCRAFT | MODEL``: the paper's Table 1 and Figs. 1-5 into ``-o DIR``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import os
 
+    from aeroelastic_jsbsim.aircraft.config import builtin_aircraft
     from aeroelastic_jsbsim.campaigns.report import compute, write_report
 
     target = args.target
-    is_dir = os.path.isdir(target)
+    is_dir = os.path.isdir(target) or (not os.path.exists(target) and target in builtin_aircraft())
     if not is_dir and not os.path.isfile(target):
         raise UsageError(f"report: {target} is neither an aircraft folder nor a model file")
     if is_dir and (args.density is not None or args.velocity is not None):
@@ -1228,7 +1349,18 @@ def cmd_report(args) -> int:
 
 
 def cmd_build_aircraft(args) -> int:
-    """``build-aircraft SPEC -o DIR``: the generator (docs/generator.md)."""
+    """``build-aircraft SPEC -o DIR``: the generator (docs/generator.md).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     import time
 
     from aeroelastic_jsbsim.aircraft.generator import build_aircraft, load_spec
@@ -1270,8 +1402,18 @@ def _listed_models(folder: Path) -> set[Path]:
 
 
 def cmd_new_aircraft(args) -> int:
-    """``new-aircraft --jsbsim NAME --model M1.npz [...] -o DIR`` (README 'An aircraft folder
-    from your own model files')."""
+    """``new-aircraft --jsbsim NAME --model M1.npz [...] -o DIR``: an aircraft folder from your models.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.aircraft.new_aircraft import new_aircraft
 
     res = new_aircraft(
@@ -1335,7 +1477,18 @@ def _t(key: str):
 
 
 def cmd_gust(args) -> int:
-    """``gust MODEL``: zoned ROM against the exact 1-cosine gust response (docs/method.md §11, §12, §14)."""
+    """``gust MODEL``: zoned ROM against the exact 1-cosine gust response (docs/method.md §11, §12, §14).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+    """
     from aeroelastic_jsbsim.gusts import response as gr
     from aeroelastic_jsbsim.gusts.loads import load_output_names, trim_loads
     from aeroelastic_jsbsim.units import G0_FTPS2, G0_MPS2
@@ -1393,7 +1546,7 @@ def cmd_gust(args) -> int:
 
 
 def _add_trim_args(p) -> None:
-    p.add_argument("aircraft_dir", help="aircraft folder (e.g. aircraft/flex737)")
+    p.add_argument("aircraft_dir", help="aircraft folder, or a built-in aircraft's name (flex737, flex747)")
     p.add_argument(
         "--altitude-ft", type=_t("altitude_ft"), default=20000.0, help="trim altitude, ft (default 20000)"
     )
@@ -1424,6 +1577,15 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: the program and every command with its options.
+
+    The command reference of the docs is generated from it (docs/reference/commands.rst).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        Its sub-commands set ``func``, the ``cmd_*`` function that runs them.
+    """
     p = _Parser(prog="aeroelastic-jsbsim", description=__doc__.split("\n\n")[0])
     p.add_argument("--version", action="version", version=f"aeroelastic-jsbsim {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -1575,7 +1737,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--plot", help="PNG of rigid against flexible (runs both; needs matplotlib)")
     m.add_argument(
         "--batch",
-        help="JSON file of cases (README 'Batch files'; the options above are every case's defaults)",
+        help="JSON file of cases (docs/reference/batch-cases.md; the options above are each case's defaults)",
     )
     m.add_argument(
         "--jobs",
@@ -1620,7 +1782,7 @@ def build_parser() -> argparse.ArgumentParser:
         "gust-loads", help="CS-25.341(a) tuned discrete gust sweep (H 30-350 ft, up and down)"
     )
     gl.add_argument(
-        "aircraft_dir", help="aircraft folder with a [certification] table (e.g. aircraft/flex737)"
+        "aircraft_dir", help="aircraft folder with a [certification] table, or a built-in name (flex737)"
     )
     gl.add_argument(
         "--altitude-ft", type=_t("altitude_ft"), default=None, help="one point: altitude, ft (default 20000)"
@@ -1684,7 +1846,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ru = sub.add_parser("run", help="run a JSBSim script with the flexible model attached")
     ru.add_argument("script", help="JSBSim script (.xml)")
-    ru.add_argument("--aircraft-dir", default="aircraft/flex737")
+    ru.add_argument("--aircraft-dir", default="flex737", help="aircraft folder or built-in name (flex737)")
     ru.add_argument("--rigid", action="store_true")
     ru.add_argument("-o", "--output", help="CSV time history ('-': stdout, not with --json)")
     ru.add_argument("--json", action="store_true", help="write the run's summary as JSON to stdout")
@@ -1713,7 +1875,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="the paper's Table 1 and Figs. 1-5: p-transform, Roger, "
         "minimum-state, exact (report.md and PNGs)",
     )
-    rp.add_argument("target", help="aircraft folder (JSBSim runs) or a lone model file (.npz)")
+    rp.add_argument("target", help="aircraft folder or built-in name (JSBSim runs), or a model file (.npz)")
     rp.add_argument("--mach", type=_t("mach"), default=None, help="aircraft: trim Mach (default 0.65)")
     rp.add_argument(
         "--altitude-ft",
@@ -1810,6 +1972,21 @@ def _one_line(exc: BaseException) -> str:
 
 
 def main(argv=None) -> int:
+    """Run the command line: ``aeroelastic-jsbsim COMMAND [options]``.
+
+    Bad input (a missing file, a value out of range, a model or aircraft folder that does not
+    load) prints one line on stderr and returns 2, with no traceback.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success, 2 on bad input, 130 when interrupted, or the command's own.
+    """
     import os
     import warnings
 

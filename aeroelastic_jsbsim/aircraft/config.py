@@ -4,8 +4,8 @@ An aircraft folder (``aircraft/flex737/``) holds ``<name>.toml`` (schema 1: ``[j
 ``[conventions] units``, ``[[models]] mach/file``, ``[controls.<c>] jsbsim_property, sign,
 command_property``, ``[gusts.<g>] direction``, ``[stations.<s>] position_in``, ``[outputs]
 load_factor_stations, acceleration_stations``, ``[reference] point_ft, ref_chord_ft`` and
-``[loading]`` for the rigid-body check of :func:`mass_check.check_mass`; README.md documents
-every key) and one modal model per Mach number. An entry still :data:`TO_FILL` (written by
+``[loading]`` for the rigid-body check of :func:`~.check_mass`; docs/reference/aircraft-toml.md
+documents every key) and one modal model per Mach number. An entry still :data:`TO_FILL` (written by
 ``new-aircraft``) is refused. Everything aircraft-specific the simulation needs (JSBSim property
 names, station names) comes from there.
 
@@ -44,8 +44,9 @@ from aeroelastic_jsbsim.errors import InputError
 
 @dataclass(frozen=True)
 class ControlSpec:
-    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense;
-    ``command`` the JSBSim normalised command property that moves it (for input signals).
+    """A ROM control input: the JSBSim property (rad) and the sign from it to the ROM's sense.
+
+    ``command`` is the JSBSim normalised command property that moves it (for input signals).
     """
 
     prop: str
@@ -126,7 +127,20 @@ one is refused (:func:`unfilled_entries`)."""
 
 
 def unfilled_entries(table, prefix: str = "") -> list[str]:
-    """Dotted keys of a parsed TOML whose value is still :data:`TO_FILL`."""
+    """Dotted keys of a parsed TOML whose value is still :data:`TO_FILL`.
+
+    Parameters
+    ----------
+    table : dict
+        The parsed TOML (or a table of it).
+    prefix : str
+        Dotted key of ``table`` itself (``""`` at the top).
+
+    Returns
+    -------
+    list of str
+        Dotted keys (``controls.spoiler.jsbsim_property``), in the file's order.
+    """
     out: list[str] = []
     if isinstance(table, dict):
         for k, v in table.items():
@@ -257,18 +271,110 @@ def _check_model_mach(toml: Path, mach: float, path: Path) -> None:
         )
 
 
+def builtin_aircraft_root() -> Path | None:
+    """The folder of the built-in aircraft (``flex737``, ``flex747``), or None.
+
+    In an installed wheel they are package data, ``aeroelastic_jsbsim/data/aircraft/`` (mapped
+    from the repository's top-level ``aircraft/`` when the wheel is built); in a checkout, that
+    top-level ``aircraft/`` folder itself.
+
+    Returns
+    -------
+    pathlib.Path or None
+        The folder holding one sub-folder per built-in aircraft; None when neither exists.
+    """
+    package = Path(__file__).resolve().parents[1]
+    shipped = package / "data" / "aircraft"
+    if shipped.is_dir():
+        return shipped
+    checkout = package.parent
+    if (checkout / "pyproject.toml").is_file() and (checkout / "aircraft").is_dir():
+        return checkout / "aircraft"
+    return None
+
+
+def builtin_aircraft() -> tuple[str, ...]:
+    """Names of the built-in aircraft, sorted (``("flex737", "flex747")``).
+
+    Returns
+    -------
+    tuple of str
+        The sub-folders of :func:`builtin_aircraft_root` that hold an aircraft TOML.
+    """
+    root = builtin_aircraft_root()
+    if root is None:
+        return ()
+    return tuple(sorted(d.name for d in root.iterdir() if d.is_dir() and (d / f"{d.name}.toml").is_file()))
+
+
+def resolve_aircraft_dir(folder: str | os.PathLike) -> Path:
+    """The aircraft folder a user names: a folder path, or a built-in aircraft's name.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        A folder (``aircraft/flex737``, ``./my737``); or a bare name (``flex737``) that is not a
+        folder in the working directory, looked up among :func:`builtin_aircraft`.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    AircraftConfigError
+        Neither a folder nor a built-in aircraft (the message lists the built-in ones).
+
+    Examples
+    --------
+    >>> resolve_aircraft_dir("flex737").name
+    'flex737'
+    """
+    d = Path(folder)
+    if d.is_dir():
+        return d
+    name = os.fspath(folder)
+    if name in builtin_aircraft():
+        return builtin_aircraft_root() / name
+    known = ", ".join(builtin_aircraft()) or "none installed"
+    raise AircraftConfigError(f"aircraft folder {d} does not exist (built-in aircraft: {known})")
+
+
 def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
     """Read and check ``folder/<name>.toml``.
 
     The single ``*.toml`` of the folder besides the generator's ``spec.toml``. Checked: the
     top-level keys (:data:`TOP_LEVEL_KEYS`), the types and shapes of ``[loading]`` and
     ``[stations]``, and each ``[[models]]`` Mach against the model file's own.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The aircraft folder, or a built-in aircraft's name (``flex737``):
+        :func:`resolve_aircraft_dir`.
+
+    Returns
+    -------
+    AircraftConfig
+        The folder's JSBSim aircraft, units, Mach table of model files, controls, gusts, stations
+        and outputs.
+
+    Raises
+    ------
+    AircraftConfigError
+        A missing folder or file, a bad or missing entry, or an entry still ``TO FILL``
+        (one line naming the file and the entry).
+
+    Examples
+    --------
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> cfg.jsbsim_aircraft, [m for m, _ in cfg.models]
+    ('737', [0.3, 0.5, 0.6, 0.7, 0.78])
     """
     if not str(os.fspath(folder)).strip():
         raise AircraftConfigError("aircraft folder '': give the folder's path (e.g. aircraft/flex737)")
-    d = Path(folder)
-    if not d.is_dir():
-        raise AircraftConfigError(f"aircraft folder {d} does not exist")
+    d = resolve_aircraft_dir(folder)
     tomls = sorted(p for p in d.glob("*.toml") if p.name != "spec.toml")
     if len(tomls) != 1:
         raise AircraftConfigError(
@@ -285,8 +391,8 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         more = f" (and {len(todo) - 4} more)" if len(todo) > 4 else ""
         raise AircraftConfigError(
             f"{tomls[0]}: {len(todo)} entr{'y' if len(todo) == 1 else 'ies'} still {TO_FILL!r} (marked "
-            f"# TO FILL by new-aircraft): {', '.join(todo[:4])}{more}; fill them in (README 'An aircraft "
-            "folder from your own model files')"
+            f"# TO FILL by new-aircraft): {', '.join(todo[:4])}{more}; fill them in "
+            "(docs/tutorials/own-aircraft.md)"
         )
     try:
         jsb = cfg["jsbsim"]["aircraft"]
@@ -464,9 +570,26 @@ def mach_weights(
 ) -> list[tuple[int, float]]:
     """Which models of the Mach table :func:`rom_at` uses at ``mach``, with their weights.
 
-    Returns [(index, 1.0)] for the nearest model (a tie midway takes the lower Mach; the
-    'nearest' policy, one model, or ``mach`` at or beyond the table's ends), else
-    [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i) (linear in Mach).
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its Mach table).
+    mach : float
+        The flight Mach number.
+    mach_policy : {"interpolate", "nearest"}
+        Blend the two neighbouring models linearly in Mach, or take the nearest one.
+
+    Returns
+    -------
+    list of (int, float)
+        [(index, 1.0)] for the nearest model (a tie midway takes the lower Mach; the 'nearest'
+        policy, one model, or ``mach`` at or beyond the table's ends), else
+        [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i).
+
+    Examples
+    --------
+    >>> mach_weights(load_aircraft_dir("flex737"), 0.65)
+    [(2, 0.5), (3, 0.5)]
     """
     machs = np.array([m for m, _ in config.models])
     if mach_policy not in ("interpolate", "nearest"):
@@ -529,11 +652,11 @@ def rom_at(
         RFA model (docs/method.md §13), built by
         :func:`~aeroelastic_jsbsim.method.methods.build_by_method`.
     n_lags : int, optional
-        Lag roots of an RFA (:func:`rfa.build_rfa_rom`'s default when None).
+        Lag roots of an RFA (:func:`~.build_rfa_rom`'s default when None).
     gust_forces : bool
         The ROM (p-transform or RFA) of each model's fine table with unit generalized-force inputs
         ``gust_force_<label>`` instead of its gust columns
-        (:func:`gust_response.force_input_model`: the coupled loop's force path for a known
+        (:func:`~.force_input_model`: the coupled loop's force path for a known
         gust, docs/method.md §11); the models need gust zones.
     static_correction : bool
         The p-transform ROMs with the 0 Hz correction of docs/method.md §10 (default); False:

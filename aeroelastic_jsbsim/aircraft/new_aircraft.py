@@ -6,10 +6,10 @@ is taken from them: the Mach table (each file's ``mach``), the controls, gusts a
 (their names), the station positions (from the rigid columns of ``station_modes``: a unit
 rotation about the reference point moves a point at r by omega x r). What they cannot say is
 inferred where a rule exists, else written as ``"TO FILL"`` with a ``# TO FILL`` comment, and
-a folder holding such an entry is refused (:func:`aircraft.unfilled_entries`):
+a folder holding such an entry is refused (:func:`~.unfilled_entries`):
 
 * controls named ``elevator``, ``aileron``, ``rudder`` get JSBSim's usual properties
-  (:data:`DEFAULT_CONTROLS`) when the JSBSim aircraft has them, and their sign from the model's
+  (``DEFAULT_CONTROLS``) when the JSBSim aircraft has them, and their sign from the model's
   own steady moment per radian (Re Q_c at the smallest k on theta, phi, psi) against the
   moment of JSBSim's positive deflection (elevator trailing edge down: nose down; left aileron
   trailing edge down: right wing down; rudder trailing edge left: nose left). Every other
@@ -21,11 +21,11 @@ a folder holding such an entry is refused (:func:`aircraft.unfilled_entries`):
   the translation-rotation coupling of the rigid block).
 
 Nastran's 0 Hz modes (``import-nastran`` labels them ``rigid1, ...``) are rigid-body motions of
-unknown direction, mass-normalised about no particular point; :func:`unit_rigid_modes` turns
+unknown direction, mass-normalised about no particular point; ``unit_rigid_modes`` turns
 them into the unit rigid-body modes about the CG a free-flying model needs, from their
 eigenvectors at the grid points (an exact change of the modal basis: no new Nastran run).
 
-The folder is checked as every run is (:func:`mass_check.compare_models`): the models'
+The folder is checked as every run is (:func:`~.compare_models`): the models'
 rigid-body mass, CG and inertia against JSBSim's at its default loading (after ``run_ic``;
 the loading does not depend on the flight condition), refused beyond 2 % unless allowed.
 """
@@ -93,7 +93,7 @@ class NewAircraftError(InputError):
 
 @dataclass(frozen=True)
 class NewAircraftResult:
-    """What :func:`new_aircraft` wrote.
+    """What :func:`~.new_aircraft` wrote.
 
     The TOML, the copied model files (Mach, name), the dotted keys left to fill, the largest
     difference of each quantity in the mass check, and its warnings (allowed mismatches).
@@ -110,7 +110,7 @@ class NewAircraftResult:
 class JsbsimDefaults:
     """A stock JSBSim aircraft at its default loading.
 
-    Its mass properties (:func:`jsbsim_link.read_mass_properties`), mean chord (ft) and a
+    Its mass properties (:func:`~.read_mass_properties`), mean chord (ft) and a
     test for the properties it has.
     """
 
@@ -121,7 +121,19 @@ class JsbsimDefaults:
 
 
 def read_jsbsim_defaults(name: str) -> JsbsimDefaults:
-    """Load JSBSim's ``name`` (its own data folder), ``run_ic`` and read its default loading."""
+    """Load JSBSim's ``name`` (its own data folder), ``run_ic`` and read its default loading.
+
+    Parameters
+    ----------
+    name : str
+        A folder of ``jsbsim.get_default_root_dir()/aircraft`` (``737``, ``B747``).
+
+    Returns
+    -------
+    JsbsimDefaults
+        Its mass properties at the default loading, mean chord (ft) and a test for the
+        properties it has.
+    """
     import jsbsim
 
     from aeroelastic_jsbsim.jsbsim_io.link import read_mass_properties, silenced_output
@@ -171,9 +183,19 @@ def _idx(model: ModalModel, label: str) -> int | None:
 def control_sign(model: ModalModel, name: str) -> float | None:
     """The sign of a usual control: the model's steady moment against JSBSim's convention.
 
-    +1 when the model's positive rotation of ``name`` gives the moment of JSBSim's positive
-    deflection (:data:`DEFAULT_CONTROLS`) at the smallest tabulated k, -1 when the opposite;
-    None when it cannot be told (another name, no such rigid mode, a negligible moment).
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its control GAF and rigid-body modes).
+    name : str
+        The control (``elevator``, ``aileron``, ``rudder``: ``DEFAULT_CONTROLS``).
+
+    Returns
+    -------
+    float or None
+        +1 when the model's positive rotation of ``name`` gives the moment of JSBSim's positive
+        deflection at the smallest tabulated k, -1 when the opposite; None when it cannot be told
+        (another name, no such rigid mode, a negligible moment).
     """
     if name not in DEFAULT_CONTROLS or name not in model.control_names:
         return None
@@ -190,7 +212,21 @@ def control_sign(model: ModalModel, name: str) -> float | None:
 
 
 def gust_direction(model: ModalModel, name: str) -> tuple[float, float, float] | None:
-    """(0, 0, 1) vertical or (0, 1, 0) lateral, from the name or the gust GAF; None if unclear."""
+    """(0, 0, 1) vertical or (0, 1, 0) lateral, from the name or the gust GAF; None if unclear.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (its gust GAF on the rigid-body modes).
+    name : str
+        The gust input (``vertical``, ``lateral`` or another name).
+
+    Returns
+    -------
+    tuple of float or None
+        The unit gust direction in paper axes; None when neither the name nor the GAF (ten times
+        more force on h than on g, or the reverse) tells.
+    """
     low = name.lower()
     if "vert" in low:
         return (0.0, 0.0, 1.0)
@@ -213,6 +249,11 @@ def station_offsets_ft(model: ModalModel) -> np.ndarray:
     A unit rotation omega about the reference point moves a point at r by omega x r, so the
     rotation columns of ``station_modes`` give r. A station's f, g, h columns must be unit
     translations, else its rigid columns are taken as not filled in.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A US-unit model with rigid-body modes and stations.
 
     Returns
     -------
@@ -250,7 +291,7 @@ def unit_rigid_modes(model: ModalModel, grid_modes, grid_xyz, cg, tol: float = 1
 
     Nastran's 0 Hz Lanczos modes span the rigid-body motions but are arbitrary (mass-
     normalised) combinations of them. With Phi0 their eigenvectors at some grid points and
-    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`rigid.rigid_body_modes`:
+    Phi_R the unit rigid-body motions of those points about ``cg`` (:func:`~.rigid.rigid_body_modes`:
     translations along X, Y, Z, rotations about X, Y, Z through the CG), Phi_R = Phi0 T
     (least squares; each direction must be reproduced to ``tol``). The model is then taken to
     the basis e = S e' with S = blockdiag(T, I): mass, stiffness and damping S^T (.) S, every
@@ -285,8 +326,8 @@ def unit_rigid_modes(model: ModalModel, grid_modes, grid_xyz, cg, tol: float = 1
         No ``rigid<j>`` modes, shapes that do not fit, or 0 Hz modes that do not span
         exactly ``n_r`` rigid directions (a mechanism, or too few grid points).
 
-    Example
-    -------
+    Examples
+    --------
     >>> free = unit_rigid_modes(imported, phi0_at_grids, grid_xyz_ft, cg_ft)  # doctest: +SKIP
     >>> free.mode_labels[:6]  # doctest: +SKIP
     ('f', 'g', 'h', 'phi', 'theta', 'psi')
@@ -366,8 +407,7 @@ def new_aircraft(
         A stock JSBSim aircraft (``jsbsim.get_default_root_dir()/aircraft/<name>``).
     model_paths : sequence of path
         One model file (.npz, docs/method.md §1) per Mach number, free-free: unit rigid-body
-        modes ``f g h phi theta psi`` about the reference point (README 'An aircraft folder
-        from your own model files').
+        modes ``f g h phi theta psi`` about the reference point (docs/tutorials/own-aircraft.md).
     out_dir : path
         The folder to write (created; must not hold an aircraft TOML already).
     name : str, optional
@@ -388,10 +428,10 @@ def new_aircraft(
     Raises
     ------
     NewAircraftError
-        Bad files or folder; :class:`mass_check.MassMismatchError` for the mass check.
+        Bad files or folder; :class:`~.MassMismatchError` for the mass check.
 
-    Example
-    -------
+    Examples
+    --------
     >>> new_aircraft("737", ["M060.npz"], "my737")  # doctest: +SKIP
     """
     out = Path(out_dir)

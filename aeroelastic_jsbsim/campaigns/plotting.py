@@ -206,7 +206,7 @@ def _write_png(fig, path, dpi: int, option: str = "--plot") -> Path:
 
 
 def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
-    """The report's PNGs (Figs. 1-5, :mod:`report`) in folder ``out``.
+    """The report's PNGs (Figs. 1-5, :mod:`~.report`) in folder ``out``.
 
     Parameters
     ----------

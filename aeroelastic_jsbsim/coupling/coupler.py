@@ -10,7 +10,7 @@ moment to write before the next ``run()``, in one matrix product:
    relative to the ground: ``velocities/u-fps``), rates p, q, r, Euler angles phi, theta minus
    their values at trim (:class:`TrimPoint`). Vectors are rotated from body axes to the trim
    flight path by alpha0 (beta0) and given the paper's signs in one 3x3 matrix,
-   :func:`units.body_to_paper_stability_matrix` (``P T_bs^T``). Angles: theta keeps its sign,
+   :func:`~.body_to_paper_stability_matrix` (``P T_bs^T``). Angles: theta keeps its sign,
    phi changes sign; they are *not* rotated (their columns in dGA carry no aerodynamics,
    ``docs/method.md §5``; :class:`IncrementDiscretisation` reports the size of those columns
    so that this stays checked). Inputs: surface deflections (rad, JSBSim property times a
@@ -21,7 +21,7 @@ moment to write before the next ``run()``, in one matrix product:
    acceleration increments. ``Delta F_b = m T_bs P (du, dv, dw)dot`` (lbf) and
    ``Delta M_b = J_b T_bs P (dp, dq, dr)dot`` (lbf ft), m and J_b from JSBSim at trim,
    applied through one BODY-frame external force at the CG and one BODY-frame external moment
-   (:func:`jsbsim_aircraft.build_augmented_aircraft`). The rows phi, theta (kinematics) are not
+   (:func:`~.build_augmented_aircraft`). The rows phi, theta (kinematics) are not
    applied (they are zero).
 3. **D rows -> elastic states**, advanced once per frame by the exact discretisation of
    ``x_D' = A_DD x_D + A_DR z_R + B_D delta`` with first-order-hold inputs
@@ -45,7 +45,7 @@ moment to write before the next ``run()``, in one matrix product:
    later. That term is part of G_NL.
 
 Everything here is linear algebra on arrays (numpy, scipy); JSBSim appears only as the names
-of the properties read (:mod:`jsbsim_link`).
+of the properties read (:mod:`~.link`).
 """
 
 from __future__ import annotations
@@ -147,8 +147,21 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
 def input_columns(
     b: np.ndarray, channels: Sequence[InputChannel]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(b0, b1, b2): the columns of ``b`` that take each channel's signal, rate and
-    acceleration, one column per channel (zero where the channel has no such column).
+    """(b0, b1, b2): the columns of ``b`` that take each channel's signal, rate and acceleration.
+
+    One column per channel, zero where the channel has no such column.
+
+    Parameters
+    ----------
+    b : numpy.ndarray, shape (n, n_inputs)
+        An input matrix (dGB's rows).
+    channels : sequence of InputChannel
+        From :func:`input_channels`.
+
+    Returns
+    -------
+    b0, b1, b2 : numpy.ndarray, shape (n, n_channels)
+        The signal, rate and acceleration columns of each channel.
     """
     n, ns = b.shape[0], len(channels)
     out = []
@@ -167,8 +180,28 @@ def foh_discretisation(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Exact discretisation of ``x' = A x + B u`` for u linear between samples (first-order hold).
 
-    Returns (Phi, G0, G1) with ``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]``, from one
-    matrix exponential of ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``.
+    From one matrix exponential of ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``.
+
+    Parameters
+    ----------
+    a : numpy.ndarray, shape (n, n)
+        State matrix A (1/s).
+    b : numpy.ndarray, shape (n, m)
+        Input matrix B.
+    dt_s : float
+        Sample interval (s).
+
+    Returns
+    -------
+    Phi, G0, G1 : numpy.ndarray
+        ``x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]``; shapes (n, n), (n, m), (n, m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> phi, g0, g1 = foh_discretisation(np.array([[-1.0]]), np.array([[1.0]]), 0.1)
+    >>> bool(np.isclose(phi[0, 0], np.exp(-0.1))), bool(np.isclose(g0[0, 0] + g1[0, 0], 1 - np.exp(-0.1)))
+    (True, True)
     """
     n, m = b.shape
     big = np.zeros((n + 2 * m, n + 2 * m))
@@ -193,10 +226,12 @@ class TrimPoint:
 
     @property
     def alpha0_rad(self) -> float:
+        """Angle of attack at the trim (rad)."""
         return float(self.body_state[9])
 
     @property
     def beta0_rad(self) -> float:
+        """Sideslip at the trim (rad)."""
         return float(self.body_state[10])
 
 
@@ -236,14 +271,22 @@ class IncrementDiscretisation:
 
     @property
     def n_d(self) -> int:
+        """Number of elastic (dynamic) states."""
         return len(self.elastic_names)
 
     @property
     def n_s(self) -> int:
+        """Number of input channels."""
         return len(self.channels)
 
     def discrete_elastic_roots(self) -> np.ndarray:
-        """Continuous-time roots the elastic-state map reproduces at this dt: log(eig Phi)/dt (1/s)."""
+        """Continuous-time roots the elastic-state map reproduces at this dt: log(eig Phi)/dt (1/s).
+
+        Returns
+        -------
+        numpy.ndarray of complex
+            One per elastic state.
+        """
         return np.log(np.linalg.eigvals(self.Phi).astype(complex)) / self.dt_s
 
 
@@ -383,7 +426,7 @@ class Coupler:
     trim : TrimPoint
         Trim values, mass and inertia (JSBSim axes and units).
     controls : mapping
-        ROM control name -> :class:`ControlSpec` (every control channel of ``system``).
+        ROM control name -> :class:`~.config.ControlSpec` (every control channel of ``system``).
     model_units : str
         'US' or 'SI'.
     gust_axes : mapping, optional
@@ -571,11 +614,12 @@ class Coupler:
         return self.discretisation.S
 
     def _live_raw(self) -> np.ndarray:
-        """Which raw readings can change the wrench or the published vector (bool, per raw
-        property): the columns reached from the wrench rows of F and the rows of P, closed
-        over the history rows that feed them. A reading whose column is exactly zero there
-        (flex737: phi, theta, whose dGA columns are zero, ``docs/method.md §5``) only reaches
-        its own history row, never an output, and need not be read each frame.
+        """Which raw readings can change the wrench or the published vector (bool, per raw property).
+
+        The columns reached from the wrench rows of F and the rows of P, closed over the history rows
+        that feed them. A reading whose column is exactly zero there (flex737: phi, theta, whose dGA
+        columns are zero, ``docs/method.md §5``) only reaches its own history row, never an output,
+        and need not be read each frame.
         """
         na = self.n_aug
         f_nz = self.F != 0.0
@@ -640,8 +684,14 @@ class Coupler:
         return order, lo, hi, f_rows[:, order[lo:hi]], f_rows[:, np.asarray(known_cols, int)], n_dead
 
     def start(self, elastic_state: Sequence[float] | None = None) -> None:
-        """History at trim: z = 0, s = 0 (the readings at trim give z = s = 0) and the elastic
-        states x_D = ``elastic_state`` (model units, order :attr:`elastic_names`; default 0).
+        """History at trim: z = 0, s = 0 and the elastic states x_D = ``elastic_state``.
+
+        The readings at trim give z = s = 0.
+
+        Parameters
+        ----------
+        elastic_state : sequence of float, optional
+            Initial elastic states (model units, order ``elastic_names``); default 0.
         """
         self.vec[:] = 0.0
         self.vec[-1] = 1.0
@@ -649,9 +699,21 @@ class Coupler:
             self.vec[: self.n_elastic] = np.asarray(elastic_state, float)  # eta = x_D at s = 0
 
     def frame(self, raw: Sequence[float], publish: bool = False):
-        """One frame: the readings after ``run()`` (order :attr:`raw_props`) -> the wrench for
-        the next ``run()`` (6,) and, with ``publish``, the published vector at t_k (see
-        :attr:`P`; else None).
+        """One frame: the readings after ``run()`` -> the wrench for the next ``run()``.
+
+        Parameters
+        ----------
+        raw : sequence of float
+            The readings, order ``raw_props`` (JSBSim units).
+        publish : bool
+            Also return the published vector at t_k (see ``P``).
+
+        Returns
+        -------
+        wrench : numpy.ndarray, shape (6,)
+            Fx, Fy, Fz (lbf), L, M, N (lbf ft), JSBSim body axes.
+        published : numpy.ndarray or None
+            The published vector, or None without ``publish``.
         """
         vec = self.vec
         vec[self.raw_offset : self.raw_offset + self.n_raw] = raw

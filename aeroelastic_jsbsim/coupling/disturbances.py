@@ -53,6 +53,24 @@ class InputSignal:
         return np.array([self.value_deg(float(x)) for x in np.asarray(t, float).reshape(-1)])
 
     def value_deg(self, t: float) -> float:
+        """The surface command added to the trim value at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Simulation time (s).
+
+        Returns
+        -------
+        float
+            Deflection (deg), JSBSim's sign of the channel.
+
+        Examples
+        --------
+        >>> s = InputSignal("elevator", "doublet", amplitude_deg=2.0, start_s=1.0, period_s=2.0)
+        >>> s.value_deg(0.5), s.value_deg(1.5), s.value_deg(2.5), s.value_deg(4.0)
+        (0.0, 2.0, -2.0, 0.0)
+        """
         a, t0 = self.amplitude_deg, self.start_s
         e = self._edge
         if self.kind == "step":
@@ -119,8 +137,8 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
         Naming the spec and the option: an unknown channel, kind or option, a value that
         is not a number, or one out of :data:`INPUT_LIMITS`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> parse_input("aileron-step:amplitude_deg=-1,start_s=0.5").amplitude_deg
     -1.0
     """

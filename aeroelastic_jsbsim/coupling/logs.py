@@ -14,7 +14,7 @@ from aeroelastic_jsbsim.outputs import SafeOutput
 class CsvLog:
     """CSV time history written as it goes to ``path + '.partial'``.
 
-    Renamed to ``path`` by :meth:`finish` only (:class:`outputs.SafeOutput`): a failed run
+    Renamed to ``path`` by :meth:`finish` only (:class:`~.SafeOutput`): a failed run
     never leaves a file that looks complete (the partial file stays, flushed, ending with a
     ``# FAILED: ...`` line). Only a regular file is ever replaced at ``path``; ``-`` writes
     to stdout.
@@ -148,7 +148,7 @@ def history_columns(
     JSBSim's ``mach`` and ``qbar_psf`` and the condition the ROM in use was built for,
     ``rom_mach`` and ``rom_qbar_psf`` (NaN while rigid; :mod:`schedule`).
 
-    Axes and signs (README "CSV columns"): angles, rates, surface positions and ``az_*``
+    Axes and signs (docs/reference/csv-columns.md): angles, rates, surface positions and ``az_*``
     (station specific force, ft/s^2) are JSBSim's (body x forward, y starboard, z down:
     ``az`` is about -32.2 in level flight); ``nz_*`` is the load factor, positive up (1 g
     level); the elastic coordinates are the modal amplitudes in the model's units and axes
@@ -160,7 +160,7 @@ def history_columns(
     east in the local frame).
     With section loads (``sim.loads_on``) last ``<monitor>_shear_lbf``,
     ``<monitor>_bending_lbft``, ``<monitor>_torque_lbft`` per monitor (monitor axes, 1 g trim
-    loads plus increments, :mod:`loop_loads`). docs/method.md §9.
+    loads plus increments, :mod:`~.loop_loads`). docs/method.md §9.
 
     Parameters
     ----------

@@ -1,9 +1,9 @@
 """Section loads at the monitor stations in the coupled JSBSim loop (docs/method.md §12).
 
-The load of monitor m is the 1 g trim load (:func:`loads.trim_loads` at the trim density and
+The load of monitor m is the 1 g trim load (:func:`~.trim_loads` at the trim density and
 airspeed, flexible unless the run is rigid) plus an increment that is linear in the
-coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
-:func:`loads.add_load_outputs`:
+coupler's frame vector (``coupler.Coupler.maps``), by force summation like
+:func:`~.add_load_outputs`:
 
 - inertia of the rigid motion: ``-M_L[rigid] a_rigid``, with a_rigid (default, 'rom') the
   body-axis ROM's rigid accelerations at the state JSBSim flies (u_dot, v_dot - U r,
@@ -25,7 +25,7 @@ coupler's frame vector (:attr:`coupler.Coupler.maps`), by force summation like
 - controls: quasi-steady ``qbar (R0_Lc delta + (b / U) I1_Lc delta_dot)`` (rigid runs, whose
   frame keeps no input history: without the rate term);
 - gusts: on the force path the direct load of the gust field, exact (FFT with the monitor
-  zone GAF ``monitor_gust_zone_gaf`` and the zone delays, :func:`gust_response.zone_force_history`),
+  zone GAF ``monitor_gust_zone_gaf`` and the zone delays, :func:`~.zone_force_history`),
   added at each evaluation from a table; on the column path quasi-steady with
   ``monitor_gust_gaf``.
 
@@ -91,7 +91,7 @@ def loop_load_map(
     Returns
     -------
     numpy.ndarray, shape (3 nm, n_vec)
-        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order, monitor axes.
+        Loads (lbf, lbf ft) in :func:`~.load_output_names` order, monitor axes.
     """
     if not model.n_monitors:
         raise ValueError(f"{model.source}: the model has no monitor stations (monitor_names)")
@@ -216,7 +216,7 @@ def gust_load_history(
 ):
     """Direct aerodynamic loads of a vertical gust on the force path (docs/method.md §11-12).
 
-    The monitor zone GAF with the zone delays, by FFT (:func:`gust_response.zone_force_history`),
+    The monitor zone GAF with the zone delays, by FFT (:func:`~.zone_force_history`),
     blended over the Mach table's models.
 
     Parameters
@@ -237,7 +237,7 @@ def gust_load_history(
     Returns
     -------
     numpy.ndarray, shape (nt, 3 nm)
-        Loads (lbf, lbf ft) in :func:`loads.load_output_names` order.
+        Loads (lbf, lbf ft) in :func:`~.load_output_names` order.
     """
     from aeroelastic_jsbsim.gusts.response import fft_length, zone_force_history
 

@@ -1,11 +1,12 @@
-"""The flexible aircraft in JSBSim: trim, attach (ROM at the trim point), frame loop, publishing,
-divergence.
+"""The flexible aircraft in JSBSim.
+
+Trim, attach (ROM at the trim point), frame loop, publishing, divergence.
 
 ``docs/method.md §7-9`` (the paper's Eq. 1-2). JSBSim trims first (the rigid aircraft: the
 increments vanish at trim, ``docs/method.md §7``), then the ROM is built at the trim point
-(:func:`aircraft.rom_at`) and the coupler attached (:class:`coupler.Coupler`).
+(:func:`~.rom_at`) and the coupler attached (:class:`~.Coupler`).
 
-Frame loop: one matrix product of :class:`coupler.Coupler` per frame, bound property reads
+Frame loop: one matrix product of :class:`~.Coupler` per frame, bound property reads
 and writes. Published properties (JSBSim units and axes):
 ``aeroelastic/<mode>`` (elastic coordinates, model units: ft per the model's mode scaling),
 ``aeroelastic/<station>/accel-{x,y,z}-ft_sec2`` (specific force at the station, JSBSim body
@@ -41,14 +42,30 @@ _FEED_CHUNK_FRAMES = 1200
 
 class SimulationDiverged(JSBSimInputError):
     """NaN or an elastic response beyond the bound during a run: the case given diverges
-    (e.g. above its flutter speed), an answer about the input, not a bug."""
+    (e.g. above its flutter speed), an answer about the input, not a bug.
+    """
 
 
 def published_names(
     config: AircraftConfig, elastic_labels: Sequence[str], monitor_names: Sequence[str] = ()
 ) -> list[str]:
-    """Names under ``aeroelastic/`` this package publishes for an aircraft (with section loads:
-    ``loads/<monitor>/{shear-lbf,bending-lbft,torque-lbft}`` for ``monitor_names``).
+    """Names under ``aeroelastic/`` this package publishes for an aircraft.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its stations).
+    elastic_labels : sequence of str
+        The elastic modes published (``aeroelastic/<mode>``).
+    monitor_names : sequence of str
+        Monitor stations whose section loads are published
+        (``loads/<monitor>/{shear-lbf,bending-lbft,torque-lbft}``).
+
+    Returns
+    -------
+    list of str
+        The names, below ``aeroelastic/``: modes, ``<station>/accel-{x,y,z}-ft_sec2``,
+        ``<station>/nz-g``, then the loads.
     """
     from aeroelastic_jsbsim.coupling.loop_loads import LOAD_PROPERTY_SUFFIX
 
@@ -65,7 +82,7 @@ class FlexibleSimulation:
     Parameters
     ----------
     config : AircraftConfig
-        The aircraft folder (:func:`aircraft.load_aircraft_dir`).
+        The aircraft folder (:func:`~.load_aircraft_dir`).
     rigid : bool
         JSBSim alone (no increments, no elastic states), with the rigid station accelerations
         still published, for side-by-side runs.
@@ -76,7 +93,7 @@ class FlexibleSimulation:
     publish_every : int
         Frames between updates of the ``aeroelastic/`` properties (0: never, the fastest loop).
     mach_policy : str
-        'interpolate' or 'nearest' (:func:`aircraft.rom_at`).
+        'interpolate' or 'nearest' (:func:`~.rom_at`).
     divergence_bound : float
         Largest |elastic displacement| (model units) before :class:`SimulationDiverged`.
     evaluate_every : int
@@ -97,16 +114,16 @@ class FlexibleSimulation:
     without gust zones takes no gust; the zones are vertical, so is the gust.
     aero : str
         The aerodynamic model: 'ptransform' (default), 'roger' or 'minimum-state'
-        (:func:`aircraft.rom_at`; an RFA's lag states are dynamic states of the increments,
+        (:func:`~.rom_at`; an RFA's lag states are dynamic states of the increments,
         docs/method.md §7, §13).
     n_lags : int, optional
         Lag roots of an RFA model (its default when None).
     loads : bool
-        Section loads at the model's monitor stations (:mod:`loop_loads`: 1 g trim loads plus
+        Section loads at the model's monitor stations (:mod:`~.loop_loads`: 1 g trim loads plus
         increments), published as ``aeroelastic/loads/<monitor>/{shear-lbf,bending-lbft,
         torque-lbft}`` and in :attr:`loads` (needs monitors, stations and a US model).
     loads_rigid_inertia : str
-        The loads' inertia of the rigid motion (:func:`loop_loads.loop_load_map`): 'rom'
+        The loads' inertia of the rigid motion (:func:`~.loop_load_map`): 'rom'
         (default, the ROM's rigid accelerations) or 'jsbsim' (JSBSim's); rigid runs: JSBSim's.
     static_correction : bool
         The p-transform ROM with the 0 Hz correction (default, docs/method.md §10: its filter
@@ -121,8 +138,8 @@ class FlexibleSimulation:
         Keep the JSBSim aircraft's own network outputs (the run-time patch strips them by
         default, :func:`aircraft_xml.augment_aircraft_tree`).
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     >>> sim = FlexibleSimulation(load_aircraft_dir("aircraft/flex737"))  # doctest: +SKIP
     >>> sim.trim(altitude_ft=20000, mach=0.65)  # JSBSim trims, ROM built, coupler on  # doctest: +SKIP
@@ -248,8 +265,33 @@ class FlexibleSimulation:
         load_factor: float | None = None,
         mode: str | None = None,
     ) -> TrimResult:
-        """Initial condition and JSBSim's trim (level; 'turn' when bank_deg != 0; 'pullup'
-        when load_factor is given), then :meth:`attach`. Angles deg, speeds kt.
+        """Initial condition and JSBSim's trim, then :meth:`attach`.
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude above sea level (ft).
+        mach : float, optional
+            Mach number (Mach 0.65 when neither ``mach`` nor ``kcas`` is given).
+        kcas : float, optional
+            Calibrated airspeed (kt).
+        bank_deg : float
+            Bank angle of a steady coordinated turn (deg).
+        load_factor : float, optional
+            Pull-up trim at this load factor (g).
+        mode : str, optional
+            JSBSim's trim mode (default: 'level'; 'turn' when bank_deg != 0; 'pullup' when
+            load_factor is given).
+
+        Returns
+        -------
+        TrimResult
+            The trimmed state.
+
+        Raises
+        ------
+        TrimError
+            JSBSim could not trim (its reason in the message).
         """
         if mach is None and kcas is None:
             mach = 0.65
@@ -267,10 +309,17 @@ class FlexibleSimulation:
         return res
 
     def attach(self, trim_res: TrimResult | None = None) -> None:
-        """Take the current (trimmed) JSBSim state as the trim point, check the model's
-        rigid-body mass, CG and inertia against JSBSim's there (:func:`mass_check.check_mass`:
-        refused beyond 2 % unless ``allow_mass_mismatch``), build the ROM there and switch the
-        coupling on (rigid mode: only the station publishing).
+        """Take the current (trimmed) JSBSim state as the trim point and switch the coupling on.
+
+        Checks the model's rigid-body mass, CG and inertia against JSBSim's there
+        (:func:`~aeroelastic_jsbsim.aircraft.mass_check.check_mass`: refused beyond 2 % unless
+        ``allow_mass_mismatch``), builds the ROM there and couples it (rigid mode: only the station
+        publishing).
+
+        Parameters
+        ----------
+        trim_res : TrimResult, optional
+            The trim to record (default: the current state, mode ``"attached"``).
         """
         link = self.link
         self.warnings.extend(check_mass(self.config, link, allow=self.allow_mass_mismatch))
@@ -813,7 +862,8 @@ class FlexibleSimulation:
 
     def _jsbsim_gust_chunk(self, i: int) -> None:
         """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1 from the wind
-        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i)."""
+        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i).
+        """
         m = self._jsb_every
         w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
         f = self._jsb_kernel.history(np.concatenate([w, np.zeros(m + 1)]))[w.size - 1 :, self._jsb_cols]
@@ -827,7 +877,8 @@ class FlexibleSimulation:
     @property
     def wrench(self) -> np.ndarray:
         """The force and moment the last frame wrote (6,): Fx, Fy, Fz (lbf), L, M, N (lbf ft),
-        JSBSim body axes."""
+        JSBSim body axes.
+        """
         k = self.coupler.n_aug - self._n_dead
         return self._out[k : k + 6].copy()
 
@@ -842,14 +893,24 @@ class FlexibleSimulation:
         return self._frame
 
     def frame_state(self) -> np.ndarray:
-        """A copy of the coupler's frame vector in :attr:`Coupler.vec` order: ``[eta, z_R, s,
-        s_prev | raw readings | 1]`` (model units; eta are the elastic states, equal to x_D at
-        zero input rates).
+        """A copy of the coupler's frame vector in ``Coupler.vec`` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[eta, z_R, s, s_prev | raw readings | 1]`` (model units; eta are the elastic states,
+            equal to x_D at zero input rates).
         """
         return self._x[self._pos].copy()
 
     def set_frame_state(self, vec: np.ndarray) -> None:
-        """Overwrite the coupler's frame vector (order of :meth:`frame_state`)."""
+        """Overwrite the coupler's frame vector (order of :meth:`frame_state`).
+
+        Parameters
+        ----------
+        vec : numpy.ndarray
+            The frame vector.
+        """
         self._x[:] = np.asarray(vec, float)[self._order]
 
     @property
@@ -873,15 +934,17 @@ class FlexibleSimulation:
 
     @property
     def loads(self) -> np.ndarray:
-        """(n_monitors, 3) section loads (shear lbf, bending lbf ft, torque lbf ft; monitor
-        axes) at the last evaluated frame (``loads=True``).
+        """(n_monitors, 3) section loads at the last evaluated frame (``loads=True``).
+
+        Shear lbf, bending lbf ft, torque lbf ft, in each monitor's axes.
         """
         return self.published[self._n_pub_st :].reshape(-1, 3)
 
     # -- the frame -----------------------------------------------------------------------
     def _evaluate(self, vec: np.ndarray, write: bool) -> None:
-        """Published quantities from the frame vector; checks for divergence; writes the
-        ``aeroelastic/`` properties when ``write``.
+        """Published quantities from the frame vector; checks for divergence.
+
+        Writes the ``aeroelastic/`` properties when ``write``.
         """
         pub = self._P @ vec
         if self._gust_loads is not None:
@@ -903,15 +966,32 @@ class FlexibleSimulation:
                 st(v)
 
     def set_inputs(self, inputs: Sequence[InputSignal]) -> None:
-        """Surface inputs applied from the next frame on (added to the trim commands)."""
+        """Surface inputs applied from the next frame on (added to the trim commands).
+
+        Parameters
+        ----------
+        inputs : sequence of InputSignal
+            The signals (several on one channel add up).
+        """
         for sig in inputs:
             if sig.channel not in self._cmd_nodes:
                 raise AircraftConfigError(f"no command property for input channel {sig.channel!r}")
         self.inputs = list(inputs)
 
     def input_saturation(self, t_end_s: float) -> list[str]:
-        """Warnings for the inputs whose command (trim plus input, normalised) leaves JSBSim's
-        -1..1 range before ``t_end_s`` (s): the surface then stops at its limit, in deg.
+        """Warnings for the inputs whose command leaves JSBSim's -1..1 range before ``t_end_s``.
+
+        The command is the trim's plus the input, normalised; the surface then stops at its limit.
+
+        Parameters
+        ----------
+        t_end_s : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of str
+            One warning per channel that saturates (when, and the limit in deg).
         """
         out = []
         n = int(np.floor((t_end_s + 1e-9 - self.time_s) / self.link.dt_s)) + 1
@@ -942,13 +1022,19 @@ class FlexibleSimulation:
             self._cmd_nodes[ch].set_double_value(self._cmd_trim[ch] + d / self.command_gain[ch])
 
     def step(self) -> bool:
-        """One JSBSim frame with the coupling; False when a script ends. Once coupled
-        (:meth:`attach`) the instance's ``step`` is the frame of :meth:`_make_frame` itself.
-        Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
+        """One JSBSim frame with the coupling; False when a script ends.
+
+        Once coupled (:meth:`attach`) the instance's ``step`` is the frame of ``_make_frame``
+        itself. Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
         preallocated buffer, a 58-double copy, six writes; on publishing frames also the
-        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector
-        (6 more reads, one product) for logs and the divergence check; every 120 frames the
-        force location follows the CG.
+        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector (6 more
+        reads, one product) for logs and the divergence check; every 120 frames the force location
+        follows the CG.
+
+        Returns
+        -------
+        bool
+            True while JSBSim runs on.
         """
         if self.inputs:
             self._apply_inputs()
@@ -982,6 +1068,7 @@ class FlexibleSimulation:
 
     @property
     def time_s(self) -> float:
+        """JSBSim's simulation time (s)."""
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
@@ -1048,8 +1135,19 @@ def sensor_rows(sensors, model, d_names: Sequence[str], elastic_labels: Sequence
 
 
 def trim_point(link: JSBSimLink, surfaces: Iterable[str] = ()) -> TrimPoint:
-    """The current (trimmed) JSBSim state as the perturbation reference: body state, wind,
-    the surface positions ``surfaces`` (rad), true airspeed, mass and inertia matrix.
+    """The current (trimmed) JSBSim state as the perturbation reference.
+
+    Parameters
+    ----------
+    link : JSBSimLink
+        The JSBSim instance, trimmed.
+    surfaces : iterable of str
+        JSBSim properties of the surface positions (rad) to record.
+
+    Returns
+    -------
+    TrimPoint
+        Body state, wind, the surface positions (rad), true airspeed, mass and inertia matrix.
     """
     mp = link.mass_properties()
     return TrimPoint(

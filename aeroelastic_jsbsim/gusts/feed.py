@@ -23,7 +23,7 @@ from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import GustField
 
 FEED_PREFIX = "feed:"
-"""Raw-reading names of the Python-fed gust inputs in :attr:`coupler.Coupler.raw_props`."""
+"""Raw-reading names of the Python-fed gust inputs in ``coupler.Coupler.raw_props``."""
 
 FEED_SLOTS = ("s", "s_dot", "s_ddot", "s_next", "s_dot_next", "s_ddot_next", "s_prev")
 """Per gust input, the seven fed readings: the input and its two time derivatives at the
@@ -63,7 +63,18 @@ class InputHistory:
             raise GustFeedError(f"InputHistory dt_s must be > 0, got {self.dt_s!r}")
 
     def table(self, time_s: np.ndarray) -> np.ndarray:
-        """(n_t, n, 3): the histories at ``time_s``, linear between samples, 0 outside."""
+        """The histories at ``time_s``, linear between samples, 0 outside.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray, shape (n_t,)
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_t, n, 3)
+            [s, s_dot, s_ddot] of each input at each time.
+        """
         v = np.asarray(self.values)
         f = (np.asarray(time_s, float) - self.t0_s) / self.dt_s
         i = np.floor(f).astype(int)
@@ -125,7 +136,20 @@ class GustFeed:
             raise GustFeedError(f"gust field axes must be 'w' or 'v', got {bad}")
 
     def position_ft(self, time_s: np.ndarray, offset_ft: float = 0.0) -> np.ndarray:
-        """Field position met at ``time_s`` by a point ``offset_ft`` aft of the reference."""
+        """Field position met at ``time_s`` by a point ``offset_ft`` aft of the reference.
+
+        Parameters
+        ----------
+        time_s : numpy.ndarray
+            Times (s).
+        offset_ft : float
+            Distance of the point aft of the gust reference point (ft).
+
+        Returns
+        -------
+        numpy.ndarray
+            U (t - t0) - offset (ft).
+        """
         return self.airspeed_fps * (np.asarray(time_s, float) - self.t0_s) - offset_ft
 
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
@@ -141,10 +165,20 @@ class GustFeed:
         return out
 
     def reference_wind_ned(self, time_s: Sequence[float]) -> np.ndarray:
-        """The wind JSBSim's aircraft meets (``reference_offset_ft``), local NED frame, (n, 3) ft/s.
+        """The wind JSBSim's aircraft meets (``reference_offset_ft``), local NED frame (ft/s).
 
-        As ``atmosphere/gust-{north,east,down}-fps``: an upward gust is a negative down wind,
-        a starboard gust points along (-sin psi, cos psi, 0).
+        As ``atmosphere/gust-{north,east,down}-fps``: an upward gust is a negative down wind, a
+        starboard gust points along (-sin psi, cos psi, 0).
+
+        Parameters
+        ----------
+        time_s : sequence of float
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3)
+            North, east, down wind (ft/s).
         """
         t = np.asarray(time_s, float)
         x = self.position_ft(t, self.reference_offset_ft)
@@ -175,5 +209,21 @@ class GustFeed:
 
 
 def feed_names(inputs: Sequence[str]) -> list[str]:
-    """Raw-reading names of the fed gust inputs: ``feed:<input>:<slot>`` for :data:`FEED_SLOTS`."""
+    """Raw-reading names of the fed gust inputs: ``feed:<input>:<slot>`` for :data:`FEED_SLOTS`.
+
+    Parameters
+    ----------
+    inputs : sequence of str
+        ROM gust input names.
+
+    Returns
+    -------
+    list of str
+        Six names per input.
+
+    Examples
+    --------
+    >>> feed_names(["gust_vertical"])[:2]
+    ['feed:gust_vertical:s', 'feed:gust_vertical:s_dot']
+    """
     return [f"{FEED_PREFIX}{name}:{slot}" for name in inputs for slot in FEED_SLOTS]

@@ -123,7 +123,23 @@ class GustResponse:
     energy_above_table: float = 0.0
 
     def output(self, name: str) -> np.ndarray:
-        """Time history of output ``name``; KeyError naming the outputs otherwise."""
+        """Time history of output ``name``.
+
+        Parameters
+        ----------
+        name : str
+            One of ``names``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (nt,)
+            The output (model units).
+
+        Raises
+        ------
+        KeyError
+            An unknown output (the message names the outputs).
+        """
         try:
             return self.y[:, self.names.index(name)]
         except ValueError:
@@ -136,12 +152,36 @@ def _check_model(model: ModalModel) -> None:
 
 
 def zone_delays(model: ModalModel, velocity: float) -> np.ndarray:
-    """tau_z = (x_z - x0) / U (s) of every zone."""
+    """tau_z = (x_z - x0) / U (s) of every zone.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    velocity : float
+        True airspeed U (model units).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_zones,)
+        Delays (s).
+    """
     return (np.asarray(model.gust_zone_x) - model.gust_reference_x) / velocity
 
 
 def output_names(model: ModalModel) -> tuple[str, ...]:
-    """``<station>_acc_Z``, the elastic coordinates by label, then the monitor loads."""
+    """``<station>_acc_Z``, the elastic coordinates by label, then the monitor loads.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model.
+
+    Returns
+    -------
+    tuple of str
+        The output names of the gust responses.
+    """
     el = tuple(model.mode_labels[i] for i in model.elastic_indices)
     loads = load_output_names(model) if model.n_monitors else ()
     return tuple(f"{s}_acc_Z" for s in model.station_names) + el + loads
@@ -158,7 +198,27 @@ def exact_gust_response(
 ) -> GustResponse:
     """The exact frequency-domain solution on the case's time grid (module docstring).
 
-    record_s : padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    case : GustCase
+        The gust.
+    record_s : float, optional
+        Padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies solved per batch (memory).
+
+    Returns
+    -------
+    GustResponse
+        The outputs of :func:`output_names` and ``energy_above_table``.
     """
     return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=False)
 
@@ -175,8 +235,30 @@ def gust_force_histories(
     """The gust's own forces, exactly, by frequency-domain convolution (docs/method.md §11).
 
     The generalized forces ``force_<label>`` = qbar IFFT[sum_z Q_g,z(k) exp(-i omega tau_z) W/U]
-    of every mode, and the direct aerodynamic gust loads of the monitors (load output names),
-    on the case's time grid. No states: the gust is known in advance.
+    of every mode, and the direct aerodynamic gust loads of the monitors (load output names), on
+    the case's time grid. No states: the gust is known in advance.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    case : GustCase
+        The gust.
+    record_s : float, optional
+        Padded record (s), as :func:`exact_gust_response`.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies per batch.
+
+    Returns
+    -------
+    GustResponse
+        ``force_<label>`` per mode and the monitors' direct gust loads.
     """
     return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=True)
 
@@ -264,8 +346,18 @@ def force_input_model(model: ModalModel) -> ModalModel:
 
     One gust column ``force_<label>`` per mode, the identity at every k (a unit input is a
     generalized force qbar on that mode, in the model's units), no direct gust loads at the
-    monitors; the ROM built from it (any axes) is :func:`force_input_rom` or, in body axes,
-    the coupled loop's ROM on the force path (docs/method.md §7, §11).
+    monitors; the ROM built from it (any axes) is :func:`force_input_rom` or, in body axes, the
+    coupled loop's ROM on the force path (docs/method.md §7, §11).
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones.
+
+    Returns
+    -------
+    ModalModel
+        The force-input model.
     """
     fm = model.fine_model()
     n, nk = fm.n_modes, fm.k.size
@@ -402,6 +494,10 @@ def zone_force_history(
         Sample time (s).
     pad_s : float
         Zeros appended (s) before the FFT, so that the response dies out before it wraps.
+    interpolation : {"smooth", "linear"}
+        GAF interpolation in k.
+    chunk : int
+        Frequencies per batch.
     zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
         Another zone GAF on the fine table in place of ``gust_zone_gaf`` (e.g. the monitor
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
@@ -417,8 +513,8 @@ def zone_force_history(
     numpy.ndarray, shape (nt, n_out, 3)
         [s, s_dot, s_ddot] per mode (dimensionless, 1/s, 1/s^2), modes in model order.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.model.modal import load_model  # doctest: +SKIP
     >>> m = load_model("aircraft/flex737/flex737_M060.npz")  # doctest: +SKIP
     >>> zone_force_history(m, 622.0, np.ones(100), 0.002).shape  # doctest: +SKIP
@@ -444,6 +540,26 @@ def convolution_gust_response(
     """Response of :func:`force_input_rom` to the gust forces of :func:`gust_force_histories`.
 
     The motion-induced aerodynamics from the ROM, the gust's own forces and direct loads exact.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The model with gust zones.
+    rom : ReducedOrderModel
+        Its :func:`force_input_rom`.
+    forces : GustResponse
+        From :func:`gust_force_histories`.
+    density : float
+        Air density (model units).
+    velocity : float
+        True airspeed (model units).
+    names : sequence of str, optional
+        Outputs (default :func:`output_names`).
+
+    Returns
+    -------
+    GustResponse
+        The outputs on the forces' time grid.
     """
     from scipy.signal import lsim
 
@@ -465,8 +581,18 @@ def convolution_gust_response(
 def compare(rom: GustResponse, exact: GustResponse) -> dict:
     """Peak and largest errors of every output, relative to the exact peak.
 
-    peak_error is signed, (max|rom| - max|exact|)/max|exact|; largest_error is
-    max|rom - exact| / max|exact|.
+    Parameters
+    ----------
+    rom : GustResponse
+        The ROM's response.
+    exact : GustResponse
+        The exact one (same outputs and grid).
+
+    Returns
+    -------
+    dict
+        ``peak_error``: output -> signed (max|rom| - max|exact|)/max|exact|; ``largest_error``:
+        output -> max|rom - exact| / max|exact|.
     """
     out = {"peak_error": {}, "largest_error": {}}
     for name in exact.names:

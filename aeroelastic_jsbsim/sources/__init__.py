@@ -5,7 +5,7 @@ structure (bars, beams, masses, rigid elements) for its modes, ``nastran_spline`
 the boxes, ``nastran_dlm`` builds a model from a deck with the package's doublet lattice (``dlm``,
 PanelAero), ``beam`` is the stick-model FE,
 ``theodorsen``, ``examples`` and ``goland`` are models with an independent truth. Each returns
-a :class:`~aeroelastic_jsbsim.model.ModalModel`; none imports the method.
+a :class:`~.modal.ModalModel`; none imports the method.
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public

@@ -44,7 +44,23 @@ def _word(component: str, part: str) -> str:
 
 
 def describe_modes(st: Structure, mass_matrix: np.ndarray, phis: np.ndarray) -> list[str]:
-    """Names like ``sym-wing-bending-1`` from symmetry and the largest strain-energy share."""
+    """Names like ``sym-wing-bending-1`` from symmetry and the largest strain-energy share.
+
+    Parameters
+    ----------
+    st : Structure
+        The stick model the modes belong to.
+    mass_matrix : numpy.ndarray, shape (n_dof, n_dof)
+        Its mass matrix (slug, slug ft^2).
+    phis : numpy.ndarray, shape (n_dof, n_modes)
+        Elastic mode shapes.
+
+    Returns
+    -------
+    list of str
+        One name per mode: ``sym``, ``anti`` or ``mixed``, the component and part with the largest
+        strain energy, and a count per name.
+    """
     mirror = beam.mirror_dofs(st.model)
     out, count = [], {}
     for j in range(phis.shape[1]):
