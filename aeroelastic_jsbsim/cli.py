@@ -1050,11 +1050,10 @@ def cmd_ase(args) -> int:
     if args.plot:
         from pathlib import Path
 
-        from aeroelastic_jsbsim.outputs import partial_path, replace_from
+        from aeroelastic_jsbsim.outputs import written
 
-        tmp = partial_path(args.plot).with_suffix(".partial.png")
-        plot_loop(res, tmp)
-        replace_from(tmp, Path(args.plot), "--plot")
+        with written(Path(args.plot), "--plot") as tmp:
+            plot_loop(res, tmp)
     out = res.to_json()
     if args.json:
         json.dump(out, sys.stdout, indent=1, default=str)
