@@ -28,7 +28,7 @@ for name, case in cases:
     t = res.column("time_s")
     dnz = res.column("nz_cg_g") - res.column("nz_cg_g")[0]
     daz = res.column("az_right_wing_tip_ft_s2") - res.column("az_right_wing_tip_ft_s2")[0]
-    label = f"H = {case.gust_length_ft:g} ft, U = {case.gust_fps:.1f} ft/s"
+    label = f"H = {case.gust.gradient_ft:g} ft, U = {case.gust.amplitude_fps:.1f} ft/s"
     print(f"{label}: peak CG dn_z {dnz.max():.3f} g, peak wing-tip da_z {abs(daz).max():.1f} ft/s^2")
     ax_n.plot(t, dnz, label=label)
     ax_a.plot(t, daz)
