@@ -111,8 +111,8 @@ def input_channels(system: IncrementSystemLike) -> list[InputChannel]:
     list of InputChannel
         In the order of first appearance; ``kind`` 'gust' for names starting ``gust_``.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from types import SimpleNamespace
     >>> s = SimpleNamespace(input_names=["elevator", "elevator_rate", "gust_w"])
     >>> [(c.name, c.kind, c.col, c.col_rate) for c in input_channels(s)]
@@ -450,8 +450,8 @@ class Coupler:
     [lbf ft]) in JSBSim body axes; station accelerations ft/s^2 in JSBSim body axes (x fwd,
     y right, z down), then nz = -a_z / g0.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from types import SimpleNamespace
     >>> sys_ = SimpleNamespace(dGA=np.zeros((3, 3)), dGB=np.zeros((3, 1)), r_idx=[0, 1], d_idx=[2],
     ...                        state_names=["w", "q", "eta"], input_names=["elevator"])

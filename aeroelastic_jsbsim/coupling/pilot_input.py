@@ -92,8 +92,8 @@ class PilotInput:
     frame_count : callable, optional
         The simulation's frame count (for :attr:`applied`).
 
-    Example
-    -------
+    Examples
+    --------
     >>> srv = PilotInput(sim.link, 0)  # doctest: +SKIP
     >>> srv.address  # doctest: +SKIP
     ('127.0.0.1', 40123)

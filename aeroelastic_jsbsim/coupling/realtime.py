@@ -89,8 +89,8 @@ class Pacer:
     clock, sleep : callable
         The monotonic clock (s) and the sleep (default ``time.perf_counter``, ``time.sleep``).
 
-    Example
-    -------
+    Examples
+    --------
     >>> p = Pacer(0.01)
     >>> p.start()
     >>> for _ in range(3):

@@ -146,8 +146,8 @@ def scheduled_rom(
     (ReducedOrderModel, ModalModel, str)
         The ROM, the (blended) modal model and a note.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     >>> cfg = load_aircraft_dir("aircraft/flex737")  # doctest: +SKIP
     >>> rom, _, note = scheduled_rom(cfg, FlightCondition(0.55, 166.0, 1.07e-3, 561.0))  # doctest: +SKIP

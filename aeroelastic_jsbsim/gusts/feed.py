@@ -112,8 +112,8 @@ class GustFeed:
         :func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`); an input it does
         not name, or no history, is fed 0.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
     >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_force_h"])
     >>> float(feed.reference_wind_ned([0.2])[0, 2]) == -10.0  # the peak, x = H = 100 ft at 500 ft/s

@@ -570,8 +570,8 @@ class GustSpec:
     max_hz : float, optional
         Band limit of the turbulence (Hz; default: the caller's).
 
-    Example
-    -------
+    Examples
+    --------
     >>> spec = GustSpec(amplitude_fps=10.0, gradient_ft=100.0, start_s=1.0)
     >>> f, notes = spec.fields(600.0, 0.0, 5.0, 1.0, 20000.0, 30.0)
     >>> float(f["w"].derivatives(np.array([700.0]))[0][0])

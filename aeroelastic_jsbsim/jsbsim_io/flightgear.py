@@ -161,8 +161,8 @@ def decode_native_fdm(packet: bytes) -> dict:
         agl_m, phi_rad, theta_rad, psi_rad, alpha_rad, beta_rad, cur_time (the simulated
         time in ms with JSBSim's ``<time type="simulation" resolution="0.001">``).
 
-    Example
-    -------
+    Examples
+    --------
     >>> pkt = _HEAD.pack(24, 0, 0.1, 0.9, 3048.0, 3000.0, 0.0, 0.05, 1.0, 0.04, 0.0).ljust(408, b"\0")
     >>> decode_native_fdm(pkt)["altitude_m"]
     3048.0

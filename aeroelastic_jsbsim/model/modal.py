@@ -863,8 +863,8 @@ def blend_mach(m0: ModalModel, m1: ModalModel, weight: float) -> ModalModel:
     ModelError
         Naming the field, when the two differ outside their aerodynamic tables.
 
-    Example
-    -------
+    Examples
+    --------
     >>> from aeroelastic_jsbsim.sources.examples import typical_section
     >>> m = typical_section()
     >>> float(blend_mach(m, m.replace(mach=0.5), 0.25).mach)
