@@ -45,7 +45,7 @@ T["rom_build"] = sim.setup_timings["rom_s"]
 T["attach_other"] = sim.setup_timings["attach_s"] - sim.setup_timings["rom_s"]
 sim.set_inputs([])
 t = time.perf_counter()
-sim.set_gust_field(mv._fed_fields(case, sim))
+sim.set_gust_field(mv.case_gust_fields(case, sim)[0])
 T["gust_force_precompute"] = time.perf_counter() - t
 cols, row = history_columns(sim, 4)
 t = time.perf_counter()
@@ -110,7 +110,6 @@ def main() -> None:
         "130",
         "--gust-start-s",
         "0.5",
-        "--gust-feed",
         "--loads",
         "--duration-s",
         "3.37",
