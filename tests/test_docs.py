@@ -172,12 +172,10 @@ def test_every_module_imports_without_the_optional_extras():
 # every package module passes them). A module listed here that no longer has the entry fails the
 # test, so the list can only shrink.
 D_IGNORE_PENDING: set[str] = {
-    "aeroelastic_jsbsim/aircraft/config.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
-    "aeroelastic_jsbsim/jsbsim_io/link.py",
 }
 
 
@@ -217,20 +215,14 @@ def test_docstring_pending_list_is_not_stale():
 # every package module has them). A listed module that passes fails the test, so the list can
 # only shrink.
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
-    "aeroelastic_jsbsim/aircraft/config.py",
     "aeroelastic_jsbsim/aircraft/generator/build.py",
-    "aeroelastic_jsbsim/aircraft/generator/modes.py",
     "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
-    "aeroelastic_jsbsim/campaigns/report.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
-    "aeroelastic_jsbsim/coupling/disturbances.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
     "aeroelastic_jsbsim/gusts/feed.py",
-    "aeroelastic_jsbsim/gusts/fields.py",
     "aeroelastic_jsbsim/gusts/response.py",
-    "aeroelastic_jsbsim/jsbsim_io/link.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)

@@ -89,10 +89,12 @@ class SensorSpec:
 
     @property
     def axis_index(self) -> int:
+        """Index 0, 1, 2 of the sensed axis x, y, z (its sign is :attr:`axis_sign`)."""
         return "xyz".index(self.axis[-1])
 
     @property
     def axis_sign(self) -> float:
+        """-1.0 for a negated axis (``-z``), else +1.0."""
         return -1.0 if self.axis.startswith("-") else 1.0
 
 
@@ -603,15 +605,44 @@ def mach_weights(
 
 
 def model_at_mach(config: AircraftConfig, mach: float, mach_policy: str = "interpolate"):
-    """The modal model at ``mach`` from the Mach table: the aerodynamic tables of the two
-    neighbours blended linearly in Mach (:func:`modal.blend_mach`, the weights of
-    :func:`mach_weights`), or one table model (``'nearest'``, a one-model table, or ``mach``
-    at or beyond the table's ends). A p-transform ROM of it has the p-k roots of that
-    aerodynamics (the ROM schedule, :mod:`coupling.schedule`, docs/method.md §16).
+    """The modal model at ``mach`` from the Mach table, blended or the nearest.
+
+    The aerodynamic tables of the two neighbours blended linearly in Mach
+    (:func:`~aeroelastic_jsbsim.model.modal.blend_mach`, the weights of :func:`mach_weights`),
+    or one table model (``'nearest'``, a one-model table, or ``mach`` at or beyond the table's
+    ends). A p-transform ROM of it has the p-k roots of that aerodynamics (the ROM schedule,
+    :mod:`~aeroelastic_jsbsim.coupling.schedule`, docs/method.md §16).
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its Mach table of model files).
+    mach : float
+        The flight Mach number.
+    mach_policy : {"interpolate", "nearest"}
+        Blend the two neighbouring models linearly in Mach, or take the nearest one.
 
     Returns
     -------
-    (ModalModel, note)
+    model : ModalModel
+        The modal model (the table's units; the structure is the same in every table model).
+    note : str
+        What was taken: the nearest model's Mach, or the two Machs and the weight.
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy``.
+    ModelError
+        A model file that does not load, or two table models that cannot be blended.
+
+    Examples
+    --------
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> model_at_mach(cfg, 0.65)[1]
+    'GAFs blended between Mach 0.6 and 0.7 (weight 0.500)'
+    >>> model_at_mach(cfg, 0.65, "nearest")[1]
+    'model of Mach 0.6 (nearest to 0.650)'
     """
     from aeroelastic_jsbsim.model.modal import blend_mach, load_model
 

@@ -58,9 +58,39 @@ class LinearModels:
 def build_models(
     model: ModalModel, density: float, velocity: float, roger_lags: int = 4, ms_lags: int | None = None
 ) -> LinearModels:
-    """Every method's ROM (body axes when the model has rigid modes).
+    """Every method's ROM (body axes when the model has rigid modes) at one flight condition.
 
-    Built by :func:`~aeroelastic_jsbsim.method.methods.build_by_method`.
+    The p-transform (docs/method.md §4-5), Roger and minimum-state RFA models (§13), each built
+    by :func:`~aeroelastic_jsbsim.method.methods.build_by_method` from the same modal model,
+    with the wall time of each build.
+
+    Parameters
+    ----------
+    model : ModalModel
+        The modal model (SI or US units); body axes when it has rigid-body modes, else the
+        mean-flight-path (MFP) system.
+    density : float
+        Air density (kg/m^3 or slug/ft^3, the model's units).
+    velocity : float
+        True airspeed (m/s or ft/s, the model's units), > 0.
+    roger_lags : int
+        Number of Roger lag terms.
+    ms_lags : int, optional
+        Number of minimum-state lag states; default max(4, ceil(n_modes / 2)).
+
+    Returns
+    -------
+    LinearModels
+        ``roms`` by method name (:data:`~aeroelastic_jsbsim.method.methods.AERO_METHODS`),
+        ``build_s`` (s), ``fit_error`` (None for the p-transform), ``n_lags`` and
+        ``n_lag_states`` by method, and the condition and axes used.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> lm = build_models(typical_section(flap=True), 1.225, 30.0)
+    >>> lm.axes, sorted(lm.roms), lm.n_lags["roger"]
+    ('mfp', ['minimum-state', 'ptransform', 'roger'], 4)
     """
     from aeroelastic_jsbsim.method.methods import build_by_method
 
@@ -214,11 +244,46 @@ def linear_time_responses(
 ) -> dict:
     """The doublet's n_z by every linear model against the exact IFFT reference (docs/method.md §14).
 
-    The doublet is the product's, ``maneuvers.FIG3_INPUT`` (the JSBSim runs' input, one shape:
+    The doublet is the product's, :data:`~aeroelastic_jsbsim.campaigns.maneuvers.FIG3_INPUT`
+    (the JSBSim runs' input, one shape:
     :class:`~aeroelastic_jsbsim.coupling.disturbances.InputSignal`). The reference is checked by
     halving the step and doubling the record (``convergence``);
     ``errors[model][station]`` is the largest |n_z - n_z,exact| over the window relative to
     the peak |n_z,exact| (the increment over 1 g of the linear models).
+
+    Parameters
+    ----------
+    lm : LinearModels
+        From :func:`build_models`.
+    control : str
+        The control the doublet drives (one of the model's ``control_names``).
+    stations : sequence of str, length ns
+        The stations whose vertical load factor is computed (:func:`load_factor_stations`).
+    t_end_s : float
+        End of the window (s).
+    dt_s : float
+        Time step (s) of the input and the responses.
+    record_s : float
+        Padded record length (s) of the IFFT reference, long enough for the response to decay.
+
+    Returns
+    -------
+    dict
+        ``{"t": (nt,) s, "u_deg": (nt,), "stations", "dt_s", "record_s", "exact": (nt, ns),
+        model: (nt, ns), "convergence": {station: {"dt_halved", "record_doubled"}},
+        "errors": {model: {station: peak error}}}``; the load factors are the increments
+        over 1 g (g, paper Z up).
+
+    Examples
+    --------
+    Three exact references and three ROM responses (about a second of work):
+
+    >>> from aeroelastic_jsbsim.sources.examples import strip_aircraft
+    >>> m = strip_aircraft("symmetric", n_elastic=2, n_k=20)
+    >>> lm = build_models(m, 1.0, 180.0)  # doctest: +SKIP
+    >>> r = linear_time_responses(lm, "elevator", ["pilot", "cg"], 5.0, 0.01, 40.0)  # doctest: +SKIP
+    >>> r["exact"].shape, sorted(r["errors"])  # doctest: +SKIP
+    ((500, 2), ['minimum-state', 'ptransform', 'roger'])
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT
     from aeroelastic_jsbsim.method.exact import peak_error, rom_time_response, time_response

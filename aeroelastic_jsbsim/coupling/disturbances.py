@@ -49,7 +49,29 @@ class InputSignal:
         return 1.0 if self.ramp_s <= 0 or t >= self.ramp_s else float(smooth_edge(t / self.ramp_s))
 
     def values_deg(self, t) -> np.ndarray:
-        """:meth:`value_deg` at every time of ``t`` (s), deg."""
+        """The surface command at every time of ``t``: :meth:`value_deg` over an array.
+
+        Parameters
+        ----------
+        t : float or array_like of float, shape (n,)
+            Simulation times (s); any shape, read flattened.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Deflection (deg) added to the trim value, JSBSim's sign of the channel, one per time.
+
+        Raises
+        ------
+        InputError
+            An unknown ``kind`` (as :meth:`value_deg`).
+
+        Examples
+        --------
+        >>> s = InputSignal("elevator", "step", amplitude_deg=1.5, start_s=1.0, ramp_s=0.0)
+        >>> s.values_deg([0.0, 0.5, 1.5, 3.0]).tolist()
+        [0.0, 0.0, 1.5, 1.5]
+        """
         return np.array([self.value_deg(float(x)) for x in np.asarray(t, float).reshape(-1)])
 
     def value_deg(self, t: float) -> float:
@@ -64,6 +86,11 @@ class InputSignal:
         -------
         float
             Deflection (deg), JSBSim's sign of the channel.
+
+        Raises
+        ------
+        InputError
+            An unknown ``kind`` (not one of :data:`INPUT_KINDS`).
 
         Examples
         --------
@@ -92,7 +119,19 @@ class InputSignal:
 def smooth_edge(x):
     """The C2 ramp from 0 to 1 over x in [0, 1]: x - sin(2 pi x) / (2 pi), clipped outside.
 
-    Its first and second derivatives vanish at both ends (rate 2 at mid-ramp).
+    Its first and second derivatives vanish at both ends (rate 2 at mid-ramp): the edge of
+    every :class:`InputSignal` with ``ramp_s > 0``, ``x`` being the time since the edge over
+    ``ramp_s``.
+
+    Parameters
+    ----------
+    x : float or array_like of float
+        Fraction of the ramp (dimensionless), any shape; values outside [0, 1] are clipped.
+
+    Returns
+    -------
+    numpy.ndarray
+        The ramp's value in [0, 1], the shape of ``x`` (a 0-d array for a scalar).
 
     Examples
     --------
@@ -133,7 +172,7 @@ def parse_input(text: str, channels: Iterable[str] | None = None) -> InputSignal
 
     Raises
     ------
-    ValueError
+    InputError
         Naming the spec and the option: an unknown channel, kind or option, a value that
         is not a number, or one out of :data:`INPUT_LIMITS`.
 

@@ -40,7 +40,20 @@ class GustField(Protocol):
     """
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(w, dw/dx, d2w/dx2) at ``x_ft`` (n,): ft/s, 1/s, 1/(ft s)."""
+        """The gust and its first two x-derivatives at field positions ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray, shape (n,)
+            Field positions (ft): distance flown past field position 0, less the distance of
+            the point aft of the gust reference point.
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), its slope (1/s) and curvature (1/(ft s)); zero outside
+            the field. docs/method.md §11.
+        """
         ...
 
 
@@ -449,7 +462,30 @@ class OneMinusCosineField:
     front_ft: float = 0.0
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The gust w (ft/s), dw/dx (1/s) and d2w/dx2 (1/(ft s)) at field positions ``x_ft`` (n,)."""
+        """The 1-cosine gust and its first two x-derivatives (docs/method.md §11).
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), its slope (1/s) and curvature (1/(ft s)); zero outside
+            [``front_ft``, ``front_ft`` + 2 H].
+
+        Raises
+        ------
+        GustInputError
+            A gradient H that is not finite and positive.
+
+        Examples
+        --------
+        >>> w, dw, ddw = OneMinusCosineField(100.0, 20.0).derivatives(np.array([50.0, 100.0, 250.0]))
+        >>> w.round(12).tolist(), dw.round(12).tolist()
+        ([10.0, 20.0, 0.0], [0.314159265359, 0.0, 0.0])
+        """
         s = np.asarray(x_ft, float) - self.front_ft
         h = _check("gradient_ft", self.gradient_ft, 1e-9)
         a = float(self.amplitude_fps)
@@ -492,6 +528,25 @@ class SampledField:
             Spatial frequency (cycles/ft) above which the record's lines are removed (values
             and derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U,
             e.g. the frame's Nyquist frequency, so that the frames do not alias the field.
+
+        Returns
+        -------
+        SampledField
+            The record (band-limited when ``max_cycles_per_ft`` is given) with its slope
+            (1/s) and curvature (1/(ft s)) on the record's grid.
+
+        Raises
+        ------
+        GustInputError
+            Fewer than 4 samples, or ``x_ft`` and ``velocity`` of different shapes.
+
+        Examples
+        --------
+        >>> x = np.arange(64) * 10.0
+        >>> rec = FrozenField(x, np.sin(2 * np.pi * x / 640.0))
+        >>> f = SampledField.from_frozen(rec)
+        >>> bool(np.allclose(f.slope, 2 * np.pi / 640.0 * np.cos(2 * np.pi * x / 640.0)))
+        True
         """
         x = np.asarray(field.x_ft, float)
         w = np.asarray(field.velocity, float)
@@ -509,7 +564,24 @@ class SampledField:
         return cls(x, w, np.fft.irfft(ik * spec, n), np.fft.irfft(ik * ik * spec, n))
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside)."""
+        """The record and its x-derivatives at ``x_ft``, interpolated linearly between samples.
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), slope (1/s), curvature (1/(ft s)); zero outside the record.
+
+        Examples
+        --------
+        >>> f = SampledField(np.array([0.0, 10.0]), np.array([0.0, 2.0]), np.zeros(2), np.zeros(2))
+        >>> f.derivatives(np.array([5.0, 20.0]))[0].tolist()
+        [1.0, 0.0]
+        """
         x = np.asarray(x_ft, float)
         return tuple(  # type: ignore[return-value]
             np.interp(x, self.x_ft, v, left=0.0, right=0.0)
@@ -524,7 +596,24 @@ class SumField:
     parts: tuple
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``."""
+        """The sum of the parts' gusts and x-derivatives at ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), slope (1/s), curvature (1/(ft s)), summed over the parts.
+
+        Examples
+        --------
+        >>> f = SumField((OneMinusCosineField(100.0, 10.0), OneMinusCosineField(50.0, 4.0)))
+        >>> f.derivatives(np.array([50.0]))[0].round(12).tolist()
+        [9.0]
+        """
         out = [np.zeros(np.shape(x_ft)) for _ in range(3)]
         for p in self.parts:
             for acc, v in zip(out, p.derivatives(x_ft), strict=True):
@@ -535,7 +624,28 @@ class SumField:
 def field_extent_ft(field) -> float:
     """The field position (ft) beyond which a field is zero.
 
-    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts.
+    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts: how long a
+    run must last to fly through the field when no duration is given.
+
+    Parameters
+    ----------
+    field : OneMinusCosineField or SampledField or SumField
+        A gust field.
+
+    Returns
+    -------
+    float
+        The largest field position (ft) with a non-zero gust.
+
+    Raises
+    ------
+    GustInputError
+        A field of another type, whose extent is not known.
+
+    Examples
+    --------
+    >>> field_extent_ft(SumField((OneMinusCosineField(100.0, 10.0, front_ft=50.0),)))
+    250.0
     """
     if isinstance(field, OneMinusCosineField):
         return float(field.front_ft + 2.0 * field.gradient_ft)

@@ -175,21 +175,29 @@ class CapturedOutput:
 
 @contextlib.contextmanager
 def silenced_output(stderr: bool = False):
-    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file:
+    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file.
+
     JSBSim writes its banner, trim reports, errors and the 737's socket messages with C++
-    streams, whatever the debug level.
+    streams, whatever the debug level, so silencing it takes the file descriptors; Python's
+    ``sys.stdout`` (and ``sys.stderr``) are redirected too, and both are captured.
 
     Parameters
     ----------
-    enabled : bool
-        False leaves the output alone (the context then captures nothing).
     stderr : bool
         Redirect file descriptor 2 too.
 
     Yields
     ------
     CapturedOutput
-        Its ``text`` holds what was written (for JSBSim's own reason when a call fails).
+        Its ``text`` holds what was written (for JSBSim's own reason when a call fails),
+        filled when the context exits.
+
+    Examples
+    --------
+    >>> with silenced_output() as out:
+    ...     print("Trim Results: failed")
+    >>> out.reason()
+    'Trim Results: failed'
     """
     captured = CapturedOutput()
     libc = None
@@ -335,13 +343,39 @@ def trim_failure_reason(text: str) -> str:
 class JSBSimLink:
     """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
 
-    Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
-    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``output_dir``
-    (JSBSim's output path; default the current folder: JSBSim's own default is its installed
-    data root). JSBSim's banner and trim chatter are silenced (what it wrote is kept for the
-    reason of a failure).
+    JSBSim's banner and trim chatter are silenced (what it wrote is kept for the reason of a
+    failure). The external force and moment are JSBSim body-axis values at the CG
+    (docs/method.md §9); every value is in JSBSim's units (ft, slug, lbf, rad, s).
 
-    ``load_model`` is False when the caller loads a script instead (:meth:`load_script`).
+    Parameters
+    ----------
+    aircraft : AugmentedAircraft or str
+        The aircraft with the external force and moment
+        (:class:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.AugmentedAircraft`), or a JSBSim
+        model name, augmented here by
+        :func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.build_augmented_aircraft` (its
+        scratch folder is removed by :meth:`close`).
+    dt_s : float
+        Frame time (s), default 1/120 s.
+    output_dir : str or path-like, optional
+        JSBSim's output path; default the current folder (JSBSim's own default is its
+        installed data root).
+    load_model : bool
+        Load the aircraft now; False when the caller loads a script instead
+        (:meth:`load_script`).
+
+    Raises
+    ------
+    JSBSimInputError
+        JSBSim cannot load the aircraft (or a model name is not one of JSBSim's).
+
+    Examples
+    --------
+    >>> link = JSBSimLink("737")  # doctest: +SKIP
+    >>> link.set_initial_conditions(20000.0, kcas=280.0)  # doctest: +SKIP
+    >>> link.trim().mode  # doctest: +SKIP
+    'level'
+    >>> link.close()  # doctest: +SKIP
     """
 
     def __init__(
@@ -388,6 +422,11 @@ class JSBSimLink:
             The script (.xml).
         dt_s : float
             Frame interval (s); 0 keeps the script's own.
+
+        Raises
+        ------
+        JSBSimInputError
+            The script names another aircraft, or JSBSim cannot load it (with JSBSim's reason).
         """
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
@@ -428,7 +467,7 @@ class JSBSimLink:
 
     # -- properties ----------------------------------------------------------------------
     def node(self, name: str, create: bool = False):
-        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error.
+        """The bound ``FGPropertyNode`` of a property (cached); an unknown property is an error.
 
         Parameters
         ----------
@@ -444,7 +483,7 @@ class JSBSimLink:
 
         Raises
         ------
-        JSBSimLinkError
+        JSBSimInputError
             The property does not exist and ``create`` is False.
         """
         n = self._nodes.get(name)
@@ -537,9 +576,39 @@ class JSBSimLink:
         latitude_deg: float | None = None,
         longitude_deg: float | None = None,
     ) -> None:
-        """Set JSBSim's ``ic/`` properties and run the initial condition, level (flight-path
-        angle 0), heading north, engines running. Exactly one of ``mach``, ``kcas``.
-        ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
+        """Set JSBSim's ``ic/`` properties and run the initial condition.
+
+        Level (flight-path angle 0), heading north, sideslip 0, engines running; the
+        external force's location follows the CG.
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude above sea level (ft).
+        mach : float, optional
+            Mach number; give exactly one of ``mach`` and ``kcas``.
+        kcas : float, optional
+            Calibrated airspeed (kt).
+        bank_deg : float
+            Bank angle (deg), for a ``turn`` trim.
+        load_factor : float, optional
+            Sets ``ic/targetNlf``, the load factor of a ``pullup`` trim (g).
+        latitude_deg, longitude_deg : float, optional
+            Geodetic latitude and geocentric longitude (deg); JSBSim's defaults when None.
+
+        Raises
+        ------
+        JSBSimLinkError
+            Neither or both of ``mach`` and ``kcas`` given.
+        JSBSimInputError
+            JSBSim's ``run_ic`` failed at the condition.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")  # doctest: +SKIP
+        >>> link.set_initial_conditions(25000.0, mach=0.7)  # doctest: +SKIP
+        >>> round(link.get("ic/mach"), 3)  # doctest: +SKIP
+        0.7
         """
         if (mach is None) == (kcas is None):
             raise JSBSimLinkError("give exactly one of mach, kcas")
@@ -681,11 +750,28 @@ class JSBSimLink:
         f.run_ic()
 
     def trimmed_state(self) -> dict:
-        """What :meth:`restore_trimmed_state` needs to put JSBSim back at the current
-        (trimmed) point: the state as ``ic/`` values (:meth:`state_as_ic`), the trim's
-        command properties (pitch trim, elevator, aileron, rudder, roll and yaw trim,
+        """What :meth:`restore_trimmed_state` needs to put JSBSim back at the current point.
+
+        Taken right after a trim: the state as ``ic/`` values (:meth:`state_as_ic`), the
+        trim's command properties (pitch trim, elevator, aileron, rudder, roll and yaw trim,
         throttle and mixture of every engine) and the spool speeds ``n1``, ``n2`` of turbine
         engines.
+
+        Returns
+        -------
+        dict
+            ``{"ic": {ic/ property: value}, "commands": {fcs/ property: value},
+            "engines": {propulsion/ property: value}}`` (JSBSim units); the properties the
+            aircraft does not have are left out.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")  # doctest: +SKIP
+        >>> link.set_initial_conditions(25000.0, mach=0.7); _ = link.trim()  # doctest: +SKIP
+        >>> saved = link.trimmed_state()  # doctest: +SKIP
+        >>> sorted(saved)  # doctest: +SKIP
+        ['commands', 'engines', 'ic']
+        >>> link.restore_trimmed_state(saved)  # doctest: +SKIP
         """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
@@ -705,13 +791,20 @@ class JSBSimLink:
         ``reset_to_initial_conditions`` (every model re-initialised: tanks full again,
         filters and engines reset, sim time 0), the trim's commands, ``run_ic`` at the saved
         state, the engines running at the saved spool speeds, the gust properties zero. The
-        result does not depend on what ran before: measured on the 737 at 25,000 ft, Mach
-        0.7, 600 frames after a restore are bit-identical whether a quiet run or a gust run
-        came before, except after the very first restore following JSBSim's trim, whose
-        engine state differs by 4e-3 lbf of thrust: :class:`coupling.simulation.FlexibleSimulation`
-        therefore restores once right after the trim. Against the trimmed state itself
-        the restored one drifts 1.2e-3 ft/s in u over 5 s (the trimmed state's own drift
-        in 5 s: 1.7e-2 ft/s).
+        result does not depend on what ran before, except after the very first restore
+        following JSBSim's trim, whose engine state differs slightly:
+        :class:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation` therefore
+        restores once right after the trim (the figures: docs/validation.md, "The JSBSim
+        boundary").
+
+        Parameters
+        ----------
+        state : mapping
+            What :meth:`trimmed_state` returned (``ic``, ``commands``, ``engines``).
+
+        Examples
+        --------
+        See :meth:`trimmed_state`.
         """
         f = self.fdm
         with silenced_output():

@@ -24,7 +24,21 @@ _FUSELAGE = {"bend_w": "vertical", "bend_v": "lateral", "torsion": "torsion", "a
 
 @dataclass(frozen=True)
 class ModeSet:
-    """Modes and generalized matrices (ft, slug, s)."""
+    """Modes and generalized matrices (ft, slug, s) of the generated stick model (docs/method.md §1).
+
+    Attributes
+    ----------
+    labels : tuple of str
+        N generalized coordinates: the six rigid-body labels, then ``eNN_<description>``.
+    descriptions : tuple of str
+        One :func:`describe_modes` name per elastic mode.
+    frequency_hz : numpy.ndarray, shape (n_elastic,)
+        Elastic natural frequencies (Hz).
+    phi : numpy.ndarray, shape (n_dof, N)
+        Mode shapes, rigid then elastic (ft and rad per unit generalized coordinate).
+    mass, stiffness, damping : numpy.ndarray, shape (N, N)
+        Generalized mass mu, stiffness kappa and damping gamma.
+    """
 
     labels: tuple
     descriptions: tuple
@@ -79,7 +93,63 @@ def describe_modes(st: Structure, mass_matrix: np.ndarray, phis: np.ndarray) -> 
 def build_modes(
     st: Structure, cg: np.ndarray, max_frequency_hz: float, min_elastic: int, damping_ratio: float
 ) -> ModeSet:
-    """Rigid modes about ``cg`` and at least ``min_elastic`` elastic modes up to ``max_frequency_hz``."""
+    """Rigid modes about ``cg`` and at least ``min_elastic`` elastic modes up to ``max_frequency_hz``.
+
+    The generalized matrices of docs/method.md §1. The joints between the surfaces and the
+    fuselage are rigid links (constraints), the elastic modes are free-free eigenvectors of
+    the linked structure, made mass-orthogonal to the six rigid-body modes (mean axes) and
+    scaled to a largest translation of +1 ft; the generalized mass is diagonal in the elastic
+    block and has no rigid/elastic coupling, the stiffness is omega^2 mu and the damping
+    2 zeta omega mu, both zero in the rigid block. Each elastic mode is named by
+    :func:`describe_modes` (label ``e01_sym_wing_bending_1``).
+
+    Parameters
+    ----------
+    st : Structure
+        The calibrated stick model
+        (:func:`~aeroelastic_jsbsim.aircraft.generator.structure.build_structure`), 6 DOF a node.
+    cg : numpy.ndarray, shape (3,)
+        Centre of gravity (ft) in the structural frame (paper axes: X aft, Y starboard, Z up),
+        the reference point of the rigid-body modes.
+    max_frequency_hz : float
+        Every elastic mode up to this frequency (Hz) is kept.
+    min_elastic : int
+        Least number of elastic modes, when fewer lie below ``max_frequency_hz``.
+    damping_ratio : float
+        Modal damping ratio zeta of every elastic mode (dimensionless).
+
+    Returns
+    -------
+    ModeSet
+        ``labels`` (the six :data:`~aeroelastic_jsbsim.model.modal.RIGID_LABELS`, then
+        ``eNN_...``), ``descriptions`` (n_elastic,), ``frequency_hz`` (n_elastic,), ``phi``
+        (n_dof, N) with N = 6 + n_elastic (ft and rad per unit of each generalized
+        coordinate), ``mass`` (N, N; slug, slug ft, slug ft^2 by coordinate), ``stiffness``
+        and ``damping`` (N, N; the mass times 1/s^2 and 1/s).
+
+    Raises
+    ------
+    ValueError
+        The linked structure has a mechanism, or its rigid-body modes are not at zero
+        frequency (:func:`~aeroelastic_jsbsim.sources.beam.free_free_modes`).
+
+    Examples
+    --------
+    The flex737 stick model (needs JSBSim to read the aircraft; about a second of work):
+
+    >>> from aeroelastic_jsbsim.aircraft.generator.geometry import build_geometry
+    >>> from aeroelastic_jsbsim.aircraft.generator.jsbsim_data import read_jsbsim_aircraft
+    >>> from aeroelastic_jsbsim.aircraft.generator.spec import load_spec
+    >>> from aeroelastic_jsbsim.aircraft.generator.structure import build_structure
+    >>> spec = load_spec("aircraft/flex737/spec.toml")  # doctest: +SKIP
+    >>> jsb = read_jsbsim_aircraft(spec)  # doctest: +SKIP
+    >>> st, _ = build_structure(spec, jsb, build_geometry(spec, jsb))  # doctest: +SKIP
+    >>> ms = build_modes(st, jsb.cg_ft, spec.max_frequency_hz, spec.min_elastic_modes, 0.02)  # doctest: +SKIP
+    >>> ms.labels[:7]  # doctest: +SKIP
+    ('f', 'g', 'h', 'phi', 'theta', 'psi', 'e01_sym_wing_bending_1')
+    >>> ms.phi.shape == (st.model.n_dof, len(ms.labels))  # doctest: +SKIP
+    True
+    """
     # The joints between surfaces and fuselage are rigid: constraints (the surface root moves
     # with its fuselage node), not stiff elements, which made K ill-conditioned next to the
     # small rotary inertias (frequencies moved by ~5e-5 with the BLAS thread count).
