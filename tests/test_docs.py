@@ -211,6 +211,34 @@ def test_docstring_pending_list_is_not_stale():
     assert not done, f"no per-file D ignore left for {done}: remove them from D_IGNORE_PENDING"
 
 
+def _nitpick_ignore() -> list[tuple[str, str]]:
+    """The ``nitpick_ignore`` list of docs/conf.py, read without running the configuration."""
+    import ast
+
+    tree = ast.parse((REPO / "docs" / "conf.py").read_text(encoding="utf-8"))
+    for node in tree.body:
+        names = [getattr(t, "id", "") for t in getattr(node, "targets", [])]
+        if isinstance(node, ast.Assign) and "nitpick_ignore" in names:
+            return [tuple(e) for e in ast.literal_eval(node.value)]
+    return []
+
+
+def test_nitpick_ignore_lists_only_references_still_in_the_package():
+    """docs/conf.py's ``nitpick_ignore`` holds the unresolved references still pending in the
+    docstrings of modules others were editing: each entry must still be written somewhere in
+    the package as ``:role:`target```, so a fixed reference cannot leave a dead entry (which
+    would hide the same mistake made again)."""
+    entries = _nitpick_ignore()
+    assert len(entries) == len(set(entries)), "duplicate nitpick_ignore entries"
+    text = "\n".join(p.read_text(encoding="utf-8") for p in sorted(PACKAGE.rglob("*.py")))
+    dead = [
+        (role, target)
+        for role, target in entries
+        if not re.search(rf":{re.escape(role.split(':')[-1])}:`~?{re.escape(target)}`", text)
+    ]
+    assert not dead, f"nitpick_ignore entries no docstring has any more (remove them from conf.py): {dead}"
+
+
 # Modules whose public functions do not all have numpydoc Parameters/Returns sections yet (empty:
 # every package module has them). A listed module that passes fails the test, so the list can
 # only shrink.

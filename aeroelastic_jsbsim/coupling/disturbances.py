@@ -90,7 +90,7 @@ class InputSignal:
         Raises
         ------
         InputError
-            An unknown ``kind`` (not one of :data:`INPUT_KINDS`).
+            An unknown ``kind`` (not one of ``INPUT_KINDS``: step, pulse, doublet, sweep).
 
         Examples
         --------

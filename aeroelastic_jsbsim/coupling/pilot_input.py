@@ -5,7 +5,7 @@ every interface (INADDR_ANY in src/input_output/FGfdmSocket.cpp) and the address
 chosen from the XML; a connection can set any property, the simulation's own controls
 included. So this package serves the same text protocol itself, on 127.0.0.1 unless the user
 opens it (``bind``, with a warning), and the aircraft patch strips JSBSim's own input
-(:mod:`jsbsim_io.aircraft_xml`).
+(:mod:`~.jsbsim_io.aircraft_xml`).
 
 Protocol (JSBSim's, one command per line, CR/LF or LF): ``set PROPERTY VALUE`` (reply
 ``set successful``, or ``Unknown property PROPERTY``), ``get PROPERTY`` (``PROPERTY = VALUE``),
@@ -15,7 +15,7 @@ sent (a script reads one reply line per command).
 :meth:`PilotInput.poll` is called once before every frame (JSBSim likewise polls its socket
 inside ``Run()``): it accepts connections, reads what has arrived without waiting, and applies
 the ``set`` commands at once, so a command acts on the next frame. Each applied command is
-recorded (:attr:`PilotInput.applied`: frame count, simulated time, property, value). The
+recorded (``PilotInput.applied``: frame count, simulated time, property, value). The
 socket is non-blocking and polled with ``select`` at zero timeout: no thread.
 """
 
@@ -86,11 +86,11 @@ class PilotInput:
     link : JSBSimLink
         The simulation's JSBSim link (properties are looked up and set through it).
     port : int
-        TCP port (0: one the system chooses, see :attr:`address`).
+        TCP port (0: one the system chooses, see ``address``).
     bind : str
         The address to listen on (default loopback, 127.0.0.1).
     frame_count : callable, optional
-        The simulation's frame count (for :attr:`applied`).
+        The simulation's frame count (for ``applied``).
 
     Examples
     --------

@@ -18,7 +18,7 @@ then runs it. What is measured, per frame:
 
 The real-time factor is wall time over simulated time for the whole run. While pacing, the
 interpreter's thread switch interval is lowered to 0.5 ms so that a ROM build in its worker
-thread (:mod:`schedule`) gives the frame loop the interpreter back quickly.
+thread (:mod:`~.coupling.schedule`) gives the frame loop the interpreter back quickly.
 """
 
 from __future__ import annotations
@@ -198,9 +198,9 @@ class LiveOptions:
     """A run for a pilot and a visual system (docs/realtime.md).
 
     ``realtime``: pace to the wall clock (:class:`Pacer`); ``flightgear``: ``HOST:PORT``
-    for FlightGear's native FDM packet by UDP (:mod:`jsbsim_io.flightgear`) at
+    for FlightGear's native FDM packet by UDP (:mod:`~.jsbsim_io.flightgear`) at
     ``flightgear_rate_hz``; ``input_port``: the pilot-input server's TCP port
-    (:mod:`pilot_input`, 0: the system's choice) on ``input_bind`` (default loopback);
+    (:mod:`~.coupling.pilot_input`, 0: the system's choice) on ``input_bind`` (default loopback);
     ``keep_aircraft_outputs``: keep the JSBSim aircraft's own network outputs.
     """
 

@@ -1,12 +1,12 @@
 """The ROM follows the flight: rebuilt on Mach and dynamic pressure during a run, off the frame path.
 
-The ROM of :class:`simulation.FlexibleSimulation` is built at the trim point. A piloted or
+The ROM of :class:`~.coupling.simulation.FlexibleSimulation` is built at the trim point. A piloted or
 scripted flight changes speed and height, and with them Mach and dynamic pressure, so the
 elastic roots of the trim would be kept where they no longer hold. :class:`RomSchedule`
 watches JSBSim's Mach and dynamic pressure. When they have moved by half the tolerance
 (default 0.01 in Mach, 2 % in qbar) from the condition the ROM in use was built for, it builds
 the ROM of the condition predicted a few frames ahead in a worker thread
-(:func:`scheduled_rom`: the Mach table's GAFs blended in Mach, :func:`aircraft.model_at_mach`,
+(:func:`scheduled_rom`: the Mach table's GAFs blended in Mach, :func:`~.aircraft.config.model_at_mach`,
 then the p-transform, so its roots are the p-k roots of that condition) and switches to it at
 a fixed frame. The switch frame depends on the simulated state only, never on how long the
 build took, so runs are reproducible. In real time (``ScheduleSettings.block`` False) a build
@@ -76,7 +76,7 @@ class ScheduleSettings:
     at every frame (the offline reference of ``scripts/schedule_dive.py``). ``carry``: what
     a switch keeps of the elastic states (:data:`CARRY`). ``block``: a build not finished at
     its switch frame is waited for (reproducible runs); False (real time): the switch is
-    deferred to the first frame after the build is done (counted in :attr:`RomSchedule.deferred`).
+    deferred to the first frame after the build is done (counted in ``RomSchedule.deferred``).
     """
 
     mach_tol: float = 0.01
@@ -123,7 +123,7 @@ def scheduled_rom(
 ):
     """The p-transform body-axis ROM at ``cond``.
 
-    The GAFs are blended in Mach (:func:`aircraft.model_at_mach`), so the ROM's roots are
+    The GAFs are blended in Mach (:func:`~.aircraft.config.model_at_mach`), so the ROM's roots are
     the p-k roots of that condition (docs/method.md §4-6).
 
     Parameters
@@ -171,7 +171,7 @@ class RomSchedule:
     """The schedule of one coupled simulation (module note).
 
     Made by the simulation's ``attach``; its frame calls :meth:`on_frame` at
-    :attr:`next_frame`.
+    ``next_frame``.
 
     Attributes
     ----------

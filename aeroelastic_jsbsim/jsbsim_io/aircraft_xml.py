@@ -120,7 +120,7 @@ def augment_aircraft_tree(
     """Patch a parsed ``<fdm_config>`` in place; pure XML, no JSBSim.
 
     - strips every top-level ``<input>`` (JSBSim's telnet/socket inputs: they bind every
-      interface, :mod:`coupling.pilot_input` serves loopback instead) and, unless
+      interface, :mod:`~.coupling.pilot_input` serves loopback instead) and, unless
       ``keep_network_outputs``, every ``<output>`` of a network type or with a ``port`` (a
       second instance would fail to bind);
     - adds to the *first* ``<external_reactions>`` (created if absent: JSBSim reads only the
@@ -245,7 +245,7 @@ def build_augmented_aircraft(
         Names to declare under ``aeroelastic/``.
     fcs_patch : callable, optional
         ``fcs_patch(root) -> list of notes``, run on the parsed aircraft after the patch above
-        (sensors and loops of the flight control system: :func:`fcs_patch.patch_fcs`).
+        (sensors and loops of the flight control system: :func:`~.jsbsim_io.fcs_patch.patch_fcs`).
     keep_network_outputs : bool
         Keep the aircraft's own network outputs.
 

@@ -1,7 +1,7 @@
 """Sensors on the structure and loops through them, patched into JSBSim's flight control system.
 
 Pure XML on a parsed ``<fdm_config>`` (docs/ase.md), applied by
-:func:`aircraft_xml.build_augmented_aircraft` before JSBSim loads the aircraft:
+:func:`~.jsbsim_io.aircraft_xml.build_augmented_aircraft` before JSBSim loads the aircraft:
 
 1. **Sensor system** (:func:`sensor_system`): a ``<system name="aeroelastic sensors">`` put
    before every other system and the ``<flight_control>`` (JSBSim loads the ``<system>``
