@@ -153,7 +153,7 @@ class CapturedOutput:
     text: str = ""
 
     def reason(self, patterns: Sequence[str] = _REASON_PATTERNS) -> str | None:
-        """The first line naming JSBSim's reason for a failure (ANSI colours stripped).
+        r"""The first line naming JSBSim's reason for a failure (ANSI colours stripped).
 
         Parameters
         ----------
@@ -164,6 +164,13 @@ class CapturedOutput:
         -------
         str or None
             The first line holding the first phrase found; None when none is.
+
+        Examples
+        --------
+        >>> out = CapturedOutput()
+        >>> out.text = "JSBSim startup beginning ...\nCould not open file: x.xml\n"
+        >>> out.reason()
+        'Could not open file: x.xml'
         """
         lines = [_ANSI.sub("", ln).strip() for ln in self.text.splitlines()]
         for pat in patterns:
@@ -249,6 +256,14 @@ def read_mass_properties(fdm) -> MassProperties:
         ``inertia`` (3, 3) JSBSim's body-axis inertia matrix J about the CG (``M = J w_dot``,
         x fwd, y right, z down), slug ft^2 (:func:`~.inertia_jsbsim_to_paper` for paper
         axes).
+
+    Examples
+    --------
+    >>> link = JSBSimLink("737")
+    >>> mp = read_mass_properties(link.fdm)
+    >>> mp.cg.shape, mp.inertia.shape, mp.mass > 0
+    ((3,), (3, 3), True)
+    >>> link.close()
     """
     with warnings.catch_warnings():  # get_J returns an np.matrix
         warnings.simplefilter("ignore", PendingDeprecationWarning)
@@ -319,6 +334,13 @@ def trim_failure_reason(text: str) -> str:
     -------
     str
         The reasons joined by ``"; "``, or ``"JSBSim gave no reason"``.
+
+    Examples
+    --------
+    >>> trim_failure_reason("Sorry, udot doesn't appear to be trimmable")
+    'udot not trimmable'
+    >>> trim_failure_reason("")
+    'JSBSim gave no reason'
     """
     text = _ANSI.sub("", text)
     sorry = sorted({m.group(1) for m in re.finditer(r"Sorry, (\w+) doesn't appear to be trimmable", text)})
@@ -371,11 +393,11 @@ class JSBSimLink:
 
     Examples
     --------
-    >>> link = JSBSimLink("737")  # doctest: +SKIP
-    >>> link.set_initial_conditions(20000.0, kcas=280.0)  # doctest: +SKIP
-    >>> link.trim().mode  # doctest: +SKIP
+    >>> link = JSBSimLink("737")
+    >>> link.set_initial_conditions(20000.0, kcas=280.0)
+    >>> link.trim().mode
     'level'
-    >>> link.close()  # doctest: +SKIP
+    >>> link.close()
     """
 
     def __init__(
@@ -427,6 +449,16 @@ class JSBSimLink:
         ------
         JSBSimInputError
             The script names another aircraft, or JSBSim cannot load it (with JSBSim's reason).
+
+        Examples
+        --------
+        >>> import jsbsim
+        >>> from pathlib import Path
+        >>> link = JSBSimLink("737", load_model=False)
+        >>> link.load_script(Path(jsbsim.get_default_root_dir()) / "scripts" / "737_cruise.xml")
+        >>> link.dt_s > 0
+        True
+        >>> link.close()
         """
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
@@ -459,7 +491,17 @@ class JSBSimLink:
         self.set_external_moment_lbft((0.0, 0.0, 0.0))
 
     def close(self) -> None:
-        """Drop the JSBSim instance and the scratch aircraft folder if this link built it."""
+        """Drop the JSBSim instance and the scratch aircraft folder if this link built it.
+
+        The link cannot be used afterwards.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.close()
+        >>> link.fdm is None
+        True
+        """
         self._nodes.clear()
         self.fdm = None
         if self._owns_aircraft:
@@ -485,6 +527,17 @@ class JSBSimLink:
         ------
         JSBSimInputError
             The property does not exist and ``create`` is False.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.node("velocities/u-fps").get_name()
+        'u-fps'
+        >>> link.node("no/such-property")
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimInputError: unknown JSBSim property 'no/such-property'
+        >>> link.close()
         """
         n = self._nodes.get(name)
         if n is None:
@@ -506,6 +559,14 @@ class JSBSimLink:
         -------
         float
             Its value (JSBSim units).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set("ic/h-sl-ft", 12000.0)
+        >>> link.get("ic/h-sl-ft")
+        12000.0
+        >>> link.close()
         """
         return self.node(name).get_double_value()
 
@@ -518,6 +579,10 @@ class JSBSimLink:
             The property.
         value : float
             The value (JSBSim units).
+
+        Examples
+        --------
+        See :meth:`get`.
         """
         self.node(name).set_double_value(float(value))
 
@@ -533,6 +598,14 @@ class JSBSimLink:
             The property below ``aeroelastic/``.
         value : float
             The value.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.publish("eta-1", 0.25)
+        >>> link.get("aeroelastic/eta-1")
+        0.25
+        >>> link.close()
         """
         self.node(f"{PUBLISH_ROOT}/{name}", create=True).set_double_value(float(value))
 
@@ -546,6 +619,14 @@ class JSBSimLink:
         ----------
         names : iterable of str
             The properties below ``aeroelastic/``.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.declare(["pilot/nz"])
+        >>> link.get("aeroelastic/pilot/nz")
+        0.0
+        >>> link.close()
         """
         for n in names:
             self.node(f"{PUBLISH_ROOT}/{n}", create=True)
@@ -562,6 +643,15 @@ class JSBSimLink:
         -------
         Publisher
             Writes all of them from one array per frame.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> write = link.publisher(["eta-1", "eta-2"])
+        >>> write([0.5, -0.5])
+        >>> link.get("aeroelastic/eta-2")
+        -0.5
+        >>> link.close()
         """
         return Publisher([self.node(f"{PUBLISH_ROOT}/{n}", create=True) for n in names])
 
@@ -605,10 +695,15 @@ class JSBSimLink:
 
         Examples
         --------
-        >>> link = JSBSimLink("737")  # doctest: +SKIP
-        >>> link.set_initial_conditions(25000.0, mach=0.7)  # doctest: +SKIP
-        >>> round(link.get("ic/mach"), 3)  # doctest: +SKIP
-        0.7
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(25000.0, mach=0.7)
+        >>> round(link.get("ic/mach"), 3), round(link.get("ic/h-sl-ft"))
+        (0.7, 25000)
+        >>> link.set_initial_conditions(25000.0)
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: give exactly one of mach, kcas
+        >>> link.close()
         """
         if (mach is None) == (kcas is None):
             raise JSBSimLinkError("give exactly one of mach, kcas")
@@ -654,6 +749,18 @@ class JSBSimLink:
         ------
         TrimError
             JSBSim could not trim (the message names its reason).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> link.trim("level").mode
+        'level'
+        >>> link.trim("hover")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: unknown trim mode 'hover'; ...
+        >>> link.close()
         """
         key = mode.lower()
         if key not in TRIM_MODES:
@@ -686,6 +793,16 @@ class JSBSimLink:
         -------
         TrimResult
             Altitude, speeds, angles, controls and throttle of the current state.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> r = link.trim_result("after trim")
+        >>> r.mode, round(r.altitude_ft), round(r.kcas)
+        ('after trim', 20000, 280)
+        >>> link.close()
         """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
@@ -718,6 +835,16 @@ class JSBSimLink:
         -------
         dict of str to float
             ``ic/`` property -> value: body velocities and rates, attitude, position.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> ic = link.state_as_ic()
+        >>> round(ic["ic/h-sl-ft"]), sorted(k for k in ic if k.endswith("-fps"))
+        (20000, ['ic/u-fps', 'ic/v-fps', 'ic/w-fps'])
+        >>> link.close()
         """
         f = self.fdm
         ic = {
@@ -743,6 +870,18 @@ class JSBSimLink:
         ----------
         ic : mapping of str to float
             ``ic/`` property -> value (e.g. from :meth:`state_as_ic`).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> ic = link.state_as_ic()
+        >>> _ = link.step(60)
+        >>> link.reinitialise(ic)
+        >>> round(link.get("position/h-sl-ft"))
+        20000
+        >>> link.close()
         """
         f = self.fdm
         for k, v in ic.items():
@@ -766,12 +905,17 @@ class JSBSimLink:
 
         Examples
         --------
-        >>> link = JSBSimLink("737")  # doctest: +SKIP
-        >>> link.set_initial_conditions(25000.0, mach=0.7); _ = link.trim()  # doctest: +SKIP
-        >>> saved = link.trimmed_state()  # doctest: +SKIP
-        >>> sorted(saved)  # doctest: +SKIP
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(25000.0, mach=0.7)
+        >>> _ = link.trim()
+        >>> saved = link.trimmed_state()
+        >>> sorted(saved)
         ['commands', 'engines', 'ic']
-        >>> link.restore_trimmed_state(saved)  # doctest: +SKIP
+        >>> _ = link.step(120)
+        >>> link.restore_trimmed_state(saved)
+        >>> link.sim_time_s
+        0.0
+        >>> link.close()
         """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
@@ -828,6 +972,16 @@ class JSBSimLink:
         -------
         BodyState
             u, v, w, p, q, r, phi, theta, psi, alpha, beta.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> s = link.body_state()
+        >>> s.u_fps > 0, abs(s.alpha_rad - link.get("aero/alpha-rad")) < 1e-12
+        (True, True)
+        >>> link.close()
         """
         return BodyState(*(n.get_double_value() for n in self._state_nodes))
 
@@ -838,6 +992,15 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (11,)
             JSBSim body axes, ft/s, rad/s, rad.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.body_state_array().shape
+        (11,)
+        >>> link.close()
         """
         return np.array([n.get_double_value() for n in self._state_nodes])
 
@@ -848,6 +1011,15 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (8,)
             (udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.body_accelerations().shape
+        (8,)
+        >>> link.close()
         """
         return np.array([n.get_double_value() for n in self._accel_nodes])
 
@@ -858,6 +1030,13 @@ class JSBSimLink:
         -------
         MassProperties
             Mass (slug), CG (in, structural frame), inertia (slug ft^2, body axes).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.mass_properties().mass == link.get("inertia/mass-slugs")
+        True
+        >>> link.close()
         """
         return read_mass_properties(self.fdm)
 
@@ -873,6 +1052,16 @@ class JSBSimLink:
         -------
         dict of str to float
             Name -> position (rad).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> pos = link.surface_positions_rad({"elevator": "fcs/elevator-pos-rad"})
+        >>> pos["elevator"] == link.get("fcs/elevator-pos-rad")
+        True
+        >>> link.close()
         """
         return {k: self.get(p) for k, p in surfaces.items()}
 
@@ -885,6 +1074,21 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (3,)
             A downward gust has a positive z component.
+
+        Examples
+        --------
+        Still air, then a 10 ft/s downward gust:
+
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.wind_body_fps().round(9).tolist()
+        [0.0, 0.0, 0.0]
+        >>> link.set("atmosphere/gust-down-fps", 10.0)
+        >>> _ = link.step()
+        >>> bool(link.wind_body_fps()[2] > 0)
+        True
+        >>> link.close()
         """
         return np.array([a.get_double_value() - b.get_double_value() for a, b in self._wind_nodes])
 
@@ -896,6 +1100,14 @@ class JSBSimLink:
         ----------
         force_body_lbf : sequence of float, shape (3,)
             Fx, Fy, Fz (lbf), JSBSim body axes (x forward, z down).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_force_lbf((0.0, 0.0, -1000.0))
+        >>> link.get("external_reactions/{}/z".format(link.aircraft.force_name))
+        -1000.0
+        >>> link.close()
         """
         for n, v in zip(self._force_nodes, force_body_lbf, strict=True):
             n.set_double_value(float(v))
@@ -907,6 +1119,14 @@ class JSBSimLink:
         ----------
         moment_body_lbft : sequence of float, shape (3,)
             L, M, N (lbf ft), JSBSim body axes.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_moment_lbft((0.0, 5000.0, 0.0))
+        >>> link.get("external_reactions/{}/m".format(link.aircraft.moment_name))
+        5000.0
+        >>> link.close()
         """
         for n, v in zip(self._moment_nodes, moment_body_lbft, strict=True):
             n.set_double_value(float(v))
@@ -920,6 +1140,17 @@ class JSBSimLink:
         -------
         list of callable
             One ``set_double_value`` per component.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> setters = link.wrench_setters()
+        >>> len(setters)
+        6
+        >>> _ = setters[2](-1000.0)  # Fz (lbf), z down: an upward force
+        >>> link.get("external_reactions/{}/z".format(link.aircraft.force_name))
+        -1000.0
+        >>> link.close()
         """
         return [n.set_double_value for n in self._force_nodes + self._moment_nodes]
 
@@ -930,6 +1161,14 @@ class JSBSimLink:
         ----------
         force_moment_body : sequence of float, shape (6,)
             The force and moment.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_wrench([0.0, 0.0, -1000.0, 0.0, 5000.0, 0.0])
+        >>> link.get("external_reactions/{}/m".format(link.aircraft.moment_name))
+        5000.0
+        >>> link.close()
         """
         f = self._force_nodes
         m = self._moment_nodes
@@ -941,7 +1180,20 @@ class JSBSimLink:
         m[2].set_double_value(force_moment_body[5])
 
     def update_force_location(self) -> None:
-        """Move the force's point of application to the current CG (no moment arm)."""
+        """Move the force's point of application to the current CG (no moment arm).
+
+        Called by :meth:`set_initial_conditions`, :meth:`trim` and every
+        ``cg_update_interval_frames`` frames of :meth:`step` (the CG moves as fuel burns).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.update_force_location()
+        >>> f = link.aircraft.force_name
+        >>> link.get(f"external_reactions/{f}/location-x-in") == link.get("inertia/cg-x-in")
+        True
+        >>> link.close()
+        """
         for loc, cg in zip(self._loc_nodes, self._cg_nodes, strict=True):
             loc.set_double_value(cg.get_double_value())
         self.frames_since_cg_update = 0
@@ -958,6 +1210,15 @@ class JSBSimLink:
         -------
         bool
             True while JSBSim runs on.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.step(120), round(link.sim_time_s, 6)
+        (True, 1.0)
+        >>> link.close()
         """
         ok = True
         run = self.fdm.run
