@@ -142,6 +142,11 @@ def unfilled_entries(table, prefix: str = "") -> list[str]:
     -------
     list of str
         Dotted keys (``controls.spoiler.jsbsim_property``), in the file's order.
+
+    Examples
+    --------
+    >>> unfilled_entries({"controls": {"spoiler": {"jsbsim_property": "TO FILL", "sign": 1}}})
+    ['controls.spoiler.jsbsim_property']
     """
     out: list[str] = []
     if isinstance(table, dict):
@@ -284,6 +289,11 @@ def builtin_aircraft_root() -> Path | None:
     -------
     pathlib.Path or None
         The folder holding one sub-folder per built-in aircraft; None when neither exists.
+
+    Examples
+    --------
+    >>> (builtin_aircraft_root() / "flex737" / "flex737.toml").is_file()
+    True
     """
     package = Path(__file__).resolve().parents[1]
     shipped = package / "data" / "aircraft"
@@ -302,6 +312,11 @@ def builtin_aircraft() -> tuple[str, ...]:
     -------
     tuple of str
         The sub-folders of :func:`builtin_aircraft_root` that hold an aircraft TOML.
+
+    Examples
+    --------
+    >>> "flex737" in builtin_aircraft()
+    True
     """
     root = builtin_aircraft_root()
     if root is None:
@@ -474,6 +489,17 @@ def parse_sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
     ------
     AircraftConfigError
         Naming the file, the entry and the key.
+
+    Examples
+    --------
+    >>> gyro = {"name": "q_gyro", "kind": "rate_gyro", "station": "pilot", "axis": "y"}
+    >>> s = parse_sensors(Path("a.toml"), [gyro], None)
+    >>> s[0].prop, s[0].axis_index
+    ('aeroelastic/sensors/q_gyro', 1)
+    >>> parse_sensors(Path("a.toml"), [{**gyro, "kind": "gyro"}], None)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    aeroelastic_jsbsim.aircraft.config.AircraftConfigError: a.toml: sensors[0]: kind must be one of ...
     """
     if not isinstance(raw, list):
         raise AircraftConfigError(f"{path}: sensors must be an array of tables ([[sensors]])")
@@ -535,6 +561,12 @@ def parse_loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
     ------
     AircraftConfigError
         Naming the file, the loop and the key.
+
+    Examples
+    --------
+    >>> loops = parse_loops(Path("a.toml"), Path("."), {"yaw_damper": {"break_component": "Rudder Sum"}})
+    >>> loops["yaw_damper"].system is None, loops["yaw_damper"].engaged
+    (True, False)
     """
     if not isinstance(raw, dict):
         raise AircraftConfigError(f"{path}: loops must be a table of tables ([loops.<name>])")
@@ -587,6 +619,11 @@ def mach_weights(
         [(index, 1.0)] for the nearest model (a tie midway takes the lower Mach; the 'nearest'
         policy, one model, or ``mach`` at or beyond the table's ends), else
         [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i).
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy``.
 
     Examples
     --------
@@ -697,6 +734,20 @@ def rom_at(
     -------
     (rom, modal model of the nearest Mach, note). See the module docstring for the
     interpolation and why RFA models are not interpolated.
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy`` or ``aero`` model, or lags given for the p-transform.
+
+    Examples
+    --------
+    A p-transform ROM of flex737 at 25,000 ft, Mach 0.7 (a few seconds of work):
+
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> rom, model, note = rom_at(cfg, 0.7, 1.066e-3, 0.7 * 1016.1)  # doctest: +SKIP
+    >>> note  # doctest: +SKIP
+    'A, B, C, D interpolated between Mach 0.6 and 0.7 (weight 1.000)'
     """
     from aeroelastic_jsbsim.method.methods import AERO_METHODS, build_by_method
     from aeroelastic_jsbsim.method.statespace import interpolate
