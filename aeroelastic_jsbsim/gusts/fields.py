@@ -53,6 +53,14 @@ class GustField(Protocol):
         w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
             Gust velocity (ft/s TAS), its slope (1/s) and curvature (1/(ft s)); zero outside
             the field. docs/method.md §11.
+
+        Examples
+        --------
+        Every field of this module has it, e.g. :class:`OneMinusCosineField`:
+
+        >>> w, dw, ddw = OneMinusCosineField(100.0, 10.0).derivatives(np.array([100.0]))
+        >>> float(w[0]), abs(float(dw[0])) < 1e-12
+        (10.0, True)
         """
         ...
 
@@ -119,6 +127,11 @@ def severity_sigma_fps(severity: int, altitude_ft: float) -> float:
     float
         sigma_w (= sigma_u = sigma_v), ft/s TAS; 0 where the curve is 0 (light curves high up).
 
+    Raises
+    ------
+    GustInputError
+        A severity that is not an integer 1 to 7, or an altitude outside 2,000-80,000 ft.
+
     Examples
     --------
     >>> round(severity_sigma_fps(4, 20000.0), 6)
@@ -158,6 +171,11 @@ def reference_gust_velocity_eas_fps(altitude_ft: float) -> float:
     float
         56 ft/s at sea level, 44 ft/s at 15,000 ft, 20.86 ft/s at 60,000 ft, linear between.
 
+    Raises
+    ------
+    GustInputError
+        An altitude outside 0-60,000 ft or not finite.
+
     Examples
     --------
     >>> round(reference_gust_velocity_eas_fps(7500.0), 6)
@@ -189,6 +207,12 @@ def flight_profile_alleviation(
     -------
     float
         F_g, between the sea-level value and 1.
+
+    Raises
+    ------
+    GustInputError
+        A weight or altitude out of range (MLW or MZFW above MTOW, a non-positive MTOW or Z_mo,
+        a negative altitude, a value that is not finite).
 
     Examples
     --------
@@ -227,6 +251,11 @@ def design_gust_velocity_eas_fps(
     -------
     float
         U_ds in ft/s EAS. Multiply by sqrt(rho0 / rho) for the true gust velocity.
+
+    Raises
+    ------
+    GustInputError
+        H outside 30-350 ft, F_g outside (0, 1], or an altitude outside 0-60,000 ft.
 
     Examples
     --------
@@ -291,6 +320,11 @@ def von_karman_psd(
     ndarray
         G(f), (velocity unit)^2 / Hz.
 
+    Raises
+    ------
+    GustInputError
+        A non-positive airspeed or scale.
+
     Examples
     --------
     >>> g0 = von_karman_psd(0.0, 1.0, 500.0)
@@ -320,6 +354,11 @@ def turbulence_intensity_tas_fps(altitude_ft: float, alleviation: float, at_vd: 
     -------
     float
         U_sigma (ft/s TAS).
+
+    Raises
+    ------
+    GustInputError
+        An altitude outside 0-60,000 ft, or F_g outside (0, 1].
 
     Examples
     --------
@@ -358,6 +397,12 @@ class FrozenField:
         -------
         numpy.ndarray
             Gust velocity at each distance (the unit of the record).
+
+        Examples
+        --------
+        >>> rec = FrozenField(np.array([0.0, 10.0, 20.0]), np.array([0.0, 1.0, 0.0]))
+        >>> rec.at(np.array([5.0, 10.0, 30.0])).tolist()
+        [0.5, 1.0, 0.0]
         """
         return np.interp(np.asarray(x_ft, float), self.x_ft, self.velocity, left=0.0, right=0.0)
 
@@ -379,6 +424,16 @@ class FrozenField:
         -------
         numpy.ndarray
             Gust velocity at each time (the unit of the record).
+
+        Examples
+        --------
+        A point 10 ft aft of the reference meets the peak at x = 10 ft 0.1 s later, at 200 ft/s:
+
+        >>> rec = FrozenField(np.array([0.0, 10.0, 20.0]), np.array([0.0, 1.0, 0.0]))
+        >>> rec.time_history(np.array([0.05, 0.1]), 200.0).tolist()
+        [1.0, 0.0]
+        >>> rec.time_history(np.array([0.05, 0.1]), 200.0, delay_ft=10.0).tolist()
+        [0.0, 1.0]
         """
         return self.at(airspeed_fps * np.asarray(time_s, float) - delay_ft)
 
@@ -416,6 +471,11 @@ def synthesize_von_karman(
     Returns
     -------
     FrozenField
+
+    Raises
+    ------
+    GustInputError
+        A non-positive spacing, a record shorter than 10 spacings, or a negative sigma.
 
     Examples
     --------
@@ -736,6 +796,20 @@ class GustSpec:
         Returns
         -------
         (dict, list of str)
+
+        Raises
+        ------
+        GustInputError
+            A non-positive airspeed, or a turbulence severity out of range at ``altitude_ft``.
+
+        Examples
+        --------
+        Moderate turbulence (severity 4) at 20,000 ft with a 1-cosine gust on the same axis:
+
+        >>> spec = GustSpec(amplitude_fps=20.0, gradient_ft=200.0, start_s=1.0, turbulence_severity=4)
+        >>> f, notes = spec.fields(700.0, 0.0, 5.0, 2.0, 20000.0, 30.0)
+        >>> sorted(f), type(f["w"]).__name__, len(notes)
+        (['w'], 'SumField', 1)
         """
         u = _check("airspeed_fps", airspeed_fps, 1e-9)
         out: dict[str, list] = {}
