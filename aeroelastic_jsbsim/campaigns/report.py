@@ -11,14 +11,15 @@ Roger and minimum-state RFA models (§13) and the exact frequency-domain and IFF
   p-transform and with the RFA models (same frame loop, §7-8), and the linear models against
   the exact IFFT reference (converged: the step halved, the record doubled);
 - Fig. 4: root locations, p-transform against the RFA models and p-k;
-- Fig. 5: the ROM's longitudinal roots against the coupled linearization (checks.py) in level
-  flight and in a 30 deg bank.
+- Fig. 5: the ROM's longitudinal roots against the coupled linearization
+  (:mod:`~aeroelastic_jsbsim.coupling.checks`) in level flight and in a 30 deg bank.
 
 For an aircraft folder the flight condition is JSBSim's trim at (Mach, altitude), and every
 model is built from the table's model nearest that Mach (the RFA models are not interpolated
-in Mach, aircraft.py), so that the runs differ by their aerodynamic model only. A lone model
-file has no JSBSim runs: Fig. 3 shows the linear models only and Fig. 5 is left out.
-The numbers (:class:`Report`) are computed here; the figures are drawn by ``plotting.py``.
+in Mach, :func:`~aeroelastic_jsbsim.aircraft.config.rom_at`), so that the runs differ by their
+aerodynamic model only. A lone model file has no JSBSim runs: Fig. 3 shows the linear models
+only and Fig. 5 is left out. The numbers (:class:`Report`) are computed here; the figures are
+drawn by :mod:`~aeroelastic_jsbsim.campaigns.plotting`.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from aeroelastic_jsbsim.model.modal import ModalModel
 
 BANK_DEG = 30.0
 ZETA_MAX = 0.1
-"""Table 1's error figures cover the p-k roots with damping ratio below this (as rfa_compare)."""
+"""Table 1's error figures cover the p-k roots with damping ratio below this (as scripts/rfa_compare.py)."""
 
 
 @dataclass
@@ -133,6 +134,13 @@ def root_table(lm: LinearModels) -> dict:
     dict
         ``{"pk": [...], "<model>": [...], "errors": {model: {max_freq_error, max_zeta_error,
         n_roots}}}``.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> t = root_table(build_models(typical_section(flap=True), 1.225, 30.0))
+    >>> sorted(t), len(t["pk"]) == len(t["roger"]) == t["errors"]["roger"]["n_roots"]
+    (['errors', 'minimum-state', 'pk', 'ptransform', 'roger'], True)
     """
     from aeroelastic_jsbsim.method.ptransform import independent_roots
 
@@ -171,6 +179,14 @@ def load_factor_stations(model: ModalModel, preferred=("pilot", "cg")) -> list[s
     -------
     list of str
         Station names.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import strip_aircraft, typical_section
+    >>> load_factor_stations(strip_aircraft("symmetric", n_elastic=2, n_k=20))
+    ['pilot', 'cg']
+    >>> load_factor_stations(typical_section(flap=True))
+    ['leading_edge', 'elastic_axis']
     """
     names = list(model.station_names)
     st = [s for s in preferred if s in names]
@@ -189,6 +205,11 @@ def g0(units_name: str) -> float:
     -------
     float
         32.174 ft/s^2 or 9.80665 m/s^2.
+
+    Examples
+    --------
+    >>> g0("US"), g0("SI")
+    (32.174, 9.80665)
     """
     from aeroelastic_jsbsim.units import G0_FTPS2, G0_MPS2
 
@@ -214,6 +235,14 @@ def frequency_responses(lm: LinearModels, control: str, stations, f_hz: np.ndarr
     dict
         ``{"f_hz", "direct": (nf, ns), model: (nf, ns), "errors": {model: {station:
         max |H - H_direct| / max |H_direct|}}}``.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.sources.examples import typical_section
+    >>> lm = build_models(typical_section(flap=True), 1.225, 30.0)
+    >>> r = frequency_responses(lm, "flap", ["elastic_axis"], np.linspace(0.1, 10.0, 50))
+    >>> r["direct"].shape, r["ptransform"].shape, sorted(r["errors"]["roger"])
+    ((50, 1), (50, 1), ['elastic_axis'])
     """
     from aeroelastic_jsbsim.method.freqresp import direct_outputs, rom_response
 
@@ -276,7 +305,7 @@ def linear_time_responses(
 
     Examples
     --------
-    Three exact references and three ROM responses (about a second of work):
+    Three exact references and three ROM responses (a second or so):
 
     >>> from aeroelastic_jsbsim.sources.examples import strip_aircraft
     >>> m = strip_aircraft("symmetric", n_elastic=2, n_k=20)
@@ -325,7 +354,10 @@ def linear_time_responses(
 
 
 def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=None) -> dict:
-    """The Fig. 3 doublet in JSBSim: rigid, p-transform and both RFA models (maneuvers.run_maneuver).
+    """The Fig. 3 doublet in JSBSim: rigid, p-transform and both RFA models.
+
+    Each run is :func:`~aeroelastic_jsbsim.campaigns.maneuvers.run_maneuver` with
+    :data:`~aeroelastic_jsbsim.campaigns.maneuvers.FIG3_INPUT` (docs/method.md §7-8).
 
     Every flexible run uses the table's model nearest ``mach`` (``mach_policy='nearest'``), so the
     runs differ by their aerodynamic model only. ``errors[model][station]``: largest
@@ -346,8 +378,16 @@ def jsbsim_doublets(aircraft_dir, mach: float, altitude_ft: float, output_dir=No
     Returns
     -------
     dict
-        ``runs`` (each run's :class:`~.ManeuverResult`), ``wall_s``, ``columns``, ``increment`` (the
-    p-transform's peak over rigid) and ``errors``.
+        ``runs`` (each run's :class:`~.ManeuverResult`), ``wall_s``, ``columns``, ``increment``
+        (the p-transform's peak over rigid) and ``errors``.
+
+    Examples
+    --------
+    Four coupled JSBSim runs of the 15 s doublet (slow):
+
+    >>> d = jsbsim_doublets("flex737", 0.65, 20000.0)  # doctest: +SKIP
+    >>> sorted(d["runs"])  # doctest: +SKIP
+    ['minimum-state', 'ptransform', 'rigid', 'roger']
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import FIG3_INPUT, ManeuverCase, run_maneuver
 
@@ -382,7 +422,8 @@ def coupled_short_period(aircraft_dir, mach: float, altitude_ft: float, output_d
     """The coupled linearization's short-period root (level flight) with each model's increments.
 
     The oscillatory rigid-body root of JSBSim's finite-difference Jacobian plus each model's
-    Delta_G_A (checks.linearize_coupled) nearest JSBSim's own short period. It shows what the
+    Delta_G_A (:func:`~aeroelastic_jsbsim.coupling.checks.linearize_coupled`, docs/method.md §8)
+    nearest JSBSim's own short period. It shows what the
     increments of each model add to JSBSim's rigid-body dynamics, which is where the JSBSim runs
     of Fig. 3 differ.
 
@@ -401,6 +442,12 @@ def coupled_short_period(aircraft_dir, mach: float, altitude_ft: float, output_d
     -------
     dict
         ``{"JSBSim alone": root, "<model>": root}`` (1/s).
+
+    Examples
+    --------
+    >>> roots = coupled_short_period("flex737", 0.65, 20000.0)  # doctest: +SKIP
+    >>> sorted(roots)  # doctest: +SKIP
+    ['JSBSim alone', 'minimum-state', 'ptransform', 'roger']
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import jsbsim_fd_rigid, linearize_coupled
@@ -445,6 +492,16 @@ def longitudinal(rom, vectors: np.ndarray) -> np.ndarray:
     -------
     numpy.ndarray of bool, shape (n,)
         Which are longitudinal.
+
+    Examples
+    --------
+    A unit vector on a state is longitudinal when that state is:
+
+    >>> from aeroelastic_jsbsim.sources.examples import strip_aircraft
+    >>> lm = build_models(strip_aircraft("symmetric", n_elastic=2, n_k=20), 1.0, 180.0)  # doctest: +SKIP
+    >>> rom = lm.roms["ptransform"]  # doctest: +SKIP
+    >>> longitudinal(rom, np.eye(rom.n_states)).all()  # doctest: +SKIP
+    True
     """
     lat = {"v", "p", "r", "phi"}
     lon_rows, all_rows = [], []
@@ -475,8 +532,14 @@ def coupled_linearizations(aircraft_dir, mach: float, altitude_ft: float, output
     Returns
     -------
     dict
-        Per case (level, 30 deg bank): the linearization, the ROM's longitudinal roots, the coupled
-    roots, the matches and their largest errors.
+        Per case (level, 30 deg bank): the linearization, the ROM's longitudinal roots, the
+        coupled roots, the matches and their largest errors.
+
+    Examples
+    --------
+    >>> lin = coupled_linearizations("flex737", 0.65, 20000.0)  # doctest: +SKIP
+    >>> len(lin)  # doctest: +SKIP
+    2
     """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.checks import linearize_coupled
@@ -562,6 +625,19 @@ def compute(
     -------
     Report
         Table 1 and the data of Figs. 1-5, with notes and the time taken.
+
+    Examples
+    --------
+    The linear parts for a lone model file (slow: the three ROMs of the full model, its
+    frequency responses and the converged exact reference; an aircraft folder adds the JSBSim
+    runs):
+
+    >>> model = "aircraft/flex737/flex737_M060.npz"
+    >>> rep = compute(model_path=model, density=1.267e-3, velocity=622.0)  # doctest: +SKIP
+    >>> sorted(rep.roots)  # doctest: +SKIP
+    ['errors', 'minimum-state', 'pk', 'ptransform', 'roger']
+    >>> rep.jsbsim is None  # doctest: +SKIP
+    True
     """
     from aeroelastic_jsbsim.model.modal import load_model
 
@@ -623,12 +699,19 @@ def markdown(rep: Report, figures: dict) -> str:
         From :func:`compute`.
     figures : dict
         What :func:`~aeroelastic_jsbsim.campaigns.plotting.report_figures` returns: figure ->
-    file name.
+        file name.
 
     Returns
     -------
     str
         The Markdown text.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.campaigns.plotting import report_figures
+    >>> figures, pngs = report_figures(rep, "out")  # doctest: +SKIP
+    >>> markdown(rep, figures).startswith("# ")  # doctest: +SKIP
+    True
     """
     lm = rep.lm
     L = [f"# Validation report: {rep.title}", "", f"Flight condition: {rep.condition}.", ""]
@@ -831,6 +914,12 @@ def write_report(rep: Report, out_dir) -> list[Path]:
     -------
     list of pathlib.Path
         The PNGs, then report.md.
+
+    Examples
+    --------
+    >>> paths = write_report(rep, "out")  # doctest: +SKIP
+    >>> paths[-1].name  # doctest: +SKIP
+    'report.md'
     """
     from aeroelastic_jsbsim.campaigns.plotting import report_figures
     from aeroelastic_jsbsim.outputs import write_text

@@ -74,6 +74,13 @@ def describe_modes(st: Structure, mass_matrix: np.ndarray, phis: np.ndarray) -> 
     list of str
         One name per mode: ``sym``, ``anti`` or ``mixed``, the component and part with the largest
         strain energy, and a count per name.
+
+    Examples
+    --------
+    The names :func:`build_modes` gives flex737's modes (``st`` and ``ms`` as in its example):
+
+    >>> describe_modes(st, beam.mass_matrix(st.model), ms.phi[:, 6:])[:2]  # doctest: +SKIP
+    ['sym-wing-bending-1', 'anti-wing-bending-1']
     """
     mirror = beam.mirror_dofs(st.model)
     out, count = [], {}
