@@ -297,10 +297,13 @@ def trimmed_mass_properties(fdm, altitude_ft: float = 20000.0, kcas: float = 280
 
     Examples
     --------
+    JSBSim's stock 737 (its empty weight, crew, payload and fuel):
+
     >>> import jsbsim
-    >>> fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())  # doctest: +SKIP
-    >>> fdm.load_model("737")  # doctest: +SKIP
-    >>> round(trimmed_mass_properties(fdm).mass, 1)  # doctest: +SKIP
+    >>> with silenced_output():
+    ...     fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+    ...     ok = fdm.load_model("737")
+    >>> round(trimmed_mass_properties(fdm).mass, 1)
     3325.7
     """
     fdm["ic/h-sl-ft"] = float(altitude_ft)
