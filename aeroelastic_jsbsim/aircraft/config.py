@@ -89,10 +89,12 @@ class SensorSpec:
 
     @property
     def axis_index(self) -> int:
+        """Index 0, 1, 2 of the sensed axis x, y, z (its sign is :attr:`axis_sign`)."""
         return "xyz".index(self.axis[-1])
 
     @property
     def axis_sign(self) -> float:
+        """-1.0 for a negated axis (``-z``), else +1.0."""
         return -1.0 if self.axis.startswith("-") else 1.0
 
 
@@ -140,6 +142,11 @@ def unfilled_entries(table, prefix: str = "") -> list[str]:
     -------
     list of str
         Dotted keys (``controls.spoiler.jsbsim_property``), in the file's order.
+
+    Examples
+    --------
+    >>> unfilled_entries({"controls": {"spoiler": {"jsbsim_property": "TO FILL", "sign": 1}}})
+    ['controls.spoiler.jsbsim_property']
     """
     out: list[str] = []
     if isinstance(table, dict):
@@ -282,6 +289,11 @@ def builtin_aircraft_root() -> Path | None:
     -------
     pathlib.Path or None
         The folder holding one sub-folder per built-in aircraft; None when neither exists.
+
+    Examples
+    --------
+    >>> (builtin_aircraft_root() / "flex737" / "flex737.toml").is_file()
+    True
     """
     package = Path(__file__).resolve().parents[1]
     shipped = package / "data" / "aircraft"
@@ -300,6 +312,11 @@ def builtin_aircraft() -> tuple[str, ...]:
     -------
     tuple of str
         The sub-folders of :func:`builtin_aircraft_root` that hold an aircraft TOML.
+
+    Examples
+    --------
+    >>> "flex737" in builtin_aircraft()
+    True
     """
     root = builtin_aircraft_root()
     if root is None:
@@ -472,6 +489,17 @@ def parse_sensors(path: Path, raw, stations) -> tuple[SensorSpec, ...]:
     ------
     AircraftConfigError
         Naming the file, the entry and the key.
+
+    Examples
+    --------
+    >>> gyro = {"name": "q_gyro", "kind": "rate_gyro", "station": "pilot", "axis": "y"}
+    >>> s = parse_sensors(Path("a.toml"), [gyro], None)
+    >>> s[0].prop, s[0].axis_index
+    ('aeroelastic/sensors/q_gyro', 1)
+    >>> parse_sensors(Path("a.toml"), [{**gyro, "kind": "gyro"}], None)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    aeroelastic_jsbsim.aircraft.config.AircraftConfigError: a.toml: sensors[0]: kind must be one of ...
     """
     if not isinstance(raw, list):
         raise AircraftConfigError(f"{path}: sensors must be an array of tables ([[sensors]])")
@@ -533,6 +561,12 @@ def parse_loops(path: Path, folder: Path, raw) -> dict[str, LoopSpec]:
     ------
     AircraftConfigError
         Naming the file, the loop and the key.
+
+    Examples
+    --------
+    >>> loops = parse_loops(Path("a.toml"), Path("."), {"yaw_damper": {"break_component": "Rudder Sum"}})
+    >>> loops["yaw_damper"].system is None, loops["yaw_damper"].engaged
+    (True, False)
     """
     if not isinstance(raw, dict):
         raise AircraftConfigError(f"{path}: loops must be a table of tables ([loops.<name>])")
@@ -586,6 +620,11 @@ def mach_weights(
         policy, one model, or ``mach`` at or beyond the table's ends), else
         [(i, 1 - w), (i + 1, w)] with w = (mach - M_i) / (M_i+1 - M_i).
 
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy``.
+
     Examples
     --------
     >>> mach_weights(load_aircraft_dir("flex737"), 0.65)
@@ -603,15 +642,44 @@ def mach_weights(
 
 
 def model_at_mach(config: AircraftConfig, mach: float, mach_policy: str = "interpolate"):
-    """The modal model at ``mach`` from the Mach table: the aerodynamic tables of the two
-    neighbours blended linearly in Mach (:func:`modal.blend_mach`, the weights of
-    :func:`mach_weights`), or one table model (``'nearest'``, a one-model table, or ``mach``
-    at or beyond the table's ends). A p-transform ROM of it has the p-k roots of that
-    aerodynamics (the ROM schedule, :mod:`coupling.schedule`, docs/method.md §16).
+    """The modal model at ``mach`` from the Mach table, blended or the nearest.
+
+    The aerodynamic tables of the two neighbours blended linearly in Mach
+    (:func:`~aeroelastic_jsbsim.model.modal.blend_mach`, the weights of :func:`mach_weights`),
+    or one table model (``'nearest'``, a one-model table, or ``mach`` at or beyond the table's
+    ends). A p-transform ROM of it has the p-k roots of that aerodynamics (the ROM schedule,
+    :mod:`~aeroelastic_jsbsim.coupling.schedule`, docs/method.md §16).
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its Mach table of model files).
+    mach : float
+        The flight Mach number.
+    mach_policy : {"interpolate", "nearest"}
+        Blend the two neighbouring models linearly in Mach, or take the nearest one.
 
     Returns
     -------
-    (ModalModel, note)
+    model : ModalModel
+        The modal model (the table's units; the structure is the same in every table model).
+    note : str
+        What was taken: the nearest model's Mach, or the two Machs and the weight.
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy``.
+    ModelError
+        A model file that does not load, or two table models that cannot be blended.
+
+    Examples
+    --------
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> model_at_mach(cfg, 0.65)[1]
+    'GAFs blended between Mach 0.6 and 0.7 (weight 0.500)'
+    >>> model_at_mach(cfg, 0.65, "nearest")[1]
+    'model of Mach 0.6 (nearest to 0.650)'
     """
     from aeroelastic_jsbsim.model.modal import blend_mach, load_model
 
@@ -666,6 +734,20 @@ def rom_at(
     -------
     (rom, modal model of the nearest Mach, note). See the module docstring for the
     interpolation and why RFA models are not interpolated.
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown ``mach_policy`` or ``aero`` model, or lags given for the p-transform.
+
+    Examples
+    --------
+    A p-transform ROM of flex737 at 25,000 ft, Mach 0.7 (a few seconds of work):
+
+    >>> cfg = load_aircraft_dir("flex737")
+    >>> rom, model, note = rom_at(cfg, 0.7, 1.066e-3, 0.7 * 1016.1)  # doctest: +SKIP
+    >>> note  # doctest: +SKIP
+    'A, B, C, D interpolated between Mach 0.6 and 0.7 (weight 1.000)'
     """
     from aeroelastic_jsbsim.method.methods import AERO_METHODS, build_by_method
     from aeroelastic_jsbsim.method.statespace import interpolate

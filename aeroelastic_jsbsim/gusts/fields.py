@@ -40,7 +40,28 @@ class GustField(Protocol):
     """
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(w, dw/dx, d2w/dx2) at ``x_ft`` (n,): ft/s, 1/s, 1/(ft s)."""
+        """The gust and its first two x-derivatives at field positions ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : numpy.ndarray, shape (n,)
+            Field positions (ft): distance flown past field position 0, less the distance of
+            the point aft of the gust reference point.
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), its slope (1/s) and curvature (1/(ft s)); zero outside
+            the field. docs/method.md §11.
+
+        Examples
+        --------
+        Every field of this module has it, e.g. :class:`OneMinusCosineField`:
+
+        >>> w, dw, ddw = OneMinusCosineField(100.0, 10.0).derivatives(np.array([100.0]))
+        >>> float(w[0]), abs(float(dw[0])) < 1e-12
+        (10.0, True)
+        """
         ...
 
 
@@ -106,6 +127,11 @@ def severity_sigma_fps(severity: int, altitude_ft: float) -> float:
     float
         sigma_w (= sigma_u = sigma_v), ft/s TAS; 0 where the curve is 0 (light curves high up).
 
+    Raises
+    ------
+    GustInputError
+        A severity that is not an integer 1 to 7, or an altitude outside 2,000-80,000 ft.
+
     Examples
     --------
     >>> round(severity_sigma_fps(4, 20000.0), 6)
@@ -145,6 +171,11 @@ def reference_gust_velocity_eas_fps(altitude_ft: float) -> float:
     float
         56 ft/s at sea level, 44 ft/s at 15,000 ft, 20.86 ft/s at 60,000 ft, linear between.
 
+    Raises
+    ------
+    GustInputError
+        An altitude outside 0-60,000 ft or not finite.
+
     Examples
     --------
     >>> round(reference_gust_velocity_eas_fps(7500.0), 6)
@@ -176,6 +207,12 @@ def flight_profile_alleviation(
     -------
     float
         F_g, between the sea-level value and 1.
+
+    Raises
+    ------
+    GustInputError
+        A weight or altitude out of range (MLW or MZFW above MTOW, a non-positive MTOW or Z_mo,
+        a negative altitude, a value that is not finite).
 
     Examples
     --------
@@ -214,6 +251,11 @@ def design_gust_velocity_eas_fps(
     -------
     float
         U_ds in ft/s EAS. Multiply by sqrt(rho0 / rho) for the true gust velocity.
+
+    Raises
+    ------
+    GustInputError
+        H outside 30-350 ft, F_g outside (0, 1], or an altitude outside 0-60,000 ft.
 
     Examples
     --------
@@ -278,6 +320,11 @@ def von_karman_psd(
     ndarray
         G(f), (velocity unit)^2 / Hz.
 
+    Raises
+    ------
+    GustInputError
+        A non-positive airspeed or scale.
+
     Examples
     --------
     >>> g0 = von_karman_psd(0.0, 1.0, 500.0)
@@ -307,6 +354,11 @@ def turbulence_intensity_tas_fps(altitude_ft: float, alleviation: float, at_vd: 
     -------
     float
         U_sigma (ft/s TAS).
+
+    Raises
+    ------
+    GustInputError
+        An altitude outside 0-60,000 ft, or F_g outside (0, 1].
 
     Examples
     --------
@@ -345,6 +397,12 @@ class FrozenField:
         -------
         numpy.ndarray
             Gust velocity at each distance (the unit of the record).
+
+        Examples
+        --------
+        >>> rec = FrozenField(np.array([0.0, 10.0, 20.0]), np.array([0.0, 1.0, 0.0]))
+        >>> rec.at(np.array([5.0, 10.0, 30.0])).tolist()
+        [0.5, 1.0, 0.0]
         """
         return np.interp(np.asarray(x_ft, float), self.x_ft, self.velocity, left=0.0, right=0.0)
 
@@ -366,6 +424,16 @@ class FrozenField:
         -------
         numpy.ndarray
             Gust velocity at each time (the unit of the record).
+
+        Examples
+        --------
+        A point 10 ft aft of the reference meets the peak at x = 10 ft 0.1 s later, at 200 ft/s:
+
+        >>> rec = FrozenField(np.array([0.0, 10.0, 20.0]), np.array([0.0, 1.0, 0.0]))
+        >>> rec.time_history(np.array([0.05, 0.1]), 200.0).tolist()
+        [1.0, 0.0]
+        >>> rec.time_history(np.array([0.05, 0.1]), 200.0, delay_ft=10.0).tolist()
+        [0.0, 1.0]
         """
         return self.at(airspeed_fps * np.asarray(time_s, float) - delay_ft)
 
@@ -403,6 +471,11 @@ def synthesize_von_karman(
     Returns
     -------
     FrozenField
+
+    Raises
+    ------
+    GustInputError
+        A non-positive spacing, a record shorter than 10 spacings, or a negative sigma.
 
     Examples
     --------
@@ -449,7 +522,30 @@ class OneMinusCosineField:
     front_ft: float = 0.0
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The gust w (ft/s), dw/dx (1/s) and d2w/dx2 (1/(ft s)) at field positions ``x_ft`` (n,)."""
+        """The 1-cosine gust and its first two x-derivatives (docs/method.md §11).
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), its slope (1/s) and curvature (1/(ft s)); zero outside
+            [``front_ft``, ``front_ft`` + 2 H].
+
+        Raises
+        ------
+        GustInputError
+            A gradient H that is not finite and positive.
+
+        Examples
+        --------
+        >>> w, dw, ddw = OneMinusCosineField(100.0, 20.0).derivatives(np.array([50.0, 100.0, 250.0]))
+        >>> w.round(12).tolist(), dw.round(12).tolist()
+        ([10.0, 20.0, 0.0], [0.314159265359, 0.0, 0.0])
+        """
         s = np.asarray(x_ft, float) - self.front_ft
         h = _check("gradient_ft", self.gradient_ft, 1e-9)
         a = float(self.amplitude_fps)
@@ -492,6 +588,25 @@ class SampledField:
             Spatial frequency (cycles/ft) above which the record's lines are removed (values
             and derivatives alike): f_max / U for a band limit f_max (Hz) at airspeed U,
             e.g. the frame's Nyquist frequency, so that the frames do not alias the field.
+
+        Returns
+        -------
+        SampledField
+            The record (band-limited when ``max_cycles_per_ft`` is given) with its slope
+            (1/s) and curvature (1/(ft s)) on the record's grid.
+
+        Raises
+        ------
+        GustInputError
+            Fewer than 4 samples, or ``x_ft`` and ``velocity`` of different shapes.
+
+        Examples
+        --------
+        >>> x = np.arange(64) * 10.0
+        >>> rec = FrozenField(x, np.sin(2 * np.pi * x / 640.0))
+        >>> f = SampledField.from_frozen(rec)
+        >>> bool(np.allclose(f.slope, 2 * np.pi / 640.0 * np.cos(2 * np.pi * x / 640.0)))
+        True
         """
         x = np.asarray(field.x_ft, float)
         w = np.asarray(field.velocity, float)
@@ -509,7 +624,24 @@ class SampledField:
         return cls(x, w, np.fft.irfft(ik * spec, n), np.fft.irfft(ik * ik * spec, n))
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """w, dw/dx, d2w/dx2 at ``x_ft`` (linear interpolation between samples, 0 outside)."""
+        """The record and its x-derivatives at ``x_ft``, interpolated linearly between samples.
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), slope (1/s), curvature (1/(ft s)); zero outside the record.
+
+        Examples
+        --------
+        >>> f = SampledField(np.array([0.0, 10.0]), np.array([0.0, 2.0]), np.zeros(2), np.zeros(2))
+        >>> f.derivatives(np.array([5.0, 20.0]))[0].tolist()
+        [1.0, 0.0]
+        """
         x = np.asarray(x_ft, float)
         return tuple(  # type: ignore[return-value]
             np.interp(x, self.x_ft, v, left=0.0, right=0.0)
@@ -524,7 +656,24 @@ class SumField:
     parts: tuple
 
     def derivatives(self, x_ft: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sum of the parts' w, dw/dx, d2w/dx2 at ``x_ft``."""
+        """The sum of the parts' gusts and x-derivatives at ``x_ft``.
+
+        Parameters
+        ----------
+        x_ft : array_like of float, shape (n,)
+            Field positions (ft).
+
+        Returns
+        -------
+        w, dw_dx, d2w_dx2 : numpy.ndarray, shape (n,)
+            Gust velocity (ft/s TAS), slope (1/s), curvature (1/(ft s)), summed over the parts.
+
+        Examples
+        --------
+        >>> f = SumField((OneMinusCosineField(100.0, 10.0), OneMinusCosineField(50.0, 4.0)))
+        >>> f.derivatives(np.array([50.0]))[0].round(12).tolist()
+        [9.0]
+        """
         out = [np.zeros(np.shape(x_ft)) for _ in range(3)]
         for p in self.parts:
             for acc, v in zip(out, p.derivatives(x_ft), strict=True):
@@ -535,7 +684,28 @@ class SumField:
 def field_extent_ft(field) -> float:
     """The field position (ft) beyond which a field is zero.
 
-    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts.
+    The 1-cosine gust's end, a record's last sample, the largest of a sum's parts: how long a
+    run must last to fly through the field when no duration is given.
+
+    Parameters
+    ----------
+    field : OneMinusCosineField or SampledField or SumField
+        A gust field.
+
+    Returns
+    -------
+    float
+        The largest field position (ft) with a non-zero gust.
+
+    Raises
+    ------
+    GustInputError
+        A field of another type, whose extent is not known.
+
+    Examples
+    --------
+    >>> field_extent_ft(SumField((OneMinusCosineField(100.0, 10.0, front_ft=50.0),)))
+    250.0
     """
     if isinstance(field, OneMinusCosineField):
         return float(field.front_ft + 2.0 * field.gradient_ft)
@@ -626,6 +796,20 @@ class GustSpec:
         Returns
         -------
         (dict, list of str)
+
+        Raises
+        ------
+        GustInputError
+            A non-positive airspeed, or a turbulence severity out of range at ``altitude_ft``.
+
+        Examples
+        --------
+        Moderate turbulence (severity 4) at 20,000 ft with a 1-cosine gust on the same axis:
+
+        >>> spec = GustSpec(amplitude_fps=20.0, gradient_ft=200.0, start_s=1.0, turbulence_severity=4)
+        >>> f, notes = spec.fields(700.0, 0.0, 5.0, 2.0, 20000.0, 30.0)
+        >>> sorted(f), type(f["w"]).__name__, len(notes)
+        (['w'], 'SumField', 1)
         """
         u = _check("airspeed_fps", airspeed_fps, 1e-9)
         out: dict[str, list] = {}

@@ -153,7 +153,7 @@ class CapturedOutput:
     text: str = ""
 
     def reason(self, patterns: Sequence[str] = _REASON_PATTERNS) -> str | None:
-        """The first line naming JSBSim's reason for a failure (ANSI colours stripped).
+        r"""The first line naming JSBSim's reason for a failure (ANSI colours stripped).
 
         Parameters
         ----------
@@ -164,6 +164,13 @@ class CapturedOutput:
         -------
         str or None
             The first line holding the first phrase found; None when none is.
+
+        Examples
+        --------
+        >>> out = CapturedOutput()
+        >>> out.text = "JSBSim startup beginning ...\nCould not open file: x.xml\n"
+        >>> out.reason()
+        'Could not open file: x.xml'
         """
         lines = [_ANSI.sub("", ln).strip() for ln in self.text.splitlines()]
         for pat in patterns:
@@ -175,21 +182,29 @@ class CapturedOutput:
 
 @contextlib.contextmanager
 def silenced_output(stderr: bool = False):
-    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file:
+    """Redirect the process's file descriptor 1 (and 2 with ``stderr``) to a temporary file.
+
     JSBSim writes its banner, trim reports, errors and the 737's socket messages with C++
-    streams, whatever the debug level.
+    streams, whatever the debug level, so silencing it takes the file descriptors; Python's
+    ``sys.stdout`` (and ``sys.stderr``) are redirected too, and both are captured.
 
     Parameters
     ----------
-    enabled : bool
-        False leaves the output alone (the context then captures nothing).
     stderr : bool
         Redirect file descriptor 2 too.
 
     Yields
     ------
     CapturedOutput
-        Its ``text`` holds what was written (for JSBSim's own reason when a call fails).
+        Its ``text`` holds what was written (for JSBSim's own reason when a call fails),
+        filled when the context exits.
+
+    Examples
+    --------
+    >>> with silenced_output() as out:
+    ...     print("Trim Results: failed")
+    >>> out.reason()
+    'Trim Results: failed'
     """
     captured = CapturedOutput()
     libc = None
@@ -241,6 +256,14 @@ def read_mass_properties(fdm) -> MassProperties:
         ``inertia`` (3, 3) JSBSim's body-axis inertia matrix J about the CG (``M = J w_dot``,
         x fwd, y right, z down), slug ft^2 (:func:`~.inertia_jsbsim_to_paper` for paper
         axes).
+
+    Examples
+    --------
+    >>> link = JSBSimLink("737")
+    >>> mp = read_mass_properties(link.fdm)
+    >>> mp.cg.shape, mp.inertia.shape, mp.mass > 0
+    ((3,), (3, 3), True)
+    >>> link.close()
     """
     with warnings.catch_warnings():  # get_J returns an np.matrix
         warnings.simplefilter("ignore", PendingDeprecationWarning)
@@ -274,10 +297,13 @@ def trimmed_mass_properties(fdm, altitude_ft: float = 20000.0, kcas: float = 280
 
     Examples
     --------
+    JSBSim's stock 737 (its empty weight, crew, payload and fuel):
+
     >>> import jsbsim
-    >>> fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())  # doctest: +SKIP
-    >>> fdm.load_model("737")  # doctest: +SKIP
-    >>> round(trimmed_mass_properties(fdm).mass, 1)  # doctest: +SKIP
+    >>> with silenced_output():
+    ...     fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+    ...     ok = fdm.load_model("737")
+    >>> round(trimmed_mass_properties(fdm).mass, 1)
     3325.7
     """
     fdm["ic/h-sl-ft"] = float(altitude_ft)
@@ -311,6 +337,13 @@ def trim_failure_reason(text: str) -> str:
     -------
     str
         The reasons joined by ``"; "``, or ``"JSBSim gave no reason"``.
+
+    Examples
+    --------
+    >>> trim_failure_reason("Sorry, udot doesn't appear to be trimmable")
+    'udot not trimmable'
+    >>> trim_failure_reason("")
+    'JSBSim gave no reason'
     """
     text = _ANSI.sub("", text)
     sorry = sorted({m.group(1) for m in re.finditer(r"Sorry, (\w+) doesn't appear to be trimmable", text)})
@@ -335,13 +368,39 @@ def trim_failure_reason(text: str) -> str:
 class JSBSimLink:
     """A JSBSim ``FGFDMExec`` on an augmented aircraft, with bound property nodes.
 
-    Parameters: ``aircraft`` (an :class:`AugmentedAircraft` or a model name, built with
-    :func:`build_augmented_aircraft`), ``dt_s`` (frame time, default 1/120 s), ``output_dir``
-    (JSBSim's output path; default the current folder: JSBSim's own default is its installed
-    data root). JSBSim's banner and trim chatter are silenced (what it wrote is kept for the
-    reason of a failure).
+    JSBSim's banner and trim chatter are silenced (what it wrote is kept for the reason of a
+    failure). The external force and moment are JSBSim body-axis values at the CG
+    (docs/method.md §9); every value is in JSBSim's units (ft, slug, lbf, rad, s).
 
-    ``load_model`` is False when the caller loads a script instead (:meth:`load_script`).
+    Parameters
+    ----------
+    aircraft : AugmentedAircraft or str
+        The aircraft with the external force and moment
+        (:class:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.AugmentedAircraft`), or a JSBSim
+        model name, augmented here by
+        :func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.build_augmented_aircraft` (its
+        scratch folder is removed by :meth:`close`).
+    dt_s : float
+        Frame time (s), default 1/120 s.
+    output_dir : str or path-like, optional
+        JSBSim's output path; default the current folder (JSBSim's own default is its
+        installed data root).
+    load_model : bool
+        Load the aircraft now; False when the caller loads a script instead
+        (:meth:`load_script`).
+
+    Raises
+    ------
+    JSBSimInputError
+        JSBSim cannot load the aircraft (or a model name is not one of JSBSim's).
+
+    Examples
+    --------
+    >>> link = JSBSimLink("737")
+    >>> link.set_initial_conditions(20000.0, kcas=280.0)
+    >>> link.trim().mode
+    'level'
+    >>> link.close()
     """
 
     def __init__(
@@ -388,6 +447,21 @@ class JSBSimLink:
             The script (.xml).
         dt_s : float
             Frame interval (s); 0 keeps the script's own.
+
+        Raises
+        ------
+        JSBSimInputError
+            The script names another aircraft, or JSBSim cannot load it (with JSBSim's reason).
+
+        Examples
+        --------
+        >>> import jsbsim
+        >>> from pathlib import Path
+        >>> link = JSBSimLink("737", load_model=False)
+        >>> link.load_script(Path(jsbsim.get_default_root_dir()) / "scripts" / "737_cruise.xml")
+        >>> link.dt_s > 0
+        True
+        >>> link.close()
         """
         name = script_aircraft_name(script_path)
         if name != self.aircraft.model_name:
@@ -420,7 +494,17 @@ class JSBSimLink:
         self.set_external_moment_lbft((0.0, 0.0, 0.0))
 
     def close(self) -> None:
-        """Drop the JSBSim instance and the scratch aircraft folder if this link built it."""
+        """Drop the JSBSim instance and the scratch aircraft folder if this link built it.
+
+        The link cannot be used afterwards.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.close()
+        >>> link.fdm is None
+        True
+        """
         self._nodes.clear()
         self.fdm = None
         if self._owns_aircraft:
@@ -428,7 +512,7 @@ class JSBSimLink:
 
     # -- properties ----------------------------------------------------------------------
     def node(self, name: str, create: bool = False):
-        """The bound ``FGPropertyNode`` of a property (cached). Unknown property -> error.
+        """The bound ``FGPropertyNode`` of a property (cached); an unknown property is an error.
 
         Parameters
         ----------
@@ -444,8 +528,19 @@ class JSBSimLink:
 
         Raises
         ------
-        JSBSimLinkError
+        JSBSimInputError
             The property does not exist and ``create`` is False.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.node("velocities/u-fps").get_name()
+        'u-fps'
+        >>> link.node("no/such-property")
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimInputError: unknown JSBSim property 'no/such-property'
+        >>> link.close()
         """
         n = self._nodes.get(name)
         if n is None:
@@ -467,6 +562,14 @@ class JSBSimLink:
         -------
         float
             Its value (JSBSim units).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set("ic/h-sl-ft", 12000.0)
+        >>> link.get("ic/h-sl-ft")
+        12000.0
+        >>> link.close()
         """
         return self.node(name).get_double_value()
 
@@ -479,6 +582,10 @@ class JSBSimLink:
             The property.
         value : float
             The value (JSBSim units).
+
+        Examples
+        --------
+        See :meth:`get`.
         """
         self.node(name).set_double_value(float(value))
 
@@ -494,6 +601,14 @@ class JSBSimLink:
             The property below ``aeroelastic/``.
         value : float
             The value.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.publish("eta-1", 0.25)
+        >>> link.get("aeroelastic/eta-1")
+        0.25
+        >>> link.close()
         """
         self.node(f"{PUBLISH_ROOT}/{name}", create=True).set_double_value(float(value))
 
@@ -507,6 +622,14 @@ class JSBSimLink:
         ----------
         names : iterable of str
             The properties below ``aeroelastic/``.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.declare(["pilot/nz"])
+        >>> link.get("aeroelastic/pilot/nz")
+        0.0
+        >>> link.close()
         """
         for n in names:
             self.node(f"{PUBLISH_ROOT}/{n}", create=True)
@@ -523,6 +646,15 @@ class JSBSimLink:
         -------
         Publisher
             Writes all of them from one array per frame.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> write = link.publisher(["eta-1", "eta-2"])
+        >>> write([0.5, -0.5])
+        >>> link.get("aeroelastic/eta-2")
+        -0.5
+        >>> link.close()
         """
         return Publisher([self.node(f"{PUBLISH_ROOT}/{n}", create=True) for n in names])
 
@@ -537,9 +669,44 @@ class JSBSimLink:
         latitude_deg: float | None = None,
         longitude_deg: float | None = None,
     ) -> None:
-        """Set JSBSim's ``ic/`` properties and run the initial condition, level (flight-path
-        angle 0), heading north, engines running. Exactly one of ``mach``, ``kcas``.
-        ``load_factor`` sets ``ic/targetNlf`` (pull-up trim).
+        """Set JSBSim's ``ic/`` properties and run the initial condition.
+
+        Level (flight-path angle 0), heading north, sideslip 0, engines running; the
+        external force's location follows the CG.
+
+        Parameters
+        ----------
+        altitude_ft : float
+            Altitude above sea level (ft).
+        mach : float, optional
+            Mach number; give exactly one of ``mach`` and ``kcas``.
+        kcas : float, optional
+            Calibrated airspeed (kt).
+        bank_deg : float
+            Bank angle (deg), for a ``turn`` trim.
+        load_factor : float, optional
+            Sets ``ic/targetNlf``, the load factor of a ``pullup`` trim (g).
+        latitude_deg, longitude_deg : float, optional
+            Geodetic latitude and geocentric longitude (deg); JSBSim's defaults when None.
+
+        Raises
+        ------
+        JSBSimLinkError
+            Neither or both of ``mach`` and ``kcas`` given.
+        JSBSimInputError
+            JSBSim's ``run_ic`` failed at the condition.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(25000.0, mach=0.7)
+        >>> round(link.get("ic/mach"), 3), round(link.get("ic/h-sl-ft"))
+        (0.7, 25000)
+        >>> link.set_initial_conditions(25000.0)
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: give exactly one of mach, kcas
+        >>> link.close()
         """
         if (mach is None) == (kcas is None):
             raise JSBSimLinkError("give exactly one of mach, kcas")
@@ -585,6 +752,18 @@ class JSBSimLink:
         ------
         TrimError
             JSBSim could not trim (the message names its reason).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> link.trim("level").mode
+        'level'
+        >>> link.trim("hover")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: unknown trim mode 'hover'; ...
+        >>> link.close()
         """
         key = mode.lower()
         if key not in TRIM_MODES:
@@ -617,6 +796,16 @@ class JSBSimLink:
         -------
         TrimResult
             Altitude, speeds, angles, controls and throttle of the current state.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> r = link.trim_result("after trim")
+        >>> r.mode, round(r.altitude_ft), round(r.kcas)
+        ('after trim', 20000, 280)
+        >>> link.close()
         """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
@@ -649,6 +838,16 @@ class JSBSimLink:
         -------
         dict of str to float
             ``ic/`` property -> value: body velocities and rates, attitude, position.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> ic = link.state_as_ic()
+        >>> round(ic["ic/h-sl-ft"]), sorted(k for k in ic if k.endswith("-fps"))
+        (20000, ['ic/u-fps', 'ic/v-fps', 'ic/w-fps'])
+        >>> link.close()
         """
         f = self.fdm
         ic = {
@@ -674,6 +873,18 @@ class JSBSimLink:
         ----------
         ic : mapping of str to float
             ``ic/`` property -> value (e.g. from :meth:`state_as_ic`).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> ic = link.state_as_ic()
+        >>> _ = link.step(60)
+        >>> link.reinitialise(ic)
+        >>> round(link.get("position/h-sl-ft"))
+        20000
+        >>> link.close()
         """
         f = self.fdm
         for k, v in ic.items():
@@ -681,11 +892,33 @@ class JSBSimLink:
         f.run_ic()
 
     def trimmed_state(self) -> dict:
-        """What :meth:`restore_trimmed_state` needs to put JSBSim back at the current
-        (trimmed) point: the state as ``ic/`` values (:meth:`state_as_ic`), the trim's
-        command properties (pitch trim, elevator, aileron, rudder, roll and yaw trim,
+        """What :meth:`restore_trimmed_state` needs to put JSBSim back at the current point.
+
+        Taken right after a trim: the state as ``ic/`` values (:meth:`state_as_ic`), the
+        trim's command properties (pitch trim, elevator, aileron, rudder, roll and yaw trim,
         throttle and mixture of every engine) and the spool speeds ``n1``, ``n2`` of turbine
         engines.
+
+        Returns
+        -------
+        dict
+            ``{"ic": {ic/ property: value}, "commands": {fcs/ property: value},
+            "engines": {propulsion/ property: value}}`` (JSBSim units); the properties the
+            aircraft does not have are left out.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(25000.0, mach=0.7)
+        >>> _ = link.trim()
+        >>> saved = link.trimmed_state()
+        >>> sorted(saved)
+        ['commands', 'engines', 'ic']
+        >>> _ = link.step(120)
+        >>> link.restore_trimmed_state(saved)
+        >>> link.sim_time_s
+        0.0
+        >>> link.close()
         """
         f = self.fdm
         n_eng = f.get_propulsion().get_num_engines()
@@ -705,13 +938,20 @@ class JSBSimLink:
         ``reset_to_initial_conditions`` (every model re-initialised: tanks full again,
         filters and engines reset, sim time 0), the trim's commands, ``run_ic`` at the saved
         state, the engines running at the saved spool speeds, the gust properties zero. The
-        result does not depend on what ran before: measured on the 737 at 25,000 ft, Mach
-        0.7, 600 frames after a restore are bit-identical whether a quiet run or a gust run
-        came before, except after the very first restore following JSBSim's trim, whose
-        engine state differs by 4e-3 lbf of thrust: :class:`coupling.simulation.FlexibleSimulation`
-        therefore restores once right after the trim. Against the trimmed state itself
-        the restored one drifts 1.2e-3 ft/s in u over 5 s (the trimmed state's own drift
-        in 5 s: 1.7e-2 ft/s).
+        result does not depend on what ran before, except after the very first restore
+        following JSBSim's trim, whose engine state differs slightly:
+        :class:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation` therefore
+        restores once right after the trim (the figures: docs/validation.md, "The JSBSim
+        boundary").
+
+        Parameters
+        ----------
+        state : mapping
+            What :meth:`trimmed_state` returned (``ic``, ``commands``, ``engines``).
+
+        Examples
+        --------
+        See :meth:`trimmed_state`.
         """
         f = self.fdm
         with silenced_output():
@@ -735,6 +975,16 @@ class JSBSimLink:
         -------
         BodyState
             u, v, w, p, q, r, phi, theta, psi, alpha, beta.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> s = link.body_state()
+        >>> s.u_fps > 0, abs(s.alpha_rad - link.get("aero/alpha-rad")) < 1e-12
+        (True, True)
+        >>> link.close()
         """
         return BodyState(*(n.get_double_value() for n in self._state_nodes))
 
@@ -745,6 +995,15 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (11,)
             JSBSim body axes, ft/s, rad/s, rad.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.body_state_array().shape
+        (11,)
+        >>> link.close()
         """
         return np.array([n.get_double_value() for n in self._state_nodes])
 
@@ -755,6 +1014,15 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (8,)
             (udot, vdot, wdot [ft/s^2], pdot, qdot, rdot [rad/s^2], phidot, thetadot [rad/s]).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.body_accelerations().shape
+        (8,)
+        >>> link.close()
         """
         return np.array([n.get_double_value() for n in self._accel_nodes])
 
@@ -765,6 +1033,13 @@ class JSBSimLink:
         -------
         MassProperties
             Mass (slug), CG (in, structural frame), inertia (slug ft^2, body axes).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.mass_properties().mass == link.get("inertia/mass-slugs")
+        True
+        >>> link.close()
         """
         return read_mass_properties(self.fdm)
 
@@ -780,6 +1055,16 @@ class JSBSimLink:
         -------
         dict of str to float
             Name -> position (rad).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> pos = link.surface_positions_rad({"elevator": "fcs/elevator-pos-rad"})
+        >>> pos["elevator"] == link.get("fcs/elevator-pos-rad")
+        True
+        >>> link.close()
         """
         return {k: self.get(p) for k, p in surfaces.items()}
 
@@ -792,6 +1077,21 @@ class JSBSimLink:
         -------
         numpy.ndarray, shape (3,)
             A downward gust has a positive z component.
+
+        Examples
+        --------
+        Still air, then a 10 ft/s downward gust:
+
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.wind_body_fps().round(9).tolist()
+        [0.0, 0.0, 0.0]
+        >>> link.set("atmosphere/gust-down-fps", 10.0)
+        >>> _ = link.step()
+        >>> bool(link.wind_body_fps()[2] > 0)
+        True
+        >>> link.close()
         """
         return np.array([a.get_double_value() - b.get_double_value() for a, b in self._wind_nodes])
 
@@ -803,6 +1103,14 @@ class JSBSimLink:
         ----------
         force_body_lbf : sequence of float, shape (3,)
             Fx, Fy, Fz (lbf), JSBSim body axes (x forward, z down).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_force_lbf((0.0, 0.0, -1000.0))
+        >>> link.get("external_reactions/{}/z".format(link.aircraft.force_name))
+        -1000.0
+        >>> link.close()
         """
         for n, v in zip(self._force_nodes, force_body_lbf, strict=True):
             n.set_double_value(float(v))
@@ -814,6 +1122,14 @@ class JSBSimLink:
         ----------
         moment_body_lbft : sequence of float, shape (3,)
             L, M, N (lbf ft), JSBSim body axes.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_moment_lbft((0.0, 5000.0, 0.0))
+        >>> link.get("external_reactions/{}/m".format(link.aircraft.moment_name))
+        5000.0
+        >>> link.close()
         """
         for n, v in zip(self._moment_nodes, moment_body_lbft, strict=True):
             n.set_double_value(float(v))
@@ -827,6 +1143,17 @@ class JSBSimLink:
         -------
         list of callable
             One ``set_double_value`` per component.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> setters = link.wrench_setters()
+        >>> len(setters)
+        6
+        >>> _ = setters[2](-1000.0)  # Fz (lbf), z down: an upward force
+        >>> link.get("external_reactions/{}/z".format(link.aircraft.force_name))
+        -1000.0
+        >>> link.close()
         """
         return [n.set_double_value for n in self._force_nodes + self._moment_nodes]
 
@@ -837,6 +1164,14 @@ class JSBSimLink:
         ----------
         force_moment_body : sequence of float, shape (6,)
             The force and moment.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_external_wrench([0.0, 0.0, -1000.0, 0.0, 5000.0, 0.0])
+        >>> link.get("external_reactions/{}/m".format(link.aircraft.moment_name))
+        5000.0
+        >>> link.close()
         """
         f = self._force_nodes
         m = self._moment_nodes
@@ -848,7 +1183,20 @@ class JSBSimLink:
         m[2].set_double_value(force_moment_body[5])
 
     def update_force_location(self) -> None:
-        """Move the force's point of application to the current CG (no moment arm)."""
+        """Move the force's point of application to the current CG (no moment arm).
+
+        Called by :meth:`set_initial_conditions`, :meth:`trim` and every
+        ``cg_update_interval_frames`` frames of :meth:`step` (the CG moves as fuel burns).
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.update_force_location()
+        >>> f = link.aircraft.force_name
+        >>> link.get(f"external_reactions/{f}/location-x-in") == link.get("inertia/cg-x-in")
+        True
+        >>> link.close()
+        """
         for loc, cg in zip(self._loc_nodes, self._cg_nodes, strict=True):
             loc.set_double_value(cg.get_double_value())
         self.frames_since_cg_update = 0
@@ -865,6 +1213,15 @@ class JSBSimLink:
         -------
         bool
             True while JSBSim runs on.
+
+        Examples
+        --------
+        >>> link = JSBSimLink("737")
+        >>> link.set_initial_conditions(20000.0, kcas=280.0)
+        >>> _ = link.trim()
+        >>> link.step(120), round(link.sim_time_s, 6)
+        (True, 1.0)
+        >>> link.close()
         """
         ok = True
         run = self.fdm.run
