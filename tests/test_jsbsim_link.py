@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from aeroelastic_jsbsim import units
+from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import (
     FORCE_NAME,
     MOMENT_NAME,
@@ -183,9 +184,9 @@ def test_trim_modes_and_failure(aug):
     bad.set_initial_conditions(altitude_ft=40000.0, kcas=90.0)
     with pytest.raises(TrimError, match="trim .* failed"):
         bad.trim("level")
-    with pytest.raises(JSBSimLinkError, match="unknown trim mode"):
+    with pytest.raises(InputError, match="unknown trim mode"):
         bad.trim("barrel-roll")
-    with pytest.raises(JSBSimLinkError, match="exactly one"):
+    with pytest.raises(InputError, match="exactly one"):
         bad.set_initial_conditions(altitude_ft=1000.0, mach=0.5, kcas=200.0)
 
 

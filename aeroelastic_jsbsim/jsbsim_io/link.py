@@ -691,10 +691,9 @@ class JSBSimLink:
 
         Raises
         ------
-        JSBSimLinkError
-            Neither or both of ``mach`` and ``kcas`` given.
         JSBSimInputError
-            JSBSim's ``run_ic`` failed at the condition.
+            Neither or both of ``mach`` and ``kcas`` given, or JSBSim's ``run_ic`` failed at the
+            condition.
 
         Examples
         --------
@@ -705,11 +704,11 @@ class JSBSimLink:
         >>> link.set_initial_conditions(25000.0)
         Traceback (most recent call last):
         ...
-        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: give exactly one of mach, kcas
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimInputError: give exactly one of mach, kcas
         >>> link.close()
         """
         if (mach is None) == (kcas is None):
-            raise JSBSimLinkError("give exactly one of mach, kcas")
+            raise JSBSimInputError("give exactly one of mach, kcas")
         f = self.fdm
         f["ic/h-sl-ft"] = float(altitude_ft)
         if mach is not None:
@@ -750,6 +749,8 @@ class JSBSimLink:
 
         Raises
         ------
+        JSBSimInputError
+            ``mode`` is not one of :data:`TRIM_MODES`.
         TrimError
             JSBSim could not trim (the message names its reason).
 
@@ -762,12 +763,12 @@ class JSBSimLink:
         >>> link.trim("hover")  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimLinkError: unknown trim mode 'hover'; ...
+        aeroelastic_jsbsim.jsbsim_io.aircraft_xml.JSBSimInputError: unknown trim mode 'hover'; ...
         >>> link.close()
         """
         key = mode.lower()
         if key not in TRIM_MODES:
-            raise JSBSimLinkError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
+            raise JSBSimInputError(f"unknown trim mode {mode!r}; expected one of {sorted(TRIM_MODES)}")
         out = CapturedOutput()
         try:
             with silenced_output(stderr=True) as out:
