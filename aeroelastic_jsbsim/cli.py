@@ -730,6 +730,8 @@ def cmd_maneuver(args) -> int:
     if args.batch:
         if _live(args) is not None:
             raise UsageError("--realtime, --flightgear and --input-port are for one run, not --batch")
+        if args.mass_case != "default":
+            raise UsageError("--mass-case is for one run, not --batch (gust-loads --mass-cases runs several)")
         return _batch(args)
     for opt in ("resume", "scheduler", "jobs", "tls", "insecure"):
         if getattr(args, opt) not in (None, False):
@@ -738,6 +740,13 @@ def cmd_maneuver(args) -> int:
     if live is not None and args.plot:
         raise UsageError("--plot runs twice; not with --realtime, --flightgear or --input-port")
     case = _case_from_args(args, args.rigid, args.output)  # validated before anything runs
+    if args.mass_case != "default":
+        import dataclasses
+
+        from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir, with_mass_case
+
+        with_mass_case(load_aircraft_dir(args.aircraft_dir), args.mass_case)  # an unknown name: one line
+        case = dataclasses.replace(case, mass_case=args.mass_case)
     if live is not None and live.input_port is not None and not args.input:
         import dataclasses
 
@@ -773,7 +782,10 @@ def cmd_maneuver(args) -> int:
         file=say,
     )
     if args.plot:
-        other = run_maneuver(_case_from_args(args, not args.rigid, other_csv))
+        import dataclasses
+
+        other_case = _case_from_args(args, not args.rigid, other_csv)
+        other = run_maneuver(dataclasses.replace(other_case, mass_case=case.mass_case))
         flex, rig = (other, main) if args.rigid else (main, other)
         plot_comparison(flex, rig, args.plot)
         print(f"wrote {args.plot}" + (f" and {other_csv}" if other_csv else ""), file=say)
@@ -788,6 +800,20 @@ def cmd_maneuver(args) -> int:
         for c, st in turbulence_statistics(main, case.gust.von_karman_sigma_fps).items():
             print(f"{c}: sigma {st['sigma']:.5g}, A-bar {st['a_bar']:.5g} per ft/s", file=say)
     return 0
+
+
+def _mass_cases(cfg, text: str | None) -> tuple[str, ...]:
+    """``--mass-case(s)`` as names of the aircraft folder's mass cases (each checked), or ()."""
+    if text is None:
+        return ()
+    from aeroelastic_jsbsim.aircraft.config import with_mass_case
+
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names or len(set(names)) != len(names):
+        raise UsageError(f"--mass-cases {text!r}: give comma-separated mass case names, each once")
+    for n in names:
+        with_mass_case(cfg, n)  # an unknown name: the TOML and the known names, one line
+    return tuple(names)
 
 
 def _gradients(text: str) -> list[float]:
@@ -864,6 +890,13 @@ def cmd_gust_loads(args) -> int:
         raise UsageError("--jobs sizes the local cluster; the --scheduler cluster has its own workers")
     cfg = load_aircraft_dir(args.aircraft_dir)
     weights = certification_from_config(cfg)
+    if args.mass_cases is not None and not envelope:
+        raise UsageError(
+            "--mass-cases is for an envelope (--altitudes-ft/--machs); one point takes --mass-case"
+        )
+    if args.mass_case is not None and envelope:
+        raise UsageError("an envelope takes --mass-cases NAME,...; --mass-case is for one point")
+    mass_cases = _mass_cases(cfg, args.mass_cases if envelope else args.mass_case)
     out = Path(args.output or "gust_loads")
     if out.exists() and (out.is_symlink() or not out.is_dir()):
         raise UsageError(f"-o/--output {out}: not a folder")
@@ -875,29 +908,30 @@ def cmd_gust_loads(args) -> int:
     if envelope:
         alts = _numbers(args.altitudes_ft, "--altitudes-ft")
         machs = _numbers(args.machs, "--machs")
-        points, skipped = envelope_grid(weights, alts, machs, args.at_vd)
+        points, skipped = envelope_grid(weights, alts, machs, args.at_vd, mass_cases or ("",))
         v_lim, m_lim = weights.speed_limits(args.at_vd)
         tag = "D" if args.at_vd else "C"
         print(
-            f"{cfg.name}: {len(points)} of {len(alts) * len(machs)} points inside "
+            f"{cfg.name}: {len(points)} of {len(alts) * len(machs) * len(mass_cases or ('',))} points inside "
             f"V_{tag} = {v_lim:g} kt EAS, M_{tag} = {m_lim:g} (the TOML's [certification])"
         )
         for p, why in skipped:
             print(f"  skipped {p.name}: {why}")
         if not points:
             raise UsageError("no point of the grid is inside the envelope")
-        lines = ["point,altitude_ft,mach,eas_kt,status,reason"]
+        lines = ["point,altitude_ft,mach,mass_case,eas_kt,status,reason"]
         from aeroelastic_jsbsim.campaigns.gust_loads import equivalent_airspeed_kt
 
         for p, why in [(p, "") for p in points] + skipped:
             eas = equivalent_airspeed_kt(p.altitude_ft, p.mach)
             lines.append(
-                f"{p.name},{p.altitude_ft:g},{p.mach:g},{eas:.2f},{'skipped' if why else 'run'},{why}"
+                f"{p.name},{p.altitude_ft:g},{p.mach:g},{p.mass_case or 'default'},{eas:.2f},"
+                f"{'skipped' if why else 'run'},{why}"
             )
         conditions_text = "\n".join(lines) + "\n"
     else:
         h0 = 20000.0 if args.altitude_ft is None else args.altitude_ft
-        points = [FlightPoint(h0, args.mach if args.kcas is None else float("nan"))]
+        points = [FlightPoint(h0, args.mach if args.kcas is None else float("nan"), (mass_cases or ("",))[0])]
         conditions_text = None
     for p in points:
         single = not envelope
@@ -910,13 +944,14 @@ def cmd_gust_loads(args) -> int:
             at_vd=args.at_vd,
             rigid=args.rigid,
             prefix="" if single else p.name + "_",
+            mass_case=p.mass_case or "default",
             **kw,
         )
         for name, c in pc:
             keys[name] = {
                 "point_altitude_ft": c.altitude_ft,
                 "point_mach": float("nan") if c.mach is None else c.mach,
-                "mass_case": p.mass_case,
+                "mass_case": p.mass_case or "default",
                 "gradient_ft": c.gust.gradient_ft,
                 "sense": 1.0 if c.gust.amplitude_fps > 0 else -1.0,
             }
@@ -1656,6 +1691,11 @@ def build_parser() -> argparse.ArgumentParser:
     m = sub.add_parser("maneuver", help="flexible-aircraft manoeuvre in JSBSim (default: the paper's Fig. 3)")
     _add_trim_args(m)
     m.add_argument(
+        "--mass-case",
+        default="default",
+        help="the aircraft folder's mass case (its models and JSBSim loading; default: the TOML's [loading])",
+    )
+    m.add_argument(
         "--load-factor",
         type=_t("load_factor"),
         default=None,
@@ -1795,6 +1835,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gl.add_argument("--machs", default=None, help="an envelope: comma-separated Mach numbers")
     gl.add_argument("--kcas", type=_t("kcas"), default=None, help="KCAS, kt (instead of --mach)")
+    gl.add_argument(
+        "--mass-case", default=None, help="one point: the aircraft folder's mass case (default: default)"
+    )
+    gl.add_argument(
+        "--mass-cases",
+        default=None,
+        help="an envelope: comma-separated mass cases of the aircraft TOML (default, and its [[mass_cases]])",
+    )
     gl.add_argument(
         "--gradients-ft",
         default=None,

@@ -32,14 +32,18 @@ the nearest Mach keeps each fit as good as it is, with a Mach error up to half a
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tomllib
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from aeroelastic_jsbsim.errors import InputError
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import JSBSimInputError, Loading, PayloadMass, apply_loading
+from aeroelastic_jsbsim.units import IN_PER_FT
 
 
 @dataclass(frozen=True)
@@ -176,6 +180,8 @@ class AircraftConfig:
     sensors: tuple[SensorSpec, ...] = ()
     loops: dict[str, LoopSpec] = field(default_factory=dict)
     raw: dict = field(repr=False, default_factory=dict)
+    mass_case: str = "default"
+    loading: Loading | None = None  # JSBSim's tank contents and payload of a mass case (None: JSBSim's)
 
 
 TOP_LEVEL_KEYS = (
@@ -197,6 +203,7 @@ TOP_LEVEL_KEYS = (
     "gust_zones",
     "sensors",
     "loops",
+    "mass_cases",
 )
 """The aircraft TOML's top-level keys; any other is refused (a misspelt table would be ignored)."""
 
@@ -719,3 +726,125 @@ def rom_at(
         raise AircraftConfigError(f"models of Mach {m0:g} and {m1:g} have different states or inputs")
     rom = interpolate(r0, r1, w)  # consistent: roots of the interpolated A, no p-transform fields
     return rom, nearest, f"A, B, C, D interpolated between Mach {m0:g} and {m1:g} (weight {w:.3f})"
+
+
+DEFAULT_MASS_CASE = "default"
+"""The aircraft TOML's own ``[loading]`` and ``[[models]]`` (JSBSim's default tank contents)."""
+
+
+def mass_case_names(config: AircraftConfig) -> tuple[str, ...]:
+    """The mass cases of an aircraft folder: ``default`` and each ``[[mass_cases]]`` name.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+
+    Returns
+    -------
+    tuple of str
+    """
+    return (DEFAULT_MASS_CASE, *(str(c.get("name")) for c in config.raw.get("mass_cases", [])))
+
+
+def _toml_path(config: AircraftConfig) -> Path:
+    tomls = sorted(p for p in config.folder.glob("*.toml") if p.name != "spec.toml")
+    return tomls[0] if tomls else config.folder / f"{config.name}.toml"
+
+
+def with_mass_case(config: AircraftConfig, name: str | None) -> AircraftConfig:
+    """The aircraft folder at one of its mass cases (docs/campaigns.md, mass cases).
+
+    The case's model files (its ``models``), its loading as the ``[loading]`` the mass check
+    compares (:func:`~aeroelastic_jsbsim.aircraft.mass_check.check_mass`), its CG as the rigid
+    modes' reference point and the ``cg`` station, and the JSBSim loading (tank contents and
+    locations, payload point masses) a simulation sets before the trim.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        From :func:`load_aircraft_dir`.
+    name : str or None
+        ``default`` (or None: the folder as it is) or a ``[[mass_cases]]`` name.
+
+    Returns
+    -------
+    AircraftConfig
+
+    Raises
+    ------
+    AircraftConfigError
+        An unknown name (the message names the TOML and the known names), or a case whose
+        entries, files or tank contents (against JSBSim's capacities) are wrong.
+
+    Examples
+    --------
+    >>> cfg = with_mass_case(load_aircraft_dir("flex737"), "heavy")  # doctest: +SKIP
+    >>> cfg.mass_case, [m for m, _ in cfg.models]  # doctest: +SKIP
+    ('heavy', [0.6, 0.7, 0.78])
+    """
+    if name is None or name == DEFAULT_MASS_CASE:
+        return config
+    toml = _toml_path(config)
+    cases = {str(c.get("name")): c for c in config.raw.get("mass_cases", []) if isinstance(c, dict)}
+    if name not in cases:
+        raise AircraftConfigError(
+            f"{toml}: no mass case {name!r}; known mass cases: {', '.join(mass_case_names(config))}"
+        )
+    c = cases[name]
+    where = f"{toml}: [[mass_cases]] {name!r}"
+    try:
+        models = sorted((float(m["mach"]), config.folder / str(m["file"])) for m in c["models"])
+        contents = tuple(
+            float(v) for v in _numbers(c["tank_contents_lbf"], len(c["tank_contents_lbf"]), where)
+        )
+        locs = c.get("tank_locations_ft")
+        locations = (
+            None if locs is None else tuple(tuple(_numbers(p, 3, f"{where} tank_locations_ft")) for p in locs)
+        )
+        payload = tuple(
+            PayloadMass(
+                str(p["name"]),
+                float(p["weight_lbf"]),
+                tuple(_numbers(p["x_range_ft"], 2, f"{where} payload x_range_ft")),
+                float(p.get("z_ft", 0.0)),
+                float(p.get("radius_ft", 0.0)),
+            )
+            for p in c.get("payload", [])
+        )
+        cg_ft = _numbers(c["cg_ft"], 3, f"{where} cg_ft")
+        loading_table = {
+            k: c[k] for k in ("mass_slug", "cg_ft", "cg_in", "inertia_about_cg_slugft2") if k in c
+        }
+        _numbers(c["mass_slug"], None, f"{where} mass_slug")
+    except (KeyError, TypeError, ValueError) as exc:
+        raise AircraftConfigError(f"{where}: missing or bad entry {exc}") from exc
+    if not models:
+        raise AircraftConfigError(f"{where}: no models")
+    for mach, p in models:
+        if not p.is_file():
+            raise AircraftConfigError(f"{where}: model file {p.name} not found in {config.folder}")
+        _check_model_mach(toml, mach, p)
+    loading = Loading(name, contents, payload, locations)
+    import jsbsim
+
+    xml = (
+        Path(jsbsim.get_default_root_dir())
+        / "aircraft"
+        / config.jsbsim_aircraft
+        / f"{config.jsbsim_aircraft}.xml"
+    )
+    try:
+        apply_loading(ET.parse(xml).getroot(), loading, str(toml))
+    except (OSError, ET.ParseError) as exc:
+        raise AircraftConfigError(f"{where}: cannot read JSBSim's {xml} ({exc})") from exc
+    except JSBSimInputError as exc:
+        raise AircraftConfigError(str(exc)) from None
+    raw = dict(config.raw)
+    raw["loading"] = loading_table
+    raw["reference"] = {**config.raw.get("reference", {}), "point_ft": [float(v) for v in cg_ft]}
+    stations = dict(config.stations_in)
+    if "cg" in stations:
+        stations["cg"] = cg_ft * IN_PER_FT
+    return dataclasses.replace(
+        config, models=tuple(models), raw=raw, stations_in=stations, mass_case=name, loading=loading
+    )

@@ -405,7 +405,8 @@ def compare_aircraft(
         raise InputError(f"{where}: [reference] ref_chord_ft must be > 0 (the CG tolerance's chord)")
     models = [(path.name, load_model(path)) for _, path in config.models]
     loading = loading_rigid_properties(config.raw.get("loading", {}))
-    what = f"{config.folder.name} ({{sides}}) on JSBSim's {config.jsbsim_aircraft}"
+    case = getattr(config, "mass_case", "default")
+    what = f"{config.folder.name} mass case {case!r} ({{sides}}) on JSBSim's {config.jsbsim_aircraft}"
     return compare_models(models, point, jsbsim, chord, what, tolerance, loading)
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError
+from aeroelastic_jsbsim.aircraft.config import AircraftConfig, AircraftConfigError, with_mass_case
 from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, ManeuverResult
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import GustSpec, design_gust_velocity_eas_fps, flight_profile_alleviation
@@ -250,10 +250,13 @@ def gust_cases(
     at_vd: bool = False,
     rigid: bool = False,
     prefix: str = "",
+    mass_case: str = "default",
 ) -> list[tuple[str, ManeuverCase]]:
     """The sweep: every H up and down, named ``H030_up``, ``H030_down``, ... (CSV per case).
 
-    ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope.
+    ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope. ``mass_case``:
+    the aircraft folder's mass case the cases fly (its models and JSBSim loading; the design
+    gust U_ds does not depend on it: CS-25.341's F_g is of the certification weights).
 
     Returns
     -------
@@ -272,7 +275,7 @@ def gust_cases(
 
     w = certification_from_config(config)
     v = estimated_tas_fps(altitude_ft, mach, kcas)
-    m0 = load_model(config.models[0][1])
+    m0 = load_model(with_mass_case(config, mass_case).models[0][1])
     loads = bool(m0.n_monitors and config.stations_in and m0.units == "US")
     out = []
     for h in hs:
@@ -296,6 +299,7 @@ def gust_cases(
                         # the condition's ROM all case long: the cases of a condition share one
                         # trimmed simulation (reset_to_trim), and a gust case barely moves Mach/qbar
                         frozen_rom=True,
+                        mass_case=mass_case,
                     ),
                 )
             )

@@ -22,7 +22,7 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
-from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
+from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir, with_mass_case
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
 from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
 from aeroelastic_jsbsim.coupling.realtime import LiveOptions, LiveSession, PacingReport
@@ -73,6 +73,7 @@ class ManeuverCase:
     loops: tuple[str, ...] = ()  # FCS loops with a system file to engage (docs/ase.md)
     loop_gains: dict[str, float] = field(default_factory=dict)  # loop -> factor on its nominal gain
     frozen_rom: bool = False  # keep the ROM of the trim point (default: it follows Mach and qbar)
+    mass_case: str = "default"  # the aircraft folder's mass case (its models and JSBSim loading)
 
 
 ALPHA_RANGE_DEG = 10.0
@@ -270,6 +271,7 @@ SIMULATION_FIELDS = (
     "static_correction",
     "frozen_rom",
     "loops",
+    "mass_case",
 )
 """The :class:`ManeuverCase` fields that make its trimmed :class:`FlexibleSimulation` (with
 its loop gains, :func:`simulation_key`); the others (inputs, gusts, duration, log) are run on
@@ -308,7 +310,7 @@ def trimmed_simulation(
         The simulation and the :class:`~aeroelastic_jsbsim.coupling.realtime.LiveSession`
         (None without ``live``); the caller closes both.
     """
-    cfg = config or load_aircraft_dir(case.aircraft_dir)
+    cfg = with_mass_case(config or load_aircraft_dir(case.aircraft_dir), case.mass_case)
     unknown = sorted({s.channel for s in case.inputs} - {k for k, c in cfg.controls.items() if c.command})
     if unknown:
         raise AircraftConfigError(

@@ -228,6 +228,7 @@ class FlexibleSimulation:
             published_properties=published_names(config, self.elastic_labels, self.monitor_names),
             fcs_patch=patch if (self.sensors or self.loops) else None,
             keep_network_outputs=keep_network_outputs,
+            loading=config.loading,  # a mass case's tank contents and payload, before the trim
         )
         self.link = JSBSimLink(self.aircraft, dt_s, output_dir, load_model=script is None)
         if script is not None:

@@ -109,6 +109,271 @@ def _triplet(parent: ET.Element, tag: str, xyz: Sequence[float], **attrib: str) 
     return el
 
 
+# ---------------------------------------------------------------------------------------
+# 1b. A loading (mass case): tank contents and payload point masses
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PayloadMass:
+    """One payload item of a mass case: a JSBSim ``<pointmass>`` shaped as a thin tube.
+
+    The weight is spread evenly from ``x_range_ft[0]`` to ``x_range_ft[1]`` along the
+    fuselage at height ``z_ft`` (JSBSim structural frame: x aft, z up, ft), on a ring of
+    ``radius_ft``: JSBSim's ``<form shape="tube">`` of that radius and length, whose own
+    inertia is m r^2 about x and m (6 r^2 + L^2) / 12 about y and z.
+
+    Attributes
+    ----------
+    name : str
+    weight_lbf : float
+    x_range_ft : tuple of float
+        (start, end), ft, start < end.
+    z_ft : float
+    radius_ft : float
+    """
+
+    name: str
+    weight_lbf: float
+    x_range_ft: tuple[float, float]
+    z_ft: float = 0.0
+    radius_ft: float = 0.0
+
+    @property
+    def centre_ft(self) -> tuple[float, float, float]:
+        """The point mass's location (ft, structural frame)."""
+        return (0.5 * (self.x_range_ft[0] + self.x_range_ft[1]), 0.0, float(self.z_ft))
+
+
+@dataclass(frozen=True)
+class Loading:
+    """A mass case's loading of the JSBSim aircraft (docs/campaigns.md, mass cases).
+
+    Attributes
+    ----------
+    name : str
+        The mass case's name.
+    tank_contents_lbf : tuple of float
+        Contents of every ``<tank>`` of the JSBSim aircraft, in its order
+        (``propulsion/tank[i]/contents-lbs``).
+    payload : tuple of PayloadMass
+        Point masses added to ``<mass_balance>`` (``inertia/pointmass-weight-lbs[i]``, after
+        the aircraft's own point masses).
+    tank_locations_ft : tuple of (x, y, z), optional
+        Where the fuel of each tank is in the structure (ft, structural frame), replacing
+        JSBSim's tank locations with the aircraft's own loading kept (:func:`relocate_tanks`).
+    """
+
+    name: str
+    tank_contents_lbf: tuple[float, ...]
+    payload: tuple[PayloadMass, ...] = ()
+    tank_locations_ft: tuple[tuple[float, float, float], ...] | None = None
+
+
+_WEIGHT_TO_LBF = {"LBS": 1.0, "LB": 1.0, "KG": 2.2046226218}
+
+
+def _weight_lbf(el: ET.Element | None, where: str) -> float:
+    if el is None or el.text is None:
+        raise JSBSimInputError(f"{where}: missing")
+    unit = (el.get("unit") or "LBS").upper()
+    if unit not in _WEIGHT_TO_LBF:
+        raise JSBSimInputError(f"{where}: unknown weight unit {unit!r}")
+    return float(el.text) * _WEIGHT_TO_LBF[unit]
+
+
+def tank_capacities_lbf(root: ET.Element) -> tuple[float, ...]:
+    """Capacity (lbf) of every ``<tank>`` of a parsed ``<fdm_config>``, in JSBSim's order.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>`` element.
+
+    Returns
+    -------
+    tuple of float
+        A tank without ``<capacity>`` has JSBSim's default, 0.
+    """
+    out = []
+    for i, tank in enumerate(root.findall("propulsion/tank")):
+        cap = tank.find("capacity")
+        out.append(0.0 if cap is None else _weight_lbf(cap, f"propulsion/tank[{i}] <capacity>"))
+    return tuple(out)
+
+
+def _point_tensor(m: float, r) -> list[list[float]]:
+    """Inertia tensor m (|r|^2 I - r r^T) of a point mass (slug ft^2), as nested lists."""
+    r = [float(v) for v in r]
+    rr = sum(v * v for v in r)
+    return [[m * ((rr if i == j else 0.0) - r[i] * r[j]) for j in range(3)] for i in range(3)]
+
+
+def _location_ft(el: ET.Element, where: str) -> list[float]:
+    unit = (el.get("unit") or "IN").upper()
+    scale = {"IN": 1.0 / units.IN_PER_FT, "FT": 1.0, "M": units.FT_PER_M}.get(unit)
+    if scale is None:
+        raise JSBSimInputError(f"{where}: unknown location unit {unit!r}")
+    return [float(el.findtext(k, "0")) * scale for k in "xyz"]
+
+
+def relocate_tanks(root: ET.Element, locations_ft, where: str = "the aircraft") -> list[str]:
+    """Move the tanks of a parsed ``<fdm_config>`` with its own loading's mass properties kept.
+
+    JSBSim's tanks are point masses; a stock file may put them where no fuel is (JSBSim's 737:
+    its wing tanks at 80 in from the centre line, 10 ft ahead of the swept wing box). Each tank
+    moves to ``locations_ft`` and the empty aircraft's CG (``<mass_balance> <location
+    name="CG">``) and inertia (``ixx, iyy, izz, ixz``) change so that the aircraft at the
+    file's own tank contents has the same mass, CG and inertia as before: the file's default
+    loading flies as before, and a change of fuel moves the CG and inertia as fuel at those
+    locations does. JSBSim's inertia is the empty one about the empty CG plus point-mass terms
+    about the current CG (FGMassBalance), so the change is exact.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>`` element, changed in place.
+    locations_ft : sequence of (x, y, z)
+        One per ``<tank>``, ft, structural frame (x aft, y right, z up).
+    where : str
+        What to name in an error.
+
+    Returns
+    -------
+    list of str
+        A note of the change.
+    """
+    tanks = root.findall("propulsion/tank")
+    mb = root.find("mass_balance")
+    if len(locations_ft) != len(tanks) or mb is None or mb.find("emptywt") is None:
+        raise JSBSimInputError(
+            f"{where}: {len(locations_ft)} tank locations for {len(tanks)} tanks (or no <mass_balance>)"
+        )
+    empty_lbf = _weight_lbf(mb.find("emptywt"), f"{where}: <emptywt>")
+    cg_el = mb.find("location[@name='CG']")
+    cg_e = _location_ft(cg_el, f"{where}: <mass_balance> CG")
+    contents = [_weight_lbf(t.find("contents"), f"{where}: tank <contents>") for t in tanks]
+    old = [_location_ft(t.find("location"), f"{where}: tank <location>") for t in tanks]
+    new = [[float(v) for v in p] for p in locations_ft]
+    g = units.G0_FTPS2
+    w = empty_lbf + sum(contents)
+    cg = [
+        (empty_lbf * cg_e[k] + sum(c * p[k] for c, p in zip(contents, old, strict=True))) / w
+        for k in range(3)
+    ]
+    cg_new_e = [
+        (w * cg[k] - sum(c * p[k] for c, p in zip(contents, new, strict=True))) / empty_lbf for k in range(3)
+    ]
+
+    def about_cg(points):  # sum of point-mass tensors about the loaded CG
+        out = [[0.0] * 3 for _ in range(3)]
+        for lbf, p in points:
+            t = _point_tensor(lbf / g, [p[k] - cg[k] for k in range(3)])
+            out = [[out[i][j] + t[i][j] for j in range(3)] for i in range(3)]
+        return out
+
+    before = about_cg([(empty_lbf, cg_e), *zip(contents, old, strict=True)])
+    after = about_cg([(empty_lbf, cg_new_e), *zip(contents, new, strict=True)])
+    negated = (mb.get("negated_crossproduct_inertia") or "true").lower() == "true"
+    for tag, (i, j) in {"ixx": (0, 0), "iyy": (1, 1), "izz": (2, 2), "ixz": (0, 2)}.items():
+        el = mb.find(tag)
+        if el is None:
+            el = _sub(mb, tag, " 0 ", unit="SLUG*FT2")
+        if (el.get("unit") or "SLUG*FT2").upper() != "SLUG*FT2":
+            raise JSBSimInputError(f"{where}: <{tag}> must be in SLUG*FT2 to relocate the tanks")
+        d = before[i][j] - after[i][j]  # the tensor's change the empty aircraft takes up
+        if i != j:  # the file's product: J_xz of the structural tensor when negated (the default)
+            d = d if negated else -d
+        el.text = f" {float(el.text) + d!r} "
+    cg_el.set("unit", "FT")
+    for k, axis in enumerate("xyz"):
+        cg_el.find(axis).text = f" {cg_new_e[k]!r} "
+    for t, p in zip(tanks, new, strict=True):
+        loc = t.find("location")
+        loc.attrib = {"unit": "FT"}
+        for k, axis in enumerate("xyz"):
+            loc.find(axis).text = f" {p[k]!r} "
+    return [f"tanks moved to {[[round(v, 2) for v in p] for p in new]} ft, the default loading kept"]
+
+
+def apply_loading(root: ET.Element, loading: Loading, where: str = "the aircraft") -> list[str]:
+    """Set a parsed ``<fdm_config>``'s tank contents and add the payload point masses, in place.
+
+    Written into the XML (not set as properties after loading) so that JSBSim's
+    ``reset_to_initial_conditions`` (which refills every tank to its ``<contents>``) keeps the
+    loading. Pure XML, no JSBSim.
+
+    Parameters
+    ----------
+    root : xml.etree.ElementTree.Element
+        The ``<fdm_config>`` element, changed in place.
+    loading : Loading
+        One content per ``<tank>``, each within 0 .. its ``<capacity>``.
+    where : str
+        What to name in an error (the aircraft TOML or spec, and the mass case).
+
+    Returns
+    -------
+    list of str
+        Notes of the changes.
+
+    Raises
+    ------
+    JSBSimInputError
+        The number of contents is not the number of tanks, or a content is outside 0 .. capacity.
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> root = ET.fromstring('<fdm_config><mass_balance/><propulsion><tank type="FUEL">'
+    ...                      '<capacity unit="LBS">100</capacity><contents unit="LBS">10</contents>'
+    ...                      '</tank></propulsion></fdm_config>')
+    >>> apply_loading(root, Loading("full", (100.0,)))
+    ['mass case full: tank contents [100] lbf, payload 0 lbf']
+    >>> root.find("propulsion/tank/contents").text
+    ' 100.0 '
+    """
+    tanks = root.findall("propulsion/tank")
+    caps = tank_capacities_lbf(root)
+    contents = tuple(float(c) for c in loading.tank_contents_lbf)
+    notes = []
+    if loading.tank_locations_ft is not None:
+        notes += relocate_tanks(root, loading.tank_locations_ft, where)
+    if len(contents) != len(tanks):
+        raise JSBSimInputError(
+            f"{where}: mass case {loading.name!r} gives {len(contents)} tank contents; JSBSim's aircraft has "
+            f"{len(tanks)} tanks (capacities {[round(c) for c in caps]} lbf)"
+        )
+    for i, (tank, c, cap) in enumerate(zip(tanks, contents, caps, strict=True)):
+        if not (0.0 <= c <= cap + 1e-6):
+            raise JSBSimInputError(
+                f"{where}: mass case {loading.name!r}: tank {i} contents {c:g} lbf outside 0 .. its capacity "
+                f"{cap:g} lbf"
+            )
+        el = tank.find("contents")
+        if el is None:
+            el = _sub(tank, "contents")
+        el.attrib = {"unit": "LBS"}
+        el.text = f" {c!r} "
+    mb = root.find("mass_balance")
+    if mb is None and loading.payload:
+        raise JSBSimInputError(f"{where}: the JSBSim aircraft has no <mass_balance> to add the payload to")
+    for p in loading.payload:
+        pm = _sub(mb, "pointmass", name=p.name)
+        length = float(p.x_range_ft[1] - p.x_range_ft[0])
+        if p.radius_ft > 0 or length > 0:
+            form = _sub(pm, "form", shape="tube")
+            _sub(form, "radius", f" {float(p.radius_ft)!r} ", unit="FT")
+            _sub(form, "length", f" {length!r} ", unit="FT")
+        _sub(pm, "weight", f" {float(p.weight_lbf)!r} ", unit="LBS")
+        _triplet(pm, "location", [v * units.IN_PER_FT for v in p.centre_ft], unit="IN")
+    payload = sum(p.weight_lbf for p in loading.payload)
+    return notes + [
+        f"mass case {loading.name}: tank contents [{', '.join(f'{c:.0f}' for c in contents)}] lbf, "
+        f"payload {payload:.0f} lbf"
+    ]
+
+
 def augment_aircraft_tree(
     root: ET.Element,
     force_name: str = FORCE_NAME,
@@ -220,6 +485,7 @@ def build_augmented_aircraft(
     published_properties: Iterable[str] = (),
     fcs_patch=None,
     keep_network_outputs: bool = False,
+    loading: Loading | None = None,
 ) -> AugmentedAircraft:
     """Write the augmented aircraft ``model_name`` into a scratch folder.
 
@@ -248,6 +514,9 @@ def build_augmented_aircraft(
         (sensors and loops of the flight control system: :func:`fcs_patch.patch_fcs`).
     keep_network_outputs : bool
         Keep the aircraft's own network outputs.
+    loading : Loading, optional
+        A mass case's tank contents and payload (:func:`apply_loading`); default the
+        aircraft's own.
 
     Returns
     -------
@@ -285,6 +554,8 @@ def build_augmented_aircraft(
         published_properties=published_properties,
         keep_network_outputs=keep_network_outputs,
     )
+    if loading is not None:
+        notes = list(notes) + apply_loading(tree.getroot(), loading, f"{src_xml}")
     if fcs_patch is not None:
         notes = list(notes) + list(fcs_patch(tree.getroot()))
     for entry in src_dir.iterdir():

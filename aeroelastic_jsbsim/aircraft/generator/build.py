@@ -10,6 +10,7 @@ gives the same files.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -28,8 +29,8 @@ from aeroelastic_jsbsim.aircraft.generator.panels import (
     control_mass_matrix,
     spline_matrices,
 )
-from aeroelastic_jsbsim.aircraft.generator.spec import AircraftSpec
-from aeroelastic_jsbsim.aircraft.generator.structure import Structure, build_structure
+from aeroelastic_jsbsim.aircraft.generator.spec import DEFAULT_MASS_CASE, AircraftSpec, MassCaseSpec
+from aeroelastic_jsbsim.aircraft.generator.structure import Structure, build_structure, fuel_tank_locations
 from aeroelastic_jsbsim.model.modal import ModalModel
 from aeroelastic_jsbsim.sources import beam, dlm
 from aeroelastic_jsbsim.units import IN_PER_FT
@@ -52,6 +53,7 @@ class BuildResult:
     toml_path: Path
     zones: GustZones | None = None
     monitors: Monitors | None = None
+    mass_cases: tuple = ()  # (MassCaseSpec, JsbsimAircraft, Structure, ModeSet, files) of each mass case
 
 
 def station_points(jsb: JsbsimAircraft, geo: Geometry) -> dict:
@@ -138,7 +140,42 @@ def _vec(v, nd=4) -> str:
     return "[" + ", ".join(f"{x:.{nd}f}" for x in v) + "]"
 
 
-def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, stations, ref_length) -> str:
+def _mass_case_lines(case: MassCaseSpec, jsb: JsbsimAircraft, ms: ModeSet, files, locations) -> list[str]:
+    """The ``[[mass_cases]]`` table of one mass case in the aircraft TOML."""
+    j = jsb.inertia_slugft2
+    lines = [
+        "[[mass_cases]]",
+        f"name = {_toml_string(case.name)}",
+        f"description = {_toml_string(case.description)}",
+        f"source = {_toml_string(case.source)}",
+        f"tank_contents_lbf = {_toml_value([float(c) for c in case.tank_contents_lbf])}  # JSBSim's order",
+        "tank_locations_ft = [" + ", ".join(_vec(p, 4) for p in locations) + "]  # the structure's fuel",
+        f"mass_slug = {jsb.mass_slug:.4f}",
+        f"cg_ft = {_vec(jsb.cg_ft, 6)}  # JSBSim at this loading, as trimmed; the rigid modes' point",
+        f"cg_in = {_vec(jsb.cg_ft * IN_PER_FT, 3)}",
+        f"inertia_about_cg_slugft2 = {{ xx = {j[0, 0]:.1f}, yy = {j[1, 1]:.1f}, zz = {j[2, 2]:.1f}, "
+        f"xz = {j[0, 2]:.1f} }}",
+        "labels = [" + ", ".join(f'"{x}"' for x in ms.labels) + "]",
+        "elastic_frequency_hz = " + _vec(ms.frequency_hz, 3),
+        "models = [" + ", ".join(f'{{ mach = {m:.3f}, file = "{f}" }}' for m, f in files) + "]",
+        "",
+    ]
+    for p in case.payload:
+        lines += [
+            "[[mass_cases.payload]]",
+            f"name = {_toml_string(p.name)}",
+            f"weight_lbf = {p.weight_lbf!r}",
+            f"x_range_ft = {_toml_value([float(v) for v in p.x_range_ft])}",
+            f"z_ft = {p.z_ft!r}",
+            f"radius_ft = {p.radius_ft!r}",
+            "",
+        ]
+    return lines
+
+
+def aircraft_toml(
+    spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, stations, ref_length, mass_cases=()
+) -> str:
     """Text of the aircraft folder's TOML (schema 1; docs/reference/aircraft-toml.md gives the keys).
 
     Parameters
@@ -155,6 +192,8 @@ def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, s
         From :func:`station_points`.
     ref_length : float
         Reference semi-chord b (ft).
+    mass_cases : sequence of (MassCaseSpec, JsbsimAircraft, ModeSet, files, tank locations)
+        The mass cases besides the default loading (``[[mass_cases]]``).
 
     Returns
     -------
@@ -252,6 +291,8 @@ def aircraft_toml(spec: AircraftSpec, jsb: JsbsimAircraft, ms: ModeSet, files, s
         "",
     ]
     lines += _ase_lines(spec)
+    for case, cj, cms, cfiles, locs in mass_cases:
+        lines += _mass_case_lines(case, cj, cms, cfiles, locs)
     return "\n".join(lines)
 
 
@@ -267,6 +308,7 @@ def build_aircraft(
     coarse: bool = False,
     machs: tuple[float, ...] | None = None,
     log: Callable[[str], None] = lambda s: None,
+    mass_cases_only: bool = False,
 ) -> BuildResult:
     """Build the aircraft folder ``out_dir`` from ``spec`` (docs/generator.md).
 
@@ -279,9 +321,18 @@ def build_aircraft(
     coarse : bool
         The spec's coarse panel grid and coarse Mach list (a few seconds; for tests).
     machs : tuple of float, optional
-        Override the Mach numbers.
+        Override the Mach numbers (of every loading).
     log : callable
         Receives progress lines.
+    mass_cases_only : bool
+        Write only the mass cases' model files (``<name>_<case>_M<100 Mach>.npz``) and the TOML;
+        the default loading's model files are left as they are (its structure and modes are
+        still built: the mass cases start from them).
+
+    Each ``[[mass_cases]]`` of the spec gets its own structure (the default's structure groups,
+    its fuel and payload), modes and GAFs at its Mach numbers; the doublet-lattice AICs
+    depend only on the geometry, Mach and k, so each Mach's are computed once for every
+    loading.
 
     Returns
     -------
@@ -303,23 +354,9 @@ def build_aircraft(
     geo = build_geometry(spec, jsb)
     st, control_items = build_structure(spec, jsb, geo)
     log("  mass calibration factors: " + ", ".join(f"{g} {s:.3f}" for g, s in st.calibration.items()))
-    ms = build_modes(st, jsb.cg_ft, spec.max_frequency_hz, spec.min_elastic_modes, spec.modal_damping_ratio)
-    log(
-        f"structure: {st.model.n_nodes} nodes, {len(st.model.elements)} elements; "
-        f"{len(ms.frequency_hz)} elastic modes up to {ms.frequency_hz[-1]:.2f} Hz"
-    )
-    for lab, f in zip(ms.labels[6:], ms.frequency_hz, strict=True):
-        log(f"    {f:7.3f} Hz  {lab}")
     grid = build_panels(geo, spec.panels_coarse if coarse else spec.panels_full)
     log(f"panels: {grid.n} boxes (full span)")
-    mot_l = np.einsum("jad,dm->jam", spline_matrices(grid, geo, st, 0.25), ms.phi)
-    mot_j = np.einsum("jad,dm->jam", spline_matrices(grid, geo, st, 0.75), ms.phi)
-    c_trans, c_rot, hinges = control_fields(grid, geo)
-    mu_c = control_mass_matrix(st, control_items, hinges, ms.phi)
-    stations = station_points(jsb, geo)
-    s_modes, s_rot = station_motions(st, stations, ms.phi)
     b = jsb.chord_ft / 2
-    gust_dirs = np.array(list(GUST_DIRECTIONS.values()))
     zones = gust_zones(grid, spec.gust_zones, str(spec.path)) if spec.gust_zones else None
     if zones is not None:
         log(
@@ -327,78 +364,153 @@ def build_aircraft(
             + ", ".join(f"{n} x {x:.1f} ft" for n, x in zip(zones.names, zones.x, strict=True))
             + f"), longest {zones.length.max():.2f} ft"
         )
-    mons = build_monitors(spec.monitors, geo, st, grid, ms.phi, str(spec.path)) if spec.monitors else None
-    if mons is not None:
-        log(f"monitor stations: {', '.join(mons.names)}")
+
+    def loading_model(j: JsbsimAircraft, s: Structure, items, n_elastic: int | None = None):
+        if n_elastic is None:
+            ms = build_modes(
+                s, j.cg_ft, spec.max_frequency_hz, spec.min_elastic_modes, spec.modal_damping_ratio
+            )
+        else:  # a mass case: as many elastic modes as the default loading (the same state size)
+            ms = build_modes(s, j.cg_ft, 0.0, n_elastic, spec.modal_damping_ratio)
+        log(
+            f"[{j.mass_case}] structure: {s.model.n_nodes} nodes, {len(s.model.elements)} elements; "
+            f"{len(ms.frequency_hz)} elastic modes up to {ms.frequency_hz[-1]:.2f} Hz"
+        )
+        for lab, f in zip(ms.labels[6:], ms.frequency_hz, strict=True):
+            log(f"    {f:7.3f} Hz  {lab}")
+        stations = station_points(j, geo)
+        mons = build_monitors(spec.monitors, geo, s, grid, ms.phi, str(spec.path)) if spec.monitors else None
+        if mons is not None:
+            log(f"monitor stations: {', '.join(mons.names)}")
+        return {
+            "jsb": j,
+            "st": s,
+            "ms": ms,
+            "mot_l": np.einsum("jad,dm->jam", spline_matrices(grid, geo, s, 0.25), ms.phi),
+            "mot_j": np.einsum("jad,dm->jam", spline_matrices(grid, geo, s, 0.75), ms.phi),
+            "mu_c": control_mass_matrix(s, items, hinges, ms.phi),
+            "stations": stations,
+            "station_motion": station_motions(s, stations, ms.phi),
+            "mons": mons,
+            "files": [],
+        }
+
+    c_trans, c_rot, hinges = control_fields(grid, geo)
+    default = loading_model(jsb, st, control_items)
+    default_machs = machs or (spec.coarse_machs if coarse else spec.machs)
+    plan = [] if mass_cases_only else [(default, default_machs, f"{spec.name}_M")]
+    locations = fuel_tank_locations(st, jsb) if spec.mass_cases else ()
+    cases = []
+    for case in spec.mass_cases:
+        loading = dataclasses.replace(case.loading, tank_locations_ft=locations)
+        cj = read_jsbsim_aircraft(spec, loading)
+        log(
+            f"mass case {case.name}: JSBSim mass {cj.mass_slug:.1f} slug, "
+            f"CG {np.round(cj.cg_ft * IN_PER_FT, 2)} in, "
+            f"Ixx {cj.inertia_slugft2[0, 0]:.0f} Iyy {cj.inertia_slugft2[1, 1]:.0f} "
+            f"Izz {cj.inertia_slugft2[2, 2]:.0f}"
+        )
+        cst, citems = build_structure(spec, cj, geo, scales=st.calibration)
+        variant = loading_model(cj, cst, citems, len(default["ms"].frequency_hz))
+        cases.append((case, variant))
+        case_machs = machs or (spec.coarse_machs if coarse else case.machs)
+        plan.append((variant, case_machs, f"{spec.name}_{case.name}_M"))
+    gust_dirs = np.array(list(GUST_DIRECTIONS.values()))
     zone_arg = None if zones is None else (zones.zone_of_box, zones.x, np.array(GUST_DIRECTIONS["vertical"]))
-    machs = machs or (spec.coarse_machs if coarse else spec.machs)
+    k_all = np.union1d(spec.k, spec.gust_k)
+    for mach in sorted({m for _, ms_, _ in plan for m in ms_}):
+        log(f"Mach {mach}: doublet-lattice AICs at {len(k_all)} reduced frequencies")
+        qjj = dlm.aic_matrices(grid, mach, k_all, b, progress=lambda s: log("  " + s))
+        for v, v_machs, prefix in plan:
+            if mach in v_machs:
+                fname = f"{prefix}{round(mach * 100):03d}.npz"
+                _loading_file(
+                    spec, v, qjj, k_all, mach, grid, b, c_trans, c_rot, gust_dirs, zones, zone_arg
+                ).save(out / fname)
+                v["files"].append((mach, fname))
+                log(f"  wrote {fname}")
+    if mass_cases_only:  # the default loading's files as they are in the folder
+        default["files"] = [(m, f"{spec.name}_M{round(m * 100):03d}.npz") for m in default_machs]
+    toml_path = out / f"{spec.name}.toml"
+    extra = [(c, v["jsb"], v["ms"], v["files"], locations) for c, v in cases]
+    text = aircraft_toml(spec, jsb, default["ms"], default["files"], default["stations"], b, extra)
+    _write_text_atomic(toml_path, text)
+    log(f"wrote {toml_path.name}; total {time.time() - t0:.1f} s")
+    return BuildResult(
+        jsb,
+        geo,
+        st,
+        default["ms"],
+        grid,
+        tuple(default["files"]),
+        toml_path,
+        zones,
+        default["mons"],
+        tuple((c, v["jsb"], v["st"], v["ms"], tuple(v["files"])) for c, v in cases),
+    )
+
+
+def _loading_file(
+    spec, v, qjj, k_all, mach, grid, b, c_trans, c_rot, gust_dirs, zones, zone_arg
+) -> ModalModel:
+    """The modal model of one loading ``v`` at one Mach from that Mach's AICs ``qjj``."""
+    mot_l, mot_j, ms, mons = v["mot_l"], v["mot_j"], v["ms"], v["mons"]
     modes = (mot_l[:, :3], mot_j[:, :3], mot_j[:, 3:], c_trans, c_rot, gust_dirs)
 
-    def gafs_at(qjj, k_all, k, **kw):  # the GAFs at the reduced frequencies k (a subset of k_all)
+    def gafs_at(k, **kw):  # the GAFs at the reduced frequencies k (a subset of k_all)
         q = qjj[np.searchsorted(k_all, k)]
         return dlm.generalized_aero_forces(grid, q, k, b, *modes, GUST_REFERENCE_X_FT, **kw)
 
-    files = []
-    for mach in machs:
-        k_all = np.union1d(spec.k, spec.gust_k)
-        log(f"Mach {mach}: doublet-lattice AICs at {len(k_all)} reduced frequencies")
-        qjj = dlm.aic_matrices(grid, mach, k_all, b, progress=lambda s: log("  " + s))
-        base = gafs_at(qjj, k_all, spec.k)
-        load_k = spec.gust_k or spec.k
-        weights = None if mons is None else mons.box_weights
-        gafs = gafs_at(qjj, k_all, load_k, gust_zones=zone_arg, load_weights=weights)
-        extra = {}
-        if spec.gust_k:
-            extra.update(
-                fine_k=np.array(spec.gust_k),
-                fine_gaf=gafs.motion,
-                fine_control_gaf=gafs.control,
-                fine_gust_gaf=gafs.gust,
-            )
-        if zones is not None:
-            extra.update(gust_zone_names=zones.names, gust_zone_x=zones.x, gust_zone_gaf=gafs.gust_zone)
-        if mons is not None:
-
-            def per_monitor(a):
-                return a.reshape(a.shape[0], len(mons.names), 3, a.shape[2])
-
-            extra.update(
-                monitor_names=mons.names,
-                monitor_points=mons.points,
-                monitor_axes=mons.axes,
-                monitor_inertia=mons.inertia,
-                monitor_gaf=per_monitor(gafs.load_motion),
-                monitor_control_gaf=per_monitor(gafs.load_control),
-                monitor_gust_gaf=per_monitor(gafs.load_gust),
-            )
-            if zones is not None:
-                extra["monitor_gust_zone_gaf"] = per_monitor(gafs.load_gust_zone)
-        model = ModalModel(
-            mass=ms.mass,
-            stiffness=ms.stiffness,
-            damping=ms.damping,
-            k=np.array(spec.k),
-            gaf=base.motion,
-            ref_length=b,
-            mach=mach,
-            mode_labels=ms.labels,
-            control_gaf=base.control,
-            control_names=CONTROLS,
-            control_mass=mu_c,
-            gust_gaf=base.gust,
-            gust_names=tuple(GUST_DIRECTIONS),
-            station_names=tuple(stations),
-            station_modes=s_modes,
-            station_rotations=s_rot,
-            units="US",
-            source=f"build-aircraft {spec.path.name}",
-            **extra,
+    base = gafs_at(spec.k)
+    load_k = spec.gust_k or spec.k
+    weights = None if mons is None else mons.box_weights
+    gafs = gafs_at(load_k, gust_zones=zone_arg, load_weights=weights)
+    extra = {}
+    if spec.gust_k:
+        extra.update(
+            fine_k=np.array(spec.gust_k),
+            fine_gaf=gafs.motion,
+            fine_control_gaf=gafs.control,
+            fine_gust_gaf=gafs.gust,
         )
-        fname = f"{spec.name}_M{round(mach * 100):03d}.npz"
-        model.save(out / fname)
-        files.append((mach, fname))
-        log(f"  wrote {fname}")
-    toml_path = out / f"{spec.name}.toml"
-    _write_text_atomic(toml_path, aircraft_toml(spec, jsb, ms, files, stations, b))
-    log(f"wrote {toml_path.name}; total {time.time() - t0:.1f} s")
-    return BuildResult(jsb, geo, st, ms, grid, tuple(files), toml_path, zones, mons)
+    if zones is not None:
+        extra.update(gust_zone_names=zones.names, gust_zone_x=zones.x, gust_zone_gaf=gafs.gust_zone)
+    if mons is not None:
+
+        def per_monitor(a):
+            return a.reshape(a.shape[0], len(mons.names), 3, a.shape[2])
+
+        extra.update(
+            monitor_names=mons.names,
+            monitor_points=mons.points,
+            monitor_axes=mons.axes,
+            monitor_inertia=mons.inertia,
+            monitor_gaf=per_monitor(gafs.load_motion),
+            monitor_control_gaf=per_monitor(gafs.load_control),
+            monitor_gust_gaf=per_monitor(gafs.load_gust),
+        )
+        if zones is not None:
+            extra["monitor_gust_zone_gaf"] = per_monitor(gafs.load_gust_zone)
+    s_modes, s_rot = v["station_motion"]
+    return ModalModel(
+        mass=ms.mass,
+        stiffness=ms.stiffness,
+        damping=ms.damping,
+        k=np.array(spec.k),
+        gaf=base.motion,
+        ref_length=b,
+        mach=mach,
+        mode_labels=ms.labels,
+        control_gaf=base.control,
+        control_names=CONTROLS,
+        control_mass=v["mu_c"],
+        gust_gaf=base.gust,
+        gust_names=tuple(GUST_DIRECTIONS),
+        station_names=tuple(v["stations"]),
+        station_modes=s_modes,
+        station_rotations=s_rot,
+        units="US",
+        source=f"build-aircraft {spec.path.name}"
+        + ("" if v["jsb"].mass_case == DEFAULT_MASS_CASE else f" mass case {v['jsb'].mass_case}"),
+        **extra,
+    )

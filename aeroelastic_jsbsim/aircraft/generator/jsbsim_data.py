@@ -15,7 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from aeroelastic_jsbsim import units
-from aeroelastic_jsbsim.aircraft.generator.spec import AircraftSpec, SpecError
+from aeroelastic_jsbsim.aircraft.generator.spec import DEFAULT_MASS_CASE, AircraftSpec, SpecError
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import (
+    JSBSimInputError,
+    Loading,
+    PayloadMass,
+    apply_loading,
+    tank_capacities_lbf,
+)
 from aeroelastic_jsbsim.jsbsim_io.link import silenced_output, trimmed_mass_properties
 
 
@@ -49,6 +56,9 @@ class JsbsimAircraft:
     inertia_slugft2: np.ndarray
     trim_mach: float
     trim_alpha_rad: float
+    mass_case: str = DEFAULT_MASS_CASE
+    payload: tuple[PayloadMass, ...] = ()
+    tank_capacities_lbf: tuple[float, ...] = ()
 
 
 def _loc_ft(el, where: str) -> np.ndarray:
@@ -59,8 +69,12 @@ def _loc_ft(el, where: str) -> np.ndarray:
     return np.array([float(el.find(a).text) for a in ("x", "y", "z")]) * f
 
 
-def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
+def read_jsbsim_aircraft(spec: AircraftSpec, loading: Loading | None = None) -> JsbsimAircraft:
     """Read the spec's JSBSim aircraft and trim it at the spec's calibration condition.
+
+    With a ``loading`` (a mass case), JSBSim's tank contents and payload point masses are those
+    of the loading (:func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.apply_loading`, the same
+    patch a simulation of that mass case flies) before the trim.
 
     Tank locations the spec gives (``masses.tank_locations_ft``, one per JSBSim fuel tank, in
     JSBSim's order) replace JSBSim's in the mass layout; the loading calibrated to stays JSBSim's
@@ -73,6 +87,8 @@ def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
     ----------
     spec : AircraftSpec
         The generator's spec file, read (``[jsbsim] aircraft`` and the calibration condition).
+    loading : Loading, optional
+        A mass case's tank contents and payload; default JSBSim's own loading.
 
     Returns
     -------
@@ -99,9 +115,17 @@ def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
         return float(met.find(tag).text)
 
     locs = {loc.get("name"): _loc_ft(loc, str(xml_path)) for loc in met.findall("location")}
+    where = f"{spec.path}" if loading is None else f"{spec.path}: mass case {loading.name!r}"
+    if loading is not None:
+        try:
+            apply_loading(tree, loading, str(spec.path))
+        except JSBSimInputError as exc:
+            raise SpecError(str(exc)) from None
+    all_tanks = tree.find("propulsion").findall("tank")
+    capacities = tank_capacities_lbf(tree)
     tanks = tuple(
         (_loc_ft(t.find("location"), str(xml_path)), float(t.find("contents").text))
-        for t in tree.find("propulsion").findall("tank")
+        for t in all_tanks
         if (t.get("type") or "FUEL").upper() == "FUEL"
     )
     engines = tuple(
@@ -122,17 +146,28 @@ def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
         for c in tree.find("ground_reactions").findall("contact")
         if (c.get("type") or "BOGEY").upper() == "BOGEY"
     )
-    with silenced_output(stderr=True):
-        fdm = jsbsim.FGFDMExec(str(root_dir))
-        fdm.set_debug_level(0)
-        fdm.load_model(name)
+    augmented = None
+    if loading is not None:
+        from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft
+
+        augmented = build_augmented_aircraft(name, root_dir, loading=loading)
     try:
-        mp = trimmed_mass_properties(fdm, altitude_ft=spec.trim_altitude_ft, kcas=spec.trim_kcas)
-    except Exception as exc:  # JSBSim raises its own TrimFailureError
-        raise SpecError(
-            f"{spec.path}: JSBSim's {name} does not trim at {spec.trim_altitude_ft:g} ft, "
-            f"{spec.trim_kcas:g} KCAS ({exc})"
-        ) from None
+        with silenced_output(stderr=True):
+            fdm = jsbsim.FGFDMExec(str(root_dir))
+            fdm.set_debug_level(0)
+            if augmented is not None:
+                fdm.set_aircraft_path(str(augmented.aircraft_path))
+            fdm.load_model(name)
+        try:
+            mp = trimmed_mass_properties(fdm, altitude_ft=spec.trim_altitude_ft, kcas=spec.trim_kcas)
+        except Exception as exc:  # JSBSim raises its own TrimFailureError
+            raise SpecError(
+                f"{where}: JSBSim's {name} does not trim at {spec.trim_altitude_ft:g} ft, "
+                f"{spec.trim_kcas:g} KCAS ({exc})"
+            ) from None
+    finally:
+        if augmented is not None:
+            augmented.cleanup()
 
     def pick(override, default):
         return default if override is None else override
@@ -158,4 +193,7 @@ def read_jsbsim_aircraft(spec: AircraftSpec) -> JsbsimAircraft:
         inertia_slugft2=units.inertia_jsbsim_to_paper(mp.inertia),
         trim_mach=float(fdm["velocities/mach"]),
         trim_alpha_rad=float(fdm["aero/alpha-rad"]),
+        mass_case=DEFAULT_MASS_CASE if loading is None else loading.name,
+        payload=() if loading is None else tuple(loading.payload),
+        tank_capacities_lbf=capacities,
     )

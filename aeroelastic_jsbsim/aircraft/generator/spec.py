@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroelastic_jsbsim.errors import InputError
+from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import Loading, PayloadMass
 
 STATION_NAMES = (
     "pilot",
@@ -168,6 +169,44 @@ CERTIFICATION_SPEED_KEYS = ("vc_keas", "mc", "vd_keas", "md")
 ``gust-loads`` campaign (V_C/M_C, and V_D/M_D for the half-amplitude gusts)."""
 
 
+DEFAULT_MASS_CASE = "default"
+"""The name of the spec's own loading (JSBSim's default tank contents, no payload): the
+``[loading]`` and ``[[models]]`` of the aircraft TOML."""
+
+MASS_CASE_NAME_CHARS = frozenset("abcdefghijklmnopqrstuvwxyz0123456789_")
+
+
+@dataclass(frozen=True)
+class MassCaseSpec:
+    """One ``[[mass_cases]]`` table of the spec: a named loading with its own model files.
+
+    Attributes
+    ----------
+    name : str
+        Lower-case letters, digits and ``_`` (it names the files ``<aircraft>_<name>_M<Mach>.npz``).
+    tank_contents_lbf : tuple of float
+        Contents of every JSBSim ``<tank>``, in JSBSim's order (lbf).
+    payload : tuple of PayloadMass
+        Payload items (JSBSim point masses; spread along the fuselage in the structure).
+    machs : tuple of float
+        The Mach numbers of its model files (default the spec's ``aero.machs``).
+    description, source : str
+        What the loading is and where its weights come from.
+    """
+
+    name: str
+    tank_contents_lbf: tuple[float, ...]
+    payload: tuple[PayloadMass, ...] = ()
+    machs: tuple[float, ...] = ()
+    description: str = ""
+    source: str = ""
+
+    @property
+    def loading(self) -> Loading:
+        """The JSBSim loading (:class:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.Loading`)."""
+        return Loading(self.name, self.tank_contents_lbf, self.payload)
+
+
 @dataclass(frozen=True)
 class AircraftSpec:
     """A whole spec file (see ``docs/generator.md`` for every key)."""
@@ -205,6 +244,7 @@ class AircraftSpec:
     certification: dict | None = None  # [certification]: mtow_lb, mlw_lb, mzfw_lb, zmo_ft, source
     sensors: tuple = ()  # [[sensors]] tables, copied into the aircraft TOML (docs/ase.md)
     loops: tuple = ()  # [loops.<name>] as (name, table), copied into the aircraft TOML
+    mass_cases: tuple[MassCaseSpec, ...] = ()  # [[mass_cases]] besides the default loading
 
 
 def _fail(path: Path, key: str, what: str):
@@ -313,6 +353,7 @@ def load_spec(path: str | Path) -> AircraftSpec:
         "certification",
         "sensors",
         "loops",
+        "mass_cases",
     }
     unknown = sorted(set(raw) - known)
     if unknown:
@@ -498,6 +539,7 @@ def load_spec(path: str | Path) -> AircraftSpec:
         monitors=monitors,
         certification=cert,
         **_ase_tables(path, raw),
+        mass_cases=_mass_cases(path, raw.get("mass_cases", []), machs),
     )
 
 
@@ -565,4 +607,84 @@ def _monitors(path: Path, raw) -> tuple[MonitorSpec, ...]:
         out.append(m)
     if len({m.name for m in out}) != len(out):
         _fail(path, "monitors", "has a duplicated name")
+    return tuple(out)
+
+
+def _payload(path: Path, key: str, t) -> PayloadMass:
+    if not isinstance(t, dict):
+        _fail(path, key, "must be a table")
+    known = ("name", "weight_lbf", "x_range_ft", "z_ft", "radius_ft")
+    extra = sorted(set(t) - set(known))
+    if extra:
+        _fail(path, f"{key}.{extra[0]}", f"is not a known key (known: {', '.join(known)})")
+    for k in ("name", "weight_lbf", "x_range_ft"):
+        if k not in t:
+            _fail(path, f"{key}.{k}", "is missing")
+    p = PayloadMass(
+        name=_value(path, f"{key}.name", t["name"], "str"),
+        weight_lbf=_value(path, f"{key}.weight_lbf", t["weight_lbf"], "float"),
+        x_range_ft=_value(path, f"{key}.x_range_ft", t["x_range_ft"], "tuple[float, float]"),
+        z_ft=_value(path, f"{key}.z_ft", t.get("z_ft", 0.0), "float"),
+        radius_ft=_value(path, f"{key}.radius_ft", t.get("radius_ft", 0.0), "float"),
+    )
+    if p.weight_lbf <= 0:
+        _fail(path, f"{key}.weight_lbf", f"must be positive, got {p.weight_lbf:g}")
+    if not p.x_range_ft[0] < p.x_range_ft[1]:
+        _fail(path, f"{key}.x_range_ft", f"must be [start, end] with start < end, got {list(p.x_range_ft)}")
+    if p.radius_ft < 0:
+        _fail(path, f"{key}.radius_ft", f"must be >= 0, got {p.radius_ft:g}")
+    return p
+
+
+def _mass_cases(path: Path, raw, machs: tuple[float, ...]) -> tuple[MassCaseSpec, ...]:
+    """The spec's ``[[mass_cases]]`` (docs/generator.md): names, loadings and Mach subsets checked.
+
+    The tank contents are checked against JSBSim's capacities when the generator reads the
+    JSBSim aircraft (:func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.apply_loading`).
+    """
+    if not isinstance(raw, list):
+        _fail(path, "mass_cases", "must be an array of tables ([[mass_cases]])")
+    out = []
+    for i, t in enumerate(raw):
+        key = f"mass_cases[{i}]"
+        if not isinstance(t, dict):
+            _fail(path, key, "must be a table")
+        known = ("name", "description", "source", "tank_contents_lbf", "payload", "machs")
+        extra = sorted(set(t) - set(known))
+        if extra:
+            _fail(path, f"{key}.{extra[0]}", f"is not a known key (known: {', '.join(known)})")
+        if "name" not in t or "tank_contents_lbf" not in t:
+            _fail(path, f"{key}.{'name' if 'name' not in t else 'tank_contents_lbf'}", "is missing")
+        name = _value(path, f"{key}.name", t["name"], "str")
+        if not name or set(name) - MASS_CASE_NAME_CHARS or name == DEFAULT_MASS_CASE:
+            _fail(
+                path,
+                f"{key}.name",
+                f"must be lower-case letters, digits and _ (not {DEFAULT_MASS_CASE!r}), got {name!r}",
+            )
+        tanks = _value(path, f"{key}.tank_contents_lbf", t["tank_contents_lbf"], "tuple[float, ...]")
+        if any(c < 0 for c in tanks):
+            _fail(path, f"{key}.tank_contents_lbf", f"must be >= 0, got {list(tanks)}")
+        payload = t.get("payload", [])
+        if not isinstance(payload, list):
+            _fail(path, f"{key}.payload", "must be an array of tables ([[mass_cases.payload]])")
+        items = tuple(_payload(path, f"{key}.payload[{j}]", p) for j, p in enumerate(payload))
+        if len({p.name for p in items}) != len(items):
+            _fail(path, f"{key}.payload", "has a duplicated name")
+        case_machs = _value(path, f"{key}.machs", t["machs"], "tuple[float, ...]") if "machs" in t else machs
+        for m in case_machs:
+            if not 0.0 < m < 1.0:
+                _fail(path, f"{key}.machs", f"must be subsonic Mach numbers in (0, 1), got {m}")
+        out.append(
+            MassCaseSpec(
+                name=name,
+                tank_contents_lbf=tanks,
+                payload=items,
+                machs=tuple(sorted(case_machs)),
+                description=_value(path, f"{key}.description", t.get("description", ""), "str"),
+                source=_value(path, f"{key}.source", t.get("source", ""), "str"),
+            )
+        )
+    if len({c.name for c in out}) != len(out):
+        _fail(path, "mass_cases", "has a duplicated name")
     return tuple(out)

@@ -143,8 +143,17 @@ def _semi_span(surf: Surface) -> float:
     return float(abs(surf.tip_le[1] - surf.root_le[1]))
 
 
-def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> tuple[Structure, list]:
+def build_structure(
+    spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry, scales: dict | None = None
+) -> tuple[Structure, list]:
     """Stick model with mass groups calibrated to JSBSim's loaded mass, CG and inertia.
+
+    The fuel (JSBSim's tank contents of the loading, wing tanks spread along the wing box,
+    the centre tank inside the fuselage) and the payload (``jsb.payload``: each item spread
+    evenly over the fuselage nodes of its x range) are fixed masses; the structure groups are
+    scaled to JSBSim's loading (:func:`calibrate_masses`), or take the given ``scales``: a mass
+    case takes the default loading's, so that its structure (the empty aircraft) is the
+    default's and only its fuel and payload differ.
 
     Parameters
     ----------
@@ -154,6 +163,8 @@ def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> t
         JSBSim's trimmed loading (mass slug, CG ft, inertia slug ft^2) to calibrate to.
     geo : Geometry
         The planforms the beams follow.
+    scales : dict of str to float, optional
+        The structure groups' scale factors (default: calibrated to ``jsb``).
 
     Returns
     -------
@@ -393,6 +404,16 @@ def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> t
     tail_strips(geo.fin, "fin", spec.fin.structure_lbf, fin_eta)
     nominal["fin"] = spec.fin.structure_lbf / G0_FTPS2
 
+    for p in jsb.payload:  # a thin tube as JSBSim's <pointmass> form: n equal segments on the axis
+        lo, hi = p.x_range_ft
+        n = max(1, int(np.sum((xs >= lo) & (xs <= hi))))
+        seg = (hi - lo) / n
+        m = p.weight_lbf / G0_FTPS2 / n
+        r2 = p.radius_ft**2
+        own = (m * r2, m * (r2 / 2 + seg**2 / 12), m * (r2 / 2 + seg**2 / 12))
+        for x in lo + (np.arange(n) + 0.5) * seg:
+            items.append((f"payload_{p.name}", fus_node_at(x), m, [x, 0.0, p.z_ft], own))
+
     control_items = []
 
     def control_mass(surf: Surface, name, lbf, gain):
@@ -419,7 +440,7 @@ def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> t
     control_mass(geo.fin, "rudder", spec.fin.control_lbf, +1.0)
 
     scalable = [g for g in nominal if g not in FIXED_GROUPS]
-    scales = calibrate_masses(items, scalable, jsb, str(spec.path))
+    scales = calibrate_masses(items, scalable, jsb, str(spec.path)) if scales is None else dict(scales)
     lumped = []
     for g, n, m, p, j in items:
         s = scales.get(g, 1.0)
@@ -427,6 +448,50 @@ def build_structure(spec: AircraftSpec, jsb: JsbsimAircraft, geo: Geometry) -> t
         lumped.append((g, sb.masses[-1]))
     model = beam.StickModel(np.array(sb.xyz), tuple(sb.elements), tuple(sb.masses), tuple(sb.comp))
     return Structure(model, fus, chains, scales, tuple(lumped), wing_eta), control_items
+
+
+def fuel_tank_locations(st: Structure, jsb: JsbsimAircraft) -> tuple[tuple[float, float, float], ...]:
+    """Where each JSBSim tank's fuel is in the structure (ft): the point that carries it for JSBSim.
+
+    A wing tank's fuel (group ``fuel_wing`` on that side): its centroid's x and z and, as y, its
+    radius of gyration about the centre line (so that JSBSim's point mass has the fuel's
+    rolling inertia); the centre tank (``fuel_center``): its centroid. A tank without fuel in
+    this structure keeps JSBSim's location. Used by the mass cases
+    (:func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.relocate_tanks`).
+
+    Parameters
+    ----------
+    st : Structure
+        A structure built with fuel in the tanks (the default loading).
+    jsb : JsbsimAircraft
+        Its tanks (JSBSim's order).
+
+    Returns
+    -------
+    tuple of (x, y, z)
+        One location per tank, ft, structural frame.
+    """
+    xyz = st.model.xyz
+    pts = {"fuel_wing": [], "fuel_center": []}
+    for g, lm in st.mass_items:
+        if g in pts:
+            pts[g].append((lm.mass, xyz[lm.node] + np.asarray(lm.offset)))
+    out = []
+    for loc, _contents in jsb.tanks:
+        side = np.sign(loc[1])
+        grp = [
+            (m, p)
+            for m, p in pts["fuel_wing" if side else "fuel_center"]
+            if side == 0 or np.sign(p[1]) == side
+        ]
+        mass = sum(m for m, _ in grp)
+        if mass <= 0:
+            out.append(tuple(float(v) for v in loc))
+            continue
+        c = sum(m * p for m, p in grp) / mass
+        y = side * np.sqrt(sum(m * p[1] ** 2 for m, p in grp) / mass) if side else 0.0
+        out.append((float(c[0]), float(y), float(c[2])))
+    return tuple(out)
 
 
 def _group_moments(items, groups):
