@@ -768,6 +768,26 @@ class JSBSimLink:
         """
         return read_mass_properties(self.fdm)
 
+    def loading_lbf(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """JSBSim's loading now: every tank's contents and every point mass's weight (lbf).
+
+        Read from ``propulsion/tank[i]/contents-lbs`` and ``inertia/pointmass-weight-lbs[i]``
+        (a mass case's loading is written into the augmented aircraft,
+        :func:`~aeroelastic_jsbsim.jsbsim_io.aircraft_xml.apply_loading`).
+
+        Returns
+        -------
+        tanks : tuple of float
+        point_masses : tuple of float
+        """
+        out = []
+        for fmt in ("propulsion/tank[{}]/contents-lbs", "inertia/pointmass-weight-lbs[{}]"):
+            vals = []
+            while self._pm.hasNode(fmt.format(len(vals))):
+                vals.append(float(self.fdm[fmt.format(len(vals))]))
+            out.append(tuple(vals))
+        return out[0], out[1]
+
     def surface_positions_rad(self, surfaces: Mapping[str, str]) -> dict[str, float]:
         """Surface positions (rad) by name.
 
