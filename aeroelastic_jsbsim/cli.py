@@ -1409,13 +1409,27 @@ def cmd_build_aircraft(args) -> int:
             print(f"[{time.strftime('%H:%M:%S')}] {line}", file=sys.stderr, flush=True)
 
     before = _listed_models(out)
-    result = build_aircraft(spec, out, coarse=args.coarse, log=log)
+    if args.mass_cases_only:
+        if not spec.mass_cases:
+            raise UsageError(f"--mass-cases-only: {args.spec} has no [[mass_cases]]")
+        missing = [
+            m
+            for m in (spec.coarse_machs if args.coarse else spec.machs)
+            if not (out / f"{spec.name}_M{round(m * 100):03d}.npz").is_file()
+        ]
+        if missing:
+            raise UsageError(
+                f"--mass-cases-only: {out} has no default model file of Mach {missing[0]:g} "
+                f"({spec.name}_M{round(missing[0] * 100):03d}.npz): build the folder once without it"
+            )
+    result = build_aircraft(spec, out, coarse=args.coarse, log=log, mass_cases_only=args.mass_cases_only)
     now = _listed_models(out)
     stale = sorted(before - now)
     for q in stale:  # model files of the folder's previous Mach list: the new TOML does not list them
         q.unlink(missing_ok=True)
     gone = f"; removed {len(stale)} stale model file(s) of the previous build" if stale else ""
-    print(f"wrote {result.toml_path} and {len(result.files)} model file(s){gone}")
+    n_files = sum(len(c[-1]) for c in result.mass_cases) + (0 if args.mass_cases_only else len(result.files))
+    print(f"wrote {result.toml_path} and {n_files} model file(s){gone}")
     return 0
 
 
@@ -1428,7 +1442,10 @@ def _listed_models(folder: Path) -> set[Path]:
         if t.name == "spec.toml":
             continue
         try:
-            models = tomllib.loads(t.read_text()).get("models", [])
+            raw = tomllib.loads(t.read_text())
+            models = list(raw.get("models", []))
+            for case in raw.get("mass_cases", []):  # each mass case's own files
+                models += list(case.get("models", [])) if isinstance(case, dict) else []
             out |= {(folder / m["file"]).resolve() for m in models if isinstance(m, dict) and "file" in m}
         except (OSError, ValueError, TypeError, KeyError):
             continue
@@ -1940,6 +1957,11 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("spec", help="spec TOML (keys: docs/generator.md), e.g. aircraft/flex737/spec.toml")
     ba.add_argument("-o", "--output", required=True, help="aircraft folder to write")
     ba.add_argument("--coarse", action="store_true", help="the spec's coarse panels and Mach list (seconds)")
+    ba.add_argument(
+        "--mass-cases-only",
+        action="store_true",
+        help="write only the [[mass_cases]] model files and the TOML (the default loading's files are kept)",
+    )
     ba.add_argument("--quiet", action="store_true", help="no progress lines")
     ba.set_defaults(func=cmd_build_aircraft)
 

@@ -34,6 +34,11 @@ DEFAULT_TOLERANCE = 0.02
 the reference chord (2 %)."""
 
 
+LOADING_TOLERANCE_LBF = 1.0
+"""|JSBSim's tank contents - a mass case's| (lbf) beyond which :func:`check_mass` refuses the run
+(JSBSim's engines burn fuel from the tanks as it runs: a trim burns a fraction of a pound)."""
+
+
 class MassMismatchError(InputError):
     """The model's rigid-body properties differ from JSBSim's beyond the tolerance."""
 
@@ -475,6 +480,10 @@ def _sides(labels: list[str]) -> str:
 def check_mass(config, link, allow: bool = False, tolerance: float = DEFAULT_TOLERANCE) -> list[str]:
     """The attach check: the aircraft folder's models and ``[loading]`` against JSBSim now.
 
+    For a mass case (:func:`~aeroelastic_jsbsim.aircraft.config.with_mass_case`) the models,
+    ``[loading]`` and reference point are the case's, JSBSim's tank contents and point masses
+    must be the case's loading (whatever ``allow``), and a mismatch names the case.
+
     Parameters
     ----------
     config : aircraft.AircraftConfig
@@ -502,6 +511,23 @@ def check_mass(config, link, allow: bool = False, tolerance: float = DEFAULT_TOL
     >>> check_mass(load_aircraft_dir("aircraft/flex737"), sim.link)  # doctest: +SKIP
     []
     """
+    loading = getattr(config, "loading", None)
+    if loading is not None:  # a mass case: JSBSim must fly its loading (tanks, point masses)
+        tanks, points = link.loading_lbf()
+        want_points = [p.weight_lbf for p in loading.payload]
+        if (
+            len(tanks) != len(loading.tank_contents_lbf)
+            or len(points) < len(want_points)
+            or not (
+                np.allclose(tanks, loading.tank_contents_lbf, rtol=0, atol=LOADING_TOLERANCE_LBF)
+                and np.allclose(points[len(points) - len(want_points) :], want_points, rtol=0, atol=1e-6)
+            )
+        ):
+            raise MassMismatchError(
+                f"{config.folder.name} mass case {config.mass_case!r}: JSBSim's loading is tanks "
+                f"{[round(t, 1) for t in tanks]} lbf, point masses {[round(p, 1) for p in points]} lbf, "
+                f"not the case's {list(loading.tank_contents_lbf)} lbf and {want_points} lbf"
+            )
     jsb = jsbsim_rigid_properties(link.mass_properties())
     res = compare_aircraft(config, jsb, tolerance, ref_chord_ft=link.get("metrics/cbarw-ft"))
     if res.messages and not allow:
