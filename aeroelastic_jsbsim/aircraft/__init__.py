@@ -14,6 +14,8 @@ _PUBLIC = {
     "load_aircraft_dir": ".config",
     "rom_at": ".config",
     "model_at_mach": ".config",
+    "mass_case_names": ".config",
+    "with_mass_case": ".config",
     "check_mass": ".mass_check",
     "new_aircraft": ".new_aircraft",
 }

@@ -13,6 +13,8 @@ _PUBLIC = {
     "TrimResult": ".link",
     "trimmed_mass_properties": ".link",
     "build_augmented_aircraft": ".aircraft_xml",
+    "Loading": ".aircraft_xml",
+    "PayloadMass": ".aircraft_xml",
 }
 __all__ = sorted(_PUBLIC)
 
