@@ -842,8 +842,8 @@ def cmd_gust_loads(args) -> int:
     from aeroelastic_jsbsim.campaigns.gust_loads import (
         FlightPoint,
         certification_from_config,
-        design_gust_tas_fps,
         envelope_grid,
+        envelope_limits,
         gust_cases,
         gust_peaks,
         peak_table,
@@ -876,8 +876,7 @@ def cmd_gust_loads(args) -> int:
         alts = _numbers(args.altitudes_ft, "--altitudes-ft")
         machs = _numbers(args.machs, "--machs")
         points, skipped = envelope_grid(weights, alts, machs, args.at_vd)
-        v_lim, m_lim = weights.speed_limits(args.at_vd)
-        tag = "D" if args.at_vd else "C"
+        v_lim, m_lim, tag = envelope_limits(weights, args.at_vd)
         print(
             f"{cfg.name}: {len(points)} of {len(alts) * len(machs)} points inside "
             f"V_{tag} = {v_lim:g} kt EAS, M_{tag} = {m_lim:g} (the TOML's [certification])"
@@ -924,10 +923,7 @@ def cmd_gust_loads(args) -> int:
     if not envelope:
         h0 = points[0].altitude_ft
         uds = ", ".join(
-            f"H {c.gust.gradient_ft:g}: "
-            f"{design_gust_tas_fps(weights, c.gust.gradient_ft, h0, args.at_vd):.3f}"
-            for n, c in cases
-            if n.endswith("_up")
+            f"H {c.gust.gradient_ft:g}: {c.gust.amplitude_fps:.3f}" for n, c in cases if n.endswith("_up")
         )
         print(f"{cfg.name}: F_g {weights.alleviation(h0):.4f} at {h0:.0f} ft ({weights.source})")
         print(f"U_ds (ft/s TAS): {uds}")

@@ -32,7 +32,7 @@ from aeroelastic_jsbsim.cli import main
 
 AC = Path(__file__).resolve().parents[1] / "aircraft" / "flex737"
 ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
-ENVELOPE = ["--altitudes-ft", "25000,34000", "--machs", "0.7,0.85", "--gradients-ft", "50,250"]
+ENVELOPE = ["--altitudes-ft", "25000,34000", "--machs", "0.7,0.9", "--gradients-ft", "50,250"]
 COMPARED = ("*.csv", "histories.parquet")  # summary.* and timings.json hold wall times
 
 
@@ -52,10 +52,12 @@ def test_envelope_grid_clipped_to_vc_mc_and_vd_md():
     assert equivalent_airspeed_kt(25000.0, 0.7) == pytest.approx(
         0.7 * 1016.1 * 0.44812**0.5 / 1.68781, rel=1e-3
     )
-    points, skipped = envelope_grid(w, [10000.0, 34000.0], [0.65, 0.85])
-    assert [p.name for p in points] == ["h34000_M0.650"]
+    # the envelope reaches V_D/M_D (U_ref interpolated between V_C and V_D, CS-25.341(a)(5)(iii)):
+    # 10,000 ft Mach 0.65 is 356 kt EAS, 34,000 ft Mach 0.85 above M_C, both inside V_D/M_D
+    points, skipped = envelope_grid(w, [10000.0, 34000.0], [0.65, 0.85, 0.9])
     why = dict((p.name, r) for p, r in skipped)
-    assert "EAS above V_C = 340" in why["h10000_M0.650"] and "above M_C = 0.82" in why["h34000_M0.850"]
+    assert [p.name for p in points] == ["h10000_M0.650", "h34000_M0.650", "h34000_M0.850"]
+    assert "EAS above V_D = 400" in why["h10000_M0.850"] and "above M_D = 0.89" in why["h34000_M0.900"]
     points, _ = envelope_grid(w, [34000.0], [0.85], at_vd=True)
     assert [p.name for p in points] == ["h34000_M0.850"]
 
@@ -106,8 +108,8 @@ def test_envelope_command_outputs(local_run):
     assert [(r["point"], r["status"]) for r in rows] == [
         ("h25000_M0.700", "run"),
         ("h34000_M0.700", "run"),
-        ("h25000_M0.850", "skipped"),
-        ("h34000_M0.850", "skipped"),
+        ("h25000_M0.900", "skipped"),
+        ("h34000_M0.900", "skipped"),
     ]
     names = sorted(p.stem for p in out.glob("h*.csv"))
     assert len(names) == 8 and names[0] == "h25000_M0.700_H050_down"

@@ -158,3 +158,50 @@ def test_maneuver_von_karman_option(tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "give one" in err
     assert err.count("\n") == 1
+
+
+def test_reference_gust_velocity_interpolated_between_vc_and_vd():
+    """CS-25.341(a)(5): U_ref 56 ft/s EAS at sea level, 44 at 15,000 ft, 20.86 at 60,000 ft at
+    V_C; half at V_D; linear in the speed between ((a)(5)(iii))."""
+    from aeroelastic_jsbsim.campaigns.gust_loads import CertificationWeights, reference_velocity_factor
+    from aeroelastic_jsbsim.errors import InputError
+
+    w = CertificationWeights(
+        174200.0, 146300.0, 138300.0, 41000.0, vc_keas=340, mc=0.82, vd_keas=400, md=0.89
+    )
+
+    def u_ref(h, **speed):  # U_ref (ft/s EAS) back from U_ds (TAS) at H = 350 ft
+        tas = design_gust_tas_fps(w, 350.0, h, **speed)
+        return tas * math.sqrt(units.isa_density_ratio(h)) / w.alleviation(h)
+
+    # sea level and 15,000 ft: V_C = 340 kt, V_D = 400 kt EAS (the Mach limits are higher there)
+    assert u_ref(0.0, kcas=250.0) == pytest.approx(56.0, rel=1e-12)
+    assert u_ref(0.0, kcas=340.0) == pytest.approx(56.0, rel=1e-12)
+    assert u_ref(0.0, kcas=370.0) == pytest.approx(42.0, rel=1e-12)
+    assert u_ref(0.0, kcas=400.0) == pytest.approx(28.0, rel=1e-12)
+    assert u_ref(15000.0, kcas=340.0) == pytest.approx(44.0, rel=1e-12)
+    assert u_ref(15000.0, kcas=400.0) == pytest.approx(22.0, rel=1e-12)
+    # 60,000 ft: M_C and M_D limit (EAS proportional to Mach at one altitude)
+    assert u_ref(60000.0, mach=0.82) == pytest.approx(20.86, rel=1e-9)
+    assert u_ref(60000.0, mach=0.855) == pytest.approx(0.75 * 20.86, rel=1e-9)
+    assert u_ref(60000.0, mach=0.89) == pytest.approx(10.43, rel=1e-9)
+    # the V_D set and the V_C set without a speed are as before
+    assert u_ref(0.0, at_vd=True) == pytest.approx(28.0, rel=1e-12)
+    assert u_ref(0.0) == pytest.approx(56.0, rel=1e-12)
+    with pytest.raises(InputError, match="above V_D"):
+        reference_velocity_factor(w, 0.0, kcas=410.0)
+    no_vd = CertificationWeights(174200.0, 146300.0, 138300.0, 41000.0, vc_keas=340, mc=0.82)
+    with pytest.raises(AircraftConfigError, match="vd_keas and md"):
+        reference_velocity_factor(no_vd, 0.0, kcas=370.0)
+    assert reference_velocity_factor(no_vd, 0.0, kcas=300.0) == 1.0
+
+
+def test_gust_cases_between_vc_and_vd_get_the_interpolated_gust():
+    cfg = load_aircraft_dir(AC)
+    w = certification_from_config(cfg)
+    # 10,000 ft, Mach 0.65 (ISA table: a = 1077.4 ft/s, sigma = 0.73859): 356.6 kt EAS, between
+    # V_C = 340 and V_D = 400 kt
+    (name, case), _ = gust_cases(cfg, "/unused", 10000.0, 0.65, gradients_ft=(100.0,))
+    eas = 0.65 * 1077.4 * math.sqrt(0.73859) / 1.68781
+    f = 1 - 0.5 * (eas - 340.0) / 60.0
+    assert case.gust.amplitude_fps == pytest.approx(f * design_gust_tas_fps(w, 100.0, 10000.0), rel=1e-3)

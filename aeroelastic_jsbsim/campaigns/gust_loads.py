@@ -162,10 +162,30 @@ class FlightPoint:
         return f"h{self.altitude_ft:05.0f}_M{self.mach:.3f}{tail}"
 
 
+def envelope_limits(weights: CertificationWeights, at_vd: bool = False) -> tuple[float, float, str]:
+    """The speeds an envelope is clipped to: (kt EAS, Mach, "C" or "D").
+
+    V_D/M_D when the TOML has them (the gusts between V_C and V_D with the interpolated
+    U_ref, :func:`reference_velocity_factor`) or with ``at_vd``; else V_C/M_C.
+
+    Raises
+    ------
+    AircraftConfigError
+        When the ``[certification]`` table lacks the speeds (naming the keys).
+    """
+    to_vd = at_vd or (weights.vd_keas is not None and weights.md is not None)
+    v, m = weights.speed_limits(to_vd)
+    return v, m, "D" if to_vd else "C"
+
+
 def envelope_grid(
     weights: CertificationWeights, altitudes_ft, machs, at_vd: bool = False, mass_cases=("",)
 ) -> tuple[list[FlightPoint], list[tuple[FlightPoint, str]]]:
-    """The points of altitudes x Mach numbers (x mass cases) inside V_C/M_C (V_D/M_D).
+    """The points of altitudes x Mach numbers (x mass cases) inside the design envelope.
+
+    The envelope reaches V_D/M_D: between V_C and V_D a point's reference gust velocity is
+    interpolated (:func:`reference_velocity_factor`, CS-25.341(a)(5)(iii)). A TOML without
+    ``vd_keas``/``md`` clips the grid to V_C/M_C (the gust at V_C only).
 
     Returns
     -------
@@ -174,8 +194,7 @@ def envelope_grid(
     skipped : list of (FlightPoint, str)
         The points outside, with the reason (EAS or Mach above the limit).
     """
-    v_lim, m_lim = weights.speed_limits(at_vd)
-    tag = "D" if at_vd else "C"
+    v_lim, m_lim, tag = envelope_limits(weights, at_vd)
     points, skipped = [], []
     for h in altitudes_ft:
         for m in machs:
@@ -191,28 +210,105 @@ def envelope_grid(
     return points, skipped
 
 
+def reference_velocity_factor(
+    weights: CertificationWeights,
+    altitude_ft: float,
+    mach: float | None = None,
+    kcas: float | None = None,
+    at_vd: bool = False,
+) -> float:
+    """U_ref at a flight point over U_ref at V_C (CS-25.341(a)(5)(ii)-(iii)).
+
+    1 up to V_C, 0.5 at V_D, linear in the speed between (CS-25.341(a)(5)(iii): "at speeds
+    between V_C and V_D the reference gust velocity must be equal to a value obtained by linear
+    interpolation"). At ``altitude_ft`` the limits are V_C(h) = min(V_C, M_C) and
+    V_D(h) = min(V_D, M_D) in EAS (ISA); EAS is proportional to Mach at one altitude, so the
+    interpolation is the same in Mach where the Mach limits apply. Without ``vc_keas``/``mc``
+    in the TOML the point is taken at V_C (1).
+
+    Parameters
+    ----------
+    weights : CertificationWeights
+        The ``[certification]`` table (its V_C/M_C and V_D/M_D).
+    altitude_ft : float
+        Altitude (ft).
+    mach, kcas : float, optional
+        The point's speed (EAS taken for CAS with ``kcas``); neither: the point is at V_C.
+    at_vd : bool
+        The V_D set: 0.5 whatever the speed.
+
+    Returns
+    -------
+    float
+        The factor, 0.5 to 1.
+
+    Raises
+    ------
+    AircraftConfigError
+        A point above V_C when the TOML has no ``vd_keas``/``md``.
+    InputError
+        A point above V_D/M_D.
+
+    Examples
+    --------
+    >>> w = CertificationWeights(174200.0, 146300.0, 138300.0, 41000.0, vc_keas=340, mc=0.82,
+    ...                          vd_keas=400, md=0.89)
+    >>> reference_velocity_factor(w, 0.0, kcas=370.0)
+    0.75
+    """
+    if at_vd:
+        return 0.5
+    if (mach is None and kcas is None) or weights.vc_keas is None or weights.mc is None:
+        return 1.0
+    sigma = math.sqrt(units.isa_density_ratio(altitude_ft))
+    eas = estimated_tas_fps(altitude_ft, mach, kcas) * sigma / units.FPS_PER_KT
+    v_c = min(weights.vc_keas, equivalent_airspeed_kt(altitude_ft, weights.mc))
+    if eas <= v_c * (1.0 + 1e-9):
+        return 1.0
+    speed = f"{eas:.1f} kt EAS at {altitude_ft:g} ft"
+    if weights.vd_keas is None or weights.md is None:
+        raise AircraftConfigError(
+            f"{speed} is above V_C(h) = {v_c:.1f} kt: the TOML's [certification] needs vd_keas and md "
+            "for the reference gust velocity between V_C and V_D"
+        )
+    v_d = min(weights.vd_keas, equivalent_airspeed_kt(altitude_ft, weights.md))
+    if eas > v_d * (1.0 + 1e-9):
+        raise InputError(f"{speed} is above V_D(h) = {v_d:.1f} kt (V_D/M_D): no design gust there")
+    return float(1.0 - 0.5 * (eas - v_c) / (v_d - v_c))
+
+
 def design_gust_tas_fps(
-    weights: CertificationWeights, gradient_ft: float, altitude_ft: float, at_vd: bool = False
+    weights: CertificationWeights,
+    gradient_ft: float,
+    altitude_ft: float,
+    at_vd: bool = False,
+    mach: float | None = None,
+    kcas: float | None = None,
 ) -> float:
     """U_ds in TAS (ft/s) at ``altitude_ft`` for gradient H (CS-25.341(a)(5), ISA density).
 
     Parameters
     ----------
     weights : CertificationWeights
-        The design weights (for F_g).
+        The design weights (for F_g) and speeds (for U_ref between V_C and V_D).
     gradient_ft : float
         Gust gradient H (ft), 30 to 350.
     altitude_ft : float
         Altitude (ft).
     at_vd : bool
-        At V_D (half the reference gust velocity) instead of V_C.
+        At V_D (half the reference gust velocity) whatever the speed.
+    mach, kcas : float, optional
+        The flight point's speed: U_ref interpolated between V_C and V_D
+        (:func:`reference_velocity_factor`); neither: the gust at V_C.
 
     Returns
     -------
     float
         The design gust velocity, true airspeed (ft/s).
     """
-    eas = design_gust_velocity_eas_fps(gradient_ft, altitude_ft, weights.alleviation(altitude_ft), at_vd)
+    fg = weights.alleviation(altitude_ft)
+    eas = design_gust_velocity_eas_fps(gradient_ft, altitude_ft, fg)
+    eas *= reference_velocity_factor(weights, altitude_ft, mach, kcas, at_vd)
     return units.eas_to_tas_fps(eas, altitude_ft)
 
 
@@ -276,7 +372,7 @@ def gust_cases(
     loads = bool(m0.n_monitors and config.stations_in and m0.units == "US")
     out = []
     for h in hs:
-        u_ds = design_gust_tas_fps(w, h, altitude_ft, at_vd)
+        u_ds = design_gust_tas_fps(w, h, altitude_ft, at_vd, mach, kcas)
         for sense, sign in (("up", 1.0), ("down", -1.0)):
             name = f"{prefix}H{h:03.0f}_{sense}"
             out.append(
