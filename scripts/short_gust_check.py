@@ -1,14 +1,31 @@
-"""The coupled loop's short-gust peaks against the exact frequency-domain solution (issue 18 item 9).
+"""The coupled loop's short-gust loads against the exact frequency-domain solution (issue 18 item 9).
 
 flex737 at the CS-25 sweep's default condition (20,000 ft, Mach 0.6), the design gust U_ds
-(TAS) of each gradient H (default 30, 50, 75, 100 ft: the wing tip's critical H is 75 ft), fed
-from Python (the force path of the gust zones), flown flexible in JSBSim. The increments from
-trim of the right wing tip's vertical acceleration (paper Z up, ft/s^2) and of the right
-wing-root bending moment (lbf ft) are compared with the exact solution of the same gust
-(:func:`gust_response.exact_gust_response`: the model's own GAFs on the fine table, free
-aircraft, no ROM), peak up and down.
+(TAS) of each gradient H, fed from Python (the force path of the gust zones), flown flexible
+in JSBSim, up and down. The increments from trim of the right wing tip's vertical acceleration
+(paper Z up, ft/s^2) and of the monitors' bending moments (lbf ft) against the exact solution of
+the same gust (:func:`gust_response.exact_gust_response`: the model's own GAFs on the fine
+table, free aircraft, no ROM), peak up and down.
 
-Usage: python scripts/short_gust_check.py [--heights 30 50 75 100] [--mach 0.6] [--altitude-ft 20000]
+Then, per case, the decomposition of the first monitor's rebound (its peak opposite to the
+gust, after it): the load terms of the loop (:func:`loop_loads.loop_load_parts`, the direct
+gust load) and of the exact solution (:func:`load_parts.exact_load_parts`) at the exact
+solution's peak, and the two figures that separate the rigid-body motion from the rest:
+
+- ``exact | loop rigid``: the exact solution with the loop's rigid-body motion (JSBSim's
+  rigid aircraft) prescribed, every load term exact for that motion;
+- ``loop, JSBSim acc``: the loop with the loads' rigid inertia from JSBSim's own accelerations
+  (``loads_rigid_inertia='jsbsim'``) instead of the ROM's at JSBSim's state (the default).
+
+And once per Mach number the rigid aircraft's quasi-steady derivatives: JSBSim's (central
+differences, :func:`checks.jsbsim_fd_rigid`) against the ROM's quasi-steady system (A_QS).
+docs/gusts.md ("The loop's short-gust loads against the exact solution") has the figures.
+
+Usage:
+    python scripts/short_gust_check.py                  # H = 30, 50, 75, 100 ft, Mach 0.6, up
+    python scripts/short_gust_check.py --sweep          # H = 30-350 ft, up and down, Mach 0.6 and 0.7
+    python scripts/short_gust_check.py --heights 75 --machs 0.6 0.7 --signs 1 -1
+    python scripts/short_gust_check.py --monitors wing_root_right htail_root_right
 """
 
 from __future__ import annotations
@@ -18,61 +35,201 @@ import argparse
 import numpy as np
 
 from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
-from aeroelastic_jsbsim.campaigns.gust_loads import certification_from_config, design_gust_tas_fps
+from aeroelastic_jsbsim.campaigns.gust_loads import (
+    DEFAULT_GRADIENTS_FT,
+    certification_from_config,
+    design_gust_tas_fps,
+)
+from aeroelastic_jsbsim.coupling.loop_loads import run_load_terms
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+from aeroelastic_jsbsim.gusts.load_parts import EXACT_PARTS, exact_load_parts
 from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response
 
 START_S = 0.5
 STATION = "right_wing_tip"
-MONITOR = "wing_root_right"
+MONITORS = ("wing_root_right", "htail_root_right")
+EXACT_DT_S = 0.002
 
 
-def loop(cfg, h_ft, amp, duration_s, alt, mach):
-    sim = FlexibleSimulation(cfg, evaluate_every=1, publish_every=0, loads=True)
+def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
+    """One flexible loop run: tip acceleration, the monitors' bending and its load terms.
+
+    Returns a dict: ``t``, ``acc`` (tip, ft/s^2, Z up), per monitor ``bend`` (lbf ft) and
+    ``parts`` (term -> history, :func:`loop_loads.run_load_terms`), the rigid states ``w``
+    (ft/s, paper Z up), ``q`` (rad/s) and ``sim`` (closed by the caller); all increments from
+    trim.
+    """
+    sim = FlexibleSimulation(
+        cfg, evaluate_every=1, publish_every=0, loads=True, loads_rigid_inertia=rigid_inertia
+    )
     sim.trim(alt, mach=mach)
     u = sim.trim_point.vtrue_fps
     sim.set_gust_field({"w": OneMinusCosineField(h_ft, amp, u * START_S)})
+    rec = run_load_terms(sim, duration_s)
     ist = list(cfg.stations_in).index(STATION)
-    im = sim.monitor_names.index(MONITOR)
-    t, acc, bend = [sim.time_s], [-sim.station_accel[ist, 2]], [sim.loads[im, 1]]
-    while sim.time_s < duration_s - 1e-9:
-        sim.step()
-        t.append(sim.time_s)
-        acc.append(-sim.station_accel[ist, 2])
-        bend.append(sim.loads[im, 1])
-    out = (np.array(t), np.array(acc) - acc[0], np.array(bend) - bend[0], sim)
+    acc = -rec.station_accel[:, ist, 2]
+    rn = list(rec.rigid_names)
+    out = {
+        "t": rec.t,
+        "acc": acc - acc[0],
+        "sim": sim,
+        "w": rec.rigid_states[:, rn.index("w")],
+        "q": rec.rigid_states[:, rn.index("q")],
+    }
+    for m in monitors:
+        r = 3 * sim.monitor_names.index(m) + 1
+        parts = {k: v[:, r] - v[0, r] for k, v in rec.parts.items()}
+        total = rec.loads[:, r] - rec.loads[0, r]
+        # the terms reproduce every published load after the first frame (the one published at
+        # attach differs by about 1e-6 of the trim load: a constant offset of the increments)
+        gap = np.ptp((sum(parts.values()) - total)[1:]) / max(np.max(np.abs(total)), 1.0)
+        if gap > 1e-6:
+            raise RuntimeError(f"{m}: the load terms do not sum to the published load ({gap:.1e})")
+        out[m] = {"bend": total, "parts": parts}
     return out
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--heights", type=float, nargs="+", default=[30.0, 50.0, 75.0, 100.0])
-    ap.add_argument("--mach", type=float, default=0.6)
-    ap.add_argument("--altitude-ft", type=float, default=20000.0)
-    a = ap.parse_args()
-    cfg = load_aircraft_dir("aircraft/flex737")
-    w = certification_from_config(cfg)
-    print(f"flex737, {a.altitude_ft:g} ft, Mach {a.mach}: loop (flexible, fed) against the exact solution")
-    print(
-        f"{'H ft':>5} {'U_ds':>6} | {'tip acc up/down (ft/s^2)':>33} | {'root bending up/down (lbf ft)':>41}"
-    )
-    for h in a.heights:
-        amp = design_gust_tas_fps(w, h, a.altitude_ft)
-        dur = START_S + 2 * h / 600.0 + 2.0
-        t, acc, bend, sim = loop(cfg, h, amp, dur, a.altitude_ft, a.mach)
-        u, rho = sim.trim_point.vtrue_fps, sim._rho_trim
-        ex = exact_gust_response(sim.model, rho, u, GustCase(h, amp, dur, 0.002, START_S))
-        ea, eb = ex.output(f"{STATION}_acc_Z"), ex.output(f"{MONITOR}_bending_lbft")
-        sim.close()
-        cells = (
-            f"loop {acc.max():6.1f} {acc.min():6.1f} exact {ea.max():6.1f} {ea.min():6.1f}",
-            f"loop {bend.max():9,.0f} {bend.min():9,.0f} exact {eb.max():9,.0f} {eb.min():9,.0f}",
+def prescribed_motion(run, t_exact, u):
+    """The loop's rigid-body motion on the exact grid: h_dot = w + U theta, theta = int q."""
+    t = run["t"]
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (run["q"][1:] + run["q"][:-1]) * np.diff(t))])
+    return {
+        "theta": np.interp(t_exact, t, theta),
+        "h_dot": np.interp(t_exact, t, run["w"] + u * theta),
+    }
+
+
+def rigid_derivatives(sim) -> str:
+    """JSBSim's rigid quasi-steady derivatives against the ROM's A_QS (paper axes, w up)."""
+    from aeroelastic_jsbsim.coupling.checks import jsbsim_fd_rigid
+
+    s = sim.coupler.measurement_matrix
+    a_j = s @ jsbsim_fd_rigid(sim) @ np.linalg.pinv(s)
+    rn = list(sim.coupler.rigid_names)
+    w, q = rn.index("w"), rn.index("q")
+    lines = []
+    for name, a in (("JSBSim (its tables)", a_j), ("ROM A_QS (DLM)", sim.increments.A_QS)):
+        ev = np.linalg.eigvals(a[np.ix_([w, q], [w, q])])
+        ev = ev[np.argmax(ev.imag)]
+        lines.append(
+            f"  {name:20s} Z_w {a[w, w]:+.3f} 1/s  M_w {a[q, w]:+.5f} rad/s/ft  M_q {a[q, q]:+.3f} 1/s"
+            f"  short period {abs(ev) / 2 / np.pi:.2f} Hz, zeta {-ev.real / abs(ev):.2f}"
         )
-        ratio = (acc.max() / ea.max() - 1, bend.max() / eb.max() - 1)
+    return "\n".join(lines)
+
+
+def pct(a, b):
+    return f"{a / b - 1:+6.1%}" if abs(b) > 0 else "   n/a"
+
+
+def check_case(cfg, h, sign, alt, mach, monitors, decompose):
+    w = certification_from_config(cfg)
+    amp = sign * design_gust_tas_fps(w, h, alt)
+    dur = START_S + 2 * h / 600.0 + 2.0
+    run = loop(cfg, h, amp, dur, alt, mach, monitors)
+    sim = run["sim"]
+    u, rho, model = sim.trim_point.vtrue_fps, sim._rho_trim, sim.model
+    case = GustCase(h, amp, dur, EXACT_DT_S, START_S)
+    ex = exact_gust_response(model, rho, u, case)
+    ea = ex.output(f"{STATION}_acc_Z")
+    rows = {"H": h, "sign": sign, "amp": amp, "tip": (run["acc"].max(), run["acc"].min(), ea.max(), ea.min())}
+    for m in monitors:
+        eb = ex.output(f"{m}_bending_lbft")
+        lb = run[m]["bend"]
+        rows[m] = (lb.max(), lb.min(), eb.max(), eb.min())
+    if decompose:
+        m = monitors[0]
+        name = f"{m}_bending_lbft"
+        free = exact_load_parts(model, rho, u, case)
+        presc = exact_load_parts(model, rho, u, case, rigid_motion=prescribed_motion(run, case.time, u))
+        run_j = loop(cfg, h, amp, dur, alt, mach, monitors[:1], rigid_inertia="jsbsim")
+        run_j["sim"].close()
+        eb = free.load(name)
+        i = int(np.argmin(eb) if sign > 0 else np.argmax(eb))  # the rebound: opposite to the gust
+        ti = case.time[i]
+        pk = np.min if sign > 0 else np.max
+        lines = [
+            f"  rebound of {m} bending at t = {ti:.3f} s (exact, free aircraft); terms, lbf ft:",
+            f"    {'term':16s} {'loop':>10s} {'exact':>10s} {'exact|loop rigid':>17s}",
+        ]
+        for k in (*EXACT_PARTS, "inputs"):
+            lv = np.interp(ti, run["t"], run[m]["parts"][k]) if k in run[m]["parts"] else 0.0
+            ev = free.load(name, k)[i] if k in free.parts else 0.0
+            pv = presc.load(name, k)[i] if k in presc.parts else 0.0
+            lines.append(f"    {k:16s} {lv:10,.0f} {ev:10,.0f} {pv:17,.0f}")
+        peaks = {
+            "exact (free DLM aircraft)": pk(eb),
+            "exact | loop rigid motion": pk(presc.load(name)),
+            "loop (default: ROM rigid acc)": pk(run[m]["bend"]),
+            "loop, JSBSim rigid acc": pk(run_j[m]["bend"]),
+        }
+        lines.append("    rebound peaks: " + ", ".join(f"{k} {v:,.0f}" for k, v in peaks.items()))
+        rq = np.interp(case.time, run["t"], run["q"])
+        lines.append(
+            f"    peak pitch rate: loop (JSBSim) {rq[np.argmax(np.abs(rq))]:+.4f} rad/s, "
+            f"exact {free.rigid['theta_dot'][np.argmax(np.abs(free.rigid['theta_dot']))]:+.4f} rad/s"
+        )
+        rows["decomposition"] = "\n".join(lines)
+        rows["closure"] = (pk(run[m]["bend"]), pk(eb), pk(presc.load(name)), pk(run_j[m]["bend"]))
+    sim_info = rigid_derivatives(sim) if decompose == "derivatives" else None
+    sim.close()
+    return rows, sim_info
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--heights", type=float, nargs="+", default=None, help="gust gradients H, ft")
+    ap.add_argument("--machs", type=float, nargs="+", default=None)
+    ap.add_argument("--signs", type=float, nargs="+", default=None, help="1 up, -1 down")
+    ap.add_argument("--altitude-ft", type=float, default=20000.0)
+    ap.add_argument("--monitors", nargs="+", default=list(MONITORS))
+    ap.add_argument("--sweep", action="store_true", help="H 30-350 ft, up and down, Mach 0.6 and 0.7")
+    ap.add_argument("--no-decomposition", action="store_true")
+    a = ap.parse_args()
+    heights = a.heights or (list(DEFAULT_GRADIENTS_FT) if a.sweep else [30.0, 50.0, 75.0, 100.0])
+    machs = a.machs or ([0.6, 0.7] if a.sweep else [0.6])
+    signs = a.signs or ([1.0, -1.0] if a.sweep else [1.0])
+    cfg = load_aircraft_dir("aircraft/flex737")
+    mons = list(a.monitors)
+    print(f"flex737, {a.altitude_ft:g} ft: loop (flexible, fed) against the exact solution, increments")
+    print(
+        "peaks up/down: tip acc ft/s^2 (Z up), bending lbf ft; [loop/exact - 1 of the peak in the "
+        "gust's sense | of the rebound]"
+    )
+    summary = []
+    for mach in machs:
+        print(f"\nMach {mach}")
+        for sign in signs:
+            for n, h in enumerate(heights):
+                first = n == 0 and sign == signs[0]
+                mode = False if a.no_decomposition else ("derivatives" if first else True)
+                r, deriv = check_case(cfg, h, sign, a.altitude_ft, mach, mons, mode)
+                if deriv:
+                    print("rigid aircraft's quasi-steady derivatives (paper axes, w up):\n" + deriv)
+                cells = []
+                for key in ("tip", *mons):
+                    lu, ld, eu, ed = r[key]
+                    main_, reb = ((lu, eu), (ld, ed)) if sign > 0 else ((ld, ed), (lu, eu))
+                    fmt = "6.1f" if key == "tip" else "9,.0f"
+                    cells.append(
+                        f"{key}: loop {lu:{fmt}} {ld:{fmt}} exact {eu:{fmt}} {ed:{fmt}} "
+                        f"[{pct(*main_)} | rebound {pct(*reb)}]"
+                    )
+                    summary.append((mach, sign, h, key, main_[0] / main_[1] - 1, reb[0] / reb[1] - 1))
+                sense = "up" if sign > 0 else "down"
+                print(f"H {h:5g} {sense} U {r['amp']:+6.2f} ft/s | " + " | ".join(cells))
+                if "decomposition" in r:
+                    print(r["decomposition"])
+    print("\nsummary: largest |loop/exact - 1| over the cases, per output")
+    for key in ("tip", *mons):
+        rows = [s for s in summary if s[3] == key]
+        big = max(rows, key=lambda s: abs(s[4]))
+        reb = max(rows, key=lambda s: abs(s[5]))
         print(
-            f"{h:5g} {amp:6.2f} | {cells[0]} | {cells[1]} | "
-            f"loop/exact - 1: tip {ratio[0]:+.1%}, root {ratio[1]:+.1%}"
+            f"  {key:18s} peak in the gust's sense {big[4]:+.1%} (Mach {big[0]}, H {big[2]:g}, "
+            f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
+            f"{'up' if reb[1] > 0 else 'down'})"
         )
 
 

@@ -37,6 +37,8 @@ w x (w x r) terms of the rigid motion.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from aeroelastic_jsbsim import units
@@ -54,6 +56,12 @@ def _low_k(model: ModalModel, gaf: np.ndarray):
     return GafTable(model.load_k, np.asarray(gaf).reshape(nk, 3 * model.n_monitors, -1)).lowk
 
 
+LOAD_PARTS = ("trim", "rigid_inertia", "rigid_aero", "inputs", "elastic_inertia", "elastic_aero")
+"""The terms of :func:`loop_load_parts`, in the module docstring's order (trim: the 1 g load;
+inputs: the controls' and the column path's gust loads). The force path's direct gust load is
+not a map of the frame vector (:func:`gust_load_history`)."""
+
+
 def loop_load_map(
     model: ModalModel,
     rom,
@@ -66,6 +74,37 @@ def loop_load_map(
     rigid_inertia: str = "rom",
 ) -> np.ndarray:
     """Rows (3 nm, n_vec) on the coupler's frame vector: the monitor loads (module docstring).
+
+    The sum of :func:`loop_load_parts`.
+
+    Parameters
+    ----------
+    model, rom, increments, coupler, density, velocity, trim_readings, rigid, rigid_inertia
+        As :func:`loop_load_parts`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3 nm, n_vec)
+        Loads (lbf, lbf ft) in :func:`~.load_output_names` order, monitor axes.
+    """
+    parts = loop_load_parts(
+        model, rom, increments, coupler, density, velocity, trim_readings, rigid, rigid_inertia
+    )
+    return sum(parts[k] for k in LOAD_PARTS if k in parts)
+
+
+def loop_load_parts(
+    model: ModalModel,
+    rom,
+    increments,
+    coupler,
+    density: float,
+    velocity: float,
+    trim_readings: np.ndarray,
+    rigid: bool = False,
+    rigid_inertia: str = "rom",
+) -> dict[str, np.ndarray]:
+    """The monitor loads' map on the coupler's frame vector, term by term (module docstring).
 
     Parameters
     ----------
@@ -90,8 +129,11 @@ def loop_load_map(
 
     Returns
     -------
-    numpy.ndarray, shape (3 nm, n_vec)
-        Loads (lbf, lbf ft) in :func:`~.load_output_names` order, monitor axes.
+    dict of str to numpy.ndarray, each shape (3 nm, n_vec)
+        The rows of each term of :data:`LOAD_PARTS` (a rigid run has no elastic terms), loads
+        (lbf, lbf ft) in :func:`~.load_output_names` order, monitor axes, per unit frame vector;
+        their product with the frame vector (``FlexibleSimulation.frame_state``) is each term's
+        load (the decomposition of ``scripts/short_gust_check.py``).
     """
     if not model.n_monitors:
         raise ValueError(f"{model.source}: the model has no monitor stations (monitor_names)")
@@ -108,8 +150,9 @@ def loop_load_map(
     M_L = np.asarray(model.monitor_inertia).reshape(nl, n)
     lowk = _low_k(model, model.monitor_gaf)
     tl = trim_loads(model, density, velocity, units.G0_FTPS2, 1.0, flexible=not rigid)
-    out = np.zeros((nl, nv))
-    out[:, maps["one"]] = tl.loads.reshape(-1)
+    parts = {k: np.zeros((nl, nv)) for k in LOAD_PARTS}
+    parts["trim"][:, maps["one"]] = tl.loads.reshape(-1)
+    out = parts["rigid_inertia"]
     # rigid inertia: the ROM's rigid accelerations (paper axes), or JSBSim's specific force
     # and angular acceleration (body -> paper axes)
     labels = list(model.mode_labels)
@@ -149,6 +192,7 @@ def loop_load_map(
             out[:, start + a] -= col * rows[a] * scale
             out[:, maps["one"]] += col * rows[a] * scale * trim_readings[(0 if k < 3 else 3) + a]
     # rigid aerodynamics, quasi-steady on the body rates (z_R, paper axes)
+    out = parts["rigid_aero"]
     rigid_names = list(coupler.rigid_names)
     z = maps["z"]
     for lab in RIGID_LABELS:
@@ -158,6 +202,7 @@ def loop_load_map(
     # controls and (column path) gusts, quasi-steady
     lc = _low_k(model, model.monitor_control_gaf)
     lg = _low_k(model, model.monitor_gust_gaf)
+    out = parts["inputs"]
     for k, ch in enumerate(coupler.channels):
         if ch.kind == "control" and ch.name in model.control_names:
             j, lk = model.control_names.index(ch.name), lc
@@ -169,14 +214,16 @@ def loop_load_map(
         if not rigid:  # a rigid run keeps no input history: no backward-difference rate
             out += qbar * (b / velocity) * np.outer(lk.I1[:, j], maps["sd"][k])
     if rigid:
-        return out
+        del parts["elastic_inertia"], parts["elastic_aero"]
+        return parts
     el = np.asarray(model.elastic_indices, int)
-    out -= M_L[:, el] @ maps["eps_dd"]
+    parts["elastic_inertia"] -= M_L[:, el] @ maps["eps_dd"]
     # elastic aerodynamics: each root's first-order fit on its part of the ROM state, and
     # the static correction's displacement (loads.root_load_rows)
     tab = GafTable(model.load_k, np.asarray(model.monitor_gaf).reshape(model.n_load_k, nl, n))
     c_el = root_load_rows(rom, model, tab, el)
-    return out + c_el @ Z
+    parts["elastic_aero"] += c_el @ Z
+    return parts
 
 
 def gust_load_transfer(models_weights, velocity: float, dt_s: float, n: int) -> np.ndarray:
@@ -247,10 +294,112 @@ def gust_load_history(
     return zone_force_history(m0, velocity, w_ref, dt_s, transfer=transfer, orders=1)[:, :, 0] * qbar
 
 
+@dataclass(frozen=True)
+class LoopLoadTerms:
+    """The loop's section loads and their terms, frame by frame (:func:`run_load_terms`).
+
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (nt,)
+        JSBSim time (s), from the start of the run.
+    loads : numpy.ndarray, shape (nt, 3 nm)
+        The published loads (lbf, lbf ft), :func:`~.load_output_names` order.
+    parts : dict of str to numpy.ndarray, each shape (nt, 3 nm)
+        The terms of :data:`LOAD_PARTS` (:func:`loop_load_parts` on the frame vector each load
+        was evaluated from) and ``gust``, the force path's direct gust load; their sum is
+        ``loads``.
+    rigid_states : numpy.ndarray, shape (nt, nR)
+        z_R, the rigid-body states JSBSim flies, increments from trim (paper trim flight-path
+        axes, model units: ft/s, rad/s, rad).
+    rigid_names : tuple of str
+        Their names (``u v w p q r phi theta``).
+    station_accel : numpy.ndarray, shape (nt, n_stations, 3)
+        ``FlexibleSimulation.station_accel`` (ft/s^2, JSBSim body axes).
+    """
+
+    t: np.ndarray
+    loads: np.ndarray
+    parts: dict
+    rigid_states: np.ndarray
+    rigid_names: tuple
+    station_accel: np.ndarray
+
+
+def run_load_terms(sim, until_s: float) -> LoopLoadTerms:
+    """Step a coupled simulation to ``until_s``, recording its loads term by term.
+
+    The loads published at frame k are the map of the frame vector [history_{k-1} |
+    readings_k] (the frame's product comes after): each term is :func:`loop_load_parts`' rows
+    on that vector, and the direct gust load the table the simulation interpolates.
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed and coupled (not rigid), with ``loads=True`` and ``evaluate_every=1``; the gust
+        field set.
+    until_s : float
+        JSBSim time to stop at (s).
+
+    Returns
+    -------
+    LoopLoadTerms
+        From the current frame to ``until_s``, both included.
+
+    Raises
+    ------
+    ValueError
+        For a rigid run, one without loads, or one that does not evaluate every frame.
+    """
+    if sim.rigid or not sim.loads_on or sim.evaluate_every != 1:
+        raise ValueError("the load terms need a flexible run with loads=True and evaluate_every=1")
+    fc = sim.coupler
+    maps = loop_load_parts(
+        sim.model,
+        sim.rom,
+        sim.increments,
+        fc,
+        sim.rom.density,
+        sim.rom.velocity,
+        sim._trim_raw,
+        False,
+        sim.loads_rigid_inertia,
+    )
+    na = fc.n_aug
+    t, loads, vecs, acc = [], [], [], []
+    prev = sim.frame_state()
+    while True:
+        vec = sim.frame_state()
+        vec[:na] = prev[:na]
+        t.append(sim.time_s)
+        loads.append(sim.loads.reshape(-1).copy())
+        acc.append(sim.station_accel.copy())
+        vecs.append(vec)
+        if sim.time_s >= until_s - 1e-9:
+            break
+        prev = sim.frame_state()
+        sim.step()
+    t, vecs = np.array(t), np.array(vecs)
+    parts = {k: vecs @ rows.T for k, rows in maps.items()}
+    gust = np.zeros((t.size, 3 * sim.model.n_monitors))
+    if sim._gust_loads is not None:
+        t0, dts, tab = sim._gust_loads
+        tt = t0 + dts * np.arange(tab.shape[0])
+        inside = (t >= tt[0]) & (t < tt[-1])
+        for j in range(gust.shape[1]):
+            gust[:, j] = np.where(inside, np.interp(t, tt, tab[:, j]), 0.0)
+    parts["gust"] = gust
+    z = vecs @ fc.maps["z"].T
+    return LoopLoadTerms(t, np.array(loads), parts, z - z[0], tuple(fc.rigid_names), np.array(acc))
+
+
 __all__ = [
     "LOAD_PROPERTY_SUFFIX",
     "gust_load_history",
     "gust_load_transfer",
+    "LOAD_PARTS",
+    "LoopLoadTerms",
     "load_output_names",
     "loop_load_map",
+    "loop_load_parts",
+    "run_load_terms",
 ]

@@ -3,7 +3,8 @@
 ``fields`` (the one gust-field interface, CS-25 discrete gusts, von Karman turbulence of an RMS or
 a MIL-F-8785C severity, docs/method.md §11), ``feed`` (a gust field fed to JSBSim and, as the zones'
 generalized forces, to the ROM), ``response`` (the zones' force kernel, the exact solution),
-``loads`` (force summation at the monitor stations, §12). docs/gusts.md.
+``loads`` (force summation at the monitor stations, §12), ``load_parts`` (the exact loads term by
+term, free or with a prescribed rigid-body motion). docs/gusts.md.
 """
 
 from aeroelastic_jsbsim._lazy import lazy_public
@@ -19,6 +20,7 @@ _PUBLIC = {
     "synthesize_von_karman": ".fields",
     "trim_loads": ".loads",
     "load_output_names": ".loads",
+    "exact_load_parts": ".load_parts",
 }
 __all__ = sorted(_PUBLIC)
 
