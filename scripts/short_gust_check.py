@@ -43,7 +43,7 @@ from aeroelastic_jsbsim.campaigns.gust_loads import (
 from aeroelastic_jsbsim.coupling.loop_loads import run_load_terms
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
 from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
-from aeroelastic_jsbsim.gusts.load_parts import EXACT_PARTS, exact_load_parts
+from aeroelastic_jsbsim.gusts.load_parts import EXACT_PARTS, exact_load_parts, rigid_motion_from_states
 from aeroelastic_jsbsim.gusts.response import GustCase, exact_gust_response
 
 START_S = 0.5
@@ -90,16 +90,6 @@ def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
     return out
 
 
-def prescribed_motion(run, t_exact, u):
-    """The loop's rigid-body motion on the exact grid: h_dot = w + U theta, theta = int q."""
-    t = run["t"]
-    theta = np.concatenate([[0.0], np.cumsum(0.5 * (run["q"][1:] + run["q"][:-1]) * np.diff(t))])
-    return {
-        "theta": np.interp(t_exact, t, theta),
-        "h_dot": np.interp(t_exact, t, run["w"] + u * theta),
-    }
-
-
 def rigid_derivatives(sim) -> str:
     """JSBSim's rigid quasi-steady derivatives against the ROM's A_QS (paper axes, w up)."""
     from aeroelastic_jsbsim.coupling.checks import jsbsim_fd_rigid
@@ -142,7 +132,8 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
         m = monitors[0]
         name = f"{m}_bending_lbft"
         free = exact_load_parts(model, rho, u, case)
-        presc = exact_load_parts(model, rho, u, case, rigid_motion=prescribed_motion(run, case.time, u))
+        motion = rigid_motion_from_states(run["t"], run["w"], run["q"], u, case.time)
+        presc = exact_load_parts(model, rho, u, case, rigid_motion=motion)
         run_j = loop(cfg, h, amp, dur, alt, mach, monitors[:1], rigid_inertia="jsbsim")
         run_j["sim"].close()
         eb = free.load(name)

@@ -23,8 +23,9 @@ prescribed motion's forcing,
 and every load term then follows from e = (e_R, e_E) as above. The translations are given by
 their rates (their k = 0 force is zero, ``ZERO_STEADY_FORCE``, so only the rate matters and
 e_R = FFT(rate) / (i omega)), the pitch by its angle. Beyond the case's window a prescribed
-history is held at its last value and brought to zero by a 1 s cosine taper, so that the
-record does not wrap around; the loads are valid over the case's window.
+history continues with its last value and slope and is brought back to its first value by a
+1 s cosine taper (continuous in value and slope, also across the record's wrap-around); the
+loads are those of the prescribed motion over the case's window.
 """
 
 from __future__ import annotations
@@ -122,10 +123,55 @@ def _prescribed_spectra(rigid_motion: dict, nt: int, n: int, dt: float, omega: n
         lab = PRESCRIBED[key]
         if lab not in labels:
             raise InputError(f"rigid_motion[{key!r}]: the model has no rigid mode {lab!r}")
-        full = np.concatenate([y, np.full(n - nt, y[-1])]) * taper
+        # beyond the window: the last value and slope, brought back to the first value by the
+        # taper (value and slope continuous at the window's end and across the record's wrap)
+        slope = (y[-1] - y[-2]) / dt
+        tail = y[0] + (y[-1] - y[0] + slope * (t[nt:] - t_end)) * taper[nt:]
+        full = np.concatenate([y, tail])
         spec = np.fft.rfft(full)
         out[labels.index(lab)] = spec / (1j * omega) if key.endswith("_dot") else spec
     return out
+
+
+def rigid_motion_from_states(
+    t_s: np.ndarray, w: np.ndarray, q: np.ndarray, velocity: float, t_grid: np.ndarray
+) -> dict:
+    """The rigid coordinates of a body-axis history, for :func:`exact_load_parts`.
+
+    theta = integral of q (trapezoids, from 0 at the first sample) and h_dot = w + U theta
+    (docs/method.md §6: h_ddot = w_dot + U q), interpolated linearly onto ``t_grid``.
+
+    Parameters
+    ----------
+    t_s : numpy.ndarray, shape (nt,)
+        Times of the history (s), increasing.
+    w, q : numpy.ndarray, shape (nt,)
+        Heave velocity (model length units per s, paper axes, + up) and pitch rate (rad/s, +
+        nose up), increments from trim (e.g. :class:`~.loop_loads.LoopLoadTerms`'
+        ``rigid_states``).
+    velocity : float
+        Trim true airspeed U (model units).
+    t_grid : numpy.ndarray
+        The exact solution's time grid (``GustCase.time``).
+
+    Returns
+    -------
+    dict
+        ``theta`` (rad) and ``h_dot`` on ``t_grid``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> m = rigid_motion_from_states(t, np.zeros(11), np.ones(11), 100.0, t)
+    >>> float(m["theta"][-1]), float(m["h_dot"][-1])
+    (1.0, 100.0)
+    """
+    t = np.asarray(t_s, float)
+    q = np.asarray(q, float)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))])
+    h_dot = np.asarray(w, float) + velocity * theta
+    return {"theta": np.interp(t_grid, t, theta), "h_dot": np.interp(t_grid, t, h_dot)}
 
 
 def exact_load_parts(
@@ -231,4 +277,4 @@ def exact_load_parts(
     return ExactLoadParts(t, load_output_names(fm), parts, rigid)
 
 
-__all__ = ["EXACT_PARTS", "PRESCRIBED", "ExactLoadParts", "exact_load_parts"]
+__all__ = ["EXACT_PARTS", "PRESCRIBED", "ExactLoadParts", "exact_load_parts", "rigid_motion_from_states"]
