@@ -134,12 +134,11 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
         free = exact_load_parts(model, rho, u, case)
         motion = rigid_motion_from_states(run["t"], run["w"], run["q"], u, case.time)
         presc = exact_load_parts(model, rho, u, case, rigid_motion=motion)
-        run_j = loop(cfg, h, amp, dur, alt, mach, monitors[:1], rigid_inertia="jsbsim")
+        run_j = loop(cfg, h, amp, dur, alt, mach, monitors, rigid_inertia="jsbsim")
         run_j["sim"].close()
         eb = free.load(name)
         i = int(np.argmin(eb) if sign > 0 else np.argmax(eb))  # the rebound: opposite to the gust
         ti = case.time[i]
-        pk = np.min if sign > 0 else np.max
         lines = [
             f"  rebound of {m} bending at t = {ti:.3f} s (exact, free aircraft); terms, lbf ft:",
             f"    {'term':16s} {'loop':>10s} {'exact':>10s} {'exact|loop rigid':>17s}",
@@ -149,20 +148,29 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
             ev = free.load(name, k)[i] if k in free.parts else 0.0
             pv = presc.load(name, k)[i] if k in presc.parts else 0.0
             lines.append(f"    {k:16s} {lv:10,.0f} {ev:10,.0f} {pv:17,.0f}")
-        peaks = {
-            "exact (free DLM aircraft)": pk(eb),
-            "exact | loop rigid motion": pk(presc.load(name)),
-            "loop (default: ROM rigid acc)": pk(run[m]["bend"]),
-            "loop, JSBSim rigid acc": pk(run_j[m]["bend"]),
-        }
-        lines.append("    rebound peaks: " + ", ".join(f"{k} {v:,.0f}" for k, v in peaks.items()))
+        lines.append(
+            "    peaks (gust's sense / rebound), lbf ft: exact free DLM aircraft | exact with the "
+            "loop's rigid motion | loop (default, ROM rigid acc) | loop with JSBSim's rigid acc"
+        )
+        closure = {}
+        for mm in monitors:
+            nm = f"{mm}_bending_lbft"
+            cols = (free.load(nm), presc.load(nm), run[mm]["bend"], run_j[mm]["bend"])
+            same = [np.max(c) if sign > 0 else np.min(c) for c in cols]
+            reb = [np.min(c) if sign > 0 else np.max(c) for c in cols]
+            closure[mm] = (same, reb)
+            lines.append(
+                f"    {mm:18s} {' | '.join(f'{v:9,.0f}' for v in same)}  /  "
+                f"{' | '.join(f'{v:9,.0f}' for v in reb)}  [loop-JSBSim-acc / exact-loop-rigid - 1: "
+                f"{pct(same[3], same[1])}, rebound {pct(reb[3], reb[1])}]"
+            )
         rq = np.interp(case.time, run["t"], run["q"])
         lines.append(
             f"    peak pitch rate: loop (JSBSim) {rq[np.argmax(np.abs(rq))]:+.4f} rad/s, "
             f"exact {free.rigid['theta_dot'][np.argmax(np.abs(free.rigid['theta_dot']))]:+.4f} rad/s"
         )
         rows["decomposition"] = "\n".join(lines)
-        rows["closure"] = (pk(run[m]["bend"]), pk(eb), pk(presc.load(name)), pk(run_j[m]["bend"]))
+        rows["closure"] = closure
     sim_info = rigid_derivatives(sim) if decompose == "derivatives" else None
     sim.close()
     return rows, sim_info
@@ -188,7 +196,7 @@ def main() -> None:
         "peaks up/down: tip acc ft/s^2 (Z up), bending lbf ft; [loop/exact - 1 of the peak in the "
         "gust's sense | of the rebound]"
     )
-    summary = []
+    summary, closures = [], []
     for mach in machs:
         print(f"\nMach {mach}")
         for sign in signs:
@@ -212,6 +220,8 @@ def main() -> None:
                 print(f"H {h:5g} {sense} U {r['amp']:+6.2f} ft/s | " + " | ".join(cells))
                 if "decomposition" in r:
                     print(r["decomposition"])
+                    for mm, (same, reb) in r["closure"].items():
+                        closures.append((mach, sign, h, mm, same[3] / same[1] - 1, reb[3] / reb[1] - 1))
     print("\nsummary: largest |loop/exact - 1| over the cases, per output")
     for key in ("tip", *mons):
         rows = [s for s in summary if s[3] == key]
@@ -222,6 +232,20 @@ def main() -> None:
             f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
             f"{'up' if reb[1] > 0 else 'down'})"
         )
+    if closures:
+        print(
+            "with the rigid motion made the same: loop (JSBSim's rigid acc) / exact with the loop's "
+            "motion - 1"
+        )
+        for mm in mons:
+            rows = [s for s in closures if s[3] == mm]
+            big = max(rows, key=lambda s: abs(s[4]))
+            reb = max(rows, key=lambda s: abs(s[5]))
+            print(
+                f"  {mm:18s} peak in the gust's sense {big[4]:+.1%} (Mach {big[0]}, H {big[2]:g}, "
+                f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
+                f"{'up' if reb[1] > 0 else 'down'})"
+            )
 
 
 if __name__ == "__main__":

@@ -329,8 +329,10 @@ def run_load_terms(sim, until_s: float) -> LoopLoadTerms:
     """Step a coupled simulation to ``until_s``, recording its loads term by term.
 
     The loads published at frame k are the map of the frame vector [history_{k-1} |
-    readings_k] (the frame's product comes after): each term is :func:`loop_load_parts`' rows
-    on that vector, and the direct gust load the table the simulation interpolates.
+    readings_k] (the frame's product comes after): the vector is recorded at each evaluation,
+    and each term is :func:`loop_load_parts`' rows of the ROM flying at that frame (a
+    scheduled run switches ROMs, ``coupling/schedule.py``) on it; the direct gust load is the
+    table the simulation interpolates.
 
     Parameters
     ----------
@@ -352,34 +354,52 @@ def run_load_terms(sim, until_s: float) -> LoopLoadTerms:
     """
     if sim.rigid or not sim.loads_on or sim.evaluate_every != 1:
         raise ValueError("the load terms need a flexible run with loads=True and evaluate_every=1")
-    fc = sim.coupler
-    maps = loop_load_parts(
-        sim.model,
-        sim.rom,
-        sim.increments,
-        fc,
-        sim.rom.density,
-        sim.rom.velocity,
-        sim._trim_raw,
-        False,
-        sim.loads_rigid_inertia,
-    )
-    na = fc.n_aug
-    t, loads, vecs, acc = [], [], [], []
-    prev = sim.frame_state()
-    while True:
-        vec = sim.frame_state()
-        vec[:na] = prev[:na]
-        t.append(sim.time_s)
-        loads.append(sim.loads.reshape(-1).copy())
-        acc.append(sim.station_accel.copy())
-        vecs.append(vec)
-        if sim.time_s >= until_s - 1e-9:
-            break
-        prev = sim.frame_state()
-        sim.step()
-    t, vecs = np.array(t), np.array(vecs)
-    parts = {k: vecs @ rows.T for k, rows in maps.items()}
+    cache: dict = {}
+
+    def maps_now():  # the load map's terms of the ROM flying now (a scheduled run switches ROMs)
+        key = id(sim.rom)
+        if key not in cache:
+            fc = sim.coupler
+            rows = loop_load_parts(
+                sim.model,
+                sim.rom,
+                sim.increments,
+                fc,
+                sim.rom.density,
+                sim.rom.velocity,
+                sim._trim_raw,
+                False,
+                sim.loads_rigid_inertia,
+            )
+            cache[key] = (rows, fc.maps["z"])
+        return cache[key]
+
+    seen = []  # the frame vectors the loads were evaluated from (Coupler.vec order)
+    evaluate = sim._evaluate
+
+    def recording(vec, write):
+        seen.append((np.asarray(vec)[sim._pos].copy(), maps_now()))
+        evaluate(vec, write)
+
+    first = (sim.frame_state(), maps_now())  # the current frame's loads: evaluated from this
+    t, loads, acc, terms, z = [], [], [], [], []
+    sim._evaluate = recording
+    try:
+        while True:
+            vec, (rows, z_rows) = seen[-1] if seen else first
+            t.append(sim.time_s)
+            loads.append(sim.loads.reshape(-1).copy())
+            acc.append(sim.station_accel.copy())
+            terms.append({k: r @ vec for k, r in rows.items()})
+            z.append(z_rows @ vec)
+            if sim.time_s >= until_s - 1e-9:
+                break
+            sim.step()
+    finally:
+        del sim._evaluate  # the class's method again
+    t = np.array(t)
+    parts = {k: np.array([d[k] for d in terms]) for k in terms[0]}
+
     gust = np.zeros((t.size, 3 * sim.model.n_monitors))
     if sim._gust_loads is not None:
         t0, dts, tab = sim._gust_loads
@@ -388,8 +408,8 @@ def run_load_terms(sim, until_s: float) -> LoopLoadTerms:
         for j in range(gust.shape[1]):
             gust[:, j] = np.where(inside, np.interp(t, tt, tab[:, j]), 0.0)
     parts["gust"] = gust
-    z = vecs @ fc.maps["z"].T
-    return LoopLoadTerms(t, np.array(loads), parts, z - z[0], tuple(fc.rigid_names), np.array(acc))
+    z = np.array(z)
+    return LoopLoadTerms(t, np.array(loads), parts, z - z[0], tuple(sim.coupler.rigid_names), np.array(acc))
 
 
 __all__ = [
