@@ -134,6 +134,7 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
         free = exact_load_parts(model, rho, u, case)
         motion = rigid_motion_from_states(run["t"], run["w"], run["q"], u, case.time)
         presc = exact_load_parts(model, rho, u, case, rigid_motion=motion)
+        point = exact_load_parts(model, rho, u, case, point_gust_delay_s=sim._jsbsim_gust_offset_ft(1.0) / u)
         run_j = loop(cfg, h, amp, dur, alt, mach, monitors, rigid_inertia="jsbsim")
         run_j["sim"].close()
         eb = free.load(name)
@@ -150,12 +151,13 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
             lines.append(f"    {k:16s} {lv:10,.0f} {ev:10,.0f} {pv:17,.0f}")
         lines.append(
             "    peaks (gust's sense / rebound), lbf ft: exact free DLM aircraft | exact with the "
-            "loop's rigid motion | loop (default, ROM rigid acc) | loop with JSBSim's rigid acc"
+            "loop's rigid motion | loop (default, ROM rigid acc) | loop with JSBSim's rigid acc | "
+            "exact with the loop's rigid gust force (quasi-steady, at JSBSim's reference point)"
         )
         closure = {}
         for mm in monitors:
             nm = f"{mm}_bending_lbft"
-            cols = (free.load(nm), presc.load(nm), run[mm]["bend"], run_j[mm]["bend"])
+            cols = (free.load(nm), presc.load(nm), run[mm]["bend"], run_j[mm]["bend"], point.load(nm))
             same = [np.max(c) if sign > 0 else np.min(c) for c in cols]
             reb = [np.min(c) if sign > 0 else np.max(c) for c in cols]
             closure[mm] = (same, reb)

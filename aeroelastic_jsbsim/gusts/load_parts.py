@@ -180,6 +180,7 @@ def exact_load_parts(
     velocity: float,
     case: GustCase,
     rigid_motion: dict | None = None,
+    point_gust_delay_s: float | None = None,
     record_s: float | None = None,
     interpolation: str = "smooth",
     chunk: int = 1024,
@@ -197,6 +198,11 @@ def exact_load_parts(
     rigid_motion : dict, optional
         Prescribed rigid coordinates on the case's time grid (:data:`PRESCRIBED`); the rigid
         modes not given are held at zero. Default: the free aircraft, every mode solved.
+    point_gust_delay_s : float, optional
+        The rigid modes' gust force taken as the coupled loop's rigid aircraft meets the gust:
+        quasi-steady (the zones' k = 0 GAF summed) and at one point, this long after the gust
+        reference point (JSBSim's aerodynamic reference point: its offset / U), instead of the
+        unsteady, penetrating zone forces; the elastic modes' gust forces are unchanged.
     record_s : float, optional
         Padded record (s), default max(8 duration, 60 s), as :func:`exact_gust_response`.
     interpolation : {"smooth", "linear"}
@@ -237,10 +243,14 @@ def exact_load_parts(
     zc = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
     r0q, r0l = tab_q.lowk.R0, tab_l.lowk.R0
     gust_f = qbar * zone_transfer(fm, velocity, om, interpolation=interpolation, chunk=chunk) * W[:, None]
+    ri, el = np.asarray(fm.rigid_indices, int), np.asarray(fm.elastic_indices, int)
+    if point_gust_delay_s is not None:
+        g0 = GafTable(fm.k, fm.gust_zone_gaf, interpolation).lowk.R0.real.sum(axis=1)  # (N,)
+        point = np.exp(-1j * om * float(point_gust_delay_s)) * W / velocity
+        gust_f[:, ri] = qbar * np.outer(point, g0[ri])
     qlz = fm.monitor_gust_zone_gaf.reshape(fm.k.size, nl, fm.n_gust_zones)
     direct = qbar * zone_transfer(fm, velocity, om, qlz, interpolation, chunk) * W[:, None]
     m_l = fm.monitor_inertia.reshape(nl, N)
-    ri, el = np.asarray(fm.rigid_indices, int), np.asarray(fm.elastic_indices, int)
     given = None if rigid_motion is None else _prescribed_spectra(rigid_motion, nt, n, dt, om, labels)
     E = np.zeros((om.size, N), complex)
     spec = {k: np.zeros((om.size, nl), complex) for k in EXACT_PARTS}
