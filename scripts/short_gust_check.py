@@ -26,6 +26,7 @@ Usage:
     python scripts/short_gust_check.py --sweep          # H = 30-350 ft, up and down, Mach 0.6 and 0.7
     python scripts/short_gust_check.py --heights 75 --machs 0.6 0.7 --signs 1 -1
     python scripts/short_gust_check.py --monitors wing_root_right htail_root_right
+    python scripts/short_gust_check.py --critical gust_loads/peaks.csv --machs 0.6   # after gust-loads
 """
 
 from __future__ import annotations
@@ -178,6 +179,46 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
     return rows, sim_info
 
 
+def critical_check(peaks_csv, cfg, alt, mach, monitors) -> None:
+    """The CS-25 sweep's critical H (``gust-loads`` peaks.csv) against the exact solution there.
+
+    For the tip acceleration and each monitor's bending: the sweep's critical H and peak
+    |increment| against the exact solution's largest |increment| (both senses: the exact
+    solution is linear) at that H, and the exact solution's own critical H over the sweep's
+    gradients.
+    """
+    import csv
+
+    rows = list(csv.reader(open(peaks_csv)))
+    head, body = rows[0], [r for r in rows[1:] if r[0] != "critical_H_ft"]
+    crit = dict(zip(head, next(r for r in rows if r[0] == "critical_H_ft"), strict=True))
+    hs = [float(r[0]) for r in body]
+    w = certification_from_config(cfg)
+    sim = FlexibleSimulation(cfg, publish_every=0)
+    sim.trim(alt, mach=mach)
+    u, rho, model = sim.trim_point.vtrue_fps, sim._rho_trim, sim.model
+    sim.close()
+    outs = {"daz_right_wing_tip_ft_s2": f"{STATION}_acc_Z"}
+    outs.update({f"d{m}_bending_lbft": f"{m}_bending_lbft" for m in monitors})
+    exact = {}
+    for h in hs:
+        amp = design_gust_tas_fps(w, h, alt, mach=mach)
+        ex = exact_gust_response(
+            model, rho, u, GustCase(h, amp, START_S + 2 * h / u + 2.5, EXACT_DT_S, START_S)
+        )
+        exact[h] = {c: float(np.max(np.abs(ex.output(n)))) for c, n in outs.items()}
+    print(f"\nthe CS-25 sweep's critical H ({peaks_csv}) against the exact solution, {alt:g} ft, Mach {mach}")
+    for c in outs:
+        hc = float(crit[c])
+        loop_pk = float(body[hs.index(hc)][head.index(c)])
+        e = exact[hc][c]
+        h_ex = max(hs, key=lambda h, c=c: exact[h][c])
+        print(
+            f"  {c[1:]:32s} critical H {hc:5g} ft: sweep {loop_pk:12,.1f}, exact {e:12,.1f} "
+            f"({pct(loop_pk, e)}); the exact solution's critical H {h_ex:g} ft: {exact[h_ex][c]:,.1f}"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--heights", type=float, nargs="+", default=None, help="gust gradients H, ft")
@@ -187,12 +228,21 @@ def main() -> None:
     ap.add_argument("--monitors", nargs="+", default=list(MONITORS))
     ap.add_argument("--sweep", action="store_true", help="H 30-350 ft, up and down, Mach 0.6 and 0.7")
     ap.add_argument("--no-decomposition", action="store_true")
+    ap.add_argument(
+        "--critical",
+        metavar="PEAKS_CSV",
+        help="only compare a gust-loads sweep's critical H (its peaks.csv; at --altitude-ft and the "
+        "first of --machs)",
+    )
     a = ap.parse_args()
     heights = a.heights or (list(DEFAULT_GRADIENTS_FT) if a.sweep else [30.0, 50.0, 75.0, 100.0])
     machs = a.machs or ([0.6, 0.7] if a.sweep else [0.6])
     signs = a.signs or ([1.0, -1.0] if a.sweep else [1.0])
     cfg = load_aircraft_dir("aircraft/flex737")
     mons = list(a.monitors)
+    if a.critical:
+        critical_check(a.critical, cfg, a.altitude_ft, machs[0], mons)
+        return
     print(f"flex737, {a.altitude_ft:g} ft: loop (flexible, fed) against the exact solution, increments")
     print(
         "peaks up/down: tip acc ft/s^2 (Z up), bending lbf ft; [loop/exact - 1 of the peak in the "
