@@ -15,6 +15,7 @@ _PUBLIC = {
     "InputSignal": ".disturbances",
     "parse_input": ".disturbances",
     "linearize_coupled": ".checks",
+    "run_load_terms": ".loop_loads",
 }
 __all__ = sorted(_PUBLIC)
 

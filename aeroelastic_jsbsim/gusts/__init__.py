@@ -21,6 +21,7 @@ _PUBLIC = {
     "trim_loads": ".loads",
     "load_output_names": ".loads",
     "exact_load_parts": ".load_parts",
+    "rigid_motion_from_states": ".load_parts",
 }
 __all__ = sorted(_PUBLIC)
 
