@@ -26,6 +26,7 @@ Usage:
     python scripts/short_gust_check.py --sweep          # H = 30-350 ft, up and down, Mach 0.6 and 0.7
     python scripts/short_gust_check.py --heights 75 --machs 0.6 0.7 --signs 1 -1
     python scripts/short_gust_check.py --monitors wing_root_right htail_root_right
+    python scripts/short_gust_check.py --heights 75 --frame-hz 480 --no-decomposition
     python scripts/short_gust_check.py --critical gust_loads/peaks.csv --machs 0.6   # after gust-loads
 """
 
@@ -53,6 +54,9 @@ MONITORS = ("wing_root_right", "htail_root_right")
 EXACT_DT_S = 0.002
 
 
+FRAME_HZ = [120.0]  # JSBSim's frame rate (--frame-hz)
+
+
 def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
     """One flexible loop run: tip acceleration, the monitors' bending and its load terms.
 
@@ -62,7 +66,12 @@ def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
     trim.
     """
     sim = FlexibleSimulation(
-        cfg, evaluate_every=1, publish_every=0, loads=True, loads_rigid_inertia=rigid_inertia
+        cfg,
+        evaluate_every=1,
+        publish_every=0,
+        loads=True,
+        loads_rigid_inertia=rigid_inertia,
+        dt_s=1.0 / FRAME_HZ[0],
     )
     sim.trim(alt, mach=mach)
     u = sim.trim_point.vtrue_fps
@@ -228,6 +237,7 @@ def main() -> None:
     ap.add_argument("--monitors", nargs="+", default=list(MONITORS))
     ap.add_argument("--sweep", action="store_true", help="H 30-350 ft, up and down, Mach 0.6 and 0.7")
     ap.add_argument("--no-decomposition", action="store_true")
+    ap.add_argument("--frame-hz", type=float, default=120.0, help="JSBSim's frame rate (default 120)")
     ap.add_argument(
         "--critical",
         metavar="PEAKS_CSV",
@@ -235,6 +245,7 @@ def main() -> None:
         "first of --machs)",
     )
     a = ap.parse_args()
+    FRAME_HZ[0] = a.frame_hz
     heights = a.heights or (list(DEFAULT_GRADIENTS_FT) if a.sweep else [30.0, 50.0, 75.0, 100.0])
     machs = a.machs or ([0.6, 0.7] if a.sweep else [0.6])
     signs = a.signs or ([1.0, -1.0] if a.sweep else [1.0])
