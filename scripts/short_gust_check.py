@@ -57,7 +57,50 @@ EXACT_DT_S = 0.002
 FRAME_HZ = [120.0]  # JSBSim's frame rate (--frame-hz)
 
 
-def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
+def linearised_loop_motion(sim, field):
+    """The rigid motion of the linearised coupled loop (the brief's approach (c)).
+
+    The loop's equations linearised at trim (as :func:`checks.linearize_coupled`): JSBSim's
+    rigid A8 (central differences, :func:`checks.jsbsim_fd_rigid`) on the R rows plus the
+    increments Delta_G_A, driven by the fed gust forces through Delta_G_B and by JSBSim's
+    quasi-steady gust at its aerodynamic reference point (the A8 column of w, on w_g delayed
+    by x_rp / U). Integrated exactly for inputs linear between the feed's samples. Returns
+    (t, w, q): time (s, JSBSim's) and the heave velocity and pitch rate (paper axes).
+    """
+    from scipy.signal import lsim
+
+    from aeroelastic_jsbsim.coupling.checks import jsbsim_fd_rigid
+    from aeroelastic_jsbsim.coupling.coupler import input_columns
+
+    inc, fc = sim.increments, sim.coupler
+    s_map = fc.measurement_matrix
+    a_r = s_map @ jsbsim_fd_rigid(sim) @ np.linalg.pinv(s_map)
+    r = np.asarray(inc.r_idx, int)
+    a = np.array(inc.dGA, float)
+    a[np.ix_(r, r)] += a_r
+    b0, b1, b2 = input_columns(np.asarray(inc.dGB, float), fc.channels)
+    hist = sim.feed.history
+    vals = np.asarray(hist.values)
+    t = np.arange(vals.shape[0]) * hist.dt_s
+    k_of = {c.name: k for k, c in enumerate(fc.channels)}
+    sig = np.zeros((3, t.size, len(fc.channels)))
+    for j, name in enumerate(hist.names):
+        sig[:, :, k_of[name]] = vals[:, j, :].T
+    u = sim.trim_point.vtrue_fps
+    tau = sim._jsbsim_gust_offset_ft(1.0) / u
+    w_g = np.asarray(field.derivatives(u * (hist.t0_s + t - tau))[0])
+    rn = list(fc.rigid_names)
+    b_g = np.zeros((a.shape[0], 1))
+    b_g[r, 0] = -a_r[:, rn.index("w")]  # the aircraft's w relative to the air: w - w_g
+    b = np.hstack([b0, b1, b2, b_g])
+    rows = r[[rn.index("w"), rn.index("q")]]
+    _, y, _ = lsim(
+        (a, b, np.eye(a.shape[0])[rows], np.zeros((2, b.shape[1]))), np.hstack([*sig, w_g[:, None]]), t
+    )
+    return hist.t0_s + t, y[:, 0], y[:, 1]
+
+
+def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom", linearised=False):
     """One flexible loop run: tip acceleration, the monitors' bending and its load terms.
 
     Returns a dict: ``t``, ``acc`` (tip, ft/s^2, Z up), per monitor ``bend`` (lbf ft) and
@@ -75,7 +118,9 @@ def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
     )
     sim.trim(alt, mach=mach)
     u = sim.trim_point.vtrue_fps
-    sim.set_gust_field({"w": OneMinusCosineField(h_ft, amp, u * START_S)})
+    field = OneMinusCosineField(h_ft, amp, u * START_S)
+    sim.set_gust_field({"w": field})
+    lin = linearised_loop_motion(sim, field) if linearised else None
     rec = run_load_terms(sim, duration_s)
     ist = list(cfg.stations_in).index(STATION)
     acc = -rec.station_accel[:, ist, 2]
@@ -86,6 +131,7 @@ def loop(cfg, h_ft, amp, duration_s, alt, mach, monitors, rigid_inertia="rom"):
         "sim": sim,
         "w": rec.rigid_states[:, rn.index("w")],
         "q": rec.rigid_states[:, rn.index("q")],
+        "linearised": lin,
     }
     for m in monitors:
         r = 3 * sim.monitor_names.index(m) + 1
@@ -127,7 +173,7 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
     w = certification_from_config(cfg)
     amp = sign * design_gust_tas_fps(w, h, alt)
     dur = START_S + 2 * h / 600.0 + 2.0
-    run = loop(cfg, h, amp, dur, alt, mach, monitors)
+    run = loop(cfg, h, amp, dur, alt, mach, monitors, linearised=bool(decompose))
     sim = run["sim"]
     u, rho, model = sim.trim_point.vtrue_fps, sim._rho_trim, sim.model
     case = GustCase(h, amp, dur, EXACT_DT_S, START_S)
@@ -144,6 +190,10 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
         free = exact_load_parts(model, rho, u, case)
         motion = rigid_motion_from_states(run["t"], run["w"], run["q"], u, case.time)
         presc = exact_load_parts(model, rho, u, case, rigid_motion=motion)
+        lt, lw, lq = run["linearised"]
+        lin = exact_load_parts(
+            model, rho, u, case, rigid_motion=rigid_motion_from_states(lt, lw, lq, u, case.time)
+        )
         point = exact_load_parts(model, rho, u, case, point_gust_delay_s=sim._jsbsim_gust_offset_ft(1.0) / u)
         run_j = loop(cfg, h, amp, dur, alt, mach, monitors, rigid_inertia="jsbsim")
         run_j["sim"].close()
@@ -162,12 +212,20 @@ def check_case(cfg, h, sign, alt, mach, monitors, decompose):
         lines.append(
             "    peaks (gust's sense / rebound), lbf ft: exact free DLM aircraft | exact with the "
             "loop's rigid motion | loop (default, ROM rigid acc) | loop with JSBSim's rigid acc | "
-            "exact with the loop's rigid gust force (quasi-steady, at JSBSim's reference point)"
+            "exact with the loop's rigid gust force (quasi-steady, at JSBSim's reference point) | "
+            "exact with the motion of the linearised loop (JSBSim's rigid A8)"
         )
         closure = {}
         for mm in monitors:
             nm = f"{mm}_bending_lbft"
-            cols = (free.load(nm), presc.load(nm), run[mm]["bend"], run_j[mm]["bend"], point.load(nm))
+            cols = (
+                free.load(nm),
+                presc.load(nm),
+                run[mm]["bend"],
+                run_j[mm]["bend"],
+                point.load(nm),
+                lin.load(nm),
+            )
             same = [np.max(c) if sign > 0 else np.min(c) for c in cols]
             reb = [np.min(c) if sign > 0 else np.max(c) for c in cols]
             closure[mm] = (same, reb)
