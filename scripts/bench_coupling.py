@@ -1,7 +1,7 @@
 """Time rigid JSBSim against the coupled flexible simulation on the same trimmed flex737 case.
 
     python scripts/bench_coupling.py [--json] [--seconds 30] [--publish-every N] [--profile] [--properties]
-                                     [--gust-feed]
+                                     [--gust-feed] [--chunk N]
 
 Both runs: flex737 (JSBSim 737 + all 20 elastic modes of the ROM), trimmed level at
 20000 ft, Mach 0.65, 120 Hz frames, hands-off, in one process, alternating rigid and
@@ -20,6 +20,10 @@ flexible frame with a gust field (:mod:`aeroelastic_jsbsim.gusts.feed`: a 1 ft/s
 von Karman field, JSBSim's gust set before every ``run()``, the fed ROM inputs from the
 precomputed table): ``fed_steps_per_s``, ``fed_ratio`` (fed time / rigid time) and
 ``fed_us_over_flexible`` (its extra cost per frame over the flexible frame).
+``--chunk N`` instead times a campaign's per-case cost in-process: N gust cases of one
+condition (flex737, 25,000 ft, Mach 0.7, the envelope's gradients up and down, with loads)
+through :func:`campaigns.envelope.run_chunk` twice (the first call builds the simulation, the
+second is all warm), then the mean of each stage of the second call's ``timings``.
 """
 
 from __future__ import annotations
@@ -202,6 +206,37 @@ def bench_properties(n: int = 20000) -> dict:
     return res
 
 
+def bench_chunk(n_cases: int = 20) -> dict:
+    """Per-case cost of :func:`campaigns.envelope.run_chunk` on a warm worker (s per case)."""
+    from aeroelastic_jsbsim.campaigns.envelope import pack_aircraft, run_chunk
+    from aeroelastic_jsbsim.campaigns.gust_loads import gust_cases
+
+    folder = HERE / "aircraft" / "flex737"
+    cfg = load_aircraft_dir(folder)
+    cases = gust_cases(cfg, "/tmp", 25000.0, 0.7)
+    cases = (cases * (1 + n_cases // max(1, len(cases))))[:n_cases]
+    payload = pack_aircraft(folder)
+    t0 = time.perf_counter()
+    run_chunk(payload, cases)  # builds the worker's simulation
+    t1 = time.perf_counter()
+    outs = run_chunk(payload, cases)
+    t2 = time.perf_counter()
+    bad = [o.error for o in outs if o.status != "ok"]
+    if bad:
+        raise SystemExit(f"run_chunk failed: {bad[0]}")
+    keys = sorted({k for o in outs for k in o.timings})
+    res = {
+        "cases": n_cases,
+        "first_call_s": t1 - t0,
+        "warm_call_s": t2 - t1,
+        "per_case_s": (t2 - t1) / n_cases,
+        "frames_per_case": float(np.mean([o.history.shape[0] for o in outs])),
+    }
+    res["stages_mean_s"] = {k: float(np.mean([o.timings.get(k, 0.0) for o in outs])) for k in keys}
+    res["frame_us"] = 1e6 * res["stages_mean_s"].get("frames_s", 0.0) / res["frames_per_case"]
+    return res
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--json", action="store_true")
@@ -215,7 +250,12 @@ def main(argv=None) -> int:
     p.add_argument(
         "--gust-feed", action="store_true", help="also time the flexible frame with the gust fed from Python"
     )
+    p.add_argument("--chunk", type=int, default=0, help="time N campaign cases through run_chunk instead")
     a = p.parse_args(argv)
+    if a.chunk:
+        json.dump(bench_chunk(a.chunk), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+        return 0
     res = bench(a.seconds, a.publish_every, a.blocks, a.profile, a.gust_feed)
     if a.properties:
         res["property_access"] = bench_properties()

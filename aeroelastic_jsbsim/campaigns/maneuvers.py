@@ -24,9 +24,9 @@ import numpy as np
 
 from aeroelastic_jsbsim.aircraft.config import AircraftConfigError, load_aircraft_dir
 from aeroelastic_jsbsim.coupling.disturbances import InputSignal, parse_input
-from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns
+from aeroelastic_jsbsim.coupling.logs import CsvLog, elastic_columns, history_columns, history_parts
 from aeroelastic_jsbsim.coupling.realtime import LiveOptions, LiveSession, PacingReport
-from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
+from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation, SimulationDiverged
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.fields import GustSpec
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import script_aircraft_name
@@ -184,14 +184,18 @@ class _Extremes:
         self.a, self.a0 = alpha_col, alpha_trim_deg
         self.worst = (0.0, 0.0, 0.0)  # (|d alpha|, alpha, t)
 
-    def add(self, row) -> None:
-        r = np.asarray(row, float)
-        np.minimum(self.lo, r, out=self.lo)
-        np.maximum(self.hi, r, out=self.hi)
-        self.n += 1
-        da = abs(r[self.a] - self.a0)
-        if da > self.worst[0]:
-            self.worst = (da, float(r[self.a]), float(r[0]))
+    def add(self, rows) -> None:
+        """Take rows (n, columns), or one row."""
+        r = np.atleast_2d(np.asarray(rows, float))
+        if not r.shape[0]:
+            return
+        np.minimum(self.lo, r.min(axis=0), out=self.lo)
+        np.maximum(self.hi, r.max(axis=0), out=self.hi)
+        self.n += r.shape[0]
+        da = np.abs(r[:, self.a] - self.a0)
+        k = int(np.argmax(da))  # the first of the largest
+        if da[k] > self.worst[0]:
+            self.worst = (float(da[k]), float(r[k, self.a]), float(r[k, 0]))
 
 
 def late_starts(case: ManeuverCase) -> list[str]:
@@ -318,7 +322,6 @@ def trimmed_simulation(
         cfg,
         rigid=case.rigid,
         output_dir=case.output_dir,
-        evaluate_every=1,
         publish_every=0,
         divergence_bound=case.divergence_bound,
         allow_mass_mismatch=case.allow_mass_mismatch,
@@ -377,33 +380,60 @@ def run_on(
         sim.notes.extend(notes)
         sim.set_gust_field(fields)
         t1 = time.perf_counter()
-        cols, row = history_columns(sim, None if case.all_elastic else 4)
+        parts = history_parts(sim, None if case.all_elastic else 4)
+        cols, read = parts.columns, parts.read
         paced = session is not None and session.pacer is not None
         if paced:
-            cols, frame_row = [*cols, "wall_s"], row
-
-            def row():
-                return [*frame_row(), session.wall_s]
-
+            cols = [*cols, "wall_s"]
         log = CsvLog(case.csv, cols) if case.csv else None
         keep = [] if log is None or log.path is None else None  # no file to read it back from
         ext = _Extremes(len(cols), cols.index("alpha_deg"), float(np.degrees(res.alpha_rad)))
+        reads, walls = [read()], [session.wall_s] if paced else []
 
-        def record(r) -> None:
-            ext.add(r)
+        def emit(published, times_s) -> None:
+            """The rows of the frames read so far: logged up to the first diverged one."""
+            rows = parts.rows(reads, published)
+            if paced:
+                rows = np.hstack([rows, np.array(walls)[:, None]])
+            reads.clear()
+            walls.clear()
+            bad = sim.divergence(published, times_s)
+            if bad is not None:
+                rows = rows[: bad[0]]
+            ext.add(rows)
             if log:
-                log.row(r)
+                log.rows(rows)
             if keep is not None:
-                keep.append(r)
+                keep.append(rows)
+            if bad is not None:
+                raise SimulationDiverged(bad[1])
 
-        record(row())
+        # the row before the first frame: the published vector of the attach (or reset);
+        # then the published vector of every frame, recorded by the frame and evaluated a
+        # chunk at a time (FlexibleSimulation.record_frames), the divergence checked per chunk
+        emit(sim.published[None, :], np.array([sim.time_s]))
+        chunk = max(1, sim.evaluate_every)
+        sim.record_frames(chunk)
         if session is not None:
             session.start()
+        n = 0
         while sim.time_s < case.duration_s - 1e-9:
             if session is not None:
                 session.before_frame()
-            sim.step()
-            record(row())
+            try:
+                sim.step()
+            except Exception:
+                emit(*sim.take_recorded())  # the frames before it (an earlier divergence first)
+                raise
+            reads.append(read())
+            if paced:
+                walls.append(session.wall_s)
+            n += 1
+            if n == chunk:
+                emit(*sim.take_recorded())
+                n = 0
+        emit(*sim.take_recorded())
+        sim.record_frames(0)
         pacing = session.close() if session is not None else None
         commands = list(session.pilot.applied) if session is not None and session.pilot else []
         session = None
@@ -434,7 +464,7 @@ def run_on(
             warnings=warnings,
             pacing=pacing,
             pilot_commands=commands,
-            kept=None if keep is None else np.array(keep),
+            kept=None if keep is None else np.vstack(keep),
         )
     except Exception as exc:
         if log:

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from aeroelastic_jsbsim import units
 from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
@@ -61,9 +64,23 @@ class CsvLog:
         values : sequence of float
             One value per column, in the columns' units (written with 9 significant digits).
         """
-        self._f.write(",".join(f"{v:.9g}" for v in values) + "\n")
-        self._n += 1
-        if self._n % self.flush_every == 0:
+        self.rows([values])
+
+    def rows(self, values) -> None:
+        """Append rows (the same text as one :meth:`row` each).
+
+        Parameters
+        ----------
+        values : array-like, shape (n, columns)
+            The rows, in the columns' units (9 significant digits).
+        """
+        values = np.asarray(values, float)
+        if not values.size:
+            return
+        fmt = ",".join(["%.9g"] * values.shape[1]) + "\n"  # '%.9g' % v == f"{v:.9g}" for every float
+        self._f.write("".join(map(fmt.__mod__, map(tuple, values.tolist()))))
+        n0, self._n = self._n, self._n + values.shape[0]
+        if self._n // self.flush_every > n0 // self.flush_every:
             self._f.flush()
 
     def fail(self, message: str) -> None:
@@ -135,10 +152,53 @@ def elastic_columns(elastic_labels: Sequence[str]) -> list[str]:
     return [f"{lab}_ft" for lab in elastic_labels]
 
 
+@dataclass(frozen=True)
+class HistoryParts:
+    """A history's columns and how a row is made, in two steps (:func:`history_parts`).
+
+    ``read()`` takes one frame's readings (JSBSim's time and properties, the ROM's condition,
+    whether coupled) as a list of floats; ``rows(reads, published)`` turns n frames' readings
+    and published vectors (:attr:`FlexibleSimulation.published`, or
+    :meth:`FlexibleSimulation.take_recorded`) into the rows, shape (n, len(columns)), in
+    the columns' units. A row made one frame at a time (:func:`history_columns`) and a chunk
+    of frames made at once are the same bits.
+    """
+
+    columns: list[str]
+    read: Callable[[], list[float]]
+    rows: Callable[..., np.ndarray]
+
+
 def history_columns(
     sim: FlexibleSimulation, n_modes: int | None = 4
 ) -> tuple[list[str], Callable[[], list[float]]]:
-    """CSV columns (units in the names) and a function returning one row.
+    """CSV columns (units in the names) and a function returning one row (:func:`history_parts`).
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        The simulation (its JSBSim link, aircraft folder and ROM state).
+    n_modes : int or None
+        How many elastic coordinates to log (None: all).
+
+    Returns
+    -------
+    columns : list of str
+        The column names.
+    row : callable
+        ``row()`` -> list of float, the current values (:attr:`FlexibleSimulation.published`
+        at the last evaluated frame) in the columns' order and units.
+    """
+    h = history_parts(sim, n_modes)
+
+    def row() -> list[float]:
+        return h.rows(h.read(), sim.published).reshape(-1).tolist()
+
+    return h.columns, row
+
+
+def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryParts:
+    """CSV columns (units in the names) and how their rows are made (:class:`HistoryParts`).
 
     Columns: time, altitude, true airspeed, alpha, theta, phi, body rates q, p, r (deg/s),
     each control of the aircraft folder's ``[controls]`` (``<name>_deg``: its JSBSim position
@@ -171,10 +231,8 @@ def history_columns(
 
     Returns
     -------
-    columns : list of str
-        The column names.
-    row : callable
-        ``row()`` -> list of float, the current values in the columns' order and units.
+    HistoryParts
+        The columns, ``read`` and ``rows``.
     """
     f = sim.link.fdm
     st = list(sim.config.stations_in)
@@ -223,32 +281,47 @@ def history_columns(
             "aero/qbar-psf",
         )
     ]
-    gust_nodes = (
-        [sim.link.node(f"atmosphere/total-wind-{a}-fps").get_double_value for a in ("down", "east")]
-        if fed
-        else []
-    )
-    surfaces = [sim.link.node(c.prop).get_double_value for c in controls.values()]
-    d = units.DEG_PER_RAD
-    nan = [float("nan")] * 2
+    nodes += [sim.link.node(c.prop).get_double_value for c in controls.values()]
+    if fed:
+        nodes += [sim.link.node(f"atmosphere/total-wind-{a}-fps").get_double_value for a in ("down", "east")]
+    get_time = f.get_sim_time
+    n_sf, n_lab, nan = len(controls), len(labels), float("nan")
 
-    def rom_condition() -> list[float]:
+    def read() -> list[float]:
+        """One frame's readings: time, the JSBSim properties, the ROM's condition, coupled."""
         c = getattr(sim, "rom_condition", None) if sim.coupled and not sim.rigid else None
-        return nan if c is None else [c.mach, c.qbar_psf]
+        rom = (nan, nan) if c is None else (c.mach, c.qbar_psf)
+        return [get_time(), *[g() for g in nodes], *rom, 1.0 if sim.coupled and not sim.rigid else 0.0]
 
-    def row() -> list[float]:
-        v = [g() for g in nodes]
-        acc = sim.station_accel
-        return (
-            [f.get_sim_time(), v[0], v[1], v[2], v[3], v[4], v[5] * d, v[6] * d, v[7] * d]
-            + [g() * d for g in surfaces]
-            + list(sim.station_nz)
-            + list(acc[:, 2])
-            + list(sim.q[: len(labels)])
-            + [v[8], v[9], 1.0 if sim.coupled and not sim.rigid else 0.0, v[10], v[11]]
-            + rom_condition()
-            + ([-gust_nodes[0](), gust_nodes[1]()] if fed else [])
-            + (sim.loads.reshape(-1).tolist() if loads_on else [])
-        )
+    d = units.DEG_PER_RAD
+    n_st = len(st)
+    i_sf = 13
+    i_g = i_sf + n_sf
 
-    return cols, row
+    def rows(reads, published) -> np.ndarray:
+        """The rows (n, columns) of n frames' :func:`read` values and published vectors."""
+        v = np.asarray(reads, float).reshape(-1, i_g + (2 if fed else 0) + 3)
+        if not v.shape[0]:
+            return np.empty((0, len(cols)))
+        pub = np.asarray(published, float).reshape(v.shape[0], -1)
+        n_q = len(sim.elastic_labels)
+        acc = pub[:, n_q : n_q + 4 * n_st].reshape(-1, n_st, 4)
+        parts = [
+            v[:, 0:6],
+            v[:, 6:9] * d,
+            v[:, i_sf:i_g] * d,
+            acc[:, :, 3],
+            acc[:, :, 2],
+            pub[:, :n_lab],
+            v[:, 9:11],
+            v[:, -1:],
+            v[:, 11:13],
+            v[:, -3:-1],
+        ]
+        if fed:
+            parts += [-v[:, i_g : i_g + 1], v[:, i_g + 1 : i_g + 2]]
+        if loads_on:
+            parts.append(pub[:, n_q + 4 * n_st :])
+        return np.hstack(parts)
+
+    return HistoryParts(cols, read, rows)

@@ -325,6 +325,7 @@ class RomSchedule:
         recomputed so that x_D is kept.
         """
         sim = self.sim
+        sim._settle_record()  # frames recorded for a log: evaluated with the map replaced here
         old = sim.coupler
         order, lo, hi, fed_raw = sim._layout
         na, n_dead = old.n_aug, sim._n_dead

@@ -18,7 +18,6 @@ plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/n
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -252,6 +251,10 @@ class FlexibleSimulation:
         self.n_q = len(self.elastic_labels)
         self.published = np.zeros(self.n_q + 4 * len(config.stations_in))
         self._run = self.link.fdm.run
+        self._rec_buf: np.ndarray | None = None  # record_frames: the frame vectors, one row a frame
+        self._rec_t = np.empty(0)
+        self._rec_n = 0
+        self._rec_done: list[tuple[np.ndarray, np.ndarray]] = []
         # campaign cost breakdown (s): jsbsim_load_s (this constructor), trim_s, attach_s, rom_s
         self.setup_timings: dict[str, float] = {"jsbsim_load_s": time.perf_counter() - t_init}
 
@@ -472,6 +475,7 @@ class FlexibleSimulation:
         for _ in range(1 if self._restored else 2):
             self.link.restore_trimmed_state(self._trim_state)
         self._restored = True
+        self._rec_buf, self._rec_n, self._rec_done = None, 0, []
         x0, frame0, warnings, notes = self._attached
         self._x[:] = x0
         self._out[:] = 0.0
@@ -556,7 +560,8 @@ class FlexibleSimulation:
         precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
         frame touches is bound in advance (bound node methods, views): no per-frame
         allocation beyond Python floats. Rigid mode: no readings, product or writes (the
-        readings are taken on the evaluation frames).
+        readings are taken on the evaluation frames). While :meth:`record_frames` is on, the
+        frame vector the published map reads is also copied into the record (:meth:`_take`).
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -600,11 +605,15 @@ class FlexibleSimulation:
             if rigid:
                 if n >= sim._next_check:
                     sim._check(x)
+                if sim._rec_buf is not None:
+                    sim._take(x)
                 return ok
             for j, get in reads:
                 r[j] = get()
             if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
                 sim._check(x)
+            if sim._rec_buf is not None:  # the published map's input (after a ROM switch's eta)
+                sim._take(x)
             dot(xin, out)
             add(out, sim._feed_out[i], out)  # the fed gust readings' part (known in advance)
             hist[:] = out_hist
@@ -941,26 +950,145 @@ class FlexibleSimulation:
         return self.published[self._n_pub_st :].reshape(-1, 3)
 
     # -- the frame -----------------------------------------------------------------------
+    def published_rows(self, frames: np.ndarray, times_s: np.ndarray) -> np.ndarray:
+        """The published vector of many frames at once (what :attr:`published` is at each).
+
+        Parameters
+        ----------
+        frames : numpy.ndarray, shape (n, n_x)
+            Frame vectors as :meth:`record_frames` records them (the simulation's internal
+            order: the published map's input ``[history_{k-1} | readings_k]``).
+        times_s : numpy.ndarray, shape (n,)
+            JSBSim's time at each (s): the gust's direct loads are interpolated there.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, n_published)
+            ``[q | per station ax, ay, az, nz | section loads]`` per frame; each row the same
+            bits as the one-frame evaluation (a stacked matrix-vector product, not a
+            matrix-matrix one, whose sums are ordered differently).
+        """
+        x = np.asarray(frames, float)
+        pub = np.matmul(self._P, x[:, :, None])[:, :, 0]
+        if self._gust_loads is not None:
+            t0, dts, tab = self._gust_loads
+            i = (np.asarray(times_s, float) - t0) / dts
+            j = i.astype(int)  # toward zero, as int()
+            ok = np.flatnonzero((j >= 0) & (j < tab.shape[0] - 1))
+            if ok.size:
+                jj, f = j[ok], (i[ok] - j[ok])[:, None]
+                pub[ok, self._n_pub_st :] += tab[jj] + f * (tab[jj + 1] - tab[jj])
+        return pub
+
+    def divergence(self, published: np.ndarray, times_s: np.ndarray) -> tuple[int, str] | None:
+        """The first of these frames whose published vector is not finite or whose elastic
+        displacements pass ``divergence_bound``, and what :class:`SimulationDiverged` says.
+
+        Parameters
+        ----------
+        published : numpy.ndarray, shape (n, n_published)
+            :meth:`published_rows`.
+        times_s : numpy.ndarray, shape (n,)
+            The frames' times (s), for the message.
+
+        Returns
+        -------
+        (int, str) or None
+            The row and the message; None when every frame is within the bound.
+        """
+        pub = np.atleast_2d(published)
+        bad_nan = ~np.isfinite(pub.sum(axis=1))  # a NaN or inf anywhere makes the sum non-finite
+        q = pub[:, : self.n_q]
+        bound = self.divergence_bound
+        bad = np.flatnonzero(
+            bad_nan | (q.max(axis=1, initial=-np.inf) > bound) | (-q.min(axis=1, initial=np.inf) > bound)
+        )
+        if not bad.size:
+            return None
+        k = int(bad[0])
+        t = float(np.atleast_1d(times_s)[k])
+        if bad_nan[k]:
+            return k, f"NaN in the coupled state at t = {t:.3f} s"
+        return k, f"elastic response beyond the bound {bound:g} at t = {t:.3f} s"
+
+    def record_frames(self, capacity: int) -> None:
+        """Record the published vector of every frame from now on (``capacity`` 0: stop).
+
+        The frame copies the vector the published map reads (and JSBSim's time) into a buffer
+        of ``capacity`` rows; :meth:`take_recorded` evaluates them in one stacked product
+        (:meth:`published_rows`) and empties it: call it at least every ``capacity`` frames.
+        A log that needs the published vector every frame (:mod:`logs`) records it so instead
+        of evaluating every frame. A ROM switch (:mod:`schedule`) first evaluates the frames
+        recorded under the map it replaces (:meth:`_settle_record`).
+
+        Parameters
+        ----------
+        capacity : int
+            Rows of the buffer (frames between two :meth:`take_recorded`).
+        """
+        if not self.coupled:
+            raise JSBSimLinkError("record_frames needs an attached simulation (trim first)")
+        n = max(0, int(capacity))
+        self._rec_buf = np.empty((n, self._x.size)) if n else None
+        self._rec_t = np.empty(n)
+        self._rec_n, self._rec_done = 0, []
+
+    def take_recorded(self) -> tuple[np.ndarray, np.ndarray]:
+        """The published vectors of the frames recorded since the last call, and the record
+        emptied (:meth:`record_frames`).
+
+        Returns
+        -------
+        published : numpy.ndarray, shape (n, n_published)
+            One row per frame, as :attr:`published` would have been after it.
+        times_s : numpy.ndarray, shape (n,)
+            JSBSim's time at each frame (s).
+        """
+        self._settle_record()
+        done, self._rec_done = self._rec_done, []
+        if not done:
+            return np.empty((0, self._P.shape[0])), np.empty(0)
+        if len(done) == 1:
+            return done[0]
+        return np.vstack([d[0] for d in done]), np.concatenate([d[1] for d in done])
+
+    def _settle_record(self) -> None:
+        """Evaluate the frames recorded so far with the published map in use (before a ROM
+        switch overwrites it)."""
+        k = self._rec_n
+        if k:
+            t = self._rec_t[:k].copy()
+            self._rec_done.append((self.published_rows(self._rec_buf[:k], t), t))
+            self._rec_n = 0
+
+    def _take(self, x: np.ndarray) -> None:
+        """The frame's record (:meth:`record_frames`): the readings only published, then x."""
+        self._read_for_evaluation()
+        k = self._rec_n
+        if k >= self._rec_buf.shape[0]:
+            raise RuntimeError(f"the frame record is full ({k} frames): take_recorded was not called")
+        self._rec_buf[k] = x
+        self._rec_t[k] = self.link.fdm.get_sim_time()
+        self._rec_n = k + 1
+
+    def _read_for_evaluation(self) -> None:
+        """The readings the frame's product does not take but the published map does."""
+        if self.rigid:
+            ga = self._getters_all
+            self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
+        self._x_raw[self._slots_pub] = [g() for g in self._getters_pub]
+
     def _evaluate(self, vec: np.ndarray, write: bool) -> None:
         """Published quantities from the frame vector; checks for divergence.
 
         Writes the ``aeroelastic/`` properties when ``write``.
         """
-        pub = self._P @ vec
-        if self._gust_loads is not None:
-            t0, dts, tab = self._gust_loads
-            i = (self.time_s - t0) / dts
-            j = int(i)
-            if 0 <= j < tab.shape[0] - 1:
-                pub[self._n_pub_st :] += tab[j] + (i - j) * (tab[j + 1] - tab[j])
+        t = np.array([self.time_s])
+        pub = self.published_rows(vec[None, :], t)[0]
         self.published = pub
-        if not math.isfinite(float(pub.sum())):  # a NaN or inf anywhere makes the sum non-finite
-            raise SimulationDiverged(f"NaN in the coupled state at t = {self.time_s:.3f} s")
-        q = pub[: self.n_q].tolist()
-        if max(max(q), -min(q)) > self.divergence_bound:
-            raise SimulationDiverged(
-                f"elastic response beyond the bound {self.divergence_bound:g} at t = {self.time_s:.3f} s"
-            )
+        bad = self.divergence(pub[None, :], t)
+        if bad is not None:
+            raise SimulationDiverged(bad[1])
         if write:
             for st, v in zip(self._pub_setters, pub.tolist(), strict=True):
                 st(v)
@@ -1052,10 +1180,7 @@ class FlexibleSimulation:
         ev = max(1, self.evaluate_every)
         write = pe > 0 and fr % pe == 0
         if write or fr % ev == 0:
-            ga = self._getters_all
-            if self.rigid:
-                self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
-            self._x_raw[self._slots_pub] = [g() for g in self._getters_pub]
+            self._read_for_evaluation()
             self._evaluate(vec, write)
         if fr % 120 == 0:
             self.link.update_force_location()
