@@ -361,7 +361,8 @@ class RomSchedule:
         sim._F[:] = f_rows[:, order[lo:hi]]
         sim._F_fed_T[:] = f_rows[:, known].T
         sim._feed_zero = None  # the no-gust chunk is made again with the new map
-        sim._feed_out = sim._feed_rows @ sim._F_fed_T
+        if sim._feed_out is not None:
+            sim._feed_out = sim._feed_rows @ sim._F_fed_T
         sim._P[:] = p_new[:, order]
         w_new = sim._F[na - n_dead :] @ x[lo:hi]
         sim.coupler, sim.increments, sim.rom, sim.model = fc, increments, rom, model

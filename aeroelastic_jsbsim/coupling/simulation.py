@@ -406,6 +406,7 @@ class FlexibleSimulation:
         self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
         self._F_fed_T = np.ascontiguousarray(f_fed.T)  # (n_fed, n_out)
         self._feed_zero = None  # the no-gust chunk (_feed_chunk)
+        self._feed_i = None  # the current frame's row of the fed readings (_sync_fed)
         self._x_in = x[lo:hi]
         x_raw = self._x_raw
         self._getters_all = [
@@ -476,6 +477,7 @@ class FlexibleSimulation:
             self.link.restore_trimmed_state(self._trim_state)
         self._restored = True
         self._rec_buf, self._rec_n, self._rec_done = None, 0, []
+        self._feed_i = None  # x0 holds the fed readings of the attach
         x0, frame0, warnings, notes = self._attached
         self._x[:] = x0
         self._out[:] = 0.0
@@ -575,10 +577,6 @@ class FlexibleSimulation:
         sens_set = self._sensor_setters
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
         set_n, set_e, set_d = self._gust_setters
-        dst = self._feed_dst
-        lo_hi = (int(dst[0]), int(dst[-1]) + 1) if dst.size else (0, 0)
-        contiguous = dst.size == 0 or bool(np.all(np.diff(dst) == 1))
-        x_raw = self._x_raw
         rigid = self.rigid
         record = self._wind_record
         add = np.add
@@ -589,18 +587,16 @@ class FlexibleSimulation:
             i = sim._frame + 1 - sim._feed_frame0
             if not sim._feed_lo <= i < sim._feed_hi:
                 sim._feed_chunk(i)
-            i -= sim._feed_lo
-            gn, ge, gd = sim._feed_ned[i]
-            set_n(gn)
-            set_e(ge)
-            set_d(gd)
+            i = sim._feed_i = i - sim._feed_lo  # the fed readings' row (x takes it when read: _sync_fed)
+            ned = sim._feed_ned
+            if ned is not None:  # None: JSBSim's gust stays at the zero set by _feed_chunk
+                gn, ge, gd = ned[i]
+                set_n(gn)
+                set_e(ge)
+                set_d(gd)
             ok = run()
             if record is not None:
                 record()
-            if contiguous:
-                x_raw[lo_hi[0] : lo_hi[1]] = sim._feed_rows[i]
-            else:
-                x_raw[dst] = sim._feed_rows[i]
             n = sim._frame = sim._frame + 1
             if rigid:
                 if n >= sim._next_check:
@@ -615,7 +611,9 @@ class FlexibleSimulation:
             if sim._rec_buf is not None:  # the published map's input (after a ROM switch's eta)
                 sim._take(x)
             dot(xin, out)
-            add(out, sim._feed_out[i], out)  # the fed gust readings' part (known in advance)
+            fo = sim._feed_out
+            if fo is not None:  # None: no gust in this chunk
+                add(out, fo[i], out)  # the fed gust readings' part (known in advance)
             hist[:] = out_hist
             fx, fy, fz, mx, my, mz = wrench.tolist()
             set_fx(fx)
@@ -857,9 +855,11 @@ class FlexibleSimulation:
         n = _FEED_CHUNK_FRAMES
         if not self.feed.fields and self.feed.history is None:  # no gust: zeros, made once
             if self._feed_zero is None:
-                rows = np.zeros((n, self._feed_src.size))
-                self._feed_zero = ([(0.0, 0.0, 0.0)] * n, rows, rows @ self._F_fed_T)
-            self._feed_ned, self._feed_rows, self._feed_out = self._feed_zero
+                self._feed_zero = np.zeros((n, self._feed_src.size))
+            # nothing to add to the product nor to write to JSBSim's gust (zero from here on)
+            self._feed_ned, self._feed_rows, self._feed_out = None, self._feed_zero, None
+            for put in self._gust_setters:
+                put(0.0)
             self._feed_lo, self._feed_hi = i, i + n
             return None
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
@@ -880,7 +880,7 @@ class FlexibleSimulation:
         rows = np.concatenate([f[1 : m + 1], f[2 : m + 2], prev], axis=2)
         self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
         self._feed_out = self._feed_rows @ self._F_fed_T
-        self._feed_ned = [(0.0, 0.0, 0.0)] * m
+        self._feed_ned = None  # JSBSim's gust is its own (the setters are off, take_jsbsim_gusts)
         self._feed_lo, self._feed_hi = i, i + m
 
     @property
@@ -910,6 +910,7 @@ class FlexibleSimulation:
             ``[eta, z_R, s, s_prev | raw readings | 1]`` (model units; eta are the elastic states,
             equal to x_D at zero input rates).
         """
+        self._sync_fed()
         return self._x[self._pos].copy()
 
     def set_frame_state(self, vec: np.ndarray) -> None:
@@ -1071,8 +1072,17 @@ class FlexibleSimulation:
         self._rec_t[k] = self.link.fdm.get_sim_time()
         self._rec_n = k + 1
 
+    def _sync_fed(self) -> None:
+        """The fed gust readings of the current frame into x (the frame's product takes their
+        precomputed part instead, so x holds them only when read: evaluation, record, state)."""
+        i = self._feed_i
+        if i is None or not self._feed_dst.size:
+            return
+        self._x_raw[self._feed_dst] = self._feed_rows[i]
+
     def _read_for_evaluation(self) -> None:
         """The readings the frame's product does not take but the published map does."""
+        self._sync_fed()
         if self.rigid:
             ga = self._getters_all
             self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
