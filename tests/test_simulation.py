@@ -169,3 +169,64 @@ def test_integration_fidelity(cfg, tmp_path, bank):
     # JSBSim is back at the trim point afterwards
     assert sim.link.get("velocities/q-rad_sec") == pytest.approx(q0, abs=1e-9)
     sim.close()
+
+
+def test_recorded_frames_equal_the_per_frame_evaluation(cfg, tmp_path):
+    """The published vector a log evaluates for a chunk of recorded frames (one stacked
+    product after them, FlexibleSimulation.record_frames) is, bit for bit, the one the frame
+    evaluates every frame (evaluate_every=1): with a fed gust, its direct loads, an input and
+    the ROM schedule switching during the run."""
+    from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+
+    sim = FlexibleSimulation(cfg, output_dir=tmp_path, evaluate_every=1, publish_every=0, loads=True)
+    sim.trim(20000.0, mach=0.65)
+    sim.set_inputs([InputSignal("elevator", "step", amplitude_deg=-4.0, start_s=0.05)])
+    u = sim.trim_point.vtrue_fps
+    sim.set_gust_field({"w": OneMinusCosineField(80.0, 25.0, front_ft=0.1 * u)})
+    sim.record_frames(50)
+    per_frame, recorded, times = [], [], []
+    for k in range(300):
+        sim.step()
+        per_frame.append(sim.published.copy())
+        times.append(sim.time_s)
+        if k % 50 == 49:
+            pub, t = sim.take_recorded()
+            recorded.append(pub)
+            np.testing.assert_array_equal(t, times[-50:])
+    assert sim.schedule.builds >= 1  # a ROM switch happened within a chunk
+    np.testing.assert_array_equal(np.vstack(recorded), np.array(per_frame))
+    assert np.abs(np.array(per_frame)[:, -60:]).max() > 0  # the loads are there
+    sim.close()
+
+
+def test_divergence_found_at_the_same_frame_per_chunk(cfg, tmp_path):
+    """A case's divergence is reported at the frame the per-frame check finds (the log checks
+    its chunk of recorded frames; the simulation checks every evaluate_every frames)."""
+    from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase, run_on, trimmed_simulation
+    from aeroelastic_jsbsim.coupling.simulation import SimulationDiverged
+
+    case = ManeuverCase(
+        str(AC),
+        altitude_ft=20000.0,
+        mach=0.65,
+        duration_s=1.5,
+        inputs=[InputSignal("elevator", "step", amplitude_deg=2.0, start_s=0.2)],
+        divergence_bound=1e-5,
+        output_dir=str(tmp_path),
+        csv=str(tmp_path / "x.csv"),
+    )
+    sim, _ = trimmed_simulation(case)
+    with pytest.raises(SimulationDiverged) as chunked:
+        run_on(sim, case)
+    sim.close()
+    sim = FlexibleSimulation(cfg, output_dir=tmp_path, evaluate_every=1, publish_every=0, divergence_bound=1e-5)
+    sim.trim(20000.0, mach=0.65)
+    sim.set_inputs(case.inputs)
+    with pytest.raises(SimulationDiverged) as per_frame:
+        while sim.time_s < 1.5:
+            sim.step()
+    sim.close()
+    assert str(chunked.value) == str(per_frame.value)
+    partial = next(tmp_path.glob("x.csv*.partial")).read_text().splitlines()
+    t_fail = float(str(chunked.value).rsplit("t = ", 1)[1].split()[0])
+    assert abs(float(partial[-2].split(",")[0]) - (t_fail - sim.link.dt_s)) < 1e-3  # rows up to the frame before
