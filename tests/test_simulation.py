@@ -219,7 +219,9 @@ def test_divergence_found_at_the_same_frame_per_chunk(cfg, tmp_path):
     with pytest.raises(SimulationDiverged) as chunked:
         run_on(sim, case)
     sim.close()
-    sim = FlexibleSimulation(cfg, output_dir=tmp_path, evaluate_every=1, publish_every=0, divergence_bound=1e-5)
+    sim = FlexibleSimulation(
+        cfg, output_dir=tmp_path, evaluate_every=1, publish_every=0, divergence_bound=1e-5
+    )
     sim.trim(20000.0, mach=0.65)
     sim.set_inputs(case.inputs)
     with pytest.raises(SimulationDiverged) as per_frame:
@@ -229,4 +231,5 @@ def test_divergence_found_at_the_same_frame_per_chunk(cfg, tmp_path):
     assert str(chunked.value) == str(per_frame.value)
     partial = next(tmp_path.glob("x.csv*.partial")).read_text().splitlines()
     t_fail = float(str(chunked.value).rsplit("t = ", 1)[1].split()[0])
-    assert abs(float(partial[-2].split(",")[0]) - (t_fail - sim.link.dt_s)) < 1e-3  # rows up to the frame before
+    # the rows up to the frame before it, then the FAILED line
+    assert abs(float(partial[-2].split(",")[0]) - (t_fail - sim.link.dt_s)) < 1e-3
