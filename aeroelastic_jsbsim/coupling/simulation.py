@@ -35,6 +35,16 @@ from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField, field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
 
+FEED_FFT_PAD_S = 2.0
+"""Zeros appended (s) to a fed gust's record before the FFT of its generalized forces
+(:meth:`FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
+the zone kernel's wrap-around. flex737, the CS-25 sweep at 25,000 ft, Mach 0.7 (H 30-350 ft up
+and down, records of 2.7-3.6 s at a quarter frame): 2 s (4096 lines) against 10 s (8192)
+changes the fed forces by at most 6.5e-7 (s), 7.5e-5 (s_dot) and 5.1e-4 (s_ddot) of their
+largest values, the logged histories by at most 2.1e-6 of each column's largest value (tail-tip
+acceleration, H 350 ft) and their peaks by 1.4e-7, and makes the precompute 2 to 2.4 times
+cheaper (docs/campaigns.md)."""
+
 _FEED_CHUNK_FRAMES = 1200
 """Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
 
@@ -728,7 +738,7 @@ class FlexibleSimulation:
             return InputHistory(names, start, dts, sign * values)
         values = np.zeros((t.size, len(names), 3))
         loads = None
-        n_fft = fft_length(t.size, dts)
+        n_fft = fft_length(t.size, dts, FEED_FFT_PAD_S)
         if "w" in fields and self.loads_on:  # the gust's direct loads, rigid or flexible
             from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history, gust_load_transfer
 
@@ -736,7 +746,10 @@ class FlexibleSimulation:
             qbar = 0.5 * self._rho_trim * u**2
             key = ("loads", n_fft, dts)
             if key not in self._transfer_caches:
-                self._transfer_caches[key] = gust_load_transfer(self._force_models, u, dts, n_fft)
+                # column-major: ZoneForceKernel.history reads it one output at a time
+                self._transfer_caches[key] = np.asfortranarray(
+                    gust_load_transfer(self._force_models, u, dts, n_fft)
+                )
             tr = self._transfer_caches[key]
             loads = gust_load_history(self._force_models, u, w, dts, qbar, tr)
             self._gust_loads = (start, dts, sign * loads)
@@ -747,7 +760,7 @@ class FlexibleSimulation:
             key = ("modes", n_fft, dts)
             if key not in self._transfer_caches:  # the Mach blend's transfer (linear in the model)
                 tr = ZoneForceKernel.build(self._force_models, u * lv, dts, n_fft).transfer
-                self._transfer_caches[key] = np.ascontiguousarray(tr[:, [col[n] for n in names]])
+                self._transfer_caches[key] = np.asfortranarray(tr[:, [col[n] for n in names]])
             values += zone_force_history(m0, u * lv, w, dts, transfer=self._transfer_caches[key])
         if memo is not None:
             self._force_memo = (memo, values, loads)

@@ -453,14 +453,16 @@ class ZoneForceKernel:
         nt = w_ref.size
         if nt > self.n:
             raise ValueError(f"a record of {nt} samples is longer than the kernel's {self.n}")
-        spec = self.transfer * np.fft.rfft(w_ref, self.n)[:, None]
-        iw = (2j * np.pi * np.fft.rfftfreq(self.n, self.dt_s))[:, None]
+        # the spectra one row per output (n_out, n // 2 + 1): each inverse FFT on contiguous
+        # lines, about twice as fast as along the first axis, and the same bits
+        spec = np.multiply(self.transfer.T, np.fft.rfft(w_ref, self.n)[None, :], order="C")
+        iw = 2j * np.pi * np.fft.rfftfreq(self.n, self.dt_s)
         iw[-1] = 0.0  # the Nyquist line's derivative is not real: dropped (n is even)
-        out = np.zeros((nt, spec.shape[1], 3))
+        out = np.zeros((nt, spec.shape[0], 3))
         for j in range(orders):
-            out[:, :, j] = np.fft.irfft(spec, self.n, axis=0)[:nt]
+            out[:, :, j] = np.fft.irfft(spec, self.n, axis=1)[:, :nt].T
             if j + 1 < orders:
-                spec = iw * spec
+                spec *= iw
         return out
 
 
@@ -503,8 +505,8 @@ def zone_force_history(
         loads' ``monitor_gust_zone_gaf`` reshaped): then n_out columns instead of n_modes.
     transfer : numpy.ndarray, shape (n // 2 + 1, n_out), optional
         The transfer function already computed (:func:`zone_transfer` for this U, dt_s and
-        n = :func:`fft_length`, or a Mach blend of them); then ``model`` and ``zone_gaf``
-        are not used.
+        an even n >= nt, e.g. :func:`fft_length`, or a Mach blend of them); then ``model``,
+        ``zone_gaf`` and ``pad_s`` are not used (n is the transfer's).
     orders : int
         How many of [s, s_dot, s_ddot] to compute (1 to 3); the others are left zero.
 
@@ -521,11 +523,10 @@ def zone_force_history(
     (100, 26, 3)
     """
     w_ref = np.asarray(w_ref, float).reshape(-1)
-    n = fft_length(w_ref.size, dt_s, pad_s)
     if transfer is None:
+        n = fft_length(w_ref.size, dt_s, pad_s)
         return ZoneForceKernel.build([(model, 1.0)], velocity, dt_s, n, zone_gaf).history(w_ref, orders)
-    if transfer.shape[0] != n // 2 + 1:
-        raise ValueError(f"transfer has {transfer.shape[0]} frequency lines, the FFT needs {n // 2 + 1}")
+    n = 2 * (transfer.shape[0] - 1)  # the grid the transfer was computed on (n even)
     return ZoneForceKernel(np.asarray(transfer), n, float(dt_s)).history(w_ref, orders)
 
 
