@@ -429,6 +429,8 @@ class FlexibleSimulation:
         self._fast_slots = [k for k in range(len(live)) if k not in set(fed)]  # positions in x_raw
         j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
         self._feed_dst = np.array(fed, int)
+        contiguous = len(fed) > 0 and fed == list(range(fed[0], fed[0] + len(fed)))
+        self._feed_at = slice(fed[0], fed[0] + len(fed)) if contiguous else self._feed_dst  # in x_raw
         self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
         self._gust_setters = [
             link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
@@ -459,7 +461,7 @@ class FlexibleSimulation:
         self.coupled = True
         link.set_external_wrench(np.zeros(6))
         self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
-        self._next_check = self._frame + 1
+        self._next_check = self._next_own = self._frame + 1
         self.set_gust_field({})
         if scheduled:
             self.schedule = RomSchedule(self, self.schedule_settings, self.rom_condition)
@@ -497,7 +499,7 @@ class FlexibleSimulation:
         self.link.fdm["atmosphere/turb-type"] = 0
         self.link.set_external_wrench(np.zeros(6))
         self._x_raw[: self.coupler.n_raw] = [g() for g in self._getters_all]
-        self._next_check = self._frame + 1
+        self._next_check = self._next_own = self._frame + 1
         self.set_gust_field({})
         self._evaluate(self._x, write=self.publish_every > 0)
 
@@ -1091,7 +1093,7 @@ class FlexibleSimulation:
         i = self._feed_i
         if i is None or not self._feed_dst.size:
             return
-        self._x_raw[self._feed_dst] = self._feed_rows[i]
+        self._x_raw[self._feed_at] = self._feed_rows[i]
 
     def _read_for_evaluation(self) -> None:
         """The readings the frame's product does not take but the published map does."""
@@ -1199,20 +1201,20 @@ class FlexibleSimulation:
         if sch is not None and fr >= sch.next_frame:
             sch.on_frame(fr)
             self.rom_condition = sch.current
-        pe = self.publish_every
-        ev = max(1, self.evaluate_every)
-        write = pe > 0 and fr % pe == 0
-        if write or fr % ev == 0:
-            self._read_for_evaluation()
-            self._evaluate(vec, write)
-        if fr % 120 == 0:
-            self.link.update_force_location()
-        nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
-        if pe > 0:
-            nxt.append(fr + pe - fr % pe)
-        if sch is not None:
-            nxt.append(sch.next_frame)
-        self._next_check = min(nxt)
+        if fr >= self._next_own:  # the simulation's own: evaluation, publishing, CG
+            pe = self.publish_every
+            ev = max(1, self.evaluate_every)
+            write = pe > 0 and fr % pe == 0
+            if write or fr % ev == 0:
+                self._read_for_evaluation()
+                self._evaluate(vec, write)
+            if fr % 120 == 0:
+                self.link.update_force_location()
+            nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
+            if pe > 0:
+                nxt.append(fr + pe - fr % pe)
+            self._next_own = min(nxt)
+        self._next_check = self._next_own if sch is None else min(self._next_own, sch.next_frame)
 
     @property
     def time_s(self) -> float:
