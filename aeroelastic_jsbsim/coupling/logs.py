@@ -263,7 +263,8 @@ def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryPa
     if loads_on:
         from aeroelastic_jsbsim.gusts.loads import load_output_names
 
-        cols += list(load_output_names(sim.model))
+        load_cols = list(load_output_names(sim.model))
+        cols += load_cols
     nodes = [
         sim.link.node(p).get_double_value
         for p in (
@@ -293,35 +294,40 @@ def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryPa
         rom = (nan, nan) if c is None else (c.mach, c.qbar_psf)
         return [get_time(), *[g() for g in nodes], *rom, 1.0 if sim.coupled and not sim.rigid else 0.0]
 
+    # where each column comes from: a reading (times a scale: 1, deg per rad, -1 for the gust
+    # up) or an entry of the published vector [q | per station ax ay az nz | loads]
     d = units.DEG_PER_RAD
-    n_st = len(st)
-    i_sf = 13
+    n_st, n_q = len(st), len(sim.elastic_labels)
+    i_sf = 13  # read(): time, 12 properties, the surfaces, the gust (fed), rom mach, rom qbar, coupled
     i_g = i_sf + n_sf
+    n_read = i_g + (2 if fed else 0) + 3
+    src = [("r", k, 1.0) for k in range(6)] + [("r", k, d) for k in (6, 7, 8)]
+    src += [("r", i_sf + k, d) for k in range(n_sf)]
+    src += [("p", n_q + 4 * k + 3, 1.0) for k in range(n_st)] + [
+        ("p", n_q + 4 * k + 2, 1.0) for k in range(n_st)
+    ]
+    src += [("p", k, 1.0) for k in range(n_lab)]
+    src += [("r", 9, 1.0), ("r", 10, 1.0), ("r", n_read - 1, 1.0), ("r", 11, 1.0), ("r", 12, 1.0)]
+    src += [("r", n_read - 3, 1.0), ("r", n_read - 2, 1.0)]
+    if fed:
+        src += [("r", i_g, -1.0), ("r", i_g + 1, 1.0)]
+    if loads_on:
+        src += [("p", n_q + 4 * n_st + k, 1.0) for k in range(len(load_cols))]
+    if len(src) != len(cols):
+        raise AssertionError(f"{len(src)} column sources for {len(cols)} columns")
+    dst_r = np.array([c for c, (kind, _, _) in enumerate(src) if kind == "r"], int)
+    src_r = np.array([k for kind, k, _ in src if kind == "r"], int)
+    scale_r = np.array([f for kind, _, f in src if kind == "r"])
+    dst_p = np.array([c for c, (kind, _, _) in enumerate(src) if kind == "p"], int)
+    src_p = np.array([k for kind, k, _ in src if kind == "p"], int)
 
     def rows(reads, published) -> np.ndarray:
         """The rows (n, columns) of n frames' :func:`read` values and published vectors."""
-        v = np.asarray(reads, float).reshape(-1, i_g + (2 if fed else 0) + 3)
-        if not v.shape[0]:
-            return np.empty((0, len(cols)))
-        pub = np.asarray(published, float).reshape(v.shape[0], -1)
-        n_q = len(sim.elastic_labels)
-        acc = pub[:, n_q : n_q + 4 * n_st].reshape(-1, n_st, 4)
-        parts = [
-            v[:, 0:6],
-            v[:, 6:9] * d,
-            v[:, i_sf:i_g] * d,
-            acc[:, :, 3],
-            acc[:, :, 2],
-            pub[:, :n_lab],
-            v[:, 9:11],
-            v[:, -1:],
-            v[:, 11:13],
-            v[:, -3:-1],
-        ]
-        if fed:
-            parts += [-v[:, i_g : i_g + 1], v[:, i_g + 1 : i_g + 2]]
-        if loads_on:
-            parts.append(pub[:, n_q + 4 * n_st :])
-        return np.hstack(parts)
+        v = np.asarray(reads, float).reshape(-1, n_read)
+        out = np.empty((v.shape[0], len(cols)))
+        if v.shape[0]:
+            out[:, dst_r] = v[:, src_r] * scale_r  # x 1 and x -1 are exact
+            out[:, dst_p] = np.asarray(published, float).reshape(v.shape[0], -1)[:, src_p]
+        return out
 
     return HistoryParts(cols, read, rows)
