@@ -158,10 +158,10 @@ class HistoryParts:
 
     ``read()`` takes one frame's readings (JSBSim's time and properties, the ROM's condition,
     whether coupled) as a list of floats; ``rows(reads, published)`` turns n frames' readings
-    and published vectors (:attr:`FlexibleSimulation.published`, or
-    :meth:`FlexibleSimulation.take_recorded`) into the rows, shape (n, len(columns)), in
-    the columns' units. A row made one frame at a time (:func:`history_columns`) and a chunk
-    of frames made at once are the same bits.
+    and published vectors (``FlexibleSimulation.published``, or
+    :meth:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation.take_recorded`) into
+    the rows, shape (n, len(columns)), in the columns' units. A row made one frame at a time
+    (:func:`history_columns`) and a chunk of frames made at once are the same bits.
     """
 
     columns: list[str]
@@ -186,7 +186,7 @@ def history_columns(
     columns : list of str
         The column names.
     row : callable
-        ``row()`` -> list of float, the current values (:attr:`FlexibleSimulation.published`
+        ``row()`` -> list of float, the current values (``FlexibleSimulation.published``
         at the last evaluated frame) in the columns' order and units.
     """
     h = history_parts(sim, n_modes)
@@ -322,7 +322,7 @@ def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryPa
     src_p = np.array([k for kind, k, _ in src if kind == "p"], int)
 
     def rows(reads, published) -> np.ndarray:
-        """The rows (n, columns) of n frames' :func:`read` values and published vectors."""
+        """The rows (n, columns) of n frames' ``read`` values and published vectors."""
         v = np.asarray(reads, float).reshape(-1, n_read)
         out = np.empty((v.shape[0], len(cols)))
         if v.shape[0]:

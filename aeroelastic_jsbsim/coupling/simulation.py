@@ -575,7 +575,7 @@ class FlexibleSimulation:
         frame touches is bound in advance (bound node methods, views): no per-frame
         allocation beyond Python floats. Rigid mode: no readings, product or writes (the
         readings are taken on the evaluation frames). While :meth:`record_frames` is on, the
-        frame vector the published map reads is also copied into the record (:meth:`_take`).
+        frame vector the published map reads is also copied into the record.
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -967,7 +967,7 @@ class FlexibleSimulation:
 
     # -- the frame -----------------------------------------------------------------------
     def published_rows(self, frames: np.ndarray, times_s: np.ndarray) -> np.ndarray:
-        """The published vector of many frames at once (what :attr:`published` is at each).
+        """The published vector of many frames at once (what ``published`` is at each).
 
         Parameters
         ----------
@@ -1033,9 +1033,10 @@ class FlexibleSimulation:
         The frame copies the vector the published map reads (and JSBSim's time) into a buffer
         of ``capacity`` rows; :meth:`take_recorded` evaluates them in one stacked product
         (:meth:`published_rows`) and empties it: call it at least every ``capacity`` frames.
-        A log that needs the published vector every frame (:mod:`logs`) records it so instead
-        of evaluating every frame. A ROM switch (:mod:`schedule`) first evaluates the frames
-        recorded under the map it replaces (:meth:`_settle_record`).
+        A log that needs the published vector every frame
+        (:mod:`~aeroelastic_jsbsim.coupling.logs`) records it so instead of evaluating every
+        frame. A ROM switch (:mod:`schedule`) first evaluates the frames recorded under the map
+        it replaces.
 
         Parameters
         ----------
@@ -1056,7 +1057,7 @@ class FlexibleSimulation:
         Returns
         -------
         published : numpy.ndarray, shape (n, n_published)
-            One row per frame, as :attr:`published` would have been after it.
+            One row per frame, as ``published`` would have been after it.
         times_s : numpy.ndarray, shape (n,)
             JSBSim's time at each frame (s).
         """
