@@ -100,19 +100,22 @@ def bench(
     flex = _sim(cfg, False, publish_every, out)
     fed = _fed(cfg, publish_every, out, seconds) if gust_feed else None
     n = max(1, int(seconds * 120 / blocks))
-    t_r, t_f, t_g = [], [], []
+    t_r, t_f, t_g, c_r, c_f = [], [], [], [], []
     run = rigid.link.fdm.run
     step = flex.step
+    cpu = time.process_time
     for _ in range(blocks):
-        t0 = time.perf_counter()
+        c0, t0 = cpu(), time.perf_counter()
         for _ in range(n):
             run()
-        t1 = time.perf_counter()
+        c1, t1 = cpu(), time.perf_counter()
         for _ in range(n):
             step()
-        t2 = time.perf_counter()
+        c2, t2 = cpu(), time.perf_counter()
         t_r.append(t1 - t0)
         t_f.append(t2 - t1)
+        c_r.append(c1 - c0)
+        c_f.append(c2 - c1)
         if fed is not None:
             fstep = fed.step
             t3 = time.perf_counter()
@@ -127,6 +130,7 @@ def bench(
         "ratio": float(np.median(t_f / t_r)),
         "ratio_of_totals": float(t_f.sum() / t_r.sum()),
         "ratio_quartiles": [float(q) for q in np.percentile(t_f / t_r, [25, 75])],
+        "cpu_ratio_of_totals": float(sum(c_f) / max(sum(c_r), 1e-12)),  # process CPU time: less load-bound
         "frames": frames,
         "blocks": blocks,
         "publish_every": publish_every,
@@ -218,9 +222,9 @@ def bench_chunk(n_cases: int = 20) -> dict:
     payload = pack_aircraft(folder)
     t0 = time.perf_counter()
     run_chunk(payload, cases)  # builds the worker's simulation
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     outs = run_chunk(payload, cases)
-    t2 = time.perf_counter()
+    t2, c2 = time.perf_counter(), time.process_time()
     bad = [o.error for o in outs if o.status != "ok"]
     if bad:
         raise SystemExit(f"run_chunk failed: {bad[0]}")
@@ -230,6 +234,7 @@ def bench_chunk(n_cases: int = 20) -> dict:
         "first_call_s": t1 - t0,
         "warm_call_s": t2 - t1,
         "per_case_s": (t2 - t1) / n_cases,
+        "per_case_cpu_s": (c2 - c1) / n_cases,  # process CPU time: less bound to the machine's load
         "frames_per_case": float(np.mean([o.history.shape[0] for o in outs])),
     }
     res["stages_mean_s"] = {k: float(np.mean([o.timings.get(k, 0.0) for o in outs])) for k in keys}
