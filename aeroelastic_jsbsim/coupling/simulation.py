@@ -45,7 +45,7 @@ largest values, the logged histories by at most 2.1e-6 of each column's largest 
 acceleration, H 350 ft) and their peaks by 1.4e-7, and makes the precompute 2 to 2.4 times
 cheaper (docs/campaigns.md)."""
 
-_FEED_CHUNK_FRAMES = 1200
+_FEED_CHUNK_FRAMES = 240
 """Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
 
 
