@@ -1179,11 +1179,13 @@ class FlexibleSimulation:
         """One JSBSim frame with the coupling; False when a script ends.
 
         Once coupled (:meth:`attach`) the instance's ``step`` is the frame of ``_make_frame``
-        itself. Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
-        preallocated buffer, a 58-double copy, six writes; on publishing frames also the
-        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector (6 more
-        reads, one product) for logs and the divergence check; every 120 frames the force location
-        follows the CG.
+        itself. Cost (flex737, all modes, with the static correction): ``run()``, 9 bound reads,
+        one 88 x 87 ``dot`` into a preallocated buffer (plus the fed gust's precomputed part
+        while a gust is fed), an 80-double copy, six wrench and two sensor writes; on publishing
+        frames also the ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published
+        vector (6 more reads, one product) for the divergence check; every 120 frames the force
+        location follows the CG; while :meth:`record_frames` is on, 6 reads and a copy of the
+        frame vector.
 
         Returns
         -------
