@@ -423,7 +423,8 @@ def run_on(
             try:
                 sim.step()
             except Exception:
-                emit(*sim.take_recorded())  # the frames before it (an earlier divergence first)
+                pub, t = sim.take_recorded()  # the frames before it (an earlier divergence first)
+                emit(pub[: len(reads)], t[: len(reads)])
                 raise
             reads.append(read())
             if paced:
