@@ -18,7 +18,6 @@ plus the elastic part Phi_s eps_ddot from the ROM) and ``aeroelastic/<station>/n
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -36,7 +35,17 @@ from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField, field_extent_ft
 from aeroelastic_jsbsim.jsbsim_io.aircraft_xml import build_augmented_aircraft, surface_command_gains
 from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBSimLinkError, TrimResult
 
-_FEED_CHUNK_FRAMES = 1200
+FEED_FFT_PAD_S = 2.0
+"""Zeros appended (s) to a fed gust's record before the FFT of its generalized forces
+(:meth:`FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
+the zone kernel's wrap-around. flex737, the CS-25 sweep at 25,000 ft, Mach 0.7 (H 30-350 ft up
+and down, records of 2.7-3.6 s at a quarter frame): 2 s (4096 lines) against 10 s (8192)
+changes the fed forces by at most 6.5e-7 (s), 7.5e-5 (s_dot) and 5.1e-4 (s_ddot) of their
+largest values, the logged histories by at most 2.1e-6 of each column's largest value (tail-tip
+acceleration, H 350 ft) and their peaks by 1.4e-7, and makes the precompute 2 to 2.4 times
+cheaper (docs/campaigns.md)."""
+
+_FEED_CHUNK_FRAMES = 240
 """Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
 
 
@@ -253,6 +262,10 @@ class FlexibleSimulation:
         self.n_q = len(self.elastic_labels)
         self.published = np.zeros(self.n_q + 4 * len(config.stations_in))
         self._run = self.link.fdm.run
+        self._rec_buf: np.ndarray | None = None  # record_frames: the frame vectors, one row a frame
+        self._rec_t = np.empty(0)
+        self._rec_n = 0
+        self._rec_done: list[tuple[np.ndarray, np.ndarray]] = []
         # campaign cost breakdown (s): jsbsim_load_s (this constructor), trim_s, attach_s, rom_s
         self.setup_timings: dict[str, float] = {"jsbsim_load_s": time.perf_counter() - t_init}
 
@@ -404,6 +417,7 @@ class FlexibleSimulation:
         self._F = np.asfortranarray(fx)  # column-major: numpy's gemv is ~25 % faster here
         self._F_fed_T = np.ascontiguousarray(f_fed.T)  # (n_fed, n_out)
         self._feed_zero = None  # the no-gust chunk (_feed_chunk)
+        self._feed_i = None  # the current frame's row of the fed readings (_sync_fed)
         self._x_in = x[lo:hi]
         x_raw = self._x_raw
         self._getters_all = [
@@ -416,6 +430,8 @@ class FlexibleSimulation:
         self._fast_slots = [k for k in range(len(live)) if k not in set(fed)]  # positions in x_raw
         j0 = fc.raw_props.index(feed_names(fc.fed_inputs)[0]) if fc.fed_inputs else 0
         self._feed_dst = np.array(fed, int)
+        contiguous = len(fed) > 0 and fed == list(range(fed[0], fed[0] + len(fed)))
+        self._feed_at = slice(fed[0], fed[0] + len(fed)) if contiguous else self._feed_dst  # in x_raw
         self._feed_src = np.array([raw_order[k] - j0 for k in fed], int)
         self._gust_setters = [
             link.node(f"atmosphere/gust-{a}-fps").set_double_value for a in ("north", "east", "down")
@@ -446,7 +462,7 @@ class FlexibleSimulation:
         self.coupled = True
         link.set_external_wrench(np.zeros(6))
         self._x_raw[:nraw] = [g() for g in self._getters_all]  # the others keep their trim values
-        self._next_check = self._frame + 1
+        self._next_check = self._next_own = self._frame + 1
         self.set_gust_field({})
         if scheduled:
             self.schedule = RomSchedule(self, self.schedule_settings, self.rom_condition)
@@ -473,6 +489,8 @@ class FlexibleSimulation:
         for _ in range(1 if self._restored else 2):
             self.link.restore_trimmed_state(self._trim_state)
         self._restored = True
+        self._rec_buf, self._rec_n, self._rec_done = None, 0, []
+        self._feed_i = None  # x0 holds the fed readings of the attach
         x0, frame0, warnings, notes = self._attached
         self._x[:] = x0
         self._out[:] = 0.0
@@ -482,7 +500,7 @@ class FlexibleSimulation:
         self.link.fdm["atmosphere/turb-type"] = 0
         self.link.set_external_wrench(np.zeros(6))
         self._x_raw[: self.coupler.n_raw] = [g() for g in self._getters_all]
-        self._next_check = self._frame + 1
+        self._next_check = self._next_own = self._frame + 1
         self.set_gust_field({})
         self._evaluate(self._x, write=self.publish_every > 0)
 
@@ -557,7 +575,8 @@ class FlexibleSimulation:
         precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
         frame touches is bound in advance (bound node methods, views): no per-frame
         allocation beyond Python floats. Rigid mode: no readings, product or writes (the
-        readings are taken on the evaluation frames).
+        readings are taken on the evaluation frames). While :meth:`record_frames` is on, the
+        frame vector the published map reads is also copied into the record.
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -571,10 +590,6 @@ class FlexibleSimulation:
         sens_set = self._sensor_setters
         set_fx, set_fy, set_fz, set_mx, set_my, set_mz = self._wsetters
         set_n, set_e, set_d = self._gust_setters
-        dst = self._feed_dst
-        lo_hi = (int(dst[0]), int(dst[-1]) + 1) if dst.size else (0, 0)
-        contiguous = dst.size == 0 or bool(np.all(np.diff(dst) == 1))
-        x_raw = self._x_raw
         rigid = self.rigid
         record = self._wind_record
         add = np.add
@@ -585,29 +600,33 @@ class FlexibleSimulation:
             i = sim._frame + 1 - sim._feed_frame0
             if not sim._feed_lo <= i < sim._feed_hi:
                 sim._feed_chunk(i)
-            i -= sim._feed_lo
-            gn, ge, gd = sim._feed_ned[i]
-            set_n(gn)
-            set_e(ge)
-            set_d(gd)
+            i = sim._feed_i = i - sim._feed_lo  # the fed readings' row (x takes it when read: _sync_fed)
+            ned = sim._feed_ned
+            if ned is not None:  # None: JSBSim's gust stays at the zero set by _feed_chunk
+                gn, ge, gd = ned[i]
+                set_n(gn)
+                set_e(ge)
+                set_d(gd)
             ok = run()
             if record is not None:
                 record()
-            if contiguous:
-                x_raw[lo_hi[0] : lo_hi[1]] = sim._feed_rows[i]
-            else:
-                x_raw[dst] = sim._feed_rows[i]
             n = sim._frame = sim._frame + 1
             if rigid:
                 if n >= sim._next_check:
                     sim._check(x)
+                if sim._rec_buf is not None:
+                    sim._take(x)
                 return ok
             for j, get in reads:
                 r[j] = get()
             if n >= sim._next_check:  # P is the map of [history_{k-1} | readings_k]: before the update
                 sim._check(x)
+            if sim._rec_buf is not None:  # the published map's input (after a ROM switch's eta)
+                sim._take(x)
             dot(xin, out)
-            add(out, sim._feed_out[i], out)  # the fed gust readings' part (known in advance)
+            fo = sim._feed_out
+            if fo is not None:  # None: no gust in this chunk
+                add(out, fo[i], out)  # the fed gust readings' part (known in advance)
             hist[:] = out_hist
             fx, fy, fz, mx, my, mz = wrench.tolist()
             set_fx(fx)
@@ -722,7 +741,7 @@ class FlexibleSimulation:
             return InputHistory(names, start, dts, sign * values)
         values = np.zeros((t.size, len(names), 3))
         loads = None
-        n_fft = fft_length(t.size, dts)
+        n_fft = fft_length(t.size, dts, FEED_FFT_PAD_S)
         if "w" in fields and self.loads_on:  # the gust's direct loads, rigid or flexible
             from aeroelastic_jsbsim.coupling.loop_loads import gust_load_history, gust_load_transfer
 
@@ -730,7 +749,10 @@ class FlexibleSimulation:
             qbar = 0.5 * self._rho_trim * u**2
             key = ("loads", n_fft, dts)
             if key not in self._transfer_caches:
-                self._transfer_caches[key] = gust_load_transfer(self._force_models, u, dts, n_fft)
+                # column-major: ZoneForceKernel.history reads it one output at a time
+                self._transfer_caches[key] = np.asfortranarray(
+                    gust_load_transfer(self._force_models, u, dts, n_fft)
+                )
             tr = self._transfer_caches[key]
             loads = gust_load_history(self._force_models, u, w, dts, qbar, tr)
             self._gust_loads = (start, dts, sign * loads)
@@ -741,7 +763,7 @@ class FlexibleSimulation:
             key = ("modes", n_fft, dts)
             if key not in self._transfer_caches:  # the Mach blend's transfer (linear in the model)
                 tr = ZoneForceKernel.build(self._force_models, u * lv, dts, n_fft).transfer
-                self._transfer_caches[key] = np.ascontiguousarray(tr[:, [col[n] for n in names]])
+                self._transfer_caches[key] = np.asfortranarray(tr[:, [col[n] for n in names]])
             values += zone_force_history(m0, u * lv, w, dts, transfer=self._transfer_caches[key])
         if memo is not None:
             self._force_memo = (memo, values, loads)
@@ -849,9 +871,11 @@ class FlexibleSimulation:
         n = _FEED_CHUNK_FRAMES
         if not self.feed.fields and self.feed.history is None:  # no gust: zeros, made once
             if self._feed_zero is None:
-                rows = np.zeros((n, self._feed_src.size))
-                self._feed_zero = ([(0.0, 0.0, 0.0)] * n, rows, rows @ self._F_fed_T)
-            self._feed_ned, self._feed_rows, self._feed_out = self._feed_zero
+                self._feed_zero = np.zeros((n, self._feed_src.size))
+            # nothing to add to the product nor to write to JSBSim's gust (zero from here on)
+            self._feed_ned, self._feed_rows, self._feed_out = None, self._feed_zero, None
+            for put in self._gust_setters:
+                put(0.0)
             self._feed_lo, self._feed_hi = i, i + n
             return None
         t = self._feed_time0 + self.link.dt_s * np.arange(i, i + n)
@@ -872,7 +896,7 @@ class FlexibleSimulation:
         rows = np.concatenate([f[1 : m + 1], f[2 : m + 2], prev], axis=2)
         self._feed_rows = np.ascontiguousarray(rows.reshape(m, -1)[:, self._feed_src])
         self._feed_out = self._feed_rows @ self._F_fed_T
-        self._feed_ned = [(0.0, 0.0, 0.0)] * m
+        self._feed_ned = None  # JSBSim's gust is its own (the setters are off, take_jsbsim_gusts)
         self._feed_lo, self._feed_hi = i, i + m
 
     @property
@@ -902,6 +926,7 @@ class FlexibleSimulation:
             ``[eta, z_R, s, s_prev | raw readings | 1]`` (model units; eta are the elastic states,
             equal to x_D at zero input rates).
         """
+        self._sync_fed()
         return self._x[self._pos].copy()
 
     def set_frame_state(self, vec: np.ndarray) -> None:
@@ -942,26 +967,155 @@ class FlexibleSimulation:
         return self.published[self._n_pub_st :].reshape(-1, 3)
 
     # -- the frame -----------------------------------------------------------------------
+    def published_rows(self, frames: np.ndarray, times_s: np.ndarray) -> np.ndarray:
+        """The published vector of many frames at once (what ``published`` is at each).
+
+        Parameters
+        ----------
+        frames : numpy.ndarray, shape (n, n_x)
+            Frame vectors as :meth:`record_frames` records them (the simulation's internal
+            order: the published map's input ``[history_{k-1} | readings_k]``).
+        times_s : numpy.ndarray, shape (n,)
+            JSBSim's time at each (s): the gust's direct loads are interpolated there.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, n_published)
+            ``[q | per station ax, ay, az, nz | section loads]`` per frame; each row the same
+            bits as the one-frame evaluation (a stacked matrix-vector product, not a
+            matrix-matrix one, whose sums are ordered differently).
+        """
+        x = np.asarray(frames, float)
+        pub = np.matmul(self._P, x[:, :, None])[:, :, 0]
+        if self._gust_loads is not None:
+            t0, dts, tab = self._gust_loads
+            i = (np.asarray(times_s, float) - t0) / dts
+            j = i.astype(int)  # toward zero, as int()
+            ok = np.flatnonzero((j >= 0) & (j < tab.shape[0] - 1))
+            if ok.size:
+                jj, f = j[ok], (i[ok] - j[ok])[:, None]
+                pub[ok, self._n_pub_st :] += tab[jj] + f * (tab[jj + 1] - tab[jj])
+        return pub
+
+    def divergence(self, published: np.ndarray, times_s: np.ndarray) -> tuple[int, str] | None:
+        """The first of these frames whose published vector is not finite or whose elastic
+        displacements pass ``divergence_bound``, and what :class:`SimulationDiverged` says.
+
+        Parameters
+        ----------
+        published : numpy.ndarray, shape (n, n_published)
+            :meth:`published_rows`.
+        times_s : numpy.ndarray, shape (n,)
+            The frames' times (s), for the message.
+
+        Returns
+        -------
+        (int, str) or None
+            The row and the message; None when every frame is within the bound.
+        """
+        pub = np.atleast_2d(published)
+        bad_nan = ~np.isfinite(pub.sum(axis=1))  # a NaN or inf anywhere makes the sum non-finite
+        q = pub[:, : self.n_q]
+        bound = self.divergence_bound
+        bad = np.flatnonzero(
+            bad_nan | (q.max(axis=1, initial=-np.inf) > bound) | (-q.min(axis=1, initial=np.inf) > bound)
+        )
+        if not bad.size:
+            return None
+        k = int(bad[0])
+        t = float(np.atleast_1d(times_s)[k])
+        if bad_nan[k]:
+            return k, f"NaN in the coupled state at t = {t:.3f} s"
+        return k, f"elastic response beyond the bound {bound:g} at t = {t:.3f} s"
+
+    def record_frames(self, capacity: int) -> None:
+        """Record the published vector of every frame from now on (``capacity`` 0: stop).
+
+        The frame copies the vector the published map reads (and JSBSim's time) into a buffer
+        of ``capacity`` rows; :meth:`take_recorded` evaluates them in one stacked product
+        (:meth:`published_rows`) and empties it: call it at least every ``capacity`` frames.
+        A log that needs the published vector every frame
+        (:mod:`~aeroelastic_jsbsim.coupling.logs`) records it so instead of evaluating every
+        frame. A ROM switch (:mod:`schedule`) first evaluates the frames recorded under the map
+        it replaces.
+
+        Parameters
+        ----------
+        capacity : int
+            Rows of the buffer (frames between two :meth:`take_recorded`).
+        """
+        if not self.coupled:
+            raise JSBSimLinkError("record_frames needs an attached simulation (trim first)")
+        n = max(0, int(capacity))
+        self._rec_buf = np.empty((n, self._x.size)) if n else None
+        self._rec_t = np.empty(n)
+        self._rec_n, self._rec_done = 0, []
+
+    def take_recorded(self) -> tuple[np.ndarray, np.ndarray]:
+        """The published vectors of the frames recorded since the last call, and the record
+        emptied (:meth:`record_frames`).
+
+        Returns
+        -------
+        published : numpy.ndarray, shape (n, n_published)
+            One row per frame, as ``published`` would have been after it.
+        times_s : numpy.ndarray, shape (n,)
+            JSBSim's time at each frame (s).
+        """
+        self._settle_record()
+        done, self._rec_done = self._rec_done, []
+        if not done:
+            return np.empty((0, self._P.shape[0])), np.empty(0)
+        if len(done) == 1:
+            return done[0]
+        return np.vstack([d[0] for d in done]), np.concatenate([d[1] for d in done])
+
+    def _settle_record(self) -> None:
+        """Evaluate the frames recorded so far with the published map in use (before a ROM
+        switch overwrites it)."""
+        k = self._rec_n
+        if k:
+            t = self._rec_t[:k].copy()
+            self._rec_done.append((self.published_rows(self._rec_buf[:k], t), t))
+            self._rec_n = 0
+
+    def _take(self, x: np.ndarray) -> None:
+        """The frame's record (:meth:`record_frames`): the readings only published, then x."""
+        self._read_for_evaluation()
+        k = self._rec_n
+        if k >= self._rec_buf.shape[0]:
+            raise RuntimeError(f"the frame record is full ({k} frames): take_recorded was not called")
+        self._rec_buf[k] = x
+        self._rec_t[k] = self.link.fdm.get_sim_time()
+        self._rec_n = k + 1
+
+    def _sync_fed(self) -> None:
+        """The fed gust readings of the current frame into x (the frame's product takes their
+        precomputed part instead, so x holds them only when read: evaluation, record, state)."""
+        i = self._feed_i
+        if i is None or not self._feed_dst.size:
+            return
+        self._x_raw[self._feed_at] = self._feed_rows[i]
+
+    def _read_for_evaluation(self) -> None:
+        """The readings the frame's product does not take but the published map does."""
+        self._sync_fed()
+        if self.rigid:
+            ga = self._getters_all
+            self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
+        self._x_raw[self._slots_pub] = [g() for g in self._getters_pub]
+
     def _evaluate(self, vec: np.ndarray, write: bool) -> None:
         """Published quantities from the frame vector; checks for divergence.
 
         Writes the ``aeroelastic/`` properties when ``write``.
         """
-        pub = self._P @ vec
-        if self._gust_loads is not None:
-            t0, dts, tab = self._gust_loads
-            i = (self.time_s - t0) / dts
-            j = int(i)
-            if 0 <= j < tab.shape[0] - 1:
-                pub[self._n_pub_st :] += tab[j] + (i - j) * (tab[j + 1] - tab[j])
+        t = np.array([self.time_s])
+        pub = self.published_rows(vec[None, :], t)[0]
         self.published = pub
-        if not math.isfinite(float(pub.sum())):  # a NaN or inf anywhere makes the sum non-finite
-            raise SimulationDiverged(f"NaN in the coupled state at t = {self.time_s:.3f} s")
-        q = pub[: self.n_q].tolist()
-        if max(max(q), -min(q)) > self.divergence_bound:
-            raise SimulationDiverged(
-                f"elastic response beyond the bound {self.divergence_bound:g} at t = {self.time_s:.3f} s"
-            )
+        bad = self.divergence(pub[None, :], t)
+        if bad is not None:
+            raise SimulationDiverged(bad[1])
         if write:
             for st, v in zip(self._pub_setters, pub.tolist(), strict=True):
                 st(v)
@@ -1026,11 +1180,13 @@ class FlexibleSimulation:
         """One JSBSim frame with the coupling; False when a script ends.
 
         Once coupled (:meth:`attach`) the instance's ``step`` is the frame of ``_make_frame``
-        itself. Cost (flex737, all modes): ``run()``, 12 bound reads, one 64 x 65 ``np.dot`` into a
-        preallocated buffer, a 58-double copy, six writes; on publishing frames also the
-        ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published vector (6 more
-        reads, one product) for logs and the divergence check; every 120 frames the force location
-        follows the CG.
+        itself. Cost (flex737, all modes, with the static correction): ``run()``, 9 bound reads,
+        one 88 x 87 ``dot`` into a preallocated buffer (plus the fed gust's precomputed part
+        while a gust is fed), an 80-double copy, six wrench and two sensor writes; on publishing
+        frames also the ``aeroelastic/`` writes, and every ``evaluate_every`` frames the published
+        vector (6 more reads, one product) for the divergence check; every 120 frames the force
+        location follows the CG; while :meth:`record_frames` is on, 6 reads and a copy of the
+        frame vector.
 
         Returns
         -------
@@ -1049,23 +1205,20 @@ class FlexibleSimulation:
         if sch is not None and fr >= sch.next_frame:
             sch.on_frame(fr)
             self.rom_condition = sch.current
-        pe = self.publish_every
-        ev = max(1, self.evaluate_every)
-        write = pe > 0 and fr % pe == 0
-        if write or fr % ev == 0:
-            ga = self._getters_all
-            if self.rigid:
-                self._x_raw[self._slots_fast] = [ga[k]() for k in self._slots_fast]
-            self._x_raw[self._slots_pub] = [g() for g in self._getters_pub]
-            self._evaluate(vec, write)
-        if fr % 120 == 0:
-            self.link.update_force_location()
-        nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
-        if pe > 0:
-            nxt.append(fr + pe - fr % pe)
-        if sch is not None:
-            nxt.append(sch.next_frame)
-        self._next_check = min(nxt)
+        if fr >= self._next_own:  # the simulation's own: evaluation, publishing, CG
+            pe = self.publish_every
+            ev = max(1, self.evaluate_every)
+            write = pe > 0 and fr % pe == 0
+            if write or fr % ev == 0:
+                self._read_for_evaluation()
+                self._evaluate(vec, write)
+            if fr % 120 == 0:
+                self.link.update_force_location()
+            nxt = [fr + ev - fr % ev, fr + 120 - fr % 120]
+            if pe > 0:
+                nxt.append(fr + pe - fr % pe)
+            self._next_own = min(nxt)
+        self._next_check = self._next_own if sch is None else min(self._next_own, sch.next_frame)
 
     @property
     def time_s(self) -> float:
