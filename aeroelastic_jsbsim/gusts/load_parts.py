@@ -42,8 +42,9 @@ from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
 from aeroelastic_jsbsim.model.modal import ModalModel
 
 EXACT_PARTS = ("rigid_inertia", "rigid_aero", "elastic_inertia", "elastic_aero", "gust")
-"""The load terms of :func:`exact_load_parts` (the loop's :data:`LOAD_PARTS` without its trim
-and control terms, with the direct gust load)."""
+"""The load terms of :func:`exact_load_parts` (the loop's
+:data:`~aeroelastic_jsbsim.coupling.loop_loads.LOAD_PARTS` without its trim and control terms,
+with the direct gust load)."""
 
 PRESCRIBED = {"f_dot": "f", "h_dot": "h", "theta": "theta"}
 """The rigid coordinates :func:`exact_load_parts` takes prescribed: key -> mode label (paper
@@ -204,7 +205,8 @@ def exact_load_parts(
         reference point (JSBSim's aerodynamic reference point: its offset / U), instead of the
         unsteady, penetrating zone forces; the elastic modes' gust forces are unchanged.
     record_s : float, optional
-        Padded record (s), default max(8 duration, 60 s), as :func:`exact_gust_response`.
+        Padded record (s), default max(8 duration, 60 s), as
+        :func:`~aeroelastic_jsbsim.gusts.response.exact_gust_response`.
     interpolation : {"smooth", "linear"}
         GAF interpolation in k.
     chunk : int
