@@ -638,47 +638,34 @@ def _warn(warnings) -> None:
         print(f"aeroelastic-jsbsim: warning: {w}", file=sys.stderr)
 
 
-def _batch(args) -> int:
-    from pathlib import Path
+def _run_campaign(args, cases, out, **kw):
+    """``run_campaign`` for a command: (run, None), or (None, exit status) when it stopped.
 
-    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, BatchLost, run_batch
-    from aeroelastic_jsbsim.campaigns.maneuvers import batch_runner, load_batch
+    Ctrl-C/SIGTERM: 130/143 with one line; a lost cluster: 1 with one line; the summaries
+    are written either way.
+    """
+    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted, BatchLost
+    from aeroelastic_jsbsim.campaigns.envelope import run_campaign
 
-    if args.plot:
-        raise UsageError("--plot is for one manoeuvre; a batch writes summary.csv/summary.json (plot those)")
-    if args.output == "-":
-        raise UsageError("-o/--output -: a batch needs an output folder")
     if args.scheduler and args.jobs is not None:
         raise UsageError("--jobs sizes the local cluster; the --scheduler cluster has its own workers")
     if not args.scheduler and (args.tls or args.insecure):
         raise UsageError("--tls and --insecure are for --scheduler; the local cluster is on loopback")
-    out = Path(args.output or "maneuvers")
-    if out.exists() and (out.is_symlink() or not out.is_dir()):
-        raise UsageError(f"-o/--output {out}: not a folder")
-    inputs = _aircraft_inputs(args.aircraft_dir)
-    if out.resolve() == Path(inputs["aircraft folder"]):
-        raise UsageError(f"-o/--output {out}: is the aircraft folder; an output never replaces an input")
-    # Paths are resolved here, on the client, never on a worker: a relative folder would be
-    # looked up in each worker's own working folder (another aircraft of that name, or none)
-    aircraft = str(inputs["aircraft folder"])
-    jsb_out = None if args.jsbsim_output_dir is None else str(Path(args.jsbsim_output_dir).resolve())
-    # every case validated before anything runs; command-line options are every case's defaults
-    cases = load_batch(args.batch, aircraft, out.resolve(), defaults=_case_values(args), output_dir=jsb_out)
 
     def failed(r):
         print(f"\naeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
 
+    resume = "--resume runs the rest" if "resume" in kw else "run it again for the rest"
     try:
-        rep = run_batch(
+        run = run_campaign(
             cases,
-            batch_runner,
             out,
             scheduler=args.scheduler,
             n_workers=args.jobs,
-            resume=args.resume,
             on_failure=failed,
             tls_dir=args.tls,
             insecure=args.insecure,
+            **kw,
         )
     except BatchInterrupted as exc:
         r = exc.report
@@ -686,18 +673,45 @@ def _batch(args) -> int:
         print(
             f"aeroelastic-jsbsim: {why}: {r.count('ok')} of {len(r.results)} cases finished, "
             f"{r.count('interrupted')} stopped, {r.count('cancelled')} not started; "
-            f"summary.json written; --resume runs the rest",
+            f"summary.json written; {resume}",
             file=sys.stderr,
         )
-        return 128 + exc.signal_number
+        return None, 128 + exc.signal_number
     except BatchLost as exc:
         r = exc.report
         print(
             f"\naeroelastic-jsbsim: error: {exc}; {r.count('ok')} of {len(r.results)} cases finished, "
-            "summary.json written; --resume runs the rest",
+            f"summary.json written; {resume}",
             file=sys.stderr,
         )
-        return 1
+        return None, 1
+    return run, None
+
+
+def _batch(args) -> int:
+    from pathlib import Path
+
+    from aeroelastic_jsbsim.campaigns.maneuvers import load_batch
+
+    if args.plot:
+        raise UsageError("--plot is for one manoeuvre; a batch writes summary.csv/summary.json (plot those)")
+    if args.output == "-":
+        raise UsageError("-o/--output -: a batch needs an output folder")
+    out = Path(args.output or "maneuvers")
+    if out.exists() and (out.is_symlink() or not out.is_dir()):
+        raise UsageError(f"-o/--output {out}: not a folder")
+    inputs = _aircraft_inputs(args.aircraft_dir)
+    if out.resolve() == Path(inputs["aircraft folder"]):
+        raise UsageError(f"-o/--output {out}: is the aircraft folder; an output never replaces an input")
+    # the aircraft folder is read here, on the client, and its files sent to the workers
+    aircraft = str(inputs["aircraft folder"])
+    jsb_out = None if args.jsbsim_output_dir is None else str(Path(args.jsbsim_output_dir).resolve())
+    # every case validated before anything runs; command-line options are every case's defaults
+    cases = load_batch(args.batch, aircraft, out.resolve(), defaults=_case_values(args), output_dir=jsb_out)
+    run, status = _run_campaign(args, cases, out, resume=args.resume)
+    if run is None:
+        return status
+    rep = run.report
     for r in rep.results:
         for w in r.warnings:
             print(f"aeroelastic-jsbsim: warning: case {r.case!r}: {w}", file=sys.stderr)
@@ -836,9 +850,8 @@ def cmd_gust_loads(args) -> int:
     from pathlib import Path
 
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
-    from aeroelastic_jsbsim.campaigns.batch import BatchInterrupted
     from aeroelastic_jsbsim.campaigns.correlated import CaseHistory, critical_csv_text, critical_loads
-    from aeroelastic_jsbsim.campaigns.envelope import cost_breakdown, run_campaign
+    from aeroelastic_jsbsim.campaigns.envelope import cost_breakdown
     from aeroelastic_jsbsim.campaigns.gust_loads import (
         FlightPoint,
         certification_from_config,
@@ -848,7 +861,7 @@ def cmd_gust_loads(args) -> int:
         gust_peaks,
         peak_table,
     )
-    from aeroelastic_jsbsim.campaigns.store import HISTORIES, have_pyarrow, write_histories
+    from aeroelastic_jsbsim.campaigns.store import HISTORIES, have_pyarrow
     from aeroelastic_jsbsim.outputs import write_text
 
     if args.mach is not None and args.kcas is not None:
@@ -860,8 +873,6 @@ def cmd_gust_loads(args) -> int:
         raise UsageError(
             "give --altitudes-ft/--machs (an envelope) or --altitude-ft/--mach/--kcas (one point)"
         )
-    if args.scheduler and args.jobs is not None:
-        raise UsageError("--jobs sizes the local cluster; the --scheduler cluster has its own workers")
     cfg = load_aircraft_dir(args.aircraft_dir)
     weights = certification_from_config(cfg)
     out = Path(args.output or "gust_loads")
@@ -931,22 +942,23 @@ def cmd_gust_loads(args) -> int:
         )
         print(f"{cfg.name}: F_g {weights.alleviation(h0):.4f} at {h0:.0f} ft ({weights.source})")
         print(f"U_ds (ft/s TAS): {uds}")
-    try:
-        run = run_campaign(
-            cases,
-            out,
-            peaks=lambda c, h: gust_peaks(c, h, cfg),
-            scheduler=args.scheduler,
-            n_workers=args.jobs,
-            write_csv=not args.no_case_csv,
+    if not have_pyarrow():
+        print(
+            "aeroelastic-jsbsim: warning: no pyarrow (pip install 'aeroelastic-jsbsim[campaign]'): "
+            f"{HISTORIES} not written",
+            file=sys.stderr,
         )
-    except BatchInterrupted as exc:
-        print("aeroelastic-jsbsim: interrupted; summary.json written", file=sys.stderr)
-        return 128 + exc.signal_number
+    run, status = _run_campaign(
+        args,
+        cases,
+        out,
+        peaks=lambda c, h: gust_peaks(c, h, cfg),
+        write_csv=not args.no_case_csv,
+        store_keys=keys if have_pyarrow() else None,
+    )
+    if run is None:
+        return status
     rep = run.report
-    for r in rep.results:
-        if r.status == "failed":
-            print(f"aeroelastic-jsbsim: case {r.case!r} failed: {r.error}", file=sys.stderr)
     if rep.failed:
         return 1
     written = ["summary.csv", "peaks.csv"]
@@ -966,34 +978,23 @@ def cmd_gust_loads(args) -> int:
     crit = table.critical()
     print("crit_H".rjust(7) + "".join(f"{crit[c][0]:>{width}g}" for c in table.outputs))
     hist = [CaseHistory(n, keys[n], run.outputs[n].columns, run.outputs[n].history) for n, _ in cases]
-    t_store = 0.0
     if have_pyarrow():
-        t = _time.perf_counter()
-        write_histories(out / HISTORIES, ((h.name, h.keys, h.columns, h.history) for h in hist))
-        t_store = _time.perf_counter() - t
         written.append(HISTORIES)
-    else:
-        print(
-            "aeroelastic-jsbsim: warning: no pyarrow (pip install 'aeroelastic-jsbsim[campaign]'): "
-            f"{HISTORIES} not written",
-            file=sys.stderr,
-        )
     rows = critical_loads(hist)
     if rows:
         write_text(out / "critical.csv", critical_csv_text(rows), option="critical.csv")
         written.append("critical.csv")
-    breakdown = cost_breakdown(run)
+    t_after = _time.perf_counter()
     timing = {
         "wall_s": rep.wall_s,
         "n_cases": len(cases),
         "n_tasks": run.n_tasks,
         "n_workers": rep.n_workers,
         "csv_write_s": run.write_s,
-        "parquet_write_s": t_store,
-        "per_case_s": breakdown,
+        "parquet_write_s": run.stages.get("store_write", 0.0),
+        "client_s": dict(run.stages),
+        "per_case_s": cost_breakdown(run),
     }
-    write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")
-    written.append("timings.json")
     try:
         import matplotlib  # noqa: F401
 
@@ -1013,6 +1014,9 @@ def cmd_gust_loads(args) -> int:
         plot_gust_histories(series, out / "critical_histories.png")
         written += ["peaks_vs_H.png", "critical_histories.png"]
         written += [p.name for p in write_potatoes(hist, rows, out)]
+    timing["client_s"]["after_s"] = _time.perf_counter() - t_after  # peaks, critical loads, PNGs
+    write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")
+    written.append("timings.json")
     n_csv = "" if args.no_case_csv else "one CSV per case, "
     print(f"wrote {out}/: {n_csv}{', '.join(written)}")
     return 0
@@ -1748,8 +1752,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler",
         default=None,
         help="batch: address of a running Dask scheduler (tls://host:8786 with --tls; plain tcp:// only "
-        "on loopback or with --insecure) instead of a local cluster; the output folder must be "
-        "shared with its workers",
+        "on loopback or with --insecure) instead of a local cluster; its workers get the aircraft "
+        "files with the cases and need no shared folder",
     )
     m.add_argument(
         "--tls",
@@ -1806,7 +1810,19 @@ def build_parser() -> argparse.ArgumentParser:
     gl.add_argument(
         "--scheduler",
         default=None,
-        help="address of a running Dask scheduler (tcp://host:8786): its workers need no shared folder",
+        help="address of a running Dask scheduler (tls://host:8786 with --tls; plain tcp:// only on "
+        "loopback or with --insecure): its workers need no shared folder",
+    )
+    gl.add_argument(
+        "--tls",
+        default=None,
+        metavar="DIR",
+        help="certificates of `cluster-certs DIR` for a tls:// --scheduler (docs/security.md)",
+    )
+    gl.add_argument(
+        "--insecure",
+        action="store_true",
+        help="allow a plain tcp:// --scheduler on another machine (only on a network you trust)",
     )
     gl.add_argument(
         "--no-case-csv",

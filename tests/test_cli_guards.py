@@ -282,15 +282,15 @@ def test_main_installs_the_one_line_warning_format(capsys, monkeypatch):
 
 
 def test_relative_aircraft_folder_resolved_on_the_client_not_the_worker(tmp_path, capsys, monkeypatch):
-    from aeroelastic_jsbsim.campaigns import batch
+    from aeroelastic_jsbsim.campaigns import batch, envelope
 
     seen = {}
 
-    def capture(cases, runner, out, **kw):
+    def capture(cases, out, **kw):
         seen["cases"], seen["kw"] = cases, kw
         raise batch.BatchSetupError("captured")
 
-    monkeypatch.setattr(batch, "run_batch", capture)
+    monkeypatch.setattr(envelope, "run_campaign", capture)
     monkeypatch.chdir(ROOT)
     f = _batch(tmp_path, '[{"name": "a"}, {"name": "b"}]')
     argv = ["maneuver", "aircraft/flex737", "--batch", f, "-o", tmp_path / "o", "--jsbsim-output-dir", "."]

@@ -14,7 +14,6 @@ _PUBLIC = {
     "ManeuverResult": ".maneuvers",
     "run_maneuver": ".maneuvers",
     "run_script": ".maneuvers",
-    "run_batch": ".batch",
     "make_certificates": ".cluster_certs",
     "run_campaign": ".envelope",
     "critical_loads": ".correlated",

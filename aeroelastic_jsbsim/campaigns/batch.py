@@ -1,36 +1,26 @@
-"""Batch campaigns on Dask (``dask.distributed``), generic over a case-runner function.
+"""What every campaign on Dask shares: the cluster, its security, the summaries, the case records.
 
-:func:`run_batch` sends named cases to a Dask cluster: by default a local one started
-here (one worker process per core, one thread each: JSBSim and the silenced-output file
-descriptors are per process, so cases never share a process at the same time), or an
-existing cluster given by its scheduler address. Each case runs ``runner(case)`` on a
-worker; the runner writes the case's CSV itself.
+The engine itself is :func:`campaigns.envelope.run_campaign` (``maneuver --batch`` and
+``gust-loads`` both run on it): the workers get the aircraft files with the tasks and send
+the histories back; the client writes every file. This module gives it:
 
-Shared-filesystem assumption: the workers write the CSVs straight into the output folder,
-given to them as an absolute path. On one machine this always holds; on a cluster the
-folder must be on a filesystem every worker mounts at the same path (NFS, a cluster
-scratch). Only the small per-case summaries travel back to the client.
-
-The client keeps a progress bar on stderr, isolates failures (a case's exception becomes
-its summary row, with the case named; the others go on), writes ``summary.csv`` and
-``summary.json`` (case, status, trim, peak of each output, wall time, warnings), and on
-Ctrl-C (SIGINT) or SIGTERM cancels the pending cases, keeps the finished ones and raises
-:class:`BatchInterrupted` (the command line exits 130 or 143); a cluster that loses its
-scheduler or its last worker for ``WORKER_WAIT_S`` ends the batch with :class:`BatchLost`.
-Every way of stopping writes the summaries first.
-
-The output folder is locked by the batch that writes it (``batch.lock``,
-:class:`outputs.OutputLock`): a second batch into it is refused at once. ``resume=True``
-skips a case only when its CSV is the one a finished run of the same case wrote: each
-finished case leaves ``NAME.csv.done.json`` beside its CSV (the case's digest, the CSV's
-SHA-256, row count and end time, and the summary row), written after the CSV got its
-final name; a CSV that is cut, edited, or from another case is run again
-(:func:`verify_case_csv`).
-
-Security (docs/security.md): a scheduler runs whatever its clients send, so a plain
-``tcp://`` scheduler address that is not this machine is refused unless ``insecure``;
-``tls://`` addresses take the certificates of :func:`campaigns.cluster_certs.make_certificates`.
-The local cluster listens on 127.0.0.1 only, with no dashboard.
+- the cluster (:func:`dask_client`): by default a local one started here (one worker
+  process per core, one thread each: JSBSim and the silenced-output file descriptors are
+  per process, so cases never share a process at the same time), on 127.0.0.1 only with no
+  dashboard, or an existing cluster given by its scheduler address, checked before any
+  connection (:func:`check_scheduler_address`; docs/security.md: a scheduler runs whatever
+  its clients send, so a plain ``tcp://`` address that is not this machine is refused unless
+  ``insecure``; ``tls://`` addresses take the certificates of
+  :func:`campaigns.cluster_certs.make_certificates`) and probed within ``CONNECT_TIMEOUT_S``;
+- the rows (:class:`CaseResult`, :class:`BatchReport`) and ``summary.csv``/``summary.json``
+  (:func:`write_summaries`), the progress bar;
+- the ways a campaign stops: Ctrl-C (SIGINT) or SIGTERM raise :class:`BatchInterrupted`
+  (the command line exits 130 or 143), a cluster that loses its scheduler or its last
+  worker for ``WORKER_WAIT_S`` :class:`BatchLost`; the summaries are written first;
+- the records that ``resume`` trusts: each finished case leaves ``NAME.csv.done.json``
+  beside its CSV (the case's digest, the CSV's SHA-256, row count and end time, and the
+  summary row), written after the CSV got its final name; a CSV that is cut, edited, or
+  from another case is run again (:func:`verify_case_csv`).
 """
 
 from __future__ import annotations
@@ -45,14 +35,13 @@ import math
 import os
 import signal
 import sys
-import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from aeroelastic_jsbsim.errors import InputError
-from aeroelastic_jsbsim.outputs import OutputLock, check_output_path, partials_of, write_text
+from aeroelastic_jsbsim.outputs import write_text
 
 SUMMARY_CSV = "summary.csv"
 WORKER_WAIT_S = 30.0  # how long a --scheduler batch waits for a worker (first, or after losing all), s
@@ -196,54 +185,6 @@ def _one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text.splitlines()[0]}" if text else type(exc).__name__
 
 
-def execute_case(runner: Callable[[Any], dict], name: str, case: Any, csv_path: str | None) -> CaseResult:
-    """Run one case on a worker: time it and turn its exception into a 'failed' row.
-
-    Parameters
-    ----------
-    runner : callable
-        ``runner(case)`` returns a dict with optional 'trim', 'peaks', 'warnings'.
-    name : str
-        The case's name.
-    case : object
-        What the runner takes.
-    csv_path : str or None
-        The case's CSV, for the row.
-
-    Returns
-    -------
-    CaseResult
-        Status 'ok' with the runner's values, or 'failed' naming the exception.
-
-    Examples
-    --------
-    >>> def runner(case):
-    ...     return {"peaks": {"nz_pilot_g": 1.2 * case}}
-    >>> row = execute_case(runner, "a", 1.0, None)
-    >>> row.status, row.peaks
-    ('ok', {'nz_pilot_g': 1.2})
-    >>> execute_case(runner, "b", None, None).error
-    "TypeError: unsupported operand type(s) for *: 'float' and 'NoneType'"
-    """
-    t0 = time.perf_counter()
-    try:
-        out = runner(case) or {}
-        row = CaseResult(
-            name,
-            "ok",
-            csv_path,
-            time.perf_counter() - t0,
-            trim={k: _num(v) for k, v in dict(out.get("trim", {})).items()},
-            peaks={k: _num(v) for k, v in dict(out.get("peaks", {})).items()},
-            warnings=[str(w) for w in out.get("warnings", [])],
-        )
-        if csv_path is not None:
-            row.csv_sha256 = write_done_record(csv_path, case, row)
-    except Exception as exc:  # isolated: the row names the case and the reason
-        return CaseResult(name, "failed", csv_path, time.perf_counter() - t0, error=_one_line(exc))
-    return row
-
-
 def case_digest(case: Any) -> str:
     """SHA-256 of a case's settings (its ``repr``: a dataclass lists every field).
 
@@ -267,19 +208,24 @@ def case_digest(case: Any) -> str:
 
 def _csv_facts(path: Path) -> dict:
     """SHA-256, size, data rows and the last row's first value (the end time) of a CSV."""
-    h = hashlib.sha256()
-    rows, last = 0, b""
-    with open(path, "rb") as fh:
-        for line in fh:
-            h.update(line)
-            rows += 1
-            last = line
+    return _text_facts(path.read_bytes())
+
+
+def _text_facts(data: bytes) -> dict:
+    """:func:`_csv_facts` of a CSV's bytes."""
+    rows = data.count(b"\n") + (not data.endswith(b"\n") and bool(data))
+    last = data.rstrip(b"\n").rsplit(b"\n", 1)[-1]
     end = last.split(b",", 1)[0].strip()
     try:
         end_time = float(end)
     except ValueError:
         end_time = None
-    return {"sha256": h.hexdigest(), "bytes": path.stat().st_size, "rows": rows - 1, "end_time_s": end_time}
+    return {
+        "sha256": hashlib.sha256(data).hexdigest(),
+        "bytes": len(data),
+        "rows": rows - 1,
+        "end_time_s": end_time,
+    }
 
 
 def done_path(csv_path: str | os.PathLike) -> Path:
@@ -299,8 +245,10 @@ def done_path(csv_path: str | os.PathLike) -> Path:
     return p.with_name(p.name + DONE_SUFFIX)
 
 
-def write_done_record(csv_path: str | os.PathLike, case: Any, row: CaseResult) -> str:
-    """Record a finished case beside its CSV (on the worker, after the CSV's rename).
+def write_done_record(
+    csv_path: str | os.PathLike, case: Any, row: CaseResult, data: bytes | None = None
+) -> str:
+    """Record a finished case beside its CSV (by the client, after the CSV's rename).
 
     Parameters
     ----------
@@ -310,13 +258,15 @@ def write_done_record(csv_path: str | os.PathLike, case: Any, row: CaseResult) -
         The case (its :func:`case_digest` is stored).
     row : CaseResult
         The summary row (stored, so that ``resume`` keeps it whole).
+    data : bytes, optional
+        The CSV's bytes as written (default: read back).
 
     Returns
     -------
     str
         The CSV's SHA-256.
     """
-    facts = _csv_facts(Path(csv_path))
+    facts = _csv_facts(Path(csv_path)) if data is None else _text_facts(data)
     rec = {
         "case_digest": case_digest(case),
         "csv": facts,
@@ -383,30 +333,6 @@ def _num(v):
     return f if math.isfinite(f) else None
 
 
-def csv_is_complete(path: str | os.PathLike) -> bool:
-    """Whether a case CSV is complete.
-
-    Complete: it has its final name (given only by the rename after the last row), is a
-    regular file, has a header and ends with a newline, and no line is a ``# FAILED``
-    marker.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The case's CSV (its final name).
-
-    Returns
-    -------
-    bool
-        True when complete.
-    """
-    p = Path(path)
-    if p.is_symlink() or not p.is_file():
-        return False
-    data = p.read_bytes()
-    return bool(data) and data.endswith(b"\n") and b"# FAILED" not in data
-
-
 class _Progress:
     def __init__(self, total: int, stream=None, width: int = 30):
         self.total, self.stream, self.width, self.done = total, stream or sys.stderr, width, 0
@@ -424,21 +350,26 @@ class _Progress:
 
 
 @contextlib.contextmanager
-def _sigint_ignored():
-    """Make worker processes started inside ignore SIGINT.
-
-    A terminal's Ctrl-C goes to the whole process group: the client alone handles it,
-    cancelling cases in order.
-    """
+def _signal_handler(signum: int, handler):
+    """Install ``handler`` for ``signum`` meanwhile (nothing outside the main thread)."""
     try:
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        old = signal.signal(signum, handler)
     except ValueError:  # not the main thread
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        signal.signal(signum, old)
+
+
+def _sigint_ignored():
+    """Make worker processes started inside ignore SIGINT.
+
+    A terminal's Ctrl-C goes to the whole process group: the client alone handles it,
+    cancelling cases in order.
+    """
+    return _signal_handler(signal.SIGINT, signal.SIG_IGN)
 
 
 def is_loopback_host(host: str) -> bool:
@@ -714,45 +645,13 @@ def _fmt(v) -> str:
     return "" if v is None else (f"{v:.9g}" if isinstance(v, float) else str(v))
 
 
-@contextlib.contextmanager
+def _raise_terminated(signum, frame):
+    raise _Terminated()
+
+
 def _stop_signals():
     """SIGTERM raises :class:`_Terminated` in the main thread meanwhile (like Ctrl-C)."""
-
-    def on_term(signum, frame):
-        raise _Terminated()
-
-    try:
-        old = signal.signal(signal.SIGTERM, on_term)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
-def _await_running(todo, results, progress: bool) -> None:
-    """Wait up to ``STOP_WAIT_S`` for the cases a ``--scheduler`` cluster still runs after a stop.
-
-    Its workers finish the case they run (a thread cannot be interrupted); with their records
-    in, the summary says 'ok' for them rather than 'interrupted'. A second Ctrl-C stops the wait.
-    """
-    started = [(c, p) for n, c, p in todo if n not in results and partials_of(p)]
-    if not started:
-        return
-    if progress:
-        sys.stderr.write(
-            f"\nwaiting up to {STOP_WAIT_S:g} s for {len(started)} case(s) running on the cluster "
-            "(Ctrl-C again: stop waiting)\n"
-        )
-    deadline = time.monotonic() + STOP_WAIT_S
-    try:
-        while started and time.monotonic() < deadline:
-            started = [(c, p) for c, p in started if verify_case_csv(p, c)[0] is None]
-            time.sleep(0.2)
-    except KeyboardInterrupt:
-        pass
+    return _signal_handler(signal.SIGTERM, _raise_terminated)
 
 
 def _cluster_state(client) -> tuple[bool, int]:
@@ -763,231 +662,3 @@ def _cluster_state(client) -> tuple[bool, int]:
         return True, len(client.scheduler_info().get("workers", {}))
     except Exception:
         return False, 0
-
-
-def run_batch(
-    cases: Sequence[tuple[str, Any]],
-    runner: Callable[[Any], dict],
-    output_dir: str | os.PathLike,
-    scheduler: str | None = None,
-    n_workers: int | None = None,
-    resume: bool = False,
-    progress: bool = True,
-    on_failure: Callable[[CaseResult], None] | None = None,
-    tls_dir: str | os.PathLike | None = None,
-    insecure: bool = False,
-) -> BatchReport:
-    """Run named cases on Dask and write ``summary.csv``/``summary.json`` in ``output_dir``.
-
-    Parameters
-    ----------
-    cases : sequence of (name, case)
-        Unique names (the CSV is ``output_dir/<name>.csv``); ``case`` is what the
-        runner takes, picklable, with its CSV path already set to that file.
-    runner : callable
-        ``runner(case) -> dict`` (keys 'trim', 'peaks', 'warnings'), importable by the
-        workers (a module-level function).
-    output_dir : path
-        Folder for the CSVs and the summaries (created; on a cluster, shared by all
-        workers at the same path). Locked for the batch (``batch.lock``).
-    scheduler : str, optional
-        Address of a running Dask scheduler (``tls://`` with ``tls_dir``; plain ``tcp://``
-        only on loopback or with ``insecure``); default a local cluster.
-    n_workers : int, optional
-        Local cluster size (default all cores); with ``scheduler`` it must be None.
-    resume : bool
-        Skip cases whose CSV is the finished one of the same case (:func:`verify_case_csv`).
-    progress : bool
-        Progress bar on stderr.
-    on_failure : callable, optional
-        Called with each failed row as it arrives (e.g. to print it).
-    tls_dir : path, optional
-        Certificates of ``cluster-certs`` for a ``tls://`` scheduler.
-    insecure : bool
-        Allow a plain ``tcp://`` scheduler on another machine.
-
-    Returns
-    -------
-    BatchReport
-        Rows in case order.
-
-    Raises
-    ------
-    BatchInterrupted
-        On Ctrl-C or SIGTERM, after cancelling pending cases and writing the summaries.
-    BatchLost
-        When the scheduler, or every worker, is gone for ``WORKER_WAIT_S`` (summaries written).
-    BatchSetupError
-        The scheduler address is refused or does not answer (nothing written).
-    outputs.OutputBusyError
-        Another batch is writing ``output_dir``.
-
-    Examples
-    --------
-    Not run as a doctest (it starts a Dask cluster); :func:`execute_case` is what each
-    worker does.
-
-    >>> report = run_batch([("a", case_a), ("b", case_b)], run_one, "out")  # doctest: +SKIP
-    """
-    names = [n for n, _ in cases]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise InputError(f"duplicate case names {dup}: each case writes its own CSV")
-    if not cases:
-        raise InputError("no cases to run")
-    if scheduler and n_workers is not None:
-        raise InputError("--jobs sets the local cluster's size; a --scheduler cluster has its own workers")
-    if n_workers is not None and n_workers < 1:
-        raise InputError(f"--jobs {n_workers}: must be at least 1")
-    if not scheduler and (tls_dir is not None or insecure):
-        raise InputError("--tls and --insecure are for --scheduler; the local cluster is on loopback")
-    security = check_scheduler_address(scheduler, tls_dir, insecure) if scheduler else None
-    folder = Path(output_dir)
-    created = [q for q in [folder, *folder.parents] if not q.exists()]
-    out = check_output_path(folder / SUMMARY_JSON, "output folder", make_parents=True).parent.resolve()
-    check_output_path(out / SUMMARY_CSV, "output folder")  # a link or a folder there: refused now
-    try:
-        lock = OutputLock(out / LOCK_NAME, "-o/--output", what="batch")
-    except Exception:
-        _remove_empty(created)
-        raise
-    try:
-        return _run_locked(cases, runner, out, scheduler, n_workers, resume, progress, on_failure, security)
-    except BatchSetupError:
-        lock.release()
-        _remove_empty(created)  # a failed connect leaves no empty folder behind
-        raise
-    finally:
-        lock.release()
-
-
-def _remove_empty(folders: list[Path]) -> None:
-    """Remove the folders this batch created, if still empty (a failed connect leaves none)."""
-    for q in folders:
-        with contextlib.suppress(OSError):
-            q.rmdir()
-
-
-def _run_locked(cases, runner, out, scheduler, n_workers, resume, progress, on_failure, security):
-    names = [n for n, _ in cases]
-    t0 = time.perf_counter()
-    results: dict[str, CaseResult] = {}
-    todo = []
-    for name, case in cases:
-        path = out / f"{name}.csv"
-        row, _ = verify_case_csv(path, case) if resume else (None, "")
-        if row is not None:
-            results[name] = CaseResult(**{**asdict(row), "status": "skipped"})
-        else:
-            todo.append((name, case, str(path)))
-    bar = _Progress(len(cases)) if progress else None
-    if bar:
-        for _ in range(len(cases) - len(todo)):
-            bar.update()
-    n_used = 0
-    stopped: int | None = None  # the signal that stopped the batch
-    lost: str | None = None
-    if todo:
-        from distributed import wait
-
-        client_cm = dask_client(scheduler, n_workers, security)
-        client = client_cm.__enter__()
-        try:
-            with _stop_signals():
-                try:
-                    n_used = len(client.scheduler_info().get("workers", {}))
-                    local_pids = [] if scheduler else list(client.run(os.getpid).values())
-                    futures = {
-                        client.submit(execute_case, runner, name, case, path, key=f"case-{i}-{name}"): name
-                        for i, (name, case, path) in enumerate(todo)
-                    }
-                    pending = set(futures)
-                    lost_since = None
-                    while pending:
-                        try:
-                            done, pending = wait(list(pending), timeout=POLL_S, return_when="FIRST_COMPLETED")
-                        except TimeoutError:
-                            done = set()
-                        for fut in done:
-                            try:
-                                res = fut.result()
-                            except Exception as exc:  # the worker itself died, or the task was lost
-                                res = CaseResult(futures[fut], "failed", error=_one_line(exc))
-                            except BaseException as exc:  # a cancelled future (not an interrupt)
-                                if isinstance(exc, KeyboardInterrupt):
-                                    raise
-                                res = CaseResult(futures[fut], "failed", error=_one_line(exc))
-                            results[res.case] = res
-                            if res.status == "failed" and on_failure:
-                                on_failure(res)
-                            if bar:
-                                bar.update(res.status != "failed")
-                        if done:
-                            lost_since = None
-                            continue
-                        up, n_workers_now = _cluster_state(client)
-                        if up and n_workers_now:
-                            lost_since = None
-                            continue
-                        lost_since = lost_since or time.monotonic()
-                        if time.monotonic() - lost_since >= WORKER_WAIT_S:
-                            where = scheduler or "the local cluster"
-                            lost = (
-                                f"{where}: {'no worker left' if up else 'the scheduler is gone'} for "
-                                f"{WORKER_WAIT_S:g} s with {len(pending)} case(s) unfinished"
-                            )
-                            break
-                except KeyboardInterrupt as exc:
-                    stopped = signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT
-                    with contextlib.suppress(Exception):
-                        client.cancel([f for f in futures if f.status == "pending"])
-                    for f in futures:
-                        if futures[f] not in results and f.status == "finished":
-                            with contextlib.suppress(Exception):
-                                results[futures[f]] = f.result()
-                    _kill(local_pids)  # our own local workers: stop their running cases now
-        finally:
-            with contextlib.suppress(Exception):
-                client_cm.__exit__(None, None, None)
-        # the local cluster is closed here; a --scheduler cluster's workers finish their
-        # running case (its CSV and record are then complete) and drop the cancelled ones
-    if stopped is not None and scheduler:
-        _await_running(todo, results, progress)
-    if stopped is not None or lost is not None:
-        for name, case, path in todo:
-            if name in results:
-                continue
-            row, _ = verify_case_csv(path, case)
-            if row is not None:  # finished while the batch was being stopped
-                results[name] = row
-            elif lost is not None:
-                results[name] = CaseResult(name, "failed", path, error=f"BatchLost: {lost}")
-            elif Path(path).exists():  # stopped between its CSV's rename and its record
-                results[name] = CaseResult(name, "interrupted", path)
-                results[name].warnings.append(
-                    "stopped after its CSV and before its record was written: --resume runs it again"
-                )
-            elif partials_of(path):  # stopped while running: its .partial stays
-                results[name] = CaseResult(name, "interrupted", path)
-                if scheduler:
-                    results[name].warnings.append(
-                        "running on the cluster when the batch stopped: it may still finish there; "
-                        "--resume keeps it if its CSV and record are then complete"
-                    )
-            else:
-                results[name] = CaseResult(name, "cancelled", path)
-        if bar:
-            sys.stderr.write("\n")
-        report = BatchReport([results[n] for n in names], out, time.perf_counter() - t0, n_used)
-        write_summaries(report)
-        if lost is not None:
-            raise BatchLost(lost, report)
-        raise BatchInterrupted(report, stopped)
-    report = BatchReport([results[n] for n in names], out, time.perf_counter() - t0, n_used)
-    write_summaries(report)
-    # leftover .partial files of a case that is now complete are stale: remove them
-    for name in names:
-        if results[name].status in ("ok", "skipped"):
-            for part in partials_of(out / f"{name}.csv"):
-                part.unlink()
-    return report

@@ -1,7 +1,7 @@
 """Manoeuvres and JSBSim scripts with the flexible aircraft.
 
 ManeuverCase, run_maneuver, run_script, and the case format shared by the command line and
-batch files (CASE_KEYS, case_from_values, load_batch, batch_runner).
+batch files (CASE_KEYS, case_from_values, load_batch).
 
 Results are dataclasses (:class:`ManeuverResult`, :class:`ScriptResult`) with ``to_json()``.
 """
@@ -1235,33 +1235,3 @@ def _read_json(p: Path, option: str):
         raise InputError(f"{p}: nested too deeply (a batch file is a list of flat case objects)") from None
     except ValueError as exc:
         raise InputError(f"{p}: {exc}") from None
-
-
-def batch_runner(case: ManeuverCase) -> dict:
-    """One batch case on a worker (:func:`~.run_batch`): run it and write its CSV.
-
-    Parameters
-    ----------
-    case : ManeuverCase
-        The case (its ``csv`` set).
-
-    Returns
-    -------
-    dict
-        ``trim`` (the trim values), ``peaks`` (the peak |value| of each output column) and
-        ``warnings``.
-    """
-    out = run_maneuver(case)
-    tr = out.trim
-    trim = {
-        "mode": tr.mode,
-        "altitude_ft": tr.altitude_ft,
-        "mach": tr.mach,
-        "kcas": tr.kcas,
-        "alpha_deg": math.degrees(tr.alpha_rad),
-        "theta_deg": math.degrees(tr.theta_rad),
-        "phi_deg": math.degrees(tr.phi_rad),
-        "elevator_deg": math.degrees(tr.elevator_rad),
-        "throttle_norm": tr.throttle_norm[0],
-    }
-    return {"trim": trim, "peaks": out.peaks(), "warnings": list(out.warnings)}
