@@ -1,22 +1,24 @@
 """Campaigns of many cases on Dask with the set-up done once and every file written by the client.
 
-``docs/campaigns.md``. The cases of one flight condition (equal
-:func:`maneuvers.simulation_key`: aircraft, altitude, speed, mass case, options) share one
-trimmed :class:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation`: JSBSim loaded
-and trimmed once, the ROM built once, the gust-force transfer functions computed once, and
-every case started from the trimmed state by
-:meth:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation.reset_to_trim` (the same
-state whatever ran before, so a case's history does not depend on which worker ran it or
-after what). The workers keep these simulations (:data:`SIMULATIONS_PER_WORKER`, least
-recently used dropped) and their imports between tasks: a worker pays the imports once.
+``docs/campaigns.md``. The engine of ``gust-loads`` and ``maneuver --batch``. The cases of one
+flight condition (equal :func:`maneuvers.simulation_key`: aircraft, altitude, speed, mass
+case, options) run as one task (:func:`chunks`) on one trimmed
+:class:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation`: JSBSim loaded and
+trimmed once, the ROM built once, the gust-force transfer functions computed once, and every
+case started from the trimmed state by
+:meth:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation.reset_to_trim`. A task
+starts on a simulation of its own, so its results depend on the task alone, not on which
+worker ran it or after what. The workers keep their imports between tasks: a worker pays
+them once.
 
-No shared folder: the aircraft folder's files travel to the workers once, as the result of a
+No shared folder: each aircraft folder's files travel to the workers once, as the result of a
 task holding them (:func:`pack_aircraft`; the scheduler keeps the task, so a worker that joins
 late or replaces a dead one gets them too) and are unpacked into the worker's temporary folder
-under their digest (:func:`unpack_aircraft`). A task runs a chunk of one condition's cases and
-returns their histories; the client writes every file (case CSVs, the summaries, the Parquet
-store) under its own output folder, so relative paths are the client's. A worker that dies
-has its tasks rerun on another by Dask; each task's result arrives once.
+under their digest (:func:`unpack_aircraft`). A task returns its cases' histories (and their
+CSV text, formatted on the worker); the client writes every file (case CSVs and their
+records, the Parquet store, the summaries) under its own output folder as the results
+arrive, so relative paths are the client's. A worker that dies has its tasks rerun on
+another by Dask; each case's result is written once.
 """
 
 from __future__ import annotations
@@ -38,13 +40,11 @@ from pathlib import Path
 
 import numpy as np
 
+from aeroelastic_jsbsim.campaigns import batch
 from aeroelastic_jsbsim.campaigns.batch import (
     LOCK_NAME,
-    POLL_S,
-    STOP_WAIT_S,
     SUMMARY_CSV,
     SUMMARY_JSON,
-    WORKER_WAIT_S,
     BatchInterrupted,
     BatchLost,
     BatchReport,
@@ -65,9 +65,6 @@ from aeroelastic_jsbsim.campaigns.batch import (
 )
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.outputs import OutputLock, check_output_path, partials_of, write_text
-
-SIMULATIONS_PER_WORKER = 2
-"""Trimmed simulations a worker keeps (one per flight condition, least recently used dropped)."""
 
 AIRCRAFT_CACHE_PREFIX = "aeroelastic-jsbsim-aircraft-"
 """Folder name prefix, in the worker's temporary folder, of an unpacked aircraft folder."""
@@ -212,9 +209,6 @@ def _simulation(payload: AircraftPayload, case, timings: dict):
     sim, _ = trimmed_simulation(local, load_aircraft_dir(folder))
     timings.update(unpack_s=t1 - t0, **sim.setup_timings)
     _SIMS[key] = sim
-    while len(_SIMS) > SIMULATIONS_PER_WORKER:
-        _, old = _SIMS.popitem(last=False)
-        old.close()
     return sim
 
 
@@ -247,6 +241,13 @@ def run_chunk(
         One per case, in order.
     """
     imports_s = warm_worker()  # 0 after this worker's first task
+    # a task starts on a simulation of its own: its cases' bits then depend on the task alone,
+    # not on what the worker ran before (a case run after others on one simulation can differ
+    # from the same case after a fresh trim in the 15th digit), so a task rerun elsewhere, or
+    # a campaign on another number of workers, writes the same bytes
+    while _SIMS:
+        with contextlib.suppress(Exception):
+            _SIMS.popitem()[1].close()
     from aeroelastic_jsbsim.campaigns.maneuvers import run_on
     from aeroelastic_jsbsim.coupling.logs import history_csv_text
 
@@ -324,23 +325,24 @@ def trim_values(tr) -> dict:
 # ---------------------------------------------------------------------------------------
 
 
-def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int = 1) -> list[list]:
+TAIL_SPLIT = 2
+"""The last conditions of a campaign, in case order, run as two tasks each (halves)."""
+
+
+def chunks(cases: Sequence[tuple[str, object]]) -> list[list]:
     """The cases in tasks, in case order: one condition per task, the last ones halved.
 
-    One condition (equal :func:`maneuvers.simulation_key`) per task, so that a worker sets
-    it up once. With fewer conditions than ``per_worker`` x workers, each condition is split
-    so that every worker gets a task. Otherwise the last ``n_workers`` conditions are cut in
-    two (at an even case, keeping an up/down gust pair together): the last tasks to start
-    are short, so the workers finish together.
+    One condition (equal :func:`maneuvers.simulation_key`) per task, so that a task sets it
+    up once. The last :data:`TAIL_SPLIT` conditions are cut in two (at an even case, keeping
+    an up/down gust pair together): the last tasks to start are short, so the workers finish
+    together, and a campaign of one condition keeps two workers busy. The tasks depend on
+    the cases only, not on the cluster: a campaign writes the same bytes on any number of
+    workers.
 
     Parameters
     ----------
     cases : sequence of (name, ManeuverCase)
         The campaign.
-    n_workers : int
-        Workers of the cluster.
-    per_worker : int
-        Tasks per worker at least.
 
     Returns
     -------
@@ -351,7 +353,7 @@ def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int 
     --------
     >>> from aeroelastic_jsbsim.campaigns.maneuvers import ManeuverCase
     >>> cases = [(f"c{i}", ManeuverCase("ac", altitude_ft=1000.0 * (i // 4))) for i in range(12)]
-    >>> [len(t) for t in chunks(cases, 2)]
+    >>> [len(t) for t in chunks(cases)]
     [4, 2, 2, 2, 2]
     """
     from aeroelastic_jsbsim.campaigns.maneuvers import simulation_key
@@ -359,17 +361,9 @@ def chunks(cases: Sequence[tuple[str, object]], n_workers: int, per_worker: int 
     groups: dict[tuple, list] = {}
     for name, case in cases:
         groups.setdefault(simulation_key(case), []).append((name, case))
-    n_workers = max(1, n_workers)
-    split = max(1, math.ceil(per_worker * n_workers / len(groups)))
     out = []
-    tail = len(groups) - n_workers if split == 1 and n_workers > 1 else len(groups)
     for k, g in enumerate(groups.values()):
-        if split > 1:
-            size = math.ceil(len(g) / min(split, len(g)))
-        elif k >= tail and len(g) >= 4:
-            size = 2 * math.ceil(len(g) / 4)  # halves, cut at an even case
-        else:
-            size = len(g)
+        size = 2 * math.ceil(len(g) / 4) if k >= len(groups) - TAIL_SPLIT and len(g) >= 4 else len(g)
         out += [g[i : i + size] for i in range(0, len(g), size)]
     return out
 
@@ -593,7 +587,7 @@ class _Campaign:
                 try:
                     n_used = len(client.scheduler_info().get("workers", {}))
                     local_pids = [] if scheduler else list(client.run(os.getpid).values())
-                    tasks = chunks(todo, n_used)
+                    tasks = chunks(todo)
                     token = uuid.uuid4().hex[:12]  # two campaigns on one scheduler never share a task key
                     shipped = {}
                     for _, case in todo:
@@ -614,7 +608,9 @@ class _Campaign:
                     while pending:
                         tw = time.perf_counter()
                         try:
-                            done, pending = wait(list(pending), timeout=POLL_S, return_when="FIRST_COMPLETED")
+                            done, pending = wait(
+                                list(pending), timeout=batch.POLL_S, return_when="FIRST_COMPLETED"
+                            )
                         except TimeoutError:
                             done = set()
                         self.stages["wait"] += time.perf_counter() - tw
@@ -628,12 +624,12 @@ class _Campaign:
                             lost_since = None
                             continue
                         lost_since = lost_since or time.monotonic()
-                        if time.monotonic() - lost_since >= WORKER_WAIT_S:
+                        if time.monotonic() - lost_since >= batch.WORKER_WAIT_S:
                             where = scheduler or "the local cluster"
                             n_left = len(self.names) - len(self.results)
                             lost = (
                                 f"{where}: {'no worker left' if up else 'the scheduler is gone'} for "
-                                f"{WORKER_WAIT_S:g} s with {n_left} case(s) unfinished"
+                                f"{batch.WORKER_WAIT_S:g} s with {n_left} case(s) unfinished"
                             )
                             break
                 except KeyboardInterrupt as exc:
@@ -668,13 +664,13 @@ class _Campaign:
             return
         if self.bar:
             sys.stderr.write(
-                f"\nwaiting up to {STOP_WAIT_S:g} s for {len(left)} task(s) running on the cluster "
+                f"\nwaiting up to {batch.STOP_WAIT_S:g} s for {len(left)} task(s) running on the cluster "
                 "(Ctrl-C again: stop waiting)\n"
             )
         from distributed import wait
 
         try:
-            done, _ = wait(left, timeout=STOP_WAIT_S)
+            done, _ = wait(left, timeout=batch.STOP_WAIT_S)
         except TimeoutError:
             done = [f for f in left if f.status == "finished"]
         except KeyboardInterrupt:
