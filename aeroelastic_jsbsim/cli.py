@@ -993,6 +993,7 @@ def cmd_gust_loads(args) -> int:
         "csv_write_s": run.write_s,
         "parquet_write_s": run.stages.get("store_write", 0.0),
         "client_s": dict(run.stages),
+        "worker_busy_s": sum(o.timings.get("case_s", 0.0) for o in run.outputs.values()),
         "per_case_s": cost_breakdown(run),
     }
     try:

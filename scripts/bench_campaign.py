@@ -7,8 +7,12 @@ after, the envelope (``gust-loads --altitudes-ft ... --machs ...``) on ``--jobs 
 speed-up and parallel efficiency, and the per-case cost breakdown: of the single case in a
 fresh process, stage by stage (``--breakdown``), and of the campaign (its timings.json).
 
+With ``--one-worker`` it also splits the command into its serial and parallel parts by the
+model T1 = S + P, T2 = S + P/2 (``model_serial_s``, ``model_parallel_s``); the client's own
+time per stage is in each run's ``timings.json`` (``client_s``).
+
 Usage: python scripts/bench_campaign.py [--altitudes-ft 25000,28000,31000,34000]
-       [--machs 0.60,0.64,0.68,0.72,0.76] [--one-worker] [--breakdown] [--json]
+       [--machs 0.60,0.64,0.68,0.72,0.76] [--one-worker] [--breakdown] [--repeat N] [--json]
 """
 
 from __future__ import annotations
@@ -87,6 +91,7 @@ def main() -> None:
     ap.add_argument("--one-worker", action="store_true", help="also the envelope on --jobs 1")
     ap.add_argument("--breakdown", action="store_true", help="the single case's stages in a fresh process")
     ap.add_argument("--keep", default=None, help="keep the outputs in this folder")
+    ap.add_argument("--repeat", type=int, default=1, help="run the envelope(s) this many times")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
@@ -119,16 +124,30 @@ def main() -> None:
     ]
     grid = ["--altitudes-ft", a.altitudes_ft, "--machs", a.machs]
     singles = [timed([*single, str(tmp / "single0.csv")], env)]
-    t2 = timed([*py, "gust-loads", AC, *grid, "--jobs", "2", "-o", str(tmp / "j2")], env)
-    res["envelope_jobs2"] = {"wall_s": t2, "timings": json.loads((tmp / "j2" / "timings.json").read_text())}
-    singles.append(timed([*single, str(tmp / "single1.csv")], env))
-    if a.one_worker:
-        t1 = timed([*py, "gust-loads", AC, *grid, "--jobs", "1", "-o", str(tmp / "j1")], env)
-        timings1 = json.loads((tmp / "j1" / "timings.json").read_text())
-        res["envelope_jobs1"] = {"wall_s": t1, "timings": timings1}
-        singles.append(timed([*single, str(tmp / "single2.csv")], env))
-        res["speedup_2_over_1"] = t1 / t2
-        res["parallel_efficiency"] = t1 / t2 / 2.0
+    rounds = []
+    for k in range(a.repeat):
+        r: dict = {}
+        d2, d1 = tmp / f"j2_{k}" if k else tmp / "j2", tmp / f"j1_{k}" if k else tmp / "j1"
+        t2 = timed([*py, "gust-loads", AC, *grid, "--jobs", "2", "-o", str(d2)], env)
+        r["envelope_jobs2"] = {"wall_s": t2, "timings": json.loads((d2 / "timings.json").read_text())}
+        singles.append(timed([*single, str(tmp / "single1.csv")], env))
+        if a.one_worker:
+            t1 = timed([*py, "gust-loads", AC, *grid, "--jobs", "1", "-o", str(d1)], env)
+            r["envelope_jobs1"] = {"wall_s": t1, "timings": json.loads((d1 / "timings.json").read_text())}
+            singles.append(timed([*single, str(tmp / "single2.csv")], env))
+            r["speedup_2_over_1"] = t1 / t2
+            r["parallel_efficiency"] = t1 / t2 / 2.0
+            # the model T1 = S + P, T2 = S + P/2: the serial and the parallel part of the command
+            r["model_parallel_s"] = 2.0 * (t1 - t2)
+            r["model_serial_s"] = 2.0 * t2 - t1
+        rounds.append(r)
+    res.update(rounds[0])
+    if a.repeat > 1:
+        res["rounds"] = [
+            {k: v for k, v in r.items() if k not in ("envelope_jobs2", "envelope_jobs1")}
+            | {f"{k}_wall_s": r[k]["wall_s"] for k in ("envelope_jobs2", "envelope_jobs1") if k in r}
+            for r in rounds
+        ]
     s = sum(singles) / len(singles)
     res["single_maneuver_s"] = singles
     res["envelope_over_single"] = t2 / s

@@ -17,7 +17,7 @@ _PUBLIC = {
     "make_certificates": ".cluster_certs",
     "run_campaign": ".envelope",
     "critical_loads": ".correlated",
-    "write_histories": ".store",
+    "HistoryWriter": ".store",
     "compute": ".report",
     "write_report": ".report",
 }

@@ -355,7 +355,7 @@ _UNITS = {
 def plot_potato(pot, path: str | os.PathLike) -> Path:
     """PNG of a correlated-loads envelope (:class:`correlated.Potato`).
 
-    Every frame's (x, y) of every case (grey dots), the convex hull (dashed) with its
+    Every frame's (x, y) of every case (grey pixels), the convex hull (dashed) with its
     vertices, and the critical points (maximum and minimum of x and of y) labelled with
     their case and time.
 
@@ -378,15 +378,22 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
 
     p = pot.points
     fig, ax = plt.subplots(figsize=(8, 6.5))
-    ax.plot(
-        p[:, 0],
-        p[:, 1],
-        ".",
-        ms=1,
-        color="0.7",
-        rasterized=True,
-        label=f"{len(pot.cases)} cases, every frame",
+    # every frame as a pixel: the frames binned on a grid finer than the axes' pixels, the
+    # occupied cells grey (the look of 1-pixel dots at the cost of one image, not 10^5 markers)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
+    ext = (lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1])
+    occupied, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=(700, 560), range=(ext[:2], ext[2:]))
+    grey = matplotlib.colors.ListedColormap(["0.65"])
+    ax.imshow(
+        np.ma.masked_equal(occupied.T, 0.0),
+        extent=ext,
+        origin="lower",
+        aspect="auto",
+        cmap=grey,
+        interpolation="nearest",
     )
+    ax.plot([], [], "s", ms=3, color="0.65", label=f"{len(pot.cases)} cases, every frame")
     h = np.append(pot.hull, pot.hull[0])
     ax.plot(p[h, 0], p[h, 1], "k--", lw=1, label=f"convex hull ({pot.hull.size} vertices)")
     ax.plot(p[pot.hull, 0], p[pot.hull, 1], "ko", ms=3)
@@ -418,7 +425,10 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     ax.set_ylabel(f"{ny} ({uy})")
     ax.set_title(f"{pot.monitor}: {ny} against {nx}, time-correlated (1 g + increments)", fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    ax.set_xlim(ext[:2])
+    ax.set_ylim(ext[2:])
+    # below the axes: 'best' would search the placement against every frame (seconds a plot)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, frameon=False)
     ax.ticklabel_format(style="sci", scilimits=(-3, 4))
     fig.tight_layout()
     return _save(fig, Path(path).parent, Path(path).name)

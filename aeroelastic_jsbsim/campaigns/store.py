@@ -11,7 +11,7 @@ and text keys are dictionary-encoded; one row group per case. pandas
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -36,41 +36,6 @@ def have_pyarrow() -> bool:
     except ImportError:
         return False
     return True
-
-
-def write_histories(
-    path: str | os.PathLike,
-    cases: Iterable[tuple[str, Mapping, list[str], np.ndarray]],
-) -> Path:
-    """Write the histories of a campaign's cases into one Parquet file.
-
-    Parameters
-    ----------
-    path : path
-        The file (written to a temporary name and renamed once complete).
-    cases : iterable of (name, keys, columns, history)
-        Per case: its name, its keys (str -> number or str, the same keys for every case),
-        its history columns and the history, shape (frames, len(columns)). Every case has
-        the same columns.
-
-    Returns
-    -------
-    Path
-        The file.
-
-    Raises
-    ------
-    ValueError
-        When two cases have different columns or keys (naming the case), or there is none.
-    """
-    store = HistoryWriter(path)
-    try:
-        for name, keys, columns, history in cases:
-            store.add(name, keys, columns, history)
-    except BaseException:
-        store.abort()
-        raise
-    return store.close()
 
 
 class HistoryWriter:
