@@ -1014,7 +1014,9 @@ def cmd_gust_loads(args) -> int:
             series[c] = (case, o.history[:, o.columns.index("time_s")], d - d[0])
         plot_gust_histories(series, out / "critical_histories.png")
         written += ["peaks_vs_H.png", "critical_histories.png"]
-        written += [p.name for p in write_potatoes(hist, rows, out)]
+        import os as _os
+
+        written += [p.name for p in write_potatoes(hist, rows, out, processes=_os.cpu_count() or 1)]
     timing["client_s"]["after_s"] = _time.perf_counter() - t_after  # peaks, critical loads, PNGs
     write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")
     written.append("timings.json")

@@ -221,7 +221,9 @@ def potato(cases: Sequence[CaseHistory], monitor: str, x: str, y: str, critical=
     return Potato(monitor, x, y, p, np.concatenate(idx), tuple(c.name for c in cases), hull, crit)
 
 
-def write_potatoes(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list[Path]:
+def write_potatoes(
+    cases: Sequence[CaseHistory], critical, folder: str | os.PathLike, processes: int = 1
+) -> list[Path]:
     """Write the envelope PNGs ``potato_<monitor>_<x>_<y>.png``.
 
     One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`).
@@ -234,18 +236,42 @@ def write_potatoes(cases: Sequence[CaseHistory], critical, folder: str | os.Path
         :func:`critical_loads` (labelled on the plots).
     folder : path
         Where the PNGs go.
+    processes : int
+        Draw them in this many processes at once (forked from this one, where the platform
+        forks: the histories are shared, not copied; else one after the other here).
 
     Returns
     -------
     list of Path
-        The PNGs written.
+        The PNGs written, in monitor and pair order.
     """
+    jobs = [
+        (m, x, y, Path(folder) / f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png")
+        for m in (monitors(cases[0].columns) if cases else [])
+        for x, y in POTATO_PAIRS
+    ]
+    import multiprocessing
+
+    if processes > 1 and len(jobs) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        _FORKED[:] = [cases, critical]  # what the forked processes see
+        try:
+            ctx = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(min(processes, len(jobs)), mp_context=ctx) as pool:
+                return list(pool.map(_draw_potato, jobs))
+        finally:
+            _FORKED.clear()
+    return [_draw_potato(job, cases, critical) for job in jobs]
+
+
+_FORKED: list = []
+
+
+def _draw_potato(job, cases=None, critical=None) -> Path:
     from aeroelastic_jsbsim.campaigns.plotting import plot_potato
 
-    out = []
-    for m in monitors(cases[0].columns) if cases else []:
-        for x, y in POTATO_PAIRS:
-            pot = potato(cases, m, x, y, critical)
-            name = f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png"
-            out.append(plot_potato(pot, Path(folder) / name))
-    return out
+    if cases is None:
+        cases, critical = _FORKED
+    m, x, y, path = job
+    return plot_potato(potato(cases, m, x, y, critical), path)

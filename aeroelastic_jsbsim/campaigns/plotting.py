@@ -191,15 +191,18 @@ def _save(fig, out: Path, name: str) -> Path:
     return _write_png(fig, out / name, dpi=100, option="-o/--output")
 
 
-def _write_png(fig, path, dpi: int, option: str = "--plot") -> Path:
-    """Save and close a figure through :func:`outputs.written` (whole, or no file)."""
+def _write_png(fig, path, dpi: int, option: str = "--plot", fast: bool = False) -> Path:
+    """Save and close a figure through :func:`outputs.written` (whole, or no file).
+
+    ``fast``: the PNG's quickest zlib level (a larger file, a fraction of the time).
+    """
     import matplotlib.pyplot as plt
 
     from aeroelastic_jsbsim.outputs import written
 
     try:
         with written(path, option) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
+            fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": 1} if fast else None)
     finally:
         plt.close(fig)
     return Path(path)
@@ -430,5 +433,5 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     # below the axes: 'best' would search the placement against every frame (seconds a plot)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, frameon=False)
     ax.ticklabel_format(style="sci", scilimits=(-3, 4))
-    fig.tight_layout()
-    return _save(fig, Path(path).parent, Path(path).name)
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.17)  # fixed: no layout pass drawing it
+    return _write_png(fig, path, dpi=100, option="-o/--output", fast=True)
