@@ -984,7 +984,7 @@ def cmd_gust_loads(args) -> int:
     if rows:
         write_text(out / "critical.csv", critical_csv_text(rows), option="critical.csv")
         written.append("critical.csv")
-    t_after = _time.perf_counter()
+    t_after, c_after = _time.perf_counter(), _time.process_time()
     timing = {
         "wall_s": rep.wall_s,
         "n_cases": len(cases),
@@ -994,6 +994,7 @@ def cmd_gust_loads(args) -> int:
         "parquet_write_s": run.stages.get("store_write", 0.0),
         "client_s": dict(run.stages),
         "worker_busy_s": sum(o.timings.get("case_s", 0.0) for o in run.outputs.values()),
+        "worker_cpu_s": sum(o.timings.get("cpu_s", 0.0) for o in run.outputs.values()),
         "per_case_s": cost_breakdown(run),
     }
     try:
@@ -1018,6 +1019,7 @@ def cmd_gust_loads(args) -> int:
 
         written += [p.name for p in write_potatoes(hist, rows, out, processes=_os.cpu_count() or 1)]
     timing["client_s"]["after_s"] = _time.perf_counter() - t_after  # peaks, critical loads, PNGs
+    timing["client_s"]["after_cpu_s"] = _time.process_time() - c_after  # the forked PNGs' not included
     write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")
     written.append("timings.json")
     n_csv = "" if args.no_case_csv else "one CSV per case, "

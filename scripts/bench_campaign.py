@@ -84,6 +84,29 @@ def timed(cmd: list[str], env: dict) -> float:
     return time.perf_counter() - t0
 
 
+def cpu_model(wall_s: float, t: dict) -> dict:
+    """The 2-vs-1 efficiency a quiet 2-core machine would give, from one --jobs 2 run's CPU times.
+
+    On a loaded machine the walls say little; CPU times much less depend on the load. The
+    command's serial part S is its wall outside the workers' run (``wall_s`` less the
+    campaign's ``wait``, the client's writing between results included: an over-estimate);
+    the workers' CPU W and the client's CPU while they run C share 2 cores with 2 workers
+    and one core each with 1 worker: T1 = S + max(W, C), T2 = S + (W + C) / 2.
+    """
+    c = t["client_s"]
+    serial = wall_s - c["wait"] - c["csv_write"] - c["store_write"]
+    w, cl = t["worker_cpu_s"], c.get("client_cpu_while_running", 0.0)
+    t1, t2 = serial + max(w, cl), serial + (w + cl) / 2.0
+    return {
+        "serial_s": serial,
+        "worker_cpu_s": w,
+        "client_cpu_while_running_s": cl,
+        "t1_s": t1,
+        "t2_s": t2,
+        "efficiency": t1 / (2.0 * t2),
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--altitudes-ft", default="25000,28000,31000,34000")
@@ -130,6 +153,7 @@ def main() -> None:
         d2, d1 = tmp / f"j2_{k}" if k else tmp / "j2", tmp / f"j1_{k}" if k else tmp / "j1"
         t2 = timed([*py, "gust-loads", AC, *grid, "--jobs", "2", "-o", str(d2)], env)
         r["envelope_jobs2"] = {"wall_s": t2, "timings": json.loads((d2 / "timings.json").read_text())}
+        r["cpu_model_jobs2"] = cpu_model(t2, r["envelope_jobs2"]["timings"])
         singles.append(timed([*single, str(tmp / "single1.csv")], env))
         if a.one_worker:
             t1 = timed([*py, "gust-loads", AC, *grid, "--jobs", "1", "-o", str(d1)], env)

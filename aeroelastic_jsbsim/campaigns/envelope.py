@@ -174,7 +174,8 @@ _IMPORTED: dict[str, float] = {}
 class CaseOutput:
     """What a worker returns for one case: its history (or why it failed) and its timings.
 
-    ``timings`` (s): ``reset_s``, ``gust_forces_s``, ``frames_s``, ``case_s``, and on the first
+    ``timings`` (s): ``reset_s``, ``gust_forces_s``, ``frames_s``, ``format_s``, ``case_s``,
+    ``cpu_s`` (the worker process's CPU time for the case), and on the first
     case of a chunk that had to build its simulation ``imports_s`` (first task of the worker),
     ``unpack_s``, ``jsbsim_load_s``, ``trim_s``, ``rom_s`` and ``attach_s`` (ROM included).
     """
@@ -255,7 +256,7 @@ def run_chunk(
     for name, case in chunk:
         timings: dict = {"imports_s": imports_s} if imports_s else {}
         imports_s = 0.0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             sim = _simulation(payload, case, timings)
             t1 = time.perf_counter()
@@ -277,7 +278,12 @@ def run_chunk(
             continue
         t3 = time.perf_counter()
         text = history_csv_text(res.columns, res.history) if csv else None
-        timings.update(reset_s=t2 - t1, format_s=time.perf_counter() - t3, case_s=time.perf_counter() - t0)
+        timings.update(
+            reset_s=t2 - t1,
+            format_s=time.perf_counter() - t3,
+            case_s=time.perf_counter() - t0,
+            cpu_s=time.process_time() - c0 + timings.get("imports_s", 0.0),
+        )
         out.append(
             CaseOutput(
                 name,
@@ -375,8 +381,9 @@ class CampaignRun:
     ``outputs`` maps a case name to its :class:`CaseOutput` (histories included; the cases
     run, not those kept by ``resume``); ``stages`` the client's time per stage (s): ``start``
     (cluster and connection), ``csv_write`` (writing the case CSVs and their records),
-    ``store_write`` (the Parquet store), ``wait`` (waiting for the workers); ``wall_s`` the
-    whole run.
+    ``store_write`` (the Parquet store), ``wait`` (waiting for the workers), and its CPU time
+    (``client_cpu``, of which ``client_cpu_while_running`` while the workers ran); ``wall_s``
+    the whole run.
     """
 
     report: BatchReport
@@ -523,7 +530,7 @@ class _Campaign:
         self._next = 0  # the store takes the cases in case order: the first not yet stored
 
     def run(self, scheduler, n_workers, security, resume) -> CampaignRun:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         todo = []
         for name, case in self.cases:
             row, _ = verify_case_csv(self.out / f"{name}.csv", case) if resume else (None, "")
@@ -564,6 +571,7 @@ class _Campaign:
             self.stages["store_write"] += time.perf_counter() - t
         report = BatchReport([self.results[n] for n in self.names], self.out.resolve(), 0.0, n_used)
         report.wall_s = time.perf_counter() - t0
+        self.stages["client_cpu"] = time.process_time() - c0  # this process's CPU, all threads
         write_summaries(report)
         if lost is not None:
             raise BatchLost(lost, report)
@@ -603,6 +611,7 @@ class _Campaign:
                         fut = client.submit(run_chunk, ac, chunk, self.write_csv, key=key, priority=-i)
                         futures[fut] = chunk
                     self.stages["start"] = time.perf_counter() - t
+                    c_run = time.process_time()
                     pending = set(futures)
                     lost_since = None
                     while pending:
@@ -632,6 +641,7 @@ class _Campaign:
                                 f"{batch.WORKER_WAIT_S:g} s with {n_left} case(s) unfinished"
                             )
                             break
+                    self.stages["client_cpu_while_running"] = time.process_time() - c_run
                 except KeyboardInterrupt as exc:
                     stopped = signal.SIGTERM if isinstance(exc, _Terminated) else signal.SIGINT
                     self._stop(client, futures, scheduler, local_pids)
