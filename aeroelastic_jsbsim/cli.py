@@ -832,6 +832,17 @@ def _numbers(text: str, option: str) -> list[float]:
     return out
 
 
+def _import_plotting() -> None:
+    with contextlib.suppress(ImportError):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot  # noqa: F401
+        import scipy.spatial  # noqa: F401
+
+        import aeroelastic_jsbsim.campaigns.plotting  # noqa: F401
+
+
 def cmd_gust_loads(args) -> int:
     """``gust-loads AIRCRAFT``: CS-25.341(a) tuned discrete gusts, one condition or an envelope.
 
@@ -948,6 +959,11 @@ def cmd_gust_loads(args) -> int:
             f"{HISTORIES} not written",
             file=sys.stderr,
         )
+    import threading
+
+    # what the work after the last case imports (matplotlib, SciPy's hull), imported while the
+    # workers run: the client mostly waits then
+    threading.Thread(target=_import_plotting, daemon=True).start()
     run, status = _run_campaign(
         args,
         cases,
@@ -1000,12 +1016,18 @@ def cmd_gust_loads(args) -> int:
     try:
         import matplotlib  # noqa: F401
 
-        from aeroelastic_jsbsim.campaigns.correlated import write_potatoes
-        from aeroelastic_jsbsim.campaigns.plotting import plot_gust_histories, plot_gust_peaks
+        from aeroelastic_jsbsim.campaigns.correlated import potato_jobs
+        from aeroelastic_jsbsim.campaigns.plotting import (
+            draw_in_processes,
+            plot_gust_histories,
+            plot_gust_peaks,
+        )
     except ImportError:
         print("aeroelastic-jsbsim: warning: no matplotlib: PNGs not written", file=sys.stderr)
     else:
-        plot_gust_peaks(table, out / "peaks_vs_H.png")
+        import functools
+        import os as _os
+
         series = {}
         for c, (_, _, case) in crit.items():
             if not case:
@@ -1013,11 +1035,12 @@ def cmd_gust_loads(args) -> int:
             o = run.outputs[case]
             d = o.history[:, o.columns.index(c)]
             series[c] = (case, o.history[:, o.columns.index("time_s")], d - d[0])
-        plot_gust_histories(series, out / "critical_histories.png")
-        written += ["peaks_vs_H.png", "critical_histories.png"]
-        import os as _os
-
-        written += [p.name for p in write_potatoes(hist, rows, out, processes=_os.cpu_count() or 1)]
+        jobs = [  # the two many-panel figures first: the longest jobs start first
+            functools.partial(plot_gust_peaks, table, out / "peaks_vs_H.png"),
+            functools.partial(plot_gust_histories, series, out / "critical_histories.png"),
+            *potato_jobs(hist, rows, out),
+        ]
+        written += [Path(p).name for p in draw_in_processes(jobs, processes=_os.cpu_count() or 1)]
     timing["client_s"]["after_s"] = _time.perf_counter() - t_after  # peaks, critical loads, PNGs
     timing["client_s"]["after_cpu_s"] = _time.process_time() - c_after  # the forked PNGs' not included
     write_text(out / "timings.json", _json.dumps(timing, indent=1) + "\n", option="timings.json")

@@ -221,12 +221,47 @@ def potato(cases: Sequence[CaseHistory], monitor: str, x: str, y: str, critical=
     return Potato(monitor, x, y, p, np.concatenate(idx), tuple(c.name for c in cases), hull, crit)
 
 
+def potato_jobs(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list:
+    """The envelope PNGs ``potato_<monitor>_<x>_<y>.png`` to draw, one job each.
+
+    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`), for
+    :func:`plotting.draw_in_processes`.
+
+    Parameters
+    ----------
+    cases : sequence of CaseHistory
+        The campaign's cases.
+    critical : sequence of CriticalLoad
+        :func:`critical_loads` (labelled on the plots).
+    folder : path
+        Where the PNGs go.
+
+    Returns
+    -------
+    list of callable
+        Each draws one PNG and returns its path, in monitor and pair order.
+    """
+    import functools
+
+    return [
+        functools.partial(
+            _draw_potato,
+            cases,
+            critical,
+            m,
+            x,
+            y,
+            Path(folder) / f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png",
+        )
+        for m in (monitors(cases[0].columns) if cases else [])
+        for x, y in POTATO_PAIRS
+    ]
+
+
 def write_potatoes(
     cases: Sequence[CaseHistory], critical, folder: str | os.PathLike, processes: int = 1
 ) -> list[Path]:
-    """Write the envelope PNGs ``potato_<monitor>_<x>_<y>.png``.
-
-    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`).
+    """Write the envelope PNGs (:func:`potato_jobs`), in ``processes`` processes at once.
 
     Parameters
     ----------
@@ -237,41 +272,19 @@ def write_potatoes(
     folder : path
         Where the PNGs go.
     processes : int
-        Draw them in this many processes at once (forked from this one, where the platform
-        forks: the histories are shared, not copied; else one after the other here).
+        :func:`plotting.draw_in_processes`.
 
     Returns
     -------
     list of Path
         The PNGs written, in monitor and pair order.
     """
-    jobs = [
-        (m, x, y, Path(folder) / f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png")
-        for m in (monitors(cases[0].columns) if cases else [])
-        for x, y in POTATO_PAIRS
-    ]
-    import multiprocessing
+    from aeroelastic_jsbsim.campaigns.plotting import draw_in_processes
 
-    if processes > 1 and len(jobs) > 1 and "fork" in multiprocessing.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
-
-        _FORKED[:] = [cases, critical]  # what the forked processes see
-        try:
-            ctx = multiprocessing.get_context("fork")
-            with ProcessPoolExecutor(min(processes, len(jobs)), mp_context=ctx) as pool:
-                return list(pool.map(_draw_potato, jobs))
-        finally:
-            _FORKED.clear()
-    return [_draw_potato(job, cases, critical) for job in jobs]
+    return draw_in_processes(potato_jobs(cases, critical, folder), processes)
 
 
-_FORKED: list = []
-
-
-def _draw_potato(job, cases=None, critical=None) -> Path:
+def _draw_potato(cases, critical, m: str, x: str, y: str, path: Path) -> Path:
     from aeroelastic_jsbsim.campaigns.plotting import plot_potato
 
-    if cases is None:
-        cases, critical = _FORKED
-    m, x, y, path = job
     return plot_potato(potato(cases, m, x, y, critical), path)

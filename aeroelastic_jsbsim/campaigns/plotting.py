@@ -208,6 +208,53 @@ def _write_png(fig, path, dpi: int, option: str = "--plot", fast: bool = False) 
     return Path(path)
 
 
+def draw_in_processes(jobs: list, processes: int = 1) -> list:
+    """Call each job (a function of no arguments that draws one figure) in forked processes.
+
+    Where the platform forks, ``processes`` processes forked from this one take the jobs in
+    order (the data they draw are shared with this process, not copied); else, or with one
+    process, they run here one after the other. A campaign's PNGs are drawn so after its
+    last case, in parallel (docs/campaigns.md).
+
+    Parameters
+    ----------
+    jobs : list of callable
+        Each returns what it wrote (picklable: a path).
+    processes : int
+        At most this many processes at once.
+
+    Returns
+    -------
+    list
+        The jobs' results, in order.
+
+    Examples
+    --------
+    >>> draw_in_processes([lambda: 1, lambda: 2], processes=2)
+    [1, 2]
+    """
+    import multiprocessing
+
+    if processes > 1 and len(jobs) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        _FORKED_JOBS[:] = jobs  # what the forked processes see
+        try:
+            ctx = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(min(processes, len(jobs)), mp_context=ctx) as pool:
+                return list(pool.map(_run_forked_job, range(len(jobs))))
+        finally:
+            _FORKED_JOBS.clear()
+    return [job() for job in jobs]
+
+
+_FORKED_JOBS: list = []
+
+
+def _run_forked_job(i: int):
+    return _FORKED_JOBS[i]()
+
+
 def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
     """The report's PNGs (Figs. 1-5, :mod:`~.report`) in folder ``out``.
 
