@@ -258,32 +258,6 @@ def potato_jobs(cases: Sequence[CaseHistory], critical, folder: str | os.PathLik
     ]
 
 
-def write_potatoes(
-    cases: Sequence[CaseHistory], critical, folder: str | os.PathLike, processes: int = 1
-) -> list[Path]:
-    """Write the envelope PNGs (:func:`potato_jobs`), in ``processes`` processes at once.
-
-    Parameters
-    ----------
-    cases : sequence of CaseHistory
-        The campaign's cases.
-    critical : sequence of CriticalLoad
-        :func:`critical_loads` (labelled on the plots).
-    folder : path
-        Where the PNGs go.
-    processes : int
-        :func:`plotting.draw_in_processes`.
-
-    Returns
-    -------
-    list of Path
-        The PNGs written, in monitor and pair order.
-    """
-    from aeroelastic_jsbsim.campaigns.plotting import draw_in_processes
-
-    return draw_in_processes(potato_jobs(cases, critical, folder), processes)
-
-
 def _draw_potato(cases, critical, m: str, x: str, y: str, path: Path) -> Path:
     from aeroelastic_jsbsim.campaigns.plotting import plot_potato
 
