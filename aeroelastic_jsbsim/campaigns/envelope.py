@@ -584,6 +584,7 @@ class _Campaign:
         return CampaignRun(report, self.outputs, report.wall_s, n_tasks, self.stages)
 
     def _on_cluster(self, todo, scheduler, n_workers, security):
+        import dask
         from distributed import wait
 
         t = time.perf_counter()
@@ -602,7 +603,12 @@ class _Campaign:
                         d = str(Path(case.aircraft_dir).resolve())
                         if d not in shipped:
                             pay = pack_aircraft(d)
-                            shipped[d] = client.submit(_identity, pay, key=f"aircraft-{token}-{pay.digest}")
+                            # the folder's files, sent once on purpose (an aircraft with mass
+                            # cases is over Dask's 10 MiB warning of a large graph)
+                            with dask.config.set({"distributed.admin.large-graph-warning-threshold": "1GiB"}):
+                                shipped[d] = client.submit(
+                                    _identity, pay, key=f"aircraft-{token}-{pay.digest}"
+                                )
                     futures = {}
                     for i, chunk in enumerate(tasks):
                         ac = shipped[str(Path(chunk[0][1].aircraft_dir).resolve())]
