@@ -14,11 +14,10 @@ _PUBLIC = {
     "ManeuverResult": ".maneuvers",
     "run_maneuver": ".maneuvers",
     "run_script": ".maneuvers",
-    "run_batch": ".batch",
     "make_certificates": ".cluster_certs",
     "run_campaign": ".envelope",
     "critical_loads": ".correlated",
-    "write_histories": ".store",
+    "HistoryWriter": ".store",
     "compute": ".report",
     "write_report": ".report",
 }

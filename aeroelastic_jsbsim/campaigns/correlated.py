@@ -221,10 +221,11 @@ def potato(cases: Sequence[CaseHistory], monitor: str, x: str, y: str, critical=
     return Potato(monitor, x, y, p, np.concatenate(idx), tuple(c.name for c in cases), hull, crit)
 
 
-def write_potatoes(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list[Path]:
-    """Write the envelope PNGs ``potato_<monitor>_<x>_<y>.png``.
+def potato_jobs(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list:
+    """The envelope PNGs ``potato_<monitor>_<x>_<y>.png`` to draw, one job each.
 
-    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`).
+    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`), for
+    :func:`plotting.draw_in_processes`.
 
     Parameters
     ----------
@@ -237,15 +238,27 @@ def write_potatoes(cases: Sequence[CaseHistory], critical, folder: str | os.Path
 
     Returns
     -------
-    list of Path
-        The PNGs written.
+    list of callable
+        Each draws one PNG and returns its path, in monitor and pair order.
     """
+    import functools
+
+    return [
+        functools.partial(
+            _draw_potato,
+            cases,
+            critical,
+            m,
+            x,
+            y,
+            Path(folder) / f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png",
+        )
+        for m in (monitors(cases[0].columns) if cases else [])
+        for x, y in POTATO_PAIRS
+    ]
+
+
+def _draw_potato(cases, critical, m: str, x: str, y: str, path: Path) -> Path:
     from aeroelastic_jsbsim.campaigns.plotting import plot_potato
 
-    out = []
-    for m in monitors(cases[0].columns) if cases else []:
-        for x, y in POTATO_PAIRS:
-            pot = potato(cases, m, x, y, critical)
-            name = f"potato_{m}_{x.split('_')[0]}_{y.split('_')[0]}.png"
-            out.append(plot_potato(pot, Path(folder) / name))
-    return out
+    return plot_potato(potato(cases, m, x, y, critical), path)

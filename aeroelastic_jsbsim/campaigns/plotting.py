@@ -191,18 +191,68 @@ def _save(fig, out: Path, name: str) -> Path:
     return _write_png(fig, out / name, dpi=100, option="-o/--output")
 
 
-def _write_png(fig, path, dpi: int, option: str = "--plot") -> Path:
-    """Save and close a figure through :func:`outputs.written` (whole, or no file)."""
+def _write_png(fig, path, dpi: int, option: str = "--plot", fast: bool = False) -> Path:
+    """Save and close a figure through :func:`outputs.written` (whole, or no file).
+
+    ``fast``: the PNG's quickest zlib level (a larger file, a fraction of the time).
+    """
     import matplotlib.pyplot as plt
 
     from aeroelastic_jsbsim.outputs import written
 
     try:
         with written(path, option) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
+            fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": 1} if fast else None)
     finally:
         plt.close(fig)
     return Path(path)
+
+
+def draw_in_processes(jobs: list, processes: int = 1) -> list:
+    """Call each job (a function of no arguments that draws one figure) in forked processes.
+
+    Where the platform forks, ``processes`` processes forked from this one take the jobs in
+    order (the data they draw are shared with this process, not copied); else, or with one
+    process, they run here one after the other. A campaign's PNGs are drawn so after its
+    last case, in parallel (docs/campaigns.md).
+
+    Parameters
+    ----------
+    jobs : list of callable
+        Each returns what it wrote (picklable: a path).
+    processes : int
+        At most this many processes at once.
+
+    Returns
+    -------
+    list
+        The jobs' results, in order.
+
+    Examples
+    --------
+    >>> draw_in_processes([lambda: 1, lambda: 2], processes=2)
+    [1, 2]
+    """
+    import multiprocessing
+
+    if processes > 1 and len(jobs) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        _FORKED_JOBS[:] = jobs  # what the forked processes see
+        try:
+            ctx = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(min(processes, len(jobs)), mp_context=ctx) as pool:
+                return list(pool.map(_run_forked_job, range(len(jobs))))
+        finally:
+            _FORKED_JOBS.clear()
+    return [job() for job in jobs]
+
+
+_FORKED_JOBS: list = []
+
+
+def _run_forked_job(i: int):
+    return _FORKED_JOBS[i]()
 
 
 def report_figures(rep, out: str | os.PathLike) -> tuple[dict, list[Path]]:
@@ -355,7 +405,7 @@ _UNITS = {
 def plot_potato(pot, path: str | os.PathLike) -> Path:
     """PNG of a correlated-loads envelope (:class:`correlated.Potato`).
 
-    Every frame's (x, y) of every case (grey dots), the convex hull (dashed) with its
+    Every frame's (x, y) of every case (grey pixels), the convex hull (dashed) with its
     vertices, and the critical points (maximum and minimum of x and of y) labelled with
     their case and time.
 
@@ -378,15 +428,22 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
 
     p = pot.points
     fig, ax = plt.subplots(figsize=(8, 6.5))
-    ax.plot(
-        p[:, 0],
-        p[:, 1],
-        ".",
-        ms=1,
-        color="0.7",
-        rasterized=True,
-        label=f"{len(pot.cases)} cases, every frame",
+    # every frame as a pixel: the frames binned on a grid finer than the axes' pixels, the
+    # occupied cells grey (the look of 1-pixel dots at the cost of one image, not 10^5 markers)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    pad = 0.04 * np.where(hi > lo, hi - lo, 1.0)
+    ext = (lo[0] - pad[0], hi[0] + pad[0], lo[1] - pad[1], hi[1] + pad[1])
+    occupied, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=(700, 560), range=(ext[:2], ext[2:]))
+    grey = matplotlib.colors.ListedColormap(["0.65"])
+    ax.imshow(
+        np.ma.masked_equal(occupied.T, 0.0),
+        extent=ext,
+        origin="lower",
+        aspect="auto",
+        cmap=grey,
+        interpolation="nearest",
     )
+    ax.plot([], [], "s", ms=3, color="0.65", label=f"{len(pot.cases)} cases, every frame")
     h = np.append(pot.hull, pot.hull[0])
     ax.plot(p[h, 0], p[h, 1], "k--", lw=1, label=f"convex hull ({pot.hull.size} vertices)")
     ax.plot(p[pot.hull, 0], p[pot.hull, 1], "ko", ms=3)
@@ -418,7 +475,10 @@ def plot_potato(pot, path: str | os.PathLike) -> Path:
     ax.set_ylabel(f"{ny} ({uy})")
     ax.set_title(f"{pot.monitor}: {ny} against {nx}, time-correlated (1 g + increments)", fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    ax.set_xlim(ext[:2])
+    ax.set_ylim(ext[2:])
+    # below the axes: 'best' would search the placement against every frame (seconds a plot)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, frameon=False)
     ax.ticklabel_format(style="sci", scilimits=(-3, 4))
-    fig.tight_layout()
-    return _save(fig, Path(path).parent, Path(path).name)
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.17)  # fixed: no layout pass drawing it
+    return _write_png(fig, path, dpi=100, option="-o/--output", fast=True)
