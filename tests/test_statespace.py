@@ -379,3 +379,28 @@ def test_mach_interpolated_rom_is_consistent():
     assert np.array_equal(interpolate(r0, r1, 1.0).B, r1.B)
     with pytest.raises(ValueError, match="different velocity"):
         interpolate(r0, build_rom(m7, RHO_20KFT, velocity + 10.0, axes="body"), 0.5)
+
+
+def test_input_derivatives_of_many_interleaved_inputs():
+    """The groups of a force-path ROM (3 controls with rates and accelerations, then 26 force
+    inputs with rates) by their definition: per static input j, the columns whose base is j,
+    keyed by derivative order; and each rate/acceleration column carries its input's name."""
+    from pathlib import Path
+
+    from aeroelastic_jsbsim.gusts.response import force_input_model
+    from aeroelastic_jsbsim.model.modal import load_model
+
+    path = Path(__file__).resolve().parent.parent / "aircraft" / "flex737" / "flex737_M060.npz"
+    model = force_input_model(load_model(path))
+    rom = build_rom(model, 1.267e-3, 622.0, axes="body", static_correction=False)
+    want = []
+    for j in np.flatnonzero(rom.input_order == 0):
+        cols = {int(o): k for k, o in enumerate(rom.input_order) if rom.input_base[k] == j}
+        want.append((rom.input_names[j], rom.input_kinds[j], int(j), cols.get(1), cols.get(2)))
+    groups = rom.input_derivatives()
+    assert [(g.name, g.kind, g.col, g.col_rate, g.col_accel) for g in groups] == want
+    assert len(groups) == 3 + model.n_modes
+    for g in groups:
+        assert g.col_rate is not None and rom.input_names[g.col_rate] == g.name + "_rate"
+        if g.col_accel is not None:
+            assert rom.input_names[g.col_accel] == g.name + "_accel"

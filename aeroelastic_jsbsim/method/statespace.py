@@ -386,11 +386,15 @@ class ReducedOrderModel:
         >>> [(g.name, g.col, g.col_rate, g.col_accel) for g in rom.input_derivatives()]
         [('flap', 0, 1, 2), ('gust_vertical', 3, 4, None)]
         """
-        out = []
-        for j in self.static_inputs:
-            cols = {int(o): int(k) for k, o in enumerate(self.input_order) if self.input_base[k] == j}
-            out.append(InputGroup(self.input_names[j], self.input_kinds[j], int(j), cols.get(1), cols.get(2)))
-        return tuple(out)
+        # one pass over the inputs (a scan per static input made this O(n_inputs^2): 0.2 s of a
+        # 26-mode force-path build, whose static correction asks for it once per static input)
+        cols: dict[int, dict[int, int]] = {}
+        for k, (o, j) in enumerate(zip(self.input_order.tolist(), self.input_base.tolist(), strict=True)):
+            cols.setdefault(j, {})[o] = k
+        return tuple(
+            InputGroup(self.input_names[j], self.input_kinds[j], int(j), cols[j].get(1), cols[j].get(2))
+            for j in self.static_inputs.tolist()
+        )
 
     def index(self, name: str, kind: str = "state") -> int:
         """Position of a state, input or output by name.
