@@ -275,3 +275,34 @@ def test_load_rows_carry_the_static_correction():
         )
     assert err[True][0] < 1e-6 and err[False][0] > 0.01
     assert err[True][1] < 0.02 and err[True][1] < 0.7 * err[False][1]
+
+
+def test_refit_on_reduced_rows_equals_the_refit_on_every_row(monkeypatch):
+    """The force refit's least squares on each output's thin-QR factor gives the least squares on
+    every row (frequency x output, real and imaginary parts) to round-off: flex737's simulation
+    ROM (body axes, one generalized-force gust input per mode: 29 static inputs). With QR
+    replaced by (I, the rows themselves) the code solves the least squares on every row."""
+    from pathlib import Path
+
+    from aeroelastic_jsbsim import load_model
+    from aeroelastic_jsbsim.gusts.response import force_input_model
+
+    m = force_input_model(
+        load_model(Path(__file__).resolve().parents[1] / "aircraft/flex737/flex737_M060.npz")
+    )
+    rho, u = 0.0012673, 622.14
+    plain = build_rom(m, rho, u, axes="body", static_correction=False)
+    aero = Aerodynamics(m)
+    reduced = correct_static(m, aero, rho, u, plain)
+
+    def every_row(a):
+        eye = np.broadcast_to(np.eye(a.shape[-2]), (*a.shape[:-2], a.shape[-2], a.shape[-2]))
+        return eye, a
+
+    monkeypatch.setattr(np.linalg, "qr", every_row)
+    full = correct_static(m, aero, rho, u, plain)
+    assert not np.allclose(full.B[: plain.B.shape[0]], plain.B)  # the refit is active: it moved B
+    for key in ("B", "C", "D", "B_hat"):
+        a, b = getattr(full, key), getattr(reduced, key)
+        assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(a)), key
+    assert np.array_equal(full.A, reduced.A)

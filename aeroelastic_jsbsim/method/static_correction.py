@@ -329,6 +329,12 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
     H_dir = H_all[np.searchsorted(w_all, w)]
     F = (wf / (1j * w + wf))[:, None, None]
     M = G - F * G0[None]
+    # An input's weights scale whole outputs, so each output's rows (every frequency, real and
+    # imaginary parts) can be replaced by their thin-QR factor R_o once for all inputs: the
+    # weighted rows are blockdiag(Q_o) [weight_o R_o], Q_o with orthonormal columns, so the
+    # least squares below has the same singular values and minimum-norm solution as the one
+    # on every row (min(2 nw, nx) rows per output instead of 2 nw: 6x fewer for flex737).
+    Q_o, R_o = np.linalg.qr(np.concatenate([M.real, M.imag]).transpose(1, 0, 2))  # per output
     dB = np.zeros((n, len(static)))
     delta = delta0.copy()
     for q in range(len(static)):
@@ -337,9 +343,10 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
         if not np.any(live):
             continue
         weight = np.where(live, 1.0 / np.where(live, peak, 1.0), 0.0)
-        Mq = (M * weight[None, :, None]).reshape(-1, nx)
-        r = ((H_dir[:, :, q] - H_rom[:, :, q] - F[:, :, 0] * delta0[None, :, q]) * weight).ravel()
-        x = np.linalg.lstsq(np.vstack([Mq.real, Mq.imag]), np.concatenate([r.real, r.imag]), rcond=1e-10)[0]
+        r = H_dir[:, :, q] - H_rom[:, :, q] - F[:, :, 0] * delta0[None, :, q]  # (nw, n_out)
+        r_o = np.einsum("owk,wo->ok", Q_o, np.concatenate([r.real, r.imag]))
+        Mq = (R_o * weight[:, None, None]).reshape(-1, nx)
+        x = np.linalg.lstsq(Mq, (r_o * weight[:, None]).ravel(), rcond=1e-10)[0]
         dB[:, q] = E @ x
         delta[:, q] = delta0[:, q] - G0 @ x
     return dB, delta
