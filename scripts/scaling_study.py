@@ -66,6 +66,11 @@ FULL_COUNTS = {
 
 
 # ----------------------------------------------------------------------------- measuring
+_clock = time.process_time
+"""Every figure is this process's CPU time (single-threaded BLAS): on a shared, loaded machine it
+moves far less than wall time, which the waiting for a core inflates."""
+
+
 def _status(key: str) -> int:
     """A /proc/self/status entry in bytes (VmRSS, VmHWM)."""
     with open("/proc/self/status") as f:
@@ -94,9 +99,9 @@ def _reset_peak() -> int:
 def _median_time(fn, repeats: int) -> tuple[float, list[float]]:
     ts = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = _clock()
         fn()
-        ts.append(time.perf_counter() - t0)
+        ts.append(_clock() - t0)
     return float(np.median(ts)), ts
 
 
@@ -162,10 +167,10 @@ def generate(n_modes: int, folder: Path, coarse: bool) -> dict:
         if old.get("spec") == text and old.get("coarse") == coarse and Path(old["model"]).exists():
             return {k: v for k, v in old.items() if k != "spec"} | {"reused": True}
     (folder / "spec.toml").write_text(text)
-    t0 = time.perf_counter()
+    t0 = _clock()
     res = build_aircraft(load_spec(folder / "spec.toml"), folder / "aircraft", coarse=coarse, machs=(MACH,))
     out = {
-        "generator_s": time.perf_counter() - t0,
+        "generator_s": _clock() - t0,
         "boxes": int(res.grid.n),
         "highest_hz": float(res.modes.frequency_hz[-1]),
         "model": str(folder / "aircraft" / res.files[0][1]),
@@ -178,9 +183,9 @@ def generate(n_modes: int, folder: Path, coarse: bool) -> dict:
 
 def _adaptive_time(fn, repeats: int, slow_s: float = 10.0) -> tuple[float, int]:
     """Median of ``repeats`` calls, or the first call alone when it takes more than ``slow_s``."""
-    t0 = time.perf_counter()
+    t0 = _clock()
     fn()
-    first = time.perf_counter() - t0
+    first = _clock() - t0
     if first > slow_s or repeats <= 1:
         return first, 1
     rest = _median_time(fn, repeats - 1)[1]
@@ -202,9 +207,9 @@ def rom_point(model_path: str, repeats: int, sim_build: bool) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         rss0 = _reset_peak()
-        t0 = time.perf_counter()
+        t0 = _clock()
         rom = build_rom(model, rho, vel)
-        first = time.perf_counter() - t0
+        first = _clock() - t0
         peak = _status("VmHWM") - rss0
     out = {
         "n_modes": int(model.n_modes),
@@ -241,9 +246,9 @@ def rom_point(model_path: str, repeats: int, sim_build: bool) -> dict:
             # the ROM as the coupled simulation builds it (config.rom_at, schedule.scheduled_rom):
             # body axes, the gust as one generalized-force input per mode (the zones' force path)
             fm = force_input_model(model)
-            t0 = time.perf_counter()
+            t0 = _clock()
             sim_rom = build_rom(fm, rho, vel, axes="body")
-            first = time.perf_counter() - t0
+            first = _clock() - t0
             t_sim, sreps = (
                 (first, 1)
                 if first > 10.0
@@ -274,9 +279,9 @@ def frame_point(aircraft_dir: str, seconds: float, blocks: int, static_correctio
         rigid = FlexibleSimulation(cfg, rigid=True, publish_every=0, output_dir=out)
         rigid.trim(altitude_ft=ALTITUDE_FT, mach=MACH)
         flex = FlexibleSimulation(cfg, publish_every=0, output_dir=out, static_correction=static_correction)
-        t0 = time.perf_counter()
+        t0 = _clock()
         flex.trim(altitude_ft=ALTITUDE_FT, mach=MACH)
-        trim_attach_s = time.perf_counter() - t0
+        trim_attach_s = _clock() - t0
         fc = flex.coupler
         raw = fc.vec[fc.raw_offset : fc.raw_offset + fc.n_raw].copy()
         frame = fc.frame
@@ -286,19 +291,19 @@ def frame_point(aircraft_dir: str, seconds: float, blocks: int, static_correctio
         t_r, t_f, t_c, t_p = [], [], [], []
         run, step = rigid.link.fdm.run, flex.step
         for _ in range(blocks):
-            t0 = time.perf_counter()
+            t0 = _clock()
             for _ in range(n):
                 run()
-            t1 = time.perf_counter()
+            t1 = _clock()
             for _ in range(n):
                 step()
-            t2 = time.perf_counter()
+            t2 = _clock()
             for _ in range(n_alone):
                 frame(raw)
-            t3 = time.perf_counter()
+            t3 = _clock()
             for _ in range(n_alone):
                 dot(x_in, out_v)
-            t4 = time.perf_counter()
+            t4 = _clock()
             t_r.append((t1 - t0) / n)
             t_f.append((t2 - t1) / n)
             t_c.append((t3 - t2) / n_alone)
@@ -371,9 +376,9 @@ def aic_point(factor: float, repeats: int) -> dict:
     dlm.aic_matrices(small, MACH, [K_AIC], b)  # imports and first-call set-up
     grid, b = aic_grid(factor)
     rss0 = _reset_peak()
-    t0 = time.perf_counter()
+    t0 = _clock()
     q = dlm.aic_matrices(grid, MACH, [K_AIC], b)
-    direct = time.perf_counter() - t0
+    direct = _clock() - t0
     peak = _status("VmHWM") - rss0
     q_bytes = int(q.nbytes)
     del q
@@ -382,19 +387,19 @@ def aic_point(factor: float, repeats: int) -> dict:
     stage_peak = {}
     for _ in range(repeats):
         rss = _reset_peak()
-        t0 = time.perf_counter()
+        t0 = _clock()
         a_vlm, _ = VLM.calc_Ajj(aerogrid=copy.deepcopy(base), Ma=MACH)
-        t1 = time.perf_counter()
+        t1 = _clock()
         stage_peak.setdefault("vlm_peak_rss_growth_bytes", _status("VmHWM") - rss)
         rss = _reset_peak()
-        t1 = time.perf_counter()
+        t1 = _clock()
         a_dlm = DLM.calc_Ajj(aerogrid=copy.deepcopy(base), Ma=MACH, k=K_AIC / b, method="parabolic")
-        t2 = time.perf_counter()
+        t2 = _clock()
         stage_peak.setdefault("dlm_peak_rss_growth_bytes", _status("VmHWM") - rss)
         rss = _reset_peak()
-        t2 = time.perf_counter()
+        t2 = _clock()
         q = -np.linalg.inv(a_vlm + a_dlm)
-        t3 = time.perf_counter()
+        t3 = _clock()
         stage_peak.setdefault("inverse_peak_rss_growth_bytes", _status("VmHWM") - rss)
         del a_vlm, a_dlm, q
         t_vlm.append(t1 - t0)
@@ -431,9 +436,9 @@ m = force_input_model(load_model(path))
 build_rom(m, rho, vel, axes="body")
 ts = []
 for _ in range(reps):
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     rom = build_rom(m, rho, vel, axes="body")
-    ts.append(time.perf_counter() - t0)
+    ts.append(time.process_time() - t0)
 np.savez(out, A=rom.A, B=rom.B, C=rom.C, D=rom.D)
 print(json.dumps(ts))
 """
@@ -505,6 +510,7 @@ def study(modes, boxes, repeats, quick, keep, skip_modes, skip_aic, max_gb, sim_
         "numpy": np.__version__,
         "condition": {"altitude_ft": ALTITUDE_FT, "mach": MACH},
         "repeats": repeats,
+        "clock": "process CPU time (time.process_time), s",
     }
     root = Path(keep) if keep else Path(tempfile.mkdtemp(prefix="scaling_"))
     if not skip_modes:
