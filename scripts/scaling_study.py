@@ -3,7 +3,7 @@ doublet lattice's AIC build against the number of boxes (issue 18 item 10, docs/
 
     OMP_NUM_THREADS=1 python scripts/scaling_study.py [--json] [--quick] [--repeats N]
         [--modes 26,50,100,200] [--boxes 500,800,1250,2000,3150,5000] [--keep DIR] [--skip-aic]
-        [--skip-modes]
+        [--skip-modes] [--max-gb 8] [--sim-max-modes 100] [--compare-tree DIR]
 
 Models of n modes: the generator (``aircraft/generator``) on a copy of flex737's spec in a
 temporary folder, with ``[modes] max_frequency_hz = 1`` and ``min_elastic = n - 6`` (6 rigid
@@ -25,10 +25,17 @@ one k (0.5); per size in a fresh process: one ``dlm.aic_matrices`` call (its pea
 and time), then ``--repeats`` timings of its stages: PanelAero's VLM, PanelAero's DLM and the
 inverse -inv(A_VLM + A_DLM).
 
-Exponents: log-log least squares over the sizes given in the output (``fit_sizes``). Time it
-with OMP_NUM_THREADS=1 (set here if unset) on a quiet machine; the load average is recorded.
-``--quick``: 26 and 50 modes with the coarse grid (128 boxes), boxes 300 and 500, 2 repeats:
-a smoke run of a minute or two.
+Times are this process's CPU time (``time.process_time``; BLAS single-threaded): on a shared
+machine wall time is mostly waiting for a core. Exponents: log-log least squares over the sizes
+given in the output (``fit_sizes``: from 50 modes, from 1,000 boxes). Run it with
+OMP_NUM_THREADS=1 (set here if unset); the load average is recorded. Slow points are timed
+once (a first build over 10 s); the simulation's ROM (force-path inputs: one static input per
+mode) is built up to ``--sim-max-modes`` (100). AIC sizes whose peak memory, extrapolated as N^2
+from the last size, would pass ``--max-gb`` (8) or half the available memory are skipped and
+listed. ``--quick``: 26 and 50 modes with the coarse grid (128 boxes), boxes 300 and 500,
+2 repeats: a smoke run of a minute or two. ``--compare-tree DIR``: the simulation's flex737
+ROM build with DIR's package against this tree's, alternating fresh processes, and the largest
+difference of A, B, C, D.
 """
 
 from __future__ import annotations
@@ -648,9 +655,51 @@ def text_report(res: dict) -> str:
     return "\n".join(lines)
 
 
+def markdown_report(res: dict) -> str:
+    """The tables as Markdown (docs/performance.md): times in ms or s, memory in MB."""
+    out = []
+    if "modes" in res:
+        out += [
+            "| modes | states | build_rom (s) | p-k roots (s) | static corr. (s) | eig(A) (ms) | "
+            "sim. build (s) | ROM arrays (MB) | peak RSS (MB) | frame, no JSBSim (us) | "
+            "product (us) | frame with JSBSim (us) | rigid run() (us) |",
+            "|---:" * 13 + "|",
+        ]
+        for r in res["modes"]:
+            sim = f"{r['sim_build_s']:.2f}" if r.get("sim_build_s") is not None else "-"
+            out.append(
+                f"| {r['n_modes']} | {r['n_states']} | {r['build_rom_s']:.3f} | {r['roots_s']:.3f} | "
+                f"{r['static_correction_s']:.3f} | {1e3 * r['eig_A_s']:.2f} | {sim} | "
+                f"{r['rom_array_bytes'] / 1e6:.2f} | {r['build_peak_rss_growth_bytes'] / 1e6:.0f} | "
+                f"{r['coupler_frame_us']:.1f} | {r['product_us']:.1f} | {r['step_us']:.1f} | "
+                f"{r['rigid_run_us']:.1f} |"
+            )
+    if "aic" in res:
+        out += [
+            "",
+            "| boxes | AIC (s) | VLM (s) | DLM (s) | inverse (s) | peak RSS (MB) | DLM peak (MB) | "
+            "Qjj (MB) |",
+            "|---:" * 8 + "|",
+        ]
+        for r in res["aic"]:
+            out.append(
+                f"| {r['boxes']} | {r['aic_s']:.2f} | {r['vlm_s']:.2f} | {r['dlm_s']:.2f} | "
+                f"{r['inverse_s']:.2f} | {r['peak_rss_growth_bytes'] / 1e6:.0f} | "
+                f"{r['dlm_peak_rss_growth_bytes'] / 1e6:.0f} | {r['qjj_bytes'] / 1e6:.0f} |"
+            )
+    fits = {**res.get("modes_fits", {}), **res.get("aic_fits", {})}
+    if fits:
+        out += ["", "| quantity | fitted exponent | sizes fitted |", "|---|---:|---|"]
+        out += [f"| {k} | {v['exponent']:.2f} | {v['fit_sizes']} |" for k, v in fits.items()]
+    return "\n".join(out)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
+    p.add_argument(
+        "--markdown", default=None, help="print the tables of an earlier --json output as Markdown"
+    )
     p.add_argument("--quick", action="store_true", help="smoke run: 26, 50 modes, coarse grid, small AICs")
     p.add_argument("--repeats", type=int, default=None, help="timings per point (median; default 5, quick 2)")
     p.add_argument("--modes", default=None, help="model sizes (default 26,50,100,200)")
@@ -686,6 +735,9 @@ def main(argv=None):
     def log(s):
         print(s, file=sys.stderr, flush=True)
 
+    if a.markdown:
+        print(markdown_report(json.loads(Path(a.markdown).read_text())))
+        return
     if a.compare_tree:
         model = str(HERE / "aircraft" / "flex737" / "flex737_M060.npz")
         res = compare_trees(a.compare_tree, model, rounds=repeats, reps=3, log=log)
