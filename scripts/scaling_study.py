@@ -199,12 +199,52 @@ def _adaptive_time(fn, repeats: int, slow_s: float = 10.0) -> tuple[float, int]:
     return float(np.median([first, *rest])), repeats
 
 
+def _staged(build) -> dict:
+    """One call of ``build`` with the p-k root solve and the static correction inside it timed
+    (CPU s): {"total", "roots", "static", "iterations"}."""
+    from aeroelastic_jsbsim.method import ptransform, static_correction
+
+    spent = {"roots": 0.0, "static": 0.0, "iterations": None}
+    orig = ptransform.converged_roots, static_correction.correct_static
+
+    def timed(fn, key):
+        def wrapper(*args, **kwargs):
+            t0 = _clock()
+            res = fn(*args, **kwargs)
+            spent[key] += _clock() - t0
+            if key == "roots":
+                spent["iterations"] = int(sum(r.iterations for r in res[0]))
+            return res
+
+        return wrapper
+
+    ptransform.converged_roots = timed(orig[0], "roots")
+    static_correction.correct_static = timed(orig[1], "static")
+    try:
+        t0 = _clock()
+        spent["result"] = build()
+        spent["total"] = _clock() - t0
+    finally:
+        ptransform.converged_roots, static_correction.correct_static = orig
+    return spent
+
+
+def _staged_medians(build, repeats: int, slow_s: float = 10.0, first: dict | None = None) -> dict:
+    """Medians of the stages over ``repeats`` builds (one build when the first takes over slow_s);
+    ``first``: a :func:`_staged` run already made, counted as the first."""
+    runs = [first or _staged(build)]
+    if runs[0]["total"] <= slow_s:
+        runs += [_staged(build) for _ in range(repeats - 1)]
+    med = {k: float(np.median([r[k] for r in runs])) for k in ("total", "roots", "static")}
+    return med | {"repeats": len(runs), "iterations": runs[0]["iterations"], "result": runs[0]["result"]}
+
+
 def rom_point(model_path: str, repeats: int, sim_build: bool) -> dict:
     """ROM build cost, stages and memory of one model (run in a fresh process)."""
     import warnings
 
     from aeroelastic_jsbsim.gusts.response import force_input_model
-    from aeroelastic_jsbsim.method.ptransform import build_rom, converged_roots
+    from aeroelastic_jsbsim.method.ptransform import build_rom
     from aeroelastic_jsbsim.model.modal import load_model
     from aeroelastic_jsbsim.sources.examples import typical_section
 
@@ -214,10 +254,9 @@ def rom_point(model_path: str, repeats: int, sim_build: bool) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         rss0 = _reset_peak()
-        t0 = _clock()
-        rom = build_rom(model, rho, vel)
-        first = _clock() - t0
+        first = _staged(lambda: build_rom(model, rho, vel))
         peak = _status("VmHWM") - rss0
+        rom = first["result"]
     out = {
         "n_modes": int(model.n_modes),
         "n_states": int(rom.n_states),
@@ -231,44 +270,28 @@ def rom_point(model_path: str, repeats: int, sim_build: bool) -> dict:
     }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        if first > 10.0:
-            t_rom, reps = first, 1
-        else:
-            t_rom, reps = _adaptive_time(lambda: build_rom(model, rho, vel), repeats)
-        t_pure, _ = _adaptive_time(lambda: build_rom(model, rho, vel, static_correction=False), reps)
-        t_roots, _ = _adaptive_time(lambda: converged_roots(model, rho, vel), reps)
-        roots, _, _ = converged_roots(model, rho, vel) if reps > 1 else (None, None, None)
+        st = _staged_medians(lambda: build_rom(model, rho, vel), repeats, first=first)
         t_eig, _ = _adaptive_time(lambda: np.linalg.eigvals(rom.A), repeats)
         out.update(
-            build_rom_s=t_rom,
-            build_repeats=reps,
-            pure_build_s=t_pure,
-            roots_s=t_roots,
-            assembly_s=t_pure - t_roots,
-            static_correction_s=t_rom - t_pure,
+            build_rom_s=st["total"],
+            build_repeats=st["repeats"],
+            roots_s=st["roots"],
+            static_correction_s=st["static"],
+            assembly_s=st["total"] - st["roots"] - st["static"],
             eig_A_s=t_eig,
-            root_iterations=None if roots is None else int(sum(r.iterations for r in roots)),
+            root_iterations=st["iterations"],
         )
         if sim_build:
             # the ROM as the coupled simulation builds it (config.rom_at, schedule.scheduled_rom):
             # body axes, the gust as one generalized-force input per mode (the zones' force path)
             fm = force_input_model(model)
-            t0 = _clock()
-            sim_rom = build_rom(fm, rho, vel, axes="body")
-            first = _clock() - t0
-            t_sim, sreps = (
-                (first, 1)
-                if first > 10.0
-                else _adaptive_time(lambda: build_rom(fm, rho, vel, axes="body"), repeats)
-            )
-            t_sim_pure, _ = _adaptive_time(
-                lambda: build_rom(fm, rho, vel, axes="body", static_correction=False), sreps
-            )
+            ss = _staged_medians(lambda: build_rom(fm, rho, vel, axes="body"), repeats)
+            sim_rom = ss["result"]
             out.update(
-                sim_build_s=t_sim,
-                sim_pure_build_s=t_sim_pure,
-                sim_static_correction_s=t_sim - t_sim_pure,
-                sim_repeats=sreps,
+                sim_build_s=ss["total"],
+                sim_roots_s=ss["roots"],
+                sim_static_correction_s=ss["static"],
+                sim_repeats=ss["repeats"],
                 sim_n_states=int(sim_rom.n_states),
                 sim_n_inputs=int(len(sim_rom.input_names)),
                 sim_rom_array_bytes=_array_bytes(sim_rom),
@@ -545,7 +568,9 @@ def study(modes, boxes, repeats, quick, keep, skip_modes, skip_aic, max_gb, sim_
             )
             rows.append({**g, **r, **f})
             if keep:  # partial results survive an interrupted run
-                (root / "partial.json").write_text(json.dumps(res | {"modes": rows}, indent=1))
+                (root / f"partial_{'_'.join(map(str, modes))}.json").write_text(
+                    json.dumps(res | {"modes": rows}, indent=1)
+                )
         res["modes"] = rows
         fit_from = 50 if len(modes) > 2 else min(modes)
         res["modes_fits"] = _fits(
