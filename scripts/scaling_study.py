@@ -520,15 +520,52 @@ def compare_trees(other: str, model_path: str, rounds: int, reps: int, log) -> d
 
 
 # ----------------------------------------------------------------------------- the study
+MODE_FIT_KEYS = (
+    "build_rom_s",
+    "roots_s",
+    "static_correction_s",
+    "sim_build_s",
+    "sim_static_correction_s",
+    "eig_A_s",
+    "coupling_us",
+    "coupler_frame_us",
+    "product_us",
+    "rom_array_bytes",
+    "build_peak_rss_growth_bytes",
+)
+AIC_FIT_KEYS = ("aic_s", "vlm_s", "dlm_s", "inverse_s", "peak_rss_growth_bytes", "dlm_peak_rss_growth_bytes")
+MODES_FIT_FROM = 50
+"""Smallest model in the fits (26 modes: constant costs still show, e.g. JSBSim's run() in the frame)."""
+AIC_FIT_FROM = 900
+"""Smallest grid in the fits (boxes)."""
+
+
 def _fits(rows, size_key, keys, fit_from):
+    """Log-log slope of each quantity over the rows from ``fit_from`` that have it."""
     out = {}
-    pts = [r for r in rows if r[size_key] >= fit_from]
-    sizes = [r[size_key] for r in pts]
     for key in keys:
-        vals = [r[key] for r in pts]
-        if len(pts) >= 2 and all(v > 0 for v in vals):
-            out[key] = {"exponent": fit_exponent(sizes, vals), "fit_sizes": sizes}
+        pts = [r for r in rows if r[size_key] >= fit_from and r.get(key) is not None and r[key] > 0]
+        if len(pts) >= 2:
+            sizes = [r[size_key] for r in pts]
+            out[key] = {"exponent": fit_exponent(sizes, [r[key] for r in pts]), "fit_sizes": sizes}
     return out
+
+
+def merge(results) -> dict:
+    """Several runs' results as one (rows by size; fits over all of them)."""
+    res = dict(results[0])
+    for part, size_key, keys, fit_from in (
+        ("modes", "n_modes", MODE_FIT_KEYS, MODES_FIT_FROM),
+        ("aic", "boxes", AIC_FIT_KEYS, AIC_FIT_FROM),
+    ):
+        rows = sorted((r for x in results for r in x.get(part, [])), key=lambda r: r[size_key])
+        if rows:
+            res[part] = rows
+            res[f"{part}_fits"] = _fits(rows, size_key, keys, fit_from)
+    res["aic_skipped"] = [s for x in results for s in x.get("aic_skipped", [])]
+    res["load_average_start"] = [x.get("load_average_start") for x in results]
+    res["load_average_end"] = [x.get("load_average_end") for x in results]
+    return res
 
 
 def study(modes, boxes, repeats, quick, keep, skip_modes, skip_aic, max_gb, sim_max_modes, log) -> dict:
@@ -572,25 +609,7 @@ def study(modes, boxes, repeats, quick, keep, skip_modes, skip_aic, max_gb, sim_
                     json.dumps(res | {"modes": rows}, indent=1)
                 )
         res["modes"] = rows
-        fit_from = 50 if len(modes) > 2 else min(modes)
-        res["modes_fits"] = _fits(
-            rows,
-            "n_modes",
-            [
-                "build_rom_s",
-                "roots_s",
-                "static_correction_s",
-                "sim_build_s",
-                "sim_static_correction_s",
-                "eig_A_s",
-                "coupling_us",
-                "coupler_frame_us",
-                "product_us",
-                "rom_array_bytes",
-                "build_peak_rss_growth_bytes",
-            ],
-            fit_from,
-        )
+        res["modes_fits"] = _fits(rows, "n_modes", MODE_FIT_KEYS, MODES_FIT_FROM if len(modes) > 2 else 0)
     if not skip_aic:
         rows, skipped = [], []
         for nb in boxes:
@@ -617,10 +636,7 @@ def study(modes, boxes, repeats, quick, keep, skip_modes, skip_aic, max_gb, sim_
             rows.append(r)
         res["aic"] = rows
         res["aic_skipped"] = skipped
-        fit_from = 1000 if len(boxes) > 2 else min(boxes)
-        res["aic_fits"] = _fits(
-            rows, "boxes", ["aic_s", "vlm_s", "dlm_s", "inverse_s", "peak_rss_growth_bytes"], 0.9 * fit_from
-        )
+        res["aic_fits"] = _fits(rows, "boxes", AIC_FIT_KEYS, AIC_FIT_FROM if len(boxes) > 2 else 0)
     res["load_average_end"] = list(os.getloadavg())
     res["folder"] = str(root)
     return res
@@ -723,8 +739,12 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--json", action="store_true", help="print the results as one JSON object")
     p.add_argument(
-        "--markdown", default=None, help="print the tables of an earlier --json output as Markdown"
+        "--markdown",
+        nargs="+",
+        default=None,
+        help="print the tables of earlier --json outputs (merged) as Markdown",
     )
+    p.add_argument("--merge", nargs="+", default=None, help="print earlier --json outputs merged, as JSON")
     p.add_argument("--quick", action="store_true", help="smoke run: 26, 50 modes, coarse grid, small AICs")
     p.add_argument("--repeats", type=int, default=None, help="timings per point (median; default 5, quick 2)")
     p.add_argument("--modes", default=None, help="model sizes (default 26,50,100,200)")
@@ -760,8 +780,9 @@ def main(argv=None):
     def log(s):
         print(s, file=sys.stderr, flush=True)
 
-    if a.markdown:
-        print(markdown_report(json.loads(Path(a.markdown).read_text())))
+    if a.markdown or a.merge:
+        res = merge([json.loads(Path(f).read_text()) for f in (a.markdown or a.merge)])
+        print(markdown_report(res) if a.markdown else json.dumps(res, indent=1))
         return
     if a.compare_tree:
         model = str(HERE / "aircraft" / "flex737" / "flex737_M060.npz")
