@@ -768,6 +768,9 @@ def main(argv=None):
         help="largest model whose simulation ROM (body axes, force-path gust inputs, static correction) "
         "is built and timed, and coupled with the static correction (default 100: minutes beyond)",
     )
+    p.add_argument(
+        "--compare-model", default=None, help="the model file of --compare-tree (default flex737's Mach 0.6)"
+    )
     p.add_argument("--skip-modes", action="store_true")
     p.add_argument("--skip-aic", action="store_true")
     a = p.parse_args(argv)
@@ -785,7 +788,7 @@ def main(argv=None):
         print(markdown_report(res) if a.markdown else json.dumps(res, indent=1))
         return
     if a.compare_tree:
-        model = str(HERE / "aircraft" / "flex737" / "flex737_M060.npz")
+        model = a.compare_model or str(HERE / "aircraft" / "flex737" / "flex737_M060.npz")
         res = compare_trees(a.compare_tree, model, rounds=repeats, reps=3, log=log)
         print(json.dumps(res, indent=1))
         return
