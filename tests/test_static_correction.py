@@ -306,3 +306,21 @@ def test_refit_on_reduced_rows_equals_the_refit_on_every_row(monkeypatch):
         a, b = getattr(full, key), getattr(reduced, key)
         assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(a)), key
     assert np.array_equal(full.A, reduced.A)
+
+
+def test_refit_resolvents_in_chunks_are_the_batch(monkeypatch):
+    """The force refit's resolvents solved a frequency at a time give the all-at-once batch bit for
+    bit (flex737, body axes: 53 states, every frequency in one batch by default)."""
+    from pathlib import Path
+
+    from aeroelastic_jsbsim import load_model
+    from aeroelastic_jsbsim.method import static_correction as sc
+
+    m = load_model(Path(__file__).resolve().parents[1] / "aircraft/flex737/flex737_M060.npz")
+    rho, u = 0.0012673, 622.14
+    plain = build_rom(m, rho, u, axes="body", static_correction=False)
+    batch = correct_static(m, Aerodynamics(m), rho, u, plain)
+    monkeypatch.setattr(sc, "RESOLVENT_CHUNK_BYTES", 1.0)  # one frequency per solve
+    single = correct_static(m, Aerodynamics(m), rho, u, plain)
+    for key in ("A", "B", "C", "D", "B_hat"):
+        assert np.array_equal(getattr(batch, key), getattr(single, key)), key

@@ -48,6 +48,10 @@ ZETA_MAX = 0.3
 
 FILTER_SUFFIX = "_static_filter"
 
+RESOLVENT_CHUNK_BYTES = 64e6
+"""Memory (bytes) of the resolvents (i omega - A) and right-hand sides the force refit solves at
+once; all its frequencies at once took 4.3 GB at 200 modes (docs/performance.md)."""
+
 
 def static_input_names(rom) -> list[str]:
     """Names of the ROM's static inputs (control deflections, gust angles), from its input groups.
@@ -320,8 +324,12 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
     for name in static:
         cols, orders = input_columns(rom, name)
         Beff.append(np.einsum("nc,wc->wn", rom.B[:, cols], (1j * w[:, None]) ** np.array(orders)))
-    rhs = np.concatenate([np.broadcast_to(E, (w.size, n, nx)), np.stack(Beff, axis=-1)], axis=-1)
-    X = Ce @ np.linalg.solve(s * np.eye(n) - rom.A, rhs)  # (nw, n_out, nx + n_static)
+    Beff = np.stack(Beff, axis=-1)  # (nw, n, n_static)
+    X = np.empty((w.size, Ce.shape[0], nx + len(static)), complex)  # (nw, n_out, nx + n_static)
+    step = max(1, int(RESOLVENT_CHUNK_BYTES // (16 * n * (n + nx + len(static)))))
+    for a in range(0, w.size, step):  # a few frequencies at a time: the memory of (nw, n, n) resolvents
+        rhs = np.concatenate([np.broadcast_to(E, (len(w[a : a + step]), n, nx)), Beff[a : a + step]], axis=-1)
+        X[a : a + step] = Ce @ np.linalg.solve(s[a : a + step] * np.eye(n) - rom.A, rhs)
     G = X[:, :, :nx]
     H_rom = X[:, :, nx:]  # elastic outputs have no feedthrough (D = 0 there)
     G0 = -Ce[:, e] @ np.linalg.solve(rom.A[np.ix_(e, e)], E[e])  # (n_out, nx)
