@@ -386,7 +386,7 @@ class ReducedOrderModel:
         >>> [(g.name, g.col, g.col_rate, g.col_accel) for g in rom.input_derivatives()]
         [('flap', 0, 1, 2), ('gust_vertical', 3, 4, None)]
         """
-        # one pass over the inputs (a scan per static input made this O(n_inputs^2): 0.2 s of a
+        # one pass over the inputs (a scan per static input made this O(n_inputs^2): 0.07 s of a
         # 26-mode force-path build, whose static correction asks for it once per static input)
         cols: dict[int, dict[int, int]] = {}
         for k, (o, j) in enumerate(zip(self.input_order.tolist(), self.input_base.tolist(), strict=True)):
