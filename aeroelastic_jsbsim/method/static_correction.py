@@ -48,6 +48,10 @@ ZETA_MAX = 0.3
 
 FILTER_SUFFIX = "_static_filter"
 
+RESOLVENT_CHUNK_BYTES = 64e6
+"""Memory (bytes) of the resolvents (i omega - A) and right-hand sides the force refit solves at
+once; all its frequencies at once took 4.3 GB at 200 modes (docs/performance.md)."""
+
 
 def static_input_names(rom) -> list[str]:
     """Names of the ROM's static inputs (control deflections, gust angles), from its input groups.
@@ -320,8 +324,12 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
     for name in static:
         cols, orders = input_columns(rom, name)
         Beff.append(np.einsum("nc,wc->wn", rom.B[:, cols], (1j * w[:, None]) ** np.array(orders)))
-    rhs = np.concatenate([np.broadcast_to(E, (w.size, n, nx)), np.stack(Beff, axis=-1)], axis=-1)
-    X = Ce @ np.linalg.solve(s * np.eye(n) - rom.A, rhs)  # (nw, n_out, nx + n_static)
+    Beff = np.stack(Beff, axis=-1)  # (nw, n, n_static)
+    X = np.empty((w.size, Ce.shape[0], nx + len(static)), complex)  # (nw, n_out, nx + n_static)
+    step = max(1, int(RESOLVENT_CHUNK_BYTES // (16 * n * (n + nx + len(static)))))
+    for a in range(0, w.size, step):  # a few frequencies at a time: the memory of (nw, n, n) resolvents
+        rhs = np.concatenate([np.broadcast_to(E, (len(w[a : a + step]), n, nx)), Beff[a : a + step]], axis=-1)
+        X[a : a + step] = Ce @ np.linalg.solve(s[a : a + step] * np.eye(n) - rom.A, rhs)
     G = X[:, :, :nx]
     H_rom = X[:, :, nx:]  # elastic outputs have no feedthrough (D = 0 there)
     G0 = -Ce[:, e] @ np.linalg.solve(rom.A[np.ix_(e, e)], E[e])  # (n_out, nx)
@@ -329,6 +337,12 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
     H_dir = H_all[np.searchsorted(w_all, w)]
     F = (wf / (1j * w + wf))[:, None, None]
     M = G - F * G0[None]
+    # An input's weights scale whole outputs, so each output's rows (every frequency, real and
+    # imaginary parts) can be replaced by their thin-QR factor R_o once for all inputs: the
+    # weighted rows are blockdiag(Q_o) [weight_o R_o], Q_o with orthonormal columns, so the
+    # least squares below has the same singular values and minimum-norm solution as the one
+    # on every row (min(2 nw, nx) rows per output instead of 2 nw: 6x fewer for flex737).
+    Q_o, R_o = np.linalg.qr(np.concatenate([M.real, M.imag]).transpose(1, 0, 2))  # per output
     dB = np.zeros((n, len(static)))
     delta = delta0.copy()
     for q in range(len(static)):
@@ -337,9 +351,10 @@ def _refit(model, aero, density, velocity, rom, static, delta0, wf, zeta_max):
         if not np.any(live):
             continue
         weight = np.where(live, 1.0 / np.where(live, peak, 1.0), 0.0)
-        Mq = (M * weight[None, :, None]).reshape(-1, nx)
-        r = ((H_dir[:, :, q] - H_rom[:, :, q] - F[:, :, 0] * delta0[None, :, q]) * weight).ravel()
-        x = np.linalg.lstsq(np.vstack([Mq.real, Mq.imag]), np.concatenate([r.real, r.imag]), rcond=1e-10)[0]
+        r = H_dir[:, :, q] - H_rom[:, :, q] - F[:, :, 0] * delta0[None, :, q]  # (nw, n_out)
+        r_o = np.einsum("owk,wo->ok", Q_o, np.concatenate([r.real, r.imag]))
+        Mq = (R_o * weight[:, None, None]).reshape(-1, nx)
+        x = np.linalg.lstsq(Mq, (r_o * weight[:, None]).ravel(), rcond=1e-10)[0]
         dB[:, q] = E @ x
         delta[:, q] = delta0[:, q] - G0 @ x
     return dB, delta
