@@ -54,61 +54,7 @@ nitpicky = True
 nitpick_ignore_regex = [
     (r"py:.*", r"(numpy|scipy|collections|os|pathlib|argparse|typing|jsbsim|control|dask|distributed)(\..*)?")
 ]
-# PENDING: short or stale references in the docstrings of modules other engineers were editing
-# when nitpicky was turned on (round 4). Each entry is exactly one unresolved target, listed under
-# the module that has it; fix the reference there (a resolvable ``~.suffix`` or a literal for an
-# undocumented attribute) and delete its entry. Nothing else may be added here.
-nitpick_ignore = [
-    # aircraft/generator/build.py
-    ("py:func", "beam.point_motion_matrix"),
-    # campaigns/batch.py
-    ("py:class", "outputs.OutputLock"),
-    ("py:func", "campaigns.cluster_certs.make_certificates"),
-    # campaigns/correlated.py
-    ("py:mod", "coupling.loop_loads"),
-    ("py:func", "plotting.plot_potato"),
-    # campaigns/envelope.py (and FlexibleSimulation.reset_to_trim in maneuvers.py)
-    ("py:func", "maneuvers.simulation_key"),
-    ("py:meth", "FlexibleSimulation.reset_to_trim"),
-    # campaigns/gust_loads.py
-    ("py:mod", "gust_fields"),
-    ("py:func", "units.eas_to_tas_fps"),
-    ("py:func", "envelope.run_campaign"),
-    # campaigns/maneuvers.py (mass_check.check_mass also in coupling/simulation.py)
-    ("py:func", "logs.history_columns"),
-    ("py:mod", "coupling.realtime"),
-    ("py:class", "FlexibleSimulation"),
-    ("py:meth", "FlexibleSimulation.take_jsbsim_gusts"),
-    ("py:func", "mass_check.check_mass"),
-    ("py:mod", "coupling.schedule"),
-    ("py:data", "method.methods.AERO_METHODS"),
-    # campaigns/plotting.py
-    ("py:class", "correlated.Potato"),
-    # coupling/coupler.py
-    ("py:attr", "raw_props"),
-    ("py:func", "increments.displacement_rows"),
-    ("py:attr", "vec"),
-    ("py:attr", "P"),
-    ("py:attr", "maps"),
-    # coupling/logs.py (schedule also in coupling/simulation.py)
-    ("py:mod", "schedule"),
-    ("py:meth", "FlexibleSimulation.set_gust_field"),
-    # coupling/loop_loads.py
-    ("py:func", "loads.root_load_rows"),
-    ("py:func", "loads.add_load_outputs"),
-    ("py:func", "gust_response.zone_transfer"),
-    ("py:func", "gust_response.fft_length"),
-    ("py:func", "loads.load_output_names"),
-    # coupling/simulation.py
-    ("py:func", "aircraft_xml.augment_aircraft_tree"),
-    ("py:meth", "JSBSimLink.restore_trimmed_state"),
-    ("py:mod", "campaigns.envelope"),
-    ("py:class", "Coupler"),
-    # gusts/feed.py
-    ("py:attr", "history"),
-    # gusts/response.py
-    ("py:meth", "ModalModel.fine_model"),
-]
+nitpick_ignore = []
 
 # API reference: autosummary over the subpackages, numpydoc for the docstrings.
 autosummary_generate = True

@@ -1,6 +1,6 @@
 """One loop of JSBSim's flight control system through the flexible aircraft, broken and analysed.
 
-docs/ase.md. At a trim point of a :class:`FlexibleSimulation` built with the loop open
+docs/ase.md. At a trim point of a :class:`~.FlexibleSimulation` built with the loop open
 (``open_loops=[name]``; every other loop closed in JSBSim):
 
 - **plant** (surface position rad -> sensor): the coupled linearization of

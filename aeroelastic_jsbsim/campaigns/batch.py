@@ -11,7 +11,7 @@ the histories back; the client writes every file. This module gives it:
   connection (:func:`check_scheduler_address`; docs/security.md: a scheduler runs whatever
   its clients send, so a plain ``tcp://`` address that is not this machine is refused unless
   ``insecure``; ``tls://`` addresses take the certificates of
-  :func:`campaigns.cluster_certs.make_certificates`) and probed within ``CONNECT_TIMEOUT_S``;
+  :func:`~.cluster_certs.make_certificates`) and probed within ``CONNECT_TIMEOUT_S``;
 - the rows (:class:`CaseResult`, :class:`BatchReport`) and ``summary.csv``/``summary.json``
   (:func:`write_summaries`), the progress bar;
 - the ways a campaign stops: Ctrl-C (SIGINT) or SIGTERM raise :class:`BatchInterrupted`

@@ -5,7 +5,7 @@ time-correlated pairs with their convex hull.
 
 ``docs/campaigns.md``. A case's section loads are the history columns
 ``<monitor>_shear_lbf``, ``<monitor>_bending_lbft`` and ``<monitor>_torque_lbft`` (monitor
-axes, 1 g trim loads plus increments, :mod:`coupling.loop_loads`). For each monitor and
+axes, 1 g trim loads plus increments, :mod:`~.coupling.loop_loads`). For each monitor and
 component, the maximum and the minimum over every frame of every case, with the case, the
 time and the other components at that instant (the correlated loads a stress engineer
 sizes from, as Loads Kernel's ``gather_dyn2stat`` keeps them); for a pair of components,
@@ -224,7 +224,7 @@ def potato(cases: Sequence[CaseHistory], monitor: str, x: str, y: str, critical=
 def potato_jobs(cases: Sequence[CaseHistory], critical, folder: str | os.PathLike) -> list:
     """The envelope PNGs ``potato_<monitor>_<x>_<y>.png`` to draw, one job each.
 
-    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`plotting.plot_potato`), for
+    One per monitor and pair of :data:`POTATO_PAIRS` (:func:`~.plotting.plot_potato`), for
     :func:`plotting.draw_in_processes`.
 
     Parameters

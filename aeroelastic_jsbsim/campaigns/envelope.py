@@ -1,7 +1,7 @@
 """Campaigns of many cases on Dask with the set-up done once and every file written by the client.
 
 ``docs/campaigns.md``. The engine of ``gust-loads`` and ``maneuver --batch``. The cases of one
-flight condition (equal :func:`maneuvers.simulation_key`: aircraft, altitude, speed, mass
+flight condition (equal :func:`~.maneuvers.simulation_key`: aircraft, altitude, speed, mass
 case, options) run as one task (:func:`chunks`) on one trimmed
 :class:`~aeroelastic_jsbsim.coupling.simulation.FlexibleSimulation`: JSBSim loaded and
 trimmed once, the ROM built once, the gust-force transfer functions computed once, and every
@@ -218,7 +218,7 @@ def run_chunk(
 ) -> list[CaseOutput]:
     """Run named cases of one condition on this worker (a Dask task); never raises.
 
-    Each case starts from the trimmed state (:meth:`FlexibleSimulation.reset_to_trim`); a
+    Each case starts from the trimmed state (:meth:`~.FlexibleSimulation.reset_to_trim`); a
     case whose ROM follows Mach and qbar (a ROM schedule: the default of ``maneuver``, not
     ``frozen_rom``) changes its simulation's ROM as it flies, so it runs on a simulation
     trimmed for it alone, as :func:`maneuvers.run_maneuver` does. A case writes nothing: its
@@ -230,7 +230,7 @@ def run_chunk(
     payload : AircraftPayload
         The aircraft folder's files (:func:`pack_aircraft`).
     chunk : sequence of (name, ManeuverCase)
-        Cases of one condition (equal :func:`maneuvers.simulation_key` but the folder).
+        Cases of one condition (equal :func:`~.maneuvers.simulation_key` but the folder).
     csv : bool
         Also format each case's CSV here (:func:`coupling.logs.history_csv_text`, the bytes
         :class:`~aeroelastic_jsbsim.coupling.logs.CsvLog` writes), in parallel with the other
@@ -338,7 +338,7 @@ TAIL_SPLIT = 2
 def chunks(cases: Sequence[tuple[str, object]]) -> list[list]:
     """The cases in tasks, in case order: one condition per task, the last ones halved.
 
-    One condition (equal :func:`maneuvers.simulation_key`) per task, so that a task sets it
+    One condition (equal :func:`~.maneuvers.simulation_key`) per task, so that a task sets it
     up once. The last :data:`TAIL_SPLIT` conditions are cut in two (at an even case, keeping
     an up/down gust pair together): the last tasks to start are short, so the workers finish
     together, and a campaign of one condition keeps two workers busy. The tasks depend on

@@ -5,10 +5,10 @@ The tuned discrete gust sweep of CS-25.341(a) and the statistics of continuous t
 
 ``docs/method.md §11``. The design weights come from the aircraft TOML's ``[certification]``
 table (:func:`certification_from_config`); U_ds = U_ref F_g (H / 350)^(1/6) in EAS from
-:mod:`gust_fields`, turned into TAS at the case altitude (:func:`units.eas_to_tas_fps`). Each
+:mod:`~.gusts.fields`, turned into TAS at the case altitude (:func:`~.units.eas_to_tas_fps`). Each
 case is a manoeuvre with the gust fed from Python (:mod:`~aeroelastic_jsbsim.gusts.feed`: JSBSim at the gust
 reference point, every ROM gust input at its own delay), run on all cores or a Dask cluster by
-:func:`envelope.run_campaign` (one flight condition or an envelope, :func:`envelope_grid`).
+:func:`~.envelope.run_campaign` (one flight condition or an envelope, :func:`envelope_grid`).
 The peak increments from the 1 g trim of each output, per gradient H, give the critical H of
 each output (:func:`peak_table`).
 """

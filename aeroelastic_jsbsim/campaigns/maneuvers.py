@@ -85,7 +85,7 @@ the small-perturbation range it was built for."""
 class ManeuverResult:
     """One manoeuvre's time history.
 
-    ``columns`` (units in the names, see :func:`logs.history_columns`); ``csv`` the written
+    ``columns`` (units in the names, see :func:`~.logs.history_columns`); ``csv`` the written
     file (or None); ``notes`` what the ROM build said; ``elastic_columns``,
     ``load_factor_columns``, ``acceleration_columns``: the columns of the elastic coordinates
     and of the aircraft folder's ``[outputs]`` stations (n_z, vertical acceleration);
@@ -94,7 +94,7 @@ class ManeuverResult:
     and ``frames`` the row count, kept as the run goes.
 
     The history is streamed to the CSV, not kept in memory, so a run's memory does not grow
-    with its duration: :attr:`history` reads it back from the CSV when asked (or is the
+    with its duration: ``history`` reads it back from the CSV when asked (or is the
     in-memory array of a run without a CSV file).
     """
 
@@ -232,7 +232,7 @@ def run_maneuver(
         ``case.csv`` is written to ``.partial`` as it goes and renamed at the end; a failing
         run leaves the partial file ending in ``# FAILED: ...`` and raises.
     live : LiveOptions, optional
-        Real time, FlightGear output, pilot input (:mod:`coupling.realtime`); with
+        Real time, FlightGear output, pilot input (:mod:`~.coupling.realtime`); with
         ``realtime`` the CSV gains ``wall_s`` (the frame's start on the wall clock, s).
     announce : callable, optional
         Called with a line when the pilot input listens (before the run) and for warnings.
@@ -277,14 +277,14 @@ SIMULATION_FIELDS = (
     "loops",
     "mass_case",
 )
-"""The :class:`ManeuverCase` fields that make its trimmed :class:`FlexibleSimulation` (with
+"""The :class:`ManeuverCase` fields that make its trimmed :class:`~.FlexibleSimulation` (with
 its loop gains, :func:`simulation_key`); the others (inputs, gusts, duration, log) are run on
 it by :func:`run_on`."""
 
 
 def simulation_key(case: ManeuverCase) -> tuple:
     """The flight condition and set-up of a case: cases with equal keys can share one trimmed
-    simulation (:meth:`FlexibleSimulation.reset_to_trim` between them).
+    simulation (:meth:`~.FlexibleSimulation.reset_to_trim` between them).
     """
     return (*(getattr(case, f) for f in SIMULATION_FIELDS), tuple(sorted(case.loop_gains.items())))
 
@@ -295,7 +295,7 @@ def trimmed_simulation(
     live: LiveOptions | None = None,
     announce: Callable[[str], None] | None = None,
 ) -> tuple[FlexibleSimulation, LiveSession | None]:
-    """The case's :class:`FlexibleSimulation`, trimmed and attached, and its live session.
+    """The case's :class:`~.FlexibleSimulation`, trimmed and attached, and its live session.
 
     Parameters
     ----------
@@ -366,7 +366,7 @@ def run_on(
     :func:`simulation_key`): inputs, disturbances, ``duration_s`` of frames, the log.
 
     The simulation is left at the end of the run (reset it with
-    :meth:`FlexibleSimulation.reset_to_trim` for the next case). ``timings``, when given,
+    :meth:`~.FlexibleSimulation.reset_to_trim` for the next case). ``timings``, when given,
     receives ``gust_forces_s`` (the fed gust's precomputation) and ``frames_s`` (the frame
     loop with the rows) in s. ``session``: the live session of :func:`trimmed_simulation`,
     started here and closed at the end of the run.
@@ -627,12 +627,12 @@ def run_script(
     roll); once attached the coupling stays on. A gust the script commands (JSBSim's
     cosine gust, turbulence, ``atmosphere/gust-*-fps``) acts on JSBSim's rigid aircraft at
     once and reaches the gust zones at their delays
-    (:meth:`FlexibleSimulation.take_jsbsim_gusts`). The CSV's ``coupled`` column and the
+    (:meth:`~.FlexibleSimulation.take_jsbsim_gusts`). The CSV's ``coupled`` column and the
     returned ``attached_at_s`` (None: never) say when it started. ``progress(t_s)`` is called
     every 1200 frames. At the attach the model's rigid-body properties are checked against
-    JSBSim's (:func:`mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
+    JSBSim's (:func:`~.mass_check.check_mass`; ``allow_mass_mismatch`` makes a mismatch a warning).
     ``static_correction`` False: the p-transform's pure form (docs/method.md §10).
-    Once attached the ROM follows Mach and qbar (:mod:`coupling.schedule`; ``frozen_rom``: the
+    Once attached the ROM follows Mach and qbar (:mod:`~.coupling.schedule`; ``frozen_rom``: the
     ROM of the attach point). ``live``: real time, FlightGear, pilot input as in
     :func:`run_maneuver` (``wall_s`` in the CSV when paced).
 
@@ -990,7 +990,7 @@ CASE_KEYS: dict[str, CaseKey] = {
 }
 """Batch keys (also the command-line options, ``--altitude-ft`` for ``altitude_ft``) and
 their limits; ``name``, ``input`` (a list of input specs) and ``aero`` (one of
-:data:`method.methods.AERO_METHODS`) are the other batch keys."""
+:data:`~.methods.AERO_METHODS`) are the other batch keys."""
 
 BATCH_KEYS = ("name", "input", "aero", "loop", "loop_gain", *CASE_KEYS)
 

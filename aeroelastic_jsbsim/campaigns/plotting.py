@@ -403,7 +403,7 @@ _UNITS = {
 
 
 def plot_potato(pot, path: str | os.PathLike) -> Path:
-    """PNG of a correlated-loads envelope (:class:`correlated.Potato`).
+    """PNG of a correlated-loads envelope (:class:`~.correlated.Potato`).
 
     Every frame's (x, y) of every case (grey pixels), the convex hull (dashed) with its
     vertices, and the critical points (maximum and minimum of x and of y) labelled with

@@ -3,7 +3,7 @@
 JSBSim is G_NL of the paper's Eq. 1 (``docs/method.md §8``). The ROM supplies the dynamic
 increment ``dz/dt += dGA z + dGB delta`` in the paper's trim-flight-path axes (X aft, Y right,
 Z up), in the model's units (``docs/method.md §7``). Each JSBSim frame (dt = 1/120 s by
-default) :class:`Coupler` maps the raw JSBSim readings taken after ``run()`` to the force and
+default) :class:`~.Coupler` maps the raw JSBSim readings taken after ``run()`` to the force and
 moment to write before the next ``run()``, in one matrix product:
 
 1. **Perturbations from trim** (``docs/method.md §9``): body velocities u, v, w (ft/s,
@@ -406,7 +406,7 @@ class Coupler:
 
     The frame is linear in the raw JSBSim readings and its own history, so it is folded into a
     single matrix ``F`` acting on ``vec = [eta_{k-1}, z_{k-1}, s_{k-1}, s_{k-2} | raw_k | 1]``
-    where ``raw_k`` are the readings after JSBSim's ``run()`` (:attr:`raw_props`: u v w p q r
+    where ``raw_k`` are the readings after JSBSim's ``run()`` (``raw_props``: u v w p q r
     phi theta, the control surface positions, the six fed readings of each gust channel, then,
     with stations, the total body forces and angular accelerations) and the trim offsets sit
     in the column of the constant 1. ``F @ vec`` gives ``[eta_k, z_k, s_k, s_{k-1} |
@@ -440,7 +440,7 @@ class Coupler:
         (n_st, 3, n_q) station translations per elastic coordinate (paper axes, model units).
     disp_rows : ndarray, optional
         (n_q, nD): the published elastic displacements on the dynamic states x_D, the ROM's
-        elastic-coordinate output rows (:func:`increments.displacement_rows`: the elastic
+        elastic-coordinate output rows (:func:`~.increments.displacement_rows`: the elastic
         states plus, with the static correction, its filter states' Delta x); default the
         identity (every dynamic state).
     station_arms_ft : ndarray, optional
@@ -635,7 +635,7 @@ class Coupler:
     def frame_layout(
         self, live: Sequence[int], known: Sequence[int] = ()
     ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray, int]:
-        """A reordering of :attr:`vec` for a cheaper per-frame product (same map, columns and
+        """A reordering of ``vec`` for a cheaper per-frame product (same map, columns and
         history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
         | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
         other readings with a non-zero F column | the readings ``known`` | the readings F does
@@ -645,8 +645,8 @@ class Coupler:
         history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
         wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
         s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into :attr:`raw_props`). History that neither the wrench nor
-        :attr:`P` nor :attr:`maps` reaches (the fed inputs' s_k, s_{k-1}: the fed readings
+        ``live``: raw indices (into ``raw_props``). History that neither the wrench nor
+        ``P`` nor ``maps`` reaches (the fed inputs' s_k, s_{k-1}: the fed readings
         replace them) is dead: first in ``x`` and left out of ``Fx``'s rows, whose history rows
         then give ``x[n_dead:n_aug]``. Returns (order, lo, hi, Fx, Fk, n_dead).
         """

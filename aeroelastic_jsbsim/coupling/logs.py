@@ -206,7 +206,7 @@ def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryPa
     the first ``n_modes`` elastic coordinates (None: all; :func:`elastic_columns`), the
     injected increments ``fz_increment_lbf``, ``my_increment_lbft`` and ``coupled``, then
     JSBSim's ``mach`` and ``qbar_psf`` and the condition the ROM in use was built for,
-    ``rom_mach`` and ``rom_qbar_psf`` (NaN while rigid; :mod:`schedule`).
+    ``rom_mach`` and ``rom_qbar_psf`` (NaN while rigid; :mod:`~.coupling.schedule`).
 
     Axes and signs (docs/reference/csv-columns.md): angles, rates, surface positions and ``az_*``
     (station specific force, ft/s^2) are JSBSim's (body x forward, y starboard, z down:
@@ -215,7 +215,7 @@ def history_parts(sim: FlexibleSimulation, n_modes: int | None = 4) -> HistoryPa
     (paper axes, Z up); the increments are the ROM's force and pitching moment applied to
     JSBSim in body axes (Fz positive down, My positive nose up); ``coupled`` is 1 once the
     elastic increments act (0: rigid, e.g. a ground phase). With a gust field set
-    (:meth:`FlexibleSimulation.set_gust_field`) two more columns: ``gust_up_fps`` and
+    (:meth:`~.FlexibleSimulation.set_gust_field`) two more columns: ``gust_up_fps`` and
     ``gust_east_fps``, the wind JSBSim applies (``atmosphere/total-wind-*``, ft/s; up and
     east in the local frame).
     With section loads (``sim.loads_on``) last ``<monitor>_shear_lbf``,

@@ -17,8 +17,8 @@ coupler's frame vector (``coupler.Coupler.maps``), by force summation like
   ROM's elastic accelerations (the rows the station accelerations use);
 - aerodynamics of the elastic motion: for each root, the first-order fit of the load GAF at
   that root's fit frequency applied to the root's part of the ROM state, and the quasi-steady
-  load of the static correction's elastic displacement (:func:`loads.root_load_rows`, as
-  :func:`loads.add_load_outputs`; quasi-steady, k -> 0, for a ROM without ``T_hat``);
+  load of the static correction's elastic displacement (:func:`~.gusts.loads.root_load_rows`, as
+  :func:`~.gusts.loads.add_load_outputs`; quasi-steady, k -> 0, for a ROM without ``T_hat``);
 - aerodynamics of the rigid motion: quasi-steady, ``qbar (b / U) I1_L`` on the body rates
   (u v w p q r for f g h phi theta psi; the steady columns of the angles cancel against the
   climb they cause, docs/method.md §5);
@@ -229,7 +229,7 @@ def loop_load_parts(
 def gust_load_transfer(models_weights, velocity: float, dt_s: float, n: int) -> np.ndarray:
     """The monitor loads' gust transfer function, blended over the Mach table's models.
 
-    :func:`gust_response.zone_transfer` of the monitor zone GAF, with the models' weights.
+    :func:`~.gusts.response.zone_transfer` of the monitor zone GAF, with the models' weights.
 
     Parameters
     ----------
@@ -240,12 +240,12 @@ def gust_load_transfer(models_weights, velocity: float, dt_s: float, n: int) -> 
     dt_s : float
         Sample time, s.
     n : int
-        FFT length (:func:`gust_response.fft_length`).
+        FFT length (:func:`~.gusts.response.fft_length`).
 
     Returns
     -------
     numpy.ndarray of complex, shape (n // 2 + 1, 3 nm)
-        Per unit qbar and gust velocity, in :func:`loads.load_output_names` order.
+        Per unit qbar and gust velocity, in :func:`~.gusts.loads.load_output_names` order.
     """
     from aeroelastic_jsbsim.gusts.response import ZoneForceKernel
 

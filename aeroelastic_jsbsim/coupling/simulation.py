@@ -37,7 +37,7 @@ from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBS
 
 FEED_FFT_PAD_S = 2.0
 """Zeros appended (s) to a fed gust's record before the FFT of its generalized forces
-(:meth:`FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
+(:meth:`~.FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
 the zone kernel's wrap-around. flex737, the CS-25 sweep at 25,000 ft, Mach 0.7 (H 30-350 ft up
 and down, records of 2.7-3.6 s at a quarter frame): 2 s (4096 lines) against 10 s (8192)
 changes the fed forces by at most 6.5e-7 (s), 7.5e-5 (s_dot) and 5.1e-4 (s_ddot) of their
@@ -46,7 +46,7 @@ acceleration, H 350 ft) and their peaks by 1.4e-7, and makes the precompute 2 to
 cheaper (docs/campaigns.md)."""
 
 _FEED_CHUNK_FRAMES = 240
-"""Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
+"""Frames of fed gust readings computed at a time (:meth:`~.FlexibleSimulation.set_gust_field`)."""
 
 
 class SimulationDiverged(JSBSimInputError):
@@ -111,7 +111,7 @@ class FlexibleSimulation:
         A JSBSim script to load instead of the bare aircraft.
     allow_mass_mismatch : bool
         Run even when the model's rigid-body mass, CG or inertia differ from JSBSim's at the
-        trim beyond 2 % (:func:`mass_check.check_mass`); the mismatch is then a warning.
+        trim beyond 2 % (:func:`~.mass_check.check_mass`); the mismatch is then a warning.
     Gusts: every gust is a field fed from Python (:meth:`set_gust_field`,
     :mod:`~aeroelastic_jsbsim.gusts.feed`): JSBSim's rigid aircraft meets it at its
     aerodynamic reference point through ``atmosphere/gust-{north,east,down}-fps`` (JSBSim's
@@ -139,13 +139,13 @@ class FlexibleSimulation:
         states are dynamic states of the increments and the published elastic displacements
         and loads carry its Delta x); False: the paper's pure form. No effect on an RFA.
     rom_schedule : bool or ScheduleSettings
-        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`schedule`,
+        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`~.coupling.schedule`,
         its settings, or False: the ROM of the trim point all run long). Flexible
         p-transform runs only (RFA models keep the ROM of the trim); a gust's generalized
         forces stay those of the attach point's Mach.
     keep_network_outputs : bool
         Keep the JSBSim aircraft's own network outputs (the run-time patch strips them by
-        default, :func:`aircraft_xml.augment_aircraft_tree`).
+        default, :func:`~.aircraft_xml.augment_aircraft_tree`).
 
     Examples
     --------
@@ -474,10 +474,10 @@ class FlexibleSimulation:
 
     def reset_to_trim(self) -> None:
         """Back to the trim point of :meth:`attach`, as if just attached: JSBSim at the trimmed
-        state (:meth:`JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
+        state (:meth:`~.JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
         vector, frame count, inputs, gust field and warnings as at the attach; the ROM, the
         coupler and the gust-force transfer functions are kept. A campaign runs every case of
-        a flight condition from here (:mod:`campaigns.envelope`); the first call restores twice
+        a flight condition from here (:mod:`~.campaigns.envelope`); the first call restores twice
         (the first restore after JSBSim's trim leaves a different engine state), so every case
         starts from the same state whatever ran before.
         """
@@ -1036,7 +1036,7 @@ class FlexibleSimulation:
         (:meth:`published_rows`) and empties it: call it at least every ``capacity`` frames.
         A log that needs the published vector every frame
         (:mod:`~aeroelastic_jsbsim.coupling.logs`) records it so instead of evaluating every
-        frame. A ROM switch (:mod:`schedule`) first evaluates the frames recorded under the map
+        frame. A ROM switch (:mod:`~.coupling.schedule`) first evaluates the frames recorded under the map
         it replaces.
 
         Parameters
@@ -1263,7 +1263,7 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
 
 
 def sensor_rows(sensors, model, d_names: Sequence[str], elastic_labels: Sequence[str]) -> list:
-    """The coupler's sensor rows (:class:`Coupler` ``sensor_rows``): the elastic part of each
+    """The coupler's sensor rows (:class:`~.Coupler` ``sensor_rows``): the elastic part of each
     sensor in JSBSim body axes. The station shapes are fixed to the structure, so they are taken
     from the paper's axes (X aft, Y right, Z up) to the body axes by ``PAPER_TO_JSBSIM`` alone.
     Rate gyro: ``(axis row of PAPER_TO_JSBSIM @ station_rotations) @ q_dot`` (rad/s) on the

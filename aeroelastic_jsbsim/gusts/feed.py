@@ -153,7 +153,29 @@ class GustFeed:
         return self.airspeed_fps * (np.asarray(time_s, float) - self.t0_s) - offset_ft
 
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
-        """(n, 3 n_in): per input [s, s_dot, s_ddot] at each time (from :attr:`history`)."""
+        """The fed inputs at ``time_s``: per input [s, s_dot, s_ddot] (from ``history``).
+
+        Parameters
+        ----------
+        time_s : sequence of float, length n
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3 n_in)
+            Columns 3 i .. 3 i + 2 are [s, s_dot, s_ddot] of ``inputs[i]`` (generalized gust
+            force per unit qbar and its first two time derivatives); 0 for an input the history
+            does not name, or with no history.
+
+        Examples
+        --------
+        >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+        >>> hist = InputHistory(["gust_force_h"], 0.0, 0.1, np.ones((3, 1, 3)))
+        >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0,
+        ...                 ["gust_force_h", "gust_force_x"], history=hist)
+        >>> feed.input_table([0.05]).tolist()
+        [[1.0, 1.0, 1.0, 0.0, 0.0, 0.0]]
+        """
         t = np.asarray(time_s, float)
         out = np.zeros((t.size, 3 * len(self.inputs)))
         hist = self.history

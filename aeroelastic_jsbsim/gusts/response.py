@@ -386,7 +386,7 @@ def zone_transfer(
     H_n(omega) = sum_z Q_g,z(k) exp(-i omega tau_z) / U (docs/method.md §11): the force on mode n
     over qbar for a unit gust velocity met at the gust reference point, each zone delayed by
     tau_z = (x_z - x0) / U (:func:`zone_delays`) and referenced at its own leading edge; the
-    zone GAF of the fine table (:meth:`ModalModel.fine_model`) interpolated in k
+    zone GAF of the fine table (:meth:`~.ModalModel.fine_model`) interpolated in k
     (:class:`~aeroelastic_jsbsim.method.aero.GafTable`, linear beyond the table's k_max).
 
     Parameters

@@ -88,7 +88,7 @@ def station_motions(st: Structure, stations: dict, phi: np.ndarray) -> tuple[np.
 
     (n_stations, 3, N) translations and (n_stations, 3, N) rotations (rad, about the
     paper's X, Y, Z) of each station per unit modal coordinate. A station moves rigidly with
-    the nearest node of its component (:func:`beam.point_motion_matrix`): its rotation is the
+    the nearest node of its component (:func:`~.beam.point_motion_matrix`): its rotation is the
     node's, the mode slope a rate gyro there feels (docs/ase.md).
     """
     xyz = st.model.xyz
