@@ -214,10 +214,30 @@ class GustFeed:
         return ned
 
     def frame_rows(self, time_s: Sequence[float], dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """What the frames ending at ``time_s`` need.
+        """What the frames ending at ``time_s`` need: JSBSim's wind and the fed readings.
 
-        Returns (the NED wind to set before each ``run()`` (n, 3), the fed readings after it
-        (n, 7 n_in) in the order of :func:`feed_names`).
+        Parameters
+        ----------
+        time_s : sequence of float, length n
+            Times at the end of each frame, t_k (s).
+        dt_s : float
+            Frame time step (s): the readings include the inputs at t_k + dt and t_k - dt.
+
+        Returns
+        -------
+        wind_ned : numpy.ndarray, shape (n, 3)
+            The wind to set before each ``run()`` (:meth:`reference_wind_ned`, ft/s).
+        readings : numpy.ndarray, shape (n, 7 n_in)
+            The fed readings after it, in the order of :func:`feed_names` (the slots of
+            :data:`FEED_SLOTS` per input).
+
+        Examples
+        --------
+        >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+        >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_force_h"])
+        >>> wind, rows = feed.frame_rows([0.1, 0.2], 0.01)
+        >>> wind.shape, rows.shape
+        ((2, 3), (2, 7))
         """
         t = np.asarray(time_s, float)
         now, nxt, prev = self.input_table(t), self.input_table(t + dt_s), self.input_table(t - dt_s)
@@ -241,7 +261,7 @@ def feed_names(inputs: Sequence[str]) -> list[str]:
     Returns
     -------
     list of str
-        Six names per input.
+        Seven names per input (:data:`FEED_SLOTS`).
 
     Examples
     --------
