@@ -244,7 +244,6 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 # only shrink.
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
     "aeroelastic_jsbsim/aircraft/generator/build.py",
-    "aeroelastic_jsbsim/campaigns/gust_loads.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",

@@ -55,10 +55,28 @@ class CertificationWeights:
     def speed_limits(self, at_vd: bool = False) -> tuple[float, float]:
         """(V kt EAS, Mach) bounding the envelope: V_C/M_C, or V_D/M_D for the gusts at V_D.
 
+        Parameters
+        ----------
+        at_vd : bool
+            V_D/M_D (CS-25.335(b)) instead of V_C/M_C (CS-25.335(a)).
+
+        Returns
+        -------
+        v_keas : float
+            The speed limit (kt EAS).
+        mach : float
+            The Mach limit.
+
         Raises
         ------
         AircraftConfigError
             When the ``[certification]`` table lacks the speeds (naming the keys).
+
+        Examples
+        --------
+        >>> w = CertificationWeights(170000.0, 145000.0, 138000.0, 41000.0, vc_keas=340.0, mc=0.82)
+        >>> w.speed_limits()
+        (340.0, 0.82)
         """
         v, m = (self.vd_keas, self.md) if at_vd else (self.vc_keas, self.mc)
         if v is None or m is None:
@@ -139,7 +157,25 @@ def certification_from_config(config: AircraftConfig) -> CertificationWeights:
 
 
 def equivalent_airspeed_kt(altitude_ft: float, mach: float) -> float:
-    """Equivalent airspeed (kt) of Mach ``mach`` at ``altitude_ft`` in the ISA."""
+    """Equivalent airspeed (kt) of Mach ``mach`` at ``altitude_ft`` in the ISA.
+
+    Parameters
+    ----------
+    altitude_ft : float
+        Pressure altitude (ft, ISA).
+    mach : float
+        Mach number.
+
+    Returns
+    -------
+    float
+        EAS = TAS sqrt(rho / rho_0) (kt).
+
+    Examples
+    --------
+    >>> round(equivalent_airspeed_kt(0.0, 0.5), 1)  # sea level: EAS = TAS = 0.5 a_0
+    330.7
+    """
     tas = estimated_tas_fps(altitude_ft, mach, None)
     return tas * math.sqrt(units.isa_density_ratio(altitude_ft)) / units.FPS_PER_KT
 
@@ -168,10 +204,32 @@ def envelope_limits(weights: CertificationWeights, at_vd: bool = False) -> tuple
     V_D/M_D when the TOML has them (the gusts between V_C and V_D with the interpolated
     U_ref, :func:`reference_velocity_factor`) or with ``at_vd``; else V_C/M_C.
 
+    Parameters
+    ----------
+    weights : CertificationWeights
+        The ``[certification]`` table (its V_C/M_C and V_D/M_D).
+    at_vd : bool
+        Clip to V_D/M_D even when the table would otherwise give V_C/M_C (then it must have them).
+
+    Returns
+    -------
+    v_keas : float
+        The speed limit (kt EAS).
+    mach : float
+        The Mach limit.
+    tag : str
+        "C" or "D": which limits they are.
+
     Raises
     ------
     AircraftConfigError
         When the ``[certification]`` table lacks the speeds (naming the keys).
+
+    Examples
+    --------
+    >>> w = CertificationWeights(170000.0, 145000.0, 138000.0, 41000.0, vc_keas=340.0, mc=0.82)
+    >>> envelope_limits(w)
+    (340.0, 0.82, 'C')
     """
     to_vd = at_vd or (weights.vd_keas is not None and weights.md is not None)
     v, m = weights.speed_limits(to_vd)
@@ -187,12 +245,39 @@ def envelope_grid(
     interpolated (:func:`reference_velocity_factor`, CS-25.341(a)(5)(iii)). A TOML without
     ``vd_keas``/``md`` clips the grid to V_C/M_C (the gust at V_C only).
 
+    Parameters
+    ----------
+    weights : CertificationWeights
+        The ``[certification]`` table (its speed limits, :func:`envelope_limits`).
+    altitudes_ft : sequence of float
+        Altitudes (ft, ISA).
+    machs : sequence of float
+        Mach numbers.
+    at_vd : bool
+        Clip to V_D/M_D (see :func:`envelope_limits`).
+    mass_cases : sequence of str
+        Mass cases of the aircraft folder ('' for its own loading).
+
     Returns
     -------
     points : list of FlightPoint
         The points run, altitude-major.
     skipped : list of (FlightPoint, str)
         The points outside, with the reason (EAS or Mach above the limit).
+
+    Raises
+    ------
+    AircraftConfigError
+        When the ``[certification]`` table lacks the speeds (naming the keys).
+
+    Examples
+    --------
+    >>> w = CertificationWeights(170000.0, 145000.0, 138000.0, 41000.0, vc_keas=340.0, mc=0.82)
+    >>> points, skipped = envelope_grid(w, [10000.0, 35000.0], [0.6, 0.85])
+    >>> [p.name for p in points]
+    ['h10000_M0.600', 'h35000_M0.600']
+    >>> skipped[0][1]
+    'Mach 0.85 above M_C = 0.82'
     """
     v_lim, m_lim, tag = envelope_limits(weights, at_vd)
     points, skipped = [], []
@@ -353,6 +438,28 @@ def gust_cases(
     ``prefix`` goes before the name: ``h25000_M0.650_H030_up`` in an envelope. ``mass_case``:
     the aircraft folder's mass case the cases fly (its models and JSBSim loading; the design
     gust U_ds does not depend on it: CS-25.341's F_g is of the certification weights).
+    ``docs/method.md §11``.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+        The aircraft (its ``[certification]`` table, models and stations).
+    out_dir : str or pathlib.Path
+        Folder of the cases' CSV files (``<name>.csv``).
+    altitude_ft : float
+        Altitude of the condition (ft, ISA).
+    mach, kcas : float, optional
+        The condition's speed, Mach or calibrated airspeed (kt); neither: Mach 0.6.
+    gradients_ft : sequence of float
+        Gust gradients H (ft), each within 30..350 ft (CS-25.341(a)(3)).
+    at_vd : bool
+        The gusts at V_D (U_ref halved, CS-25.341(a)(5)(iii)).
+    rigid : bool
+        Fly the rigid aircraft (no ROM).
+    prefix : str
+        Put before each case name.
+    mass_case : str
+        The aircraft folder's mass case the cases fly.
 
     Returns
     -------
@@ -360,6 +467,21 @@ def gust_cases(
         Vertical 1-cosine gusts of U_ds (TAS) fed from Python, no control input, the front
         at the reference point at :data:`GUST_START_S`, run to :data:`SETTLE_S` after it passed;
         with the section loads (``loads``) when the model has monitor stations (US units).
+
+    Raises
+    ------
+    InputError
+        A gradient outside 30..350 ft, or a speed above V_D(h).
+    AircraftConfigError
+        A ``[certification]`` table missing or invalid.
+
+    Examples
+    --------
+    >>> from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
+    >>> config = load_aircraft_dir("flex737")
+    >>> cases = gust_cases(config, "/tmp/g", gradients_ft=[100.0])
+    >>> [name for name, _ in cases]
+    ['H100_up', 'H100_down']
     """
     if mach is None and kcas is None:
         mach = 0.6
@@ -432,6 +554,21 @@ def gust_peaks(columns, history: np.ndarray, config: AircraftConfig) -> dict[str
     """The signed extremes ``<col>_max``, ``<col>_min`` of each tabulated output.
 
     The outputs of :func:`load_columns`, minus their first (trimmed) row.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        The history's column names.
+    history : numpy.ndarray, shape (n_t, len(columns))
+        A case's history, its first row the 1 g trim.
+    config : AircraftConfig
+        The aircraft (which outputs are tabulated, :func:`load_columns`).
+
+    Returns
+    -------
+    dict of str to float
+        ``<col>_max`` and ``<col>_min``: the largest and smallest increment from the trim row,
+        in the column's units.
     """
     columns = list(columns)
     peaks = {}
