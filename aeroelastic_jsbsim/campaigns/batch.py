@@ -1,6 +1,6 @@
 """What every campaign on Dask shares: the cluster, its security, the summaries, the case records.
 
-The engine itself is :func:`campaigns.envelope.run_campaign` (``maneuver --batch`` and
+The engine itself is :func:`~.envelope.run_campaign` (``maneuver --batch`` and
 ``gust-loads`` both run on it): the workers get the aircraft files with the tasks and send
 the histories back; the client writes every file. This module gives it:
 

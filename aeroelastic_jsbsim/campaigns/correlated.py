@@ -225,7 +225,7 @@ def potato_jobs(cases: Sequence[CaseHistory], critical, folder: str | os.PathLik
     """The envelope PNGs ``potato_<monitor>_<x>_<y>.png`` to draw, one job each.
 
     One per monitor and pair of :data:`POTATO_PAIRS` (:func:`~.plotting.plot_potato`), for
-    :func:`plotting.draw_in_processes`.
+    :func:`~.plotting.draw_in_processes`.
 
     Parameters
     ----------

@@ -221,7 +221,7 @@ def run_chunk(
     Each case starts from the trimmed state (:meth:`~.FlexibleSimulation.reset_to_trim`); a
     case whose ROM follows Mach and qbar (a ROM schedule: the default of ``maneuver``, not
     ``frozen_rom``) changes its simulation's ROM as it flies, so it runs on a simulation
-    trimmed for it alone, as :func:`maneuvers.run_maneuver` does. A case writes nothing: its
+    trimmed for it alone, as :func:`~.maneuvers.run_maneuver` does. A case writes nothing: its
     history comes back in a :class:`CaseOutput`; a failing case becomes a 'failed' output
     naming the exception, and the simulation is rebuilt for the next one.
 
@@ -232,7 +232,7 @@ def run_chunk(
     chunk : sequence of (name, ManeuverCase)
         Cases of one condition (equal :func:`~.maneuvers.simulation_key` but the folder).
     csv : bool
-        Also format each case's CSV here (:func:`coupling.logs.history_csv_text`, the bytes
+        Also format each case's CSV here (:func:`~.logs.history_csv_text`, the bytes
         :class:`~aeroelastic_jsbsim.coupling.logs.CsvLog` writes), in parallel with the other
         workers, so that the client only writes them.
 
@@ -418,7 +418,7 @@ def run_campaign(
     aircraft folder or several (each folder's files are sent to the workers,
     :func:`pack_aircraft`). As each task's results arrive the client writes each case's
     ``NAME.csv`` (formatted by the worker) and its record ``NAME.csv.done.json``
-    (:func:`batch.write_done_record`: what ``resume`` checks), and appends the case to the
+    (:func:`~.batch.write_done_record`: what ``resume`` checks), and appends the case to the
     Parquet store (in case order); at the end ``summary.csv`` and ``summary.json``. The
     folder is locked meanwhile (``batch.lock``).
 
@@ -435,7 +435,7 @@ def run_campaign(
     scheduler : str, optional
         Address of a running Dask scheduler (its workers need no access to the files;
         ``tls://`` with ``tls_dir``, plain ``tcp://`` only on loopback or with
-        ``insecure``: :func:`batch.check_scheduler_address`); default a local cluster.
+        ``insecure``: :func:`~.batch.check_scheduler_address`); default a local cluster.
     n_workers : int, optional
         Local cluster size (default all cores).
     write_csv : bool
@@ -446,13 +446,13 @@ def run_campaign(
         Called with each failed row as it arrives.
     resume : bool
         Skip the cases whose CSV is the finished one of the same case
-        (:func:`batch.verify_case_csv`); their rows are the recorded ones.
+        (:func:`~.batch.verify_case_csv`); their rows are the recorded ones.
     tls_dir : path, optional
         Certificates of ``cluster-certs`` for a ``tls://`` scheduler.
     insecure : bool
         Allow a plain ``tcp://`` scheduler on another machine.
     store_keys : dict of str to dict, optional
-        Case name -> its keys: write ``histories.parquet`` (:class:`store.HistoryWriter`)
+        Case name -> its keys: write ``histories.parquet`` (:class:`~.store.HistoryWriter`)
         with these key columns. Needs pyarrow.
 
     Returns

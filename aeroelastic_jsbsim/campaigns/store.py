@@ -41,7 +41,7 @@ def have_pyarrow() -> bool:
 class HistoryWriter:
     """The store written one case at a time (one row group each), as a campaign's results arrive.
 
-    The file is written under a temporary name (locked, :func:`outputs.written`) and renamed
+    The file is written under a temporary name (locked, :func:`~.outputs.written`) and renamed
     by :meth:`close`; :meth:`abort` removes it. The file's bytes depend only on the cases
     added and their order.
 
