@@ -248,7 +248,6 @@ NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only 
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
-    "aeroelastic_jsbsim/gusts/response.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)

@@ -104,11 +104,54 @@ class GustCase:
         return np.arange(int(round(self.duration_s / self.dt_s)) + 1) * self.dt_s
 
     def velocity_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """Gust velocity w_g (model units) at time t at a point delay_s behind x0."""
+        """Gust velocity w_g (model units) at time t at a point delay_s behind x0.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times (s).
+        velocity : float
+            U, true airspeed (model units per second): the field position is
+            x = U (t - start_s - delay_s).
+        delay_s : float
+            The point's delay behind the gust reference point x0 (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape of ``t``
+            w_g, + up (model units per second).
+
+        Examples
+        --------
+        >>> case = GustCase(gradient=100.0, amplitude=10.0)
+        >>> float(case.velocity_at(np.array([0.7]), 500.0)[0])  # x = 100 = H: the peak
+        10.0
+        """
         return self.gust_field.derivatives(velocity * (np.asarray(t) - self.start_s - delay_s))[0]
 
     def rate_at(self, t: np.ndarray, velocity: float, delay_s: float = 0.0) -> np.ndarray:
-        """D w_g / dt at time t (model units per second): U dw/dx."""
+        """D w_g / dt at time t (model units per second squared): U dw/dx.
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times (s).
+        velocity : float
+            U, true airspeed (model units per second).
+        delay_s : float
+            The point's delay behind the gust reference point x0 (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape of ``t``
+            dw_g/dt (model units per second squared).
+
+        Examples
+        --------
+        >>> case = GustCase(gradient=100.0, amplitude=10.0)
+        >>> abs(float(case.rate_at(np.array([0.7]), 500.0)[0])) < 1e-9  # zero at the peak
+        True
+        """
         x = velocity * (np.asarray(t) - self.start_s - delay_s)
         return velocity * self.gust_field.derivatives(x)[1]
 
@@ -335,6 +378,32 @@ def force_input_rom(
     mode), with the monitor loads as outputs (their inertial part only for these inputs: the
     direct aerodynamic gust loads come with the forces, :func:`gust_force_histories`).
     ``static_correction``: :func:`~aeroelastic_jsbsim.method.ptransform.build_rom`'s.
+    ``docs/method.md §7, §11``.
+
+    Parameters
+    ----------
+    model : ModalModel
+        A model with gust zones (its fine table is used, :func:`force_input_model`).
+    density : float
+        Air density (model units).
+    velocity : float
+        U, true airspeed (model units).
+    interpolation : str
+        The GAF table's interpolation in k.
+    static_correction : bool
+        Apply the ROM's static correction.
+
+    Returns
+    -------
+    ReducedOrderModel
+        Inputs ``gust_force_<label>``, one per mode; outputs with the monitor loads when the
+        model has monitors.
+
+    Raises
+    ------
+    ConvergenceError, ValueError
+        As :func:`~aeroelastic_jsbsim.method.ptransform.build_rom`: naming the mode and the
+        condition, when the ROM cannot be built.
     """
     fake = force_input_model(model)
     rom = build_rom(fake, density, velocity, "mfp", interpolation, static_correction=static_correction)
@@ -369,7 +438,27 @@ def force_input_model(model: ModalModel) -> ModalModel:
 
 
 def fft_length(nt: int, dt_s: float, pad_s: float = 10.0) -> int:
-    """The FFT length of :func:`zone_force_history`: a power of two >= nt + pad_s / dt_s."""
+    """The FFT length of :func:`zone_force_history`: a power of two >= nt + pad_s / dt_s.
+
+    Parameters
+    ----------
+    nt : int
+        Samples in the record.
+    dt_s : float
+        Sample time (s).
+    pad_s : float
+        Zero padding after the record (s), so that the response dies out before it wraps.
+
+    Returns
+    -------
+    int
+        The FFT length (at least 4).
+
+    Examples
+    --------
+    >>> fft_length(1500, 0.002)  # 1500 + 5000 samples -> 8192
+    8192
+    """
     return int(2 ** np.ceil(np.log2(max(nt + pad_s / dt_s, 4))))
 
 
@@ -438,16 +527,61 @@ class ZoneForceKernel:
 
     @classmethod
     def build(cls, models_weights, velocity: float, dt_s: float, n: int, zone_gaf=None) -> ZoneForceKernel:
-        """The kernel of the models (a sequence of (ModalModel, weight)) for n samples of dt_s."""
+        """The kernel of the models (a sequence of (ModalModel, weight)) for n samples of dt_s.
+
+        Parameters
+        ----------
+        models_weights : sequence of (ModalModel, float)
+            Models with gust zones and their weights (the Mach interpolation's; sum 1).
+        velocity : float
+            U, true airspeed (model units).
+        dt_s : float
+            Sample time (s).
+        n : int
+            FFT length (:func:`fft_length`).
+        zone_gaf : numpy.ndarray, shape (nk_fine, n_out, n_zones), optional
+            Another zone GAF in place of the models' ``gust_zone_gaf`` (:func:`zone_transfer`).
+
+        Returns
+        -------
+        ZoneForceKernel
+            ``transfer`` of shape (n // 2 + 1, n_out).
+        """
         om = 2 * np.pi * np.fft.rfftfreq(int(n), dt_s)
         om[0] = 1e-9 * om[1]
         h = sum(w * zone_transfer(m, velocity, om, zone_gaf) for m, w in models_weights)
         return cls(np.asarray(h), int(n), float(dt_s))
 
     def history(self, w_ref: np.ndarray, orders: int = 3) -> np.ndarray:
-        """(nt, n_out, 3): [s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before).
+        """[s, s_dot, s_ddot] of the record ``w_ref`` (nt <= n samples, 0 before).
 
         Only the first ``orders`` are computed (the others stay 0).
+
+        Parameters
+        ----------
+        w_ref : numpy.ndarray, shape (nt,)
+            Gust velocity at the gust reference point, sampled at ``dt_s`` (model units).
+        orders : int
+            How many of s, s_dot, s_ddot to compute (1 to 3).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nt, n_out, 3)
+            The generalized gust forces per unit qbar and their first two time derivatives.
+
+        Raises
+        ------
+        ValueError
+            A record longer than the kernel's n samples.
+
+        Examples
+        --------
+        A unit transfer (the force is the gust itself) returns the record:
+
+        >>> kernel = ZoneForceKernel(np.ones((33, 1), complex), 64, 0.01)
+        >>> w = np.sin(np.linspace(0.0, np.pi, 20)) ** 2
+        >>> bool(np.allclose(kernel.history(w, orders=1)[:, 0, 0], w))
+        True
         """
         w_ref = np.asarray(w_ref, float).reshape(-1)
         nt = w_ref.size
