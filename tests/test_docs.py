@@ -243,7 +243,6 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 # every package module has them). A listed module that passes fails the test, so the list can
 # only shrink.
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
-    "aeroelastic_jsbsim/aircraft/generator/build.py",
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/coupler.py",

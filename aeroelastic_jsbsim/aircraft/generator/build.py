@@ -89,7 +89,25 @@ def station_motions(st: Structure, stations: dict, phi: np.ndarray) -> tuple[np.
     (n_stations, 3, N) translations and (n_stations, 3, N) rotations (rad, about the
     paper's X, Y, Z) of each station per unit modal coordinate. A station moves rigidly with
     the nearest node of its component (:func:`~.beam.point_motion_matrix`): its rotation is the
-    node's, the mode slope a rate gyro there feels (docs/ase.md).
+    node's, the mode slope a rate gyro there feels (docs/ase.md). ``docs/method.md §1``.
+
+    Parameters
+    ----------
+    st : Structure
+        The stick model (its nodes, fuselage nodes and component chains).
+    stations : dict of str to (numpy.ndarray, str)
+        Station name -> (position (3,), ft, structural frame; the component carrying it), as
+        :func:`station_points` gives.
+    phi : numpy.ndarray, shape (n_dof, N)
+        Mode shapes on the stick model's degrees of freedom (:class:`~.modes.ModeSet`'s
+        ``phi``).
+
+    Returns
+    -------
+    translations : numpy.ndarray, shape (n_stations, 3, N)
+        Station translations per unit modal coordinate (ft), in the order of ``stations``.
+    rotations : numpy.ndarray, shape (n_stations, 3, N)
+        Station rotations per unit modal coordinate (rad, about X, Y, Z).
     """
     xyz = st.model.xyz
     nd = st.model.n_dof
