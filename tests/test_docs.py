@@ -174,7 +174,6 @@ def test_every_module_imports_without_the_optional_extras():
 D_IGNORE_PENDING: set[str] = {
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }
 
@@ -245,7 +244,6 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
     "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/coupling/coupler.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }
 

@@ -635,20 +635,40 @@ class Coupler:
     def frame_layout(
         self, live: Sequence[int], known: Sequence[int] = ()
     ) -> tuple[np.ndarray, int, int, np.ndarray, np.ndarray, int]:
-        """A reordering of ``vec`` for a cheaper per-frame product (same map, columns and
-        history rows permuted alike): ``x = vec[order]`` is ``[history whose F column is zero
-        | the rest of the history | 1 | the raw readings ``live`` (read every frame) | the
-        other readings with a non-zero F column | the readings ``known`` | the readings F does
-        not use]``. ``known`` (raw indices: the fed gust readings, known in advance) are left
-        out of the per-frame product: their part of it, ``Fk @ x[known]`` (``Fk`` their F
-        columns, rows as ``Fx``), can be computed for many frames at once. The
+        """A reordering of ``vec`` for a cheaper per-frame product (same map, columns and rows permuted).
+
+        Columns and history rows are permuted alike: ``x = vec[order]`` is ``[history whose F
+        column is zero | the rest of the history | 1 | the raw readings ``live`` (read every
+        frame) | the other readings with a non-zero F column | the readings ``known`` | the
+        readings F does not use]``. ``known`` (raw indices: the fed gust readings, known in
+        advance) are left out of the per-frame product: their part of it, ``Fk @ x[known]``
+        (``Fk`` their F columns, rows as ``Fx``), can be computed for many frames at once. The
         history keeps the head ``x[:n_aug]`` and ``Fx @ x[lo:hi]`` gives ``[x_k[:n_aug] |
         wrench]``: ``F`` without its zero columns (flex737: 64 x 65 instead of 64 x 79, the
         s_{k-2} history, the u, phi, theta history and the six readings only published).
-        ``live``: raw indices (into ``raw_props``). History that neither the wrench nor
-        ``P`` nor ``maps`` reaches (the fed inputs' s_k, s_{k-1}: the fed readings
-        replace them) is dead: first in ``x`` and left out of ``Fx``'s rows, whose history rows
-        then give ``x[n_dead:n_aug]``. Returns (order, lo, hi, Fx, Fk, n_dead).
+        History that neither the wrench nor ``P`` nor ``maps`` reaches (the fed inputs' s_k,
+        s_{k-1}: the fed readings replace them) is dead: first in ``x`` and left out of
+        ``Fx``'s rows, whose history rows then give ``x[n_dead:n_aug]``.
+
+        Parameters
+        ----------
+        live : sequence of int
+            Raw indices (into ``raw_props``) of the readings read every frame.
+        known : sequence of int
+            Raw indices of the readings known in advance (the fed gust readings).
+
+        Returns
+        -------
+        order : numpy.ndarray of int, shape (n_vec,)
+            The permutation: ``x = vec[order]``.
+        lo, hi : int
+            ``x[lo:hi]`` is what ``Fx`` multiplies.
+        Fx : numpy.ndarray, shape (n_out - n_dead, hi - lo)
+            F's live rows and non-zero columns, in the permuted order.
+        Fk : numpy.ndarray, shape (n_out - n_dead, len(known))
+            F's columns of the ``known`` readings, rows as ``Fx``.
+        n_dead : int
+            History entries no output reaches (first in ``x``).
         """
         na, o_raw = self.n_aug, self.raw_offset
         used = (self.P != 0.0).any(axis=0)
