@@ -172,7 +172,6 @@ def test_every_module_imports_without_the_optional_extras():
 # every package module passes them). A module listed here that no longer has the entry fails the
 # test, so the list can only shrink.
 D_IGNORE_PENDING: set[str] = {
-    "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }
@@ -242,7 +241,6 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 # every package module has them). A listed module that passes fails the test, so the list can
 # only shrink.
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
-    "aeroelastic_jsbsim/campaigns/maneuvers.py",
     "aeroelastic_jsbsim/cli.py",
     "aeroelastic_jsbsim/coupling/simulation.py",
 }

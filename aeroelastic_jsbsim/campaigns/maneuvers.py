@@ -138,7 +138,13 @@ class ManeuverResult:
         return self.history[:, self.columns.index(name)]
 
     def peaks(self) -> dict[str, float]:
-        """Max |value| of each column but time (from the extremes kept as the run went)."""
+        """Max |value| of each column but time (from the extremes kept as the run went).
+
+        Returns
+        -------
+        dict of str to float
+            Column -> max(|minimum|, |maximum|), in the column's units.
+        """
         big = np.maximum(np.abs(self.minimum), np.abs(self.maximum))
         return {c: float(v) for c, v in zip(self.columns, big, strict=True) if c != "time_s"}
 
@@ -201,6 +207,16 @@ class _Extremes:
 
 def late_starts(case: ManeuverCase) -> list[str]:
     """Warnings for inputs (and a gust) that start at or after the run's end: they never act.
+
+    Parameters
+    ----------
+    case : ManeuverCase
+        The case (its inputs, gust and ``duration_s``).
+
+    Returns
+    -------
+    list of str
+        One warning per input (or gust) that never acts; empty when all do.
 
     Examples
     --------
@@ -283,8 +299,29 @@ it by :func:`run_on`."""
 
 
 def simulation_key(case: ManeuverCase) -> tuple:
-    """The flight condition and set-up of a case: cases with equal keys can share one trimmed
-    simulation (:meth:`~.FlexibleSimulation.reset_to_trim` between them).
+    """The flight condition and set-up of a case: cases with equal keys share one simulation.
+
+    Cases with equal keys can share one trimmed simulation
+    (:meth:`~.FlexibleSimulation.reset_to_trim` between them): the fields of
+    :data:`SIMULATION_FIELDS` and the loop gains.
+
+    Parameters
+    ----------
+    case : ManeuverCase
+        The case.
+
+    Returns
+    -------
+    tuple
+        Hashable; equal for cases that differ only in what :func:`run_on` runs (inputs,
+        gusts, duration, log).
+
+    Examples
+    --------
+    >>> simulation_key(ManeuverCase("ac", duration_s=2.0)) == simulation_key(ManeuverCase("ac"))
+    True
+    >>> simulation_key(ManeuverCase("ac", mach=0.7)) == simulation_key(ManeuverCase("ac", mach=0.6))
+    False
     """
     return (*(getattr(case, f) for f in SIMULATION_FIELDS), tuple(sorted(case.loop_gains.items())))
 
@@ -362,14 +399,36 @@ def run_on(
     timings: dict | None = None,
     session: LiveSession | None = None,
 ) -> ManeuverResult:
-    """Run a case on a trimmed simulation of its condition (:func:`trimmed_simulation`; equal
-    :func:`simulation_key`): inputs, disturbances, ``duration_s`` of frames, the log.
+    """Run a case on a trimmed simulation of its condition: inputs, disturbances, frames, the log.
 
-    The simulation is left at the end of the run (reset it with
-    :meth:`~.FlexibleSimulation.reset_to_trim` for the next case). ``timings``, when given,
-    receives ``gust_forces_s`` (the fed gust's precomputation) and ``frames_s`` (the frame
-    loop with the rows) in s. ``session``: the live session of :func:`trimmed_simulation`,
-    started here and closed at the end of the run.
+    The simulation is :func:`trimmed_simulation`'s (of an equal :func:`simulation_key`); the
+    run is ``duration_s`` of frames. The simulation is left at the end of the run (reset it
+    with :meth:`~.FlexibleSimulation.reset_to_trim` for the next case).
+
+    Parameters
+    ----------
+    sim : FlexibleSimulation
+        Trimmed and attached for the case's condition (:func:`trimmed_simulation`).
+    case : ManeuverCase
+        The case; ``case.csv`` is written to ``.partial`` as it goes and renamed at the end
+        (as :func:`run_maneuver`).
+    timings : dict, optional
+        Receives ``gust_forces_s`` (the fed gust's precomputation) and ``frames_s`` (the
+        frame loop with the rows), in s.
+    session : LiveSession, optional
+        The live session of :func:`trimmed_simulation`, started here and closed at the end of
+        the run.
+
+    Returns
+    -------
+    ManeuverResult
+        The log's extremes, warnings and the CSV written.
+
+    Examples
+    --------
+    >>> case = ManeuverCase("aircraft/flex737", duration_s=5.0)  # doctest: +SKIP
+    >>> sim, session = trimmed_simulation(case)  # doctest: +SKIP
+    >>> res = run_on(sim, case, session=session)  # doctest: +SKIP
     """
     t0 = time.perf_counter()
     cfg = sim.config
@@ -501,10 +560,26 @@ def turbulence_band_limit_hz(sim: FlexibleSimulation) -> float:
 
 
 def case_gust_fields(case: ManeuverCase, sim: FlexibleSimulation) -> tuple[dict, list[str]]:
-    """The gust fields of a case (:meth:`~aeroelastic_jsbsim.gusts.fields.GustSpec.fields`),
-    field x = 0 at the gust reference point now, and notes saying what was synthesised: the
-    turbulence record at a quarter of a frame's flight, band-limited by default at
-    :func:`turbulence_band_limit_hz`, the severity's intensity at the case altitude.
+    """The gust fields of a case, and notes saying what was synthesised.
+
+    The fields are :meth:`~aeroelastic_jsbsim.gusts.fields.GustSpec.fields`, field x = 0 at
+    the gust reference point now; the turbulence record is sampled at a quarter of a frame's
+    flight, band-limited by default at :func:`turbulence_band_limit_hz`, with the severity's
+    intensity at the case altitude. ``docs/method.md §11``.
+
+    Parameters
+    ----------
+    case : ManeuverCase
+        The case (its ``gust``, ``duration_s`` and ``altitude_ft``).
+    sim : FlexibleSimulation
+        The trimmed simulation (its true airspeed, time and frame time step).
+
+    Returns
+    -------
+    fields : dict
+        Axis ('w', 'v') -> :class:`~aeroelastic_jsbsim.gusts.fields.GustField` (ft, ft/s).
+    notes : list of str
+        What was synthesised.
     """
     u = sim.trim_point.vtrue_fps
     return case.gust.fields(
@@ -658,6 +733,14 @@ def run_script(
         Log every elastic coordinate (default the first 4).
     allow_mass_mismatch : bool
         Make a rigid-body mismatch with JSBSim a warning instead of an error.
+    static_correction : bool
+        The p-transform's static correction (False: its pure form, docs/method.md §10).
+    live : LiveOptions, optional
+        Real time, FlightGear output, pilot input, as in :func:`run_maneuver`.
+    announce : callable, optional
+        Called with a line when the pilot input listens, and for each warning of the live session.
+    frozen_rom : bool
+        Keep the ROM of the attach point (default: it follows Mach and qbar).
 
     Returns
     -------
@@ -800,9 +883,11 @@ def run_script(
 
 @dataclass(frozen=True)
 class CaseKey:
-    """One manoeuvre setting: its batch key (the command-line option without ``--``, with
-    ``_``), the :class:`ManeuverCase` field it sets (``gust.<name>``: a field of its
-    :class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`), type, limits, unit and default.
+    """One manoeuvre setting: its batch key, the case field it sets, type, limits, unit, default.
+
+    The batch key is the command-line option without ``--``, with ``_``; the field is the
+    :class:`ManeuverCase` field it sets (``gust.<name>``: a field of its
+    :class:`~aeroelastic_jsbsim.gusts.fields.GustSpec`).
     """
 
     key: str
@@ -1035,8 +1120,27 @@ def _parse_inputs(value) -> list[InputSignal]:
 
 
 def parse_loop_gains(items) -> dict[str, float]:
-    """``["NAME=FACTOR", ...]`` -> {NAME: FACTOR} (``maneuver --loop-gain``); ValueError naming
-    the bad item.
+    """``["NAME=FACTOR", ...]`` -> {NAME: FACTOR} (``maneuver --loop-gain``).
+
+    Parameters
+    ----------
+    items : iterable of str
+        ``NAME=FACTOR`` items: a loop of the aircraft TOML and its gain factor.
+
+    Returns
+    -------
+    dict of str to float
+        Loop name -> gain factor.
+
+    Raises
+    ------
+    ValueError
+        Naming the bad item (no ``=``, no name, or a factor that is not a finite number).
+
+    Examples
+    --------
+    >>> parse_loop_gains(["pitch_sas=1.1", "yaw_damper=0"])
+    {'pitch_sas': 1.1, 'yaw_damper': 0.0}
     """
     out = {}
     for it in items:
@@ -1242,8 +1346,10 @@ def _no_duplicate_keys(pairs: list) -> dict:
 
 
 def _read_json(p: Path, option: str):
-    """A JSON file as data: one line naming the file for a missing file, a file that is not
-    UTF-8, not JSON, nested too deeply, or an object with a key given twice.
+    """A JSON file as data, or an InputError of one line naming the file.
+
+    For a missing file, a file that is not UTF-8, not JSON, nested too deeply, or an object
+    with a key given twice.
     """
     try:
         data = p.read_bytes()
