@@ -173,7 +173,6 @@ def test_every_module_imports_without_the_optional_extras():
 # test, so the list can only shrink.
 D_IGNORE_PENDING: set[str] = {
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/coupling/simulation.py",
 }
 
 
@@ -242,7 +241,6 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 # only shrink.
 NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
     "aeroelastic_jsbsim/cli.py",
-    "aeroelastic_jsbsim/coupling/simulation.py",
 }
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)

@@ -50,8 +50,9 @@ _FEED_CHUNK_FRAMES = 240
 
 
 class SimulationDiverged(JSBSimInputError):
-    """NaN or an elastic response beyond the bound during a run: the case given diverges
-    (e.g. above its flutter speed), an answer about the input, not a bug.
+    """NaN or an elastic response beyond the bound during a run: the case given diverges.
+
+    E.g. above its flutter speed: an answer about the input, not a bug.
     """
 
 
@@ -473,7 +474,9 @@ class FlexibleSimulation:
         self._attached = (x.copy(), self._frame, list(self.warnings), list(self.notes))
 
     def reset_to_trim(self) -> None:
-        """Back to the trim point of :meth:`attach`, as if just attached: JSBSim at the trimmed
+        """Back to the trim point of :meth:`attach`, as if just attached.
+
+        JSBSim at the trimmed
         state (:meth:`~.JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
         vector, frame count, inputs, gust field and warnings as at the attach; the ROM, the
         coupler and the gust-force transfer functions are kept. A campaign runs every case of
@@ -505,8 +508,9 @@ class FlexibleSimulation:
         self._evaluate(self._x, write=self.publish_every > 0)
 
     def _coupler_for(self, rom, model):
-        """The increments of a ROM and its :class:`coupler.Coupler` about the trim point of
-        :meth:`attach` (pure arrays: the ROM schedule calls it off the frame path).
+        """The increments of a ROM and its :class:`~.Coupler` about the trim point of :meth:`attach`.
+
+        Pure arrays: the ROM schedule calls it off the frame path.
         """
         from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
 
@@ -544,8 +548,9 @@ class FlexibleSimulation:
         return increments, fc
 
     def _published_map(self, fc: Coupler, rom, model, increments) -> np.ndarray:
-        """The published vector's map on the coupler's frame vector (:attr:`Coupler.P`, the
-        section loads' rows appended with ``loads``), in :attr:`Coupler.vec` order.
+        """The published vector's map on the coupler's frame vector, in ``Coupler.vec`` order.
+
+        ``Coupler.P``, the section loads' rows appended with ``loads``.
         """
         P = fc.P_rigid if self.rigid else fc.P
         if not self.loads_on:
@@ -566,17 +571,18 @@ class FlexibleSimulation:
         return np.vstack([P, rows])
 
     def _make_frame(self) -> Callable[[], bool]:
-        """The whole coupled frame (what :meth:`step` is once coupled): inputs, JSBSim's gust
-        at its reference point, ``run()``, the live readings and the fed gust readings (one
-        slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count and,
-        when due, :meth:`_check` (the published vector is a map of the history before this
-        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one
-        memoryview slice), the six wrench writes. The fed readings' part of the product is
-        precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
-        frame touches is bound in advance (bound node methods, views): no per-frame
-        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
-        readings are taken on the evaluation frames). While :meth:`record_frames` is on, the
-        frame vector the published map reads is also copied into the record.
+        """The whole coupled frame (what :meth:`step` is once coupled).
+
+        Inputs, JSBSim's gust at its reference point, ``run()``, the live readings and the fed gust
+        readings (one slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count
+        and, when due, :meth:`_check` (the published vector is a map of the history before this
+        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview
+        slice), the six wrench writes. The fed readings' part of the product is precomputed for a
+        chunk of frames (:meth:`_feed_chunk`) and added. Everything the frame touches is bound in
+        advance (bound node methods, views): no per-frame allocation beyond Python floats. Rigid mode:
+        no readings, product or writes (the readings are taken on the evaluation frames). While
+        :meth:`record_frames` is on, the frame vector the published map reads is also copied into the
+        record.
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -695,8 +701,9 @@ class FlexibleSimulation:
         return self.feed
 
     def _jsbsim_gust_offset_ft(self, lscale: float) -> float:
-        """JSBSim's aerodynamic reference point (``metrics/aero-rp-x-in``, structural frame) aft
-        of the model's gust reference point (ft): where the rigid aircraft meets the field on
+        """JSBSim's aerodynamic reference point aft of the model's gust reference point (ft).
+
+        ``metrics/aero-rp-x-in``, structural frame: where the rigid aircraft meets the field on
         the force path (:class:`~aeroelastic_jsbsim.gusts.feed.GustFeed`, ``reference_offset_ft``).
         """
         x_rp = self.link.get("metrics/aero-rp-x-in") / units.IN_PER_FT
@@ -705,7 +712,8 @@ class FlexibleSimulation:
     def _force_history(
         self, fields: dict, t0_s: float, lscale: float, duration_s: float | None
     ) -> InputHistory:
-        """The force path's fed inputs: the generalized gust forces per unit qbar of every mode
+        """The force path's fed inputs: the generalized gust forces per unit qbar of every mode.
+
         (:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`, the Mach table's models
         blended with the ROM's weights) from now on, sampled at a quarter frame (a frame beyond
         30 s).
@@ -770,8 +778,9 @@ class FlexibleSimulation:
         return InputHistory(names, start, dts, sign * values)
 
     def take_jsbsim_gusts(self, window_s: float = 2.0) -> None:
-        """Gusts that JSBSim itself computes during the run (a script's ``atmosphere/cosine-gust/...``,
-        turbulence or ``atmosphere/gust-*-fps``), not known in advance, on the force path.
+        """Gusts that JSBSim itself computes during the run, not known in advance, on the force path.
+
+        A script's ``atmosphere/cosine-gust/...``, turbulence or ``atmosphere/gust-*-fps``.
 
         docs/method.md §11. The wind JSBSim computes is taken as the gust at the gust
         reference point (the nose of flex737). The gust reaches each zone later,
@@ -886,8 +895,9 @@ class FlexibleSimulation:
         self._feed_lo, self._feed_hi = i, i + n
 
     def _jsbsim_gust_chunk(self, i: int) -> None:
-        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1 from the wind
-        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i).
+        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1.
+
+        From the wind recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i).
         """
         m = self._jsb_every
         w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
@@ -901,8 +911,12 @@ class FlexibleSimulation:
 
     @property
     def wrench(self) -> np.ndarray:
-        """The force and moment the last frame wrote (6,): Fx, Fy, Fz (lbf), L, M, N (lbf ft),
-        JSBSim body axes.
+        """The force and moment the last frame wrote.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6,)
+            Fx, Fy, Fz (lbf), L, M, N (lbf ft), JSBSim body axes.
         """
         k = self.coupler.n_aug - self._n_dead
         return self._out[k : k + 6].copy()
@@ -998,8 +1012,10 @@ class FlexibleSimulation:
         return pub
 
     def divergence(self, published: np.ndarray, times_s: np.ndarray) -> tuple[int, str] | None:
-        """The first of these frames whose published vector is not finite or whose elastic
-        displacements pass ``divergence_bound``, and what :class:`SimulationDiverged` says.
+        """The first diverged frame of these, and what :class:`SimulationDiverged` says.
+
+        A frame diverges when its published vector is not finite or its elastic displacements
+        pass ``divergence_bound``.
 
         Parameters
         ----------
@@ -1052,8 +1068,9 @@ class FlexibleSimulation:
         self._rec_n, self._rec_done = 0, []
 
     def take_recorded(self) -> tuple[np.ndarray, np.ndarray]:
-        """The published vectors of the frames recorded since the last call, and the record
-        emptied (:meth:`record_frames`).
+        """The published vectors of the frames recorded since the last call; the record emptied.
+
+        See :meth:`record_frames`.
 
         Returns
         -------
@@ -1071,8 +1088,10 @@ class FlexibleSimulation:
         return np.vstack([d[0] for d in done]), np.concatenate([d[1] for d in done])
 
     def _settle_record(self) -> None:
-        """Evaluate the frames recorded so far with the published map in use (before a ROM
-        switch overwrites it)."""
+        """Evaluate the frames recorded so far with the published map in use.
+
+        Before a ROM switch overwrites it.
+        """
         k = self._rec_n
         if k:
             t = self._rec_t[:k].copy()
@@ -1090,8 +1109,11 @@ class FlexibleSimulation:
         self._rec_n = k + 1
 
     def _sync_fed(self) -> None:
-        """The fed gust readings of the current frame into x (the frame's product takes their
-        precomputed part instead, so x holds them only when read: evaluation, record, state)."""
+        """The fed gust readings of the current frame into x.
+
+        The frame's product takes their precomputed part instead, so x holds them only when
+        read: evaluation, record, state.
+        """
         i = self._feed_i
         if i is None or not self._feed_dst.size:
             return
@@ -1226,6 +1248,7 @@ class FlexibleSimulation:
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
+        """Close the ROM schedule's workers and JSBSim, and delete the augmented aircraft's scratch folder."""
         if self.schedule is not None:
             self.schedule.close()
         self.link.close()
@@ -1233,8 +1256,9 @@ class FlexibleSimulation:
 
 
 def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
-    """The sensors and the loops a simulation patches into JSBSim (docs/ase.md): every sensor of
-    the TOML; the loops engaged in the TOML or named in ``loops``, ``loop_gains`` or
+    """The sensors and the loops a simulation patches into JSBSim (docs/ase.md).
+
+    Every sensor of the TOML; the loops engaged in the TOML or named in ``loops``, ``loop_gains`` or
     ``open_loops``. Refuses a rate gyro on a model without ``station_rotations``.
     """
     src = config.models[0][1].name
@@ -1263,12 +1287,34 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
 
 
 def sensor_rows(sensors, model, d_names: Sequence[str], elastic_labels: Sequence[str]) -> list:
-    """The coupler's sensor rows (:class:`~.Coupler` ``sensor_rows``): the elastic part of each
-    sensor in JSBSim body axes. The station shapes are fixed to the structure, so they are taken
-    from the paper's axes (X aft, Y right, Z up) to the body axes by ``PAPER_TO_JSBSIM`` alone.
-    Rate gyro: ``(axis row of PAPER_TO_JSBSIM @ station_rotations) @ q_dot`` (rad/s) on the
-    elastic rate states; accelerometer: the same of ``station_modes @ q_ddot`` (ft/s^2, model
-    lengths converted).
+    """The coupler's sensor rows (:class:`~.Coupler` ``sensor_rows``): each sensor's elastic part.
+
+    The elastic part of each sensor in JSBSim body axes. The station shapes are fixed to the
+    structure, so they are taken from the paper's axes (X aft, Y right, Z up) to the body axes
+    by ``PAPER_TO_JSBSIM`` alone. Rate gyro: ``(axis row of PAPER_TO_JSBSIM @
+    station_rotations) @ q_dot`` (rad/s) on the elastic rate states; accelerometer: the same of
+    ``station_modes @ q_ddot`` (ft/s^2, model lengths converted). ``docs/method.md §9`` (the
+    axes), docs/ase.md (the sensors).
+
+    Parameters
+    ----------
+    sensors : sequence of SensorSpec
+        The sensors (:func:`~aeroelastic_jsbsim.aircraft.config.parse_sensors`): kind, station,
+        JSBSim body axis.
+    model : ModalModel
+        The model: its ``station_names``, ``station_modes`` and (for a rate gyro)
+        ``station_rotations``.
+    d_names : sequence of str
+        Names of the elastic states of the increment system (``<label>_rate`` among them).
+    elastic_labels : sequence of str
+        Labels of the elastic modes, in the model's elastic order.
+
+    Returns
+    -------
+    list of (str, numpy.ndarray)
+        Per sensor: ``("x_d", row)`` for a rate gyro, row of shape (len(d_names),) on the
+        elastic states (rad/s per unit rate); ``("eps_dd", row)`` for an accelerometer, row of
+        shape (n_elastic,) on the elastic accelerations (ft/s^2 per unit).
     """
     el = model.elastic_indices
     names = list(model.station_names)
