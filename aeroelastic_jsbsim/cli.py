@@ -420,7 +420,9 @@ def cmd_import_nastran(args) -> int:
 
 
 def _check_lags(args, option: str = "aero") -> None:
-    """``--lags`` only with an RFA ``--aero``/``--method``, and positive; ``--no-static-correction``
+    """Check ``--lags`` and ``--no-static-correction`` against the method.
+
+    ``--lags`` only with an RFA ``--aero``/``--method``, and positive; ``--no-static-correction``
     only with the p-transform.
     """
     method = getattr(args, option)
@@ -1082,7 +1084,27 @@ def cmd_gust_loads(args) -> int:
 
 
 def cmd_ase(args) -> int:
-    """Broken-loop analysis of one FCS loop (docs/ase.md)."""
+    """``ase AIRCRAFT_DIR --loop NAME``: broken-loop analysis of one FCS loop (docs/ase.md).
+
+    Trims the flexible aircraft with the loop open and prints (or writes as JSON, ``--plot``
+    as a figure) its margins through the flexible aircraft.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+
+    Raises
+    ------
+    UsageError
+        Without python-control, with both ``--mach`` and ``--kcas``, or a ``--loop`` the
+        aircraft TOML does not have.
+    """
     from aeroelastic_jsbsim.aircraft.config import load_aircraft_dir
     from aeroelastic_jsbsim.coupling.simulation import FlexibleSimulation
     from aeroelastic_jsbsim.outputs import check_output_path
@@ -1521,7 +1543,23 @@ def cmd_new_aircraft(args) -> int:
 
 
 def cmd_cluster_certs(args) -> int:
-    """``cluster-certs DIR``: a CA and scheduler, worker and client certificates (docs/security.md)."""
+    """``cluster-certs DIR``: a CA and scheduler, worker and client certificates (docs/security.md).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (:func:`build_parser`).
+
+    Returns
+    -------
+    int
+        The exit status: 0 on success (bad input raises, and main exits 2).
+
+    Raises
+    ------
+    UsageError
+        Without the cryptography package.
+    """
     try:
         from aeroelastic_jsbsim.campaigns.cluster_certs import make_certificates
     except ImportError as exc:  # pragma: no cover - cryptography comes with the cluster extra

@@ -54,6 +54,8 @@ nitpicky = True
 nitpick_ignore_regex = [
     (r"py:.*", r"(numpy|scipy|collections|os|pathlib|argparse|typing|jsbsim|control|dask|distributed)(\..*)?")
 ]
+# Every cross-reference resolves: fix a new unresolved one (a ``~.suffix`` reference, or a literal
+# for an undocumented attribute) rather than listing it here.
 nitpick_ignore = []
 
 # API reference: autosummary over the subpackages, numpydoc for the docstrings.

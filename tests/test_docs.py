@@ -171,9 +171,7 @@ def test_every_module_imports_without_the_optional_extras():
 # Modules whose per-file ignore of ruff's docstring rules (D) is still in pyproject.toml (empty:
 # every package module passes them). A module listed here that no longer has the entry fails the
 # test, so the list can only shrink.
-D_IGNORE_PENDING: set[str] = {
-    "aeroelastic_jsbsim/cli.py",
-}
+D_IGNORE_PENDING: set[str] = set()
 
 
 def _docstring_ignores() -> dict[str, list[str]]:
@@ -239,9 +237,7 @@ def test_nitpick_ignore_lists_only_references_still_in_the_package():
 # Modules whose public functions do not all have numpydoc Parameters/Returns sections yet (empty:
 # every package module has them). A listed module that passes fails the test, so the list can
 # only shrink.
-NUMPYDOC_PENDING: set[str] = {  # the round-3 merges left these short (can only shrink)
-    "aeroelastic_jsbsim/cli.py",
-}
+NUMPYDOC_PENDING: set[str] = set()
 
 _SECTION = re.compile(r"^(\w[\w ]*)\n-{3,}\n", flags=re.M)
 
