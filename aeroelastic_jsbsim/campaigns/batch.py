@@ -1,6 +1,6 @@
 """What every campaign on Dask shares: the cluster, its security, the summaries, the case records.
 
-The engine itself is :func:`campaigns.envelope.run_campaign` (``maneuver --batch`` and
+The engine itself is :func:`~.envelope.run_campaign` (``maneuver --batch`` and
 ``gust-loads`` both run on it): the workers get the aircraft files with the tasks and send
 the histories back; the client writes every file. This module gives it:
 
@@ -11,7 +11,7 @@ the histories back; the client writes every file. This module gives it:
   connection (:func:`check_scheduler_address`; docs/security.md: a scheduler runs whatever
   its clients send, so a plain ``tcp://`` address that is not this machine is refused unless
   ``insecure``; ``tls://`` addresses take the certificates of
-  :func:`campaigns.cluster_certs.make_certificates`) and probed within ``CONNECT_TIMEOUT_S``;
+  :func:`~.cluster_certs.make_certificates`) and probed within ``CONNECT_TIMEOUT_S``;
 - the rows (:class:`CaseResult`, :class:`BatchReport`) and ``summary.csv``/``summary.json``
   (:func:`write_summaries`), the progress bar;
 - the ways a campaign stops: Ctrl-C (SIGINT) or SIGTERM raise :class:`BatchInterrupted`

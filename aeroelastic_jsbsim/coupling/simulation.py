@@ -37,7 +37,7 @@ from aeroelastic_jsbsim.jsbsim_io.link import JSBSimInputError, JSBSimLink, JSBS
 
 FEED_FFT_PAD_S = 2.0
 """Zeros appended (s) to a fed gust's record before the FFT of its generalized forces
-(:meth:`FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
+(:meth:`~.FlexibleSimulation.set_gust_field`, :func:`~aeroelastic_jsbsim.gusts.response.fft_length`):
 the zone kernel's wrap-around. flex737, the CS-25 sweep at 25,000 ft, Mach 0.7 (H 30-350 ft up
 and down, records of 2.7-3.6 s at a quarter frame): 2 s (4096 lines) against 10 s (8192)
 changes the fed forces by at most 6.5e-7 (s), 7.5e-5 (s_dot) and 5.1e-4 (s_ddot) of their
@@ -46,12 +46,13 @@ acceleration, H 350 ft) and their peaks by 1.4e-7, and makes the precompute 2 to
 cheaper (docs/campaigns.md)."""
 
 _FEED_CHUNK_FRAMES = 240
-"""Frames of fed gust readings computed at a time (:meth:`FlexibleSimulation.set_gust_field`)."""
+"""Frames of fed gust readings computed at a time (:meth:`~.FlexibleSimulation.set_gust_field`)."""
 
 
 class SimulationDiverged(JSBSimInputError):
-    """NaN or an elastic response beyond the bound during a run: the case given diverges
-    (e.g. above its flutter speed), an answer about the input, not a bug.
+    """NaN or an elastic response beyond the bound during a run: the case given diverges.
+
+    E.g. above its flutter speed: an answer about the input, not a bug.
     """
 
 
@@ -111,7 +112,7 @@ class FlexibleSimulation:
         A JSBSim script to load instead of the bare aircraft.
     allow_mass_mismatch : bool
         Run even when the model's rigid-body mass, CG or inertia differ from JSBSim's at the
-        trim beyond 2 % (:func:`mass_check.check_mass`); the mismatch is then a warning.
+        trim beyond 2 % (:func:`~.mass_check.check_mass`); the mismatch is then a warning.
     Gusts: every gust is a field fed from Python (:meth:`set_gust_field`,
     :mod:`~aeroelastic_jsbsim.gusts.feed`): JSBSim's rigid aircraft meets it at its
     aerodynamic reference point through ``atmosphere/gust-{north,east,down}-fps`` (JSBSim's
@@ -139,13 +140,13 @@ class FlexibleSimulation:
         states are dynamic states of the increments and the published elastic displacements
         and loads carry its Delta x); False: the paper's pure form. No effect on an RFA.
     rom_schedule : bool or ScheduleSettings
-        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`schedule`,
+        The ROM follows the flight's Mach and dynamic pressure (default; :mod:`~.coupling.schedule`,
         its settings, or False: the ROM of the trim point all run long). Flexible
         p-transform runs only (RFA models keep the ROM of the trim); a gust's generalized
         forces stay those of the attach point's Mach.
     keep_network_outputs : bool
         Keep the JSBSim aircraft's own network outputs (the run-time patch strips them by
-        default, :func:`aircraft_xml.augment_aircraft_tree`).
+        default, :func:`~.aircraft_xml.augment_aircraft_tree`).
 
     Examples
     --------
@@ -473,11 +474,13 @@ class FlexibleSimulation:
         self._attached = (x.copy(), self._frame, list(self.warnings), list(self.notes))
 
     def reset_to_trim(self) -> None:
-        """Back to the trim point of :meth:`attach`, as if just attached: JSBSim at the trimmed
-        state (:meth:`JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
+        """Back to the trim point of :meth:`attach`, as if just attached.
+
+        JSBSim at the trimmed
+        state (:meth:`~.JSBSimLink.restore_trimmed_state`, no new trim), the coupler's frame
         vector, frame count, inputs, gust field and warnings as at the attach; the ROM, the
         coupler and the gust-force transfer functions are kept. A campaign runs every case of
-        a flight condition from here (:mod:`campaigns.envelope`); the first call restores twice
+        a flight condition from here (:mod:`~.campaigns.envelope`); the first call restores twice
         (the first restore after JSBSim's trim leaves a different engine state), so every case
         starts from the same state whatever ran before.
         """
@@ -505,8 +508,9 @@ class FlexibleSimulation:
         self._evaluate(self._x, write=self.publish_every > 0)
 
     def _coupler_for(self, rom, model):
-        """The increments of a ROM and its :class:`coupler.Coupler` about the trim point of
-        :meth:`attach` (pure arrays: the ROM schedule calls it off the frame path).
+        """The increments of a ROM and its :class:`~.Coupler` about the trim point of :meth:`attach`.
+
+        Pure arrays: the ROM schedule calls it off the frame path.
         """
         from aeroelastic_jsbsim.method.increments import displacement_rows, dynamic_increments
 
@@ -544,8 +548,9 @@ class FlexibleSimulation:
         return increments, fc
 
     def _published_map(self, fc: Coupler, rom, model, increments) -> np.ndarray:
-        """The published vector's map on the coupler's frame vector (:attr:`Coupler.P`, the
-        section loads' rows appended with ``loads``), in :attr:`Coupler.vec` order.
+        """The published vector's map on the coupler's frame vector, in ``Coupler.vec`` order.
+
+        ``Coupler.P``, the section loads' rows appended with ``loads``.
         """
         P = fc.P_rigid if self.rigid else fc.P
         if not self.loads_on:
@@ -566,17 +571,18 @@ class FlexibleSimulation:
         return np.vstack([P, rows])
 
     def _make_frame(self) -> Callable[[], bool]:
-        """The whole coupled frame (what :meth:`step` is once coupled): inputs, JSBSim's gust
-        at its reference point, ``run()``, the live readings and the fed gust readings (one
-        slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count and,
-        when due, :meth:`_check` (the published vector is a map of the history before this
-        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one
-        memoryview slice), the six wrench writes. The fed readings' part of the product is
-        precomputed for a chunk of frames (:meth:`_feed_chunk`) and added. Everything the
-        frame touches is bound in advance (bound node methods, views): no per-frame
-        allocation beyond Python floats. Rigid mode: no readings, product or writes (the
-        readings are taken on the evaluation frames). While :meth:`record_frames` is on, the
-        frame vector the published map reads is also copied into the record.
+        """The whole coupled frame (what :meth:`step` is once coupled).
+
+        Inputs, JSBSim's gust at its reference point, ``run()``, the live readings and the fed gust
+        readings (one slice of the precomputed table, :meth:`set_gust_field`) into x, the frame count
+        and, when due, :meth:`_check` (the published vector is a map of the history before this
+        frame's update), one ``Fx.dot(x[lo:hi], out)``, the history copied back (one memoryview
+        slice), the six wrench writes. The fed readings' part of the product is precomputed for a
+        chunk of frames (:meth:`_feed_chunk`) and added. Everything the frame touches is bound in
+        advance (bound node methods, views): no per-frame allocation beyond Python floats. Rigid mode:
+        no readings, product or writes (the readings are taken on the evaluation frames). While
+        :meth:`record_frames` is on, the frame vector the published map reads is also copied into the
+        record.
         """
         sim, run = self, self._run
         dot = self._F.dot  # the method: no __array_function__ dispatch (~0.4 us less than np.dot)
@@ -695,8 +701,9 @@ class FlexibleSimulation:
         return self.feed
 
     def _jsbsim_gust_offset_ft(self, lscale: float) -> float:
-        """JSBSim's aerodynamic reference point (``metrics/aero-rp-x-in``, structural frame) aft
-        of the model's gust reference point (ft): where the rigid aircraft meets the field on
+        """JSBSim's aerodynamic reference point aft of the model's gust reference point (ft).
+
+        ``metrics/aero-rp-x-in``, structural frame: where the rigid aircraft meets the field on
         the force path (:class:`~aeroelastic_jsbsim.gusts.feed.GustFeed`, ``reference_offset_ft``).
         """
         x_rp = self.link.get("metrics/aero-rp-x-in") / units.IN_PER_FT
@@ -705,7 +712,8 @@ class FlexibleSimulation:
     def _force_history(
         self, fields: dict, t0_s: float, lscale: float, duration_s: float | None
     ) -> InputHistory:
-        """The force path's fed inputs: the generalized gust forces per unit qbar of every mode
+        """The force path's fed inputs: the generalized gust forces per unit qbar of every mode.
+
         (:func:`~aeroelastic_jsbsim.gusts.response.zone_force_history`, the Mach table's models
         blended with the ROM's weights) from now on, sampled at a quarter frame (a frame beyond
         30 s).
@@ -770,8 +778,9 @@ class FlexibleSimulation:
         return InputHistory(names, start, dts, sign * values)
 
     def take_jsbsim_gusts(self, window_s: float = 2.0) -> None:
-        """Gusts that JSBSim itself computes during the run (a script's ``atmosphere/cosine-gust/...``,
-        turbulence or ``atmosphere/gust-*-fps``), not known in advance, on the force path.
+        """Gusts that JSBSim itself computes during the run, not known in advance, on the force path.
+
+        A script's ``atmosphere/cosine-gust/...``, turbulence or ``atmosphere/gust-*-fps``.
 
         docs/method.md §11. The wind JSBSim computes is taken as the gust at the gust
         reference point (the nose of flex737). The gust reaches each zone later,
@@ -886,8 +895,9 @@ class FlexibleSimulation:
         self._feed_lo, self._feed_hi = i, i + n
 
     def _jsbsim_gust_chunk(self, i: int) -> None:
-        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1 from the wind
-        recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i).
+        """:meth:`take_jsbsim_gusts`: the fed rows of frames i .. i + every - 1.
+
+        From the wind recorded up to frame i - 1 (the last sample is t_{i-1}; frame i ends at t_i).
         """
         m = self._jsb_every
         w = np.fromiter(self._jsb_window, float, len(self._jsb_window))
@@ -901,8 +911,12 @@ class FlexibleSimulation:
 
     @property
     def wrench(self) -> np.ndarray:
-        """The force and moment the last frame wrote (6,): Fx, Fy, Fz (lbf), L, M, N (lbf ft),
-        JSBSim body axes.
+        """The force and moment the last frame wrote.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6,)
+            Fx, Fy, Fz (lbf), L, M, N (lbf ft), JSBSim body axes.
         """
         k = self.coupler.n_aug - self._n_dead
         return self._out[k : k + 6].copy()
@@ -998,8 +1012,10 @@ class FlexibleSimulation:
         return pub
 
     def divergence(self, published: np.ndarray, times_s: np.ndarray) -> tuple[int, str] | None:
-        """The first of these frames whose published vector is not finite or whose elastic
-        displacements pass ``divergence_bound``, and what :class:`SimulationDiverged` says.
+        """The first diverged frame of these, and what :class:`SimulationDiverged` says.
+
+        A frame diverges when its published vector is not finite or its elastic displacements
+        pass ``divergence_bound``.
 
         Parameters
         ----------
@@ -1036,7 +1052,7 @@ class FlexibleSimulation:
         (:meth:`published_rows`) and empties it: call it at least every ``capacity`` frames.
         A log that needs the published vector every frame
         (:mod:`~aeroelastic_jsbsim.coupling.logs`) records it so instead of evaluating every
-        frame. A ROM switch (:mod:`schedule`) first evaluates the frames recorded under the map
+        frame. A ROM switch (:mod:`~.coupling.schedule`) first evaluates the frames recorded under the map
         it replaces.
 
         Parameters
@@ -1052,8 +1068,9 @@ class FlexibleSimulation:
         self._rec_n, self._rec_done = 0, []
 
     def take_recorded(self) -> tuple[np.ndarray, np.ndarray]:
-        """The published vectors of the frames recorded since the last call, and the record
-        emptied (:meth:`record_frames`).
+        """The published vectors of the frames recorded since the last call; the record emptied.
+
+        See :meth:`record_frames`.
 
         Returns
         -------
@@ -1071,8 +1088,10 @@ class FlexibleSimulation:
         return np.vstack([d[0] for d in done]), np.concatenate([d[1] for d in done])
 
     def _settle_record(self) -> None:
-        """Evaluate the frames recorded so far with the published map in use (before a ROM
-        switch overwrites it)."""
+        """Evaluate the frames recorded so far with the published map in use.
+
+        Before a ROM switch overwrites it.
+        """
         k = self._rec_n
         if k:
             t = self._rec_t[:k].copy()
@@ -1090,8 +1109,11 @@ class FlexibleSimulation:
         self._rec_n = k + 1
 
     def _sync_fed(self) -> None:
-        """The fed gust readings of the current frame into x (the frame's product takes their
-        precomputed part instead, so x holds them only when read: evaluation, record, state)."""
+        """The fed gust readings of the current frame into x.
+
+        The frame's product takes their precomputed part instead, so x holds them only when
+        read: evaluation, record, state.
+        """
         i = self._feed_i
         if i is None or not self._feed_dst.size:
             return
@@ -1226,6 +1248,7 @@ class FlexibleSimulation:
         return self.link.fdm.get_sim_time()
 
     def close(self) -> None:
+        """Close the ROM schedule's workers and JSBSim, and delete the augmented aircraft's scratch folder."""
         if self.schedule is not None:
             self.schedule.close()
         self.link.close()
@@ -1233,8 +1256,9 @@ class FlexibleSimulation:
 
 
 def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
-    """The sensors and the loops a simulation patches into JSBSim (docs/ase.md): every sensor of
-    the TOML; the loops engaged in the TOML or named in ``loops``, ``loop_gains`` or
+    """The sensors and the loops a simulation patches into JSBSim (docs/ase.md).
+
+    Every sensor of the TOML; the loops engaged in the TOML or named in ``loops``, ``loop_gains`` or
     ``open_loops``. Refuses a rate gyro on a model without ``station_rotations``.
     """
     src = config.models[0][1].name
@@ -1263,12 +1287,34 @@ def _sensors_and_loops(config, model, loops, loop_gains, open_loops):
 
 
 def sensor_rows(sensors, model, d_names: Sequence[str], elastic_labels: Sequence[str]) -> list:
-    """The coupler's sensor rows (:class:`Coupler` ``sensor_rows``): the elastic part of each
-    sensor in JSBSim body axes. The station shapes are fixed to the structure, so they are taken
-    from the paper's axes (X aft, Y right, Z up) to the body axes by ``PAPER_TO_JSBSIM`` alone.
-    Rate gyro: ``(axis row of PAPER_TO_JSBSIM @ station_rotations) @ q_dot`` (rad/s) on the
-    elastic rate states; accelerometer: the same of ``station_modes @ q_ddot`` (ft/s^2, model
-    lengths converted).
+    """The coupler's sensor rows (:class:`~.Coupler` ``sensor_rows``): each sensor's elastic part.
+
+    The elastic part of each sensor in JSBSim body axes. The station shapes are fixed to the
+    structure, so they are taken from the paper's axes (X aft, Y right, Z up) to the body axes
+    by ``PAPER_TO_JSBSIM`` alone. Rate gyro: ``(axis row of PAPER_TO_JSBSIM @
+    station_rotations) @ q_dot`` (rad/s) on the elastic rate states; accelerometer: the same of
+    ``station_modes @ q_ddot`` (ft/s^2, model lengths converted). ``docs/method.md §9`` (the
+    axes), docs/ase.md (the sensors).
+
+    Parameters
+    ----------
+    sensors : sequence of SensorSpec
+        The sensors (:func:`~aeroelastic_jsbsim.aircraft.config.parse_sensors`): kind, station,
+        JSBSim body axis.
+    model : ModalModel
+        The model: its ``station_names``, ``station_modes`` and (for a rate gyro)
+        ``station_rotations``.
+    d_names : sequence of str
+        Names of the elastic states of the increment system (``<label>_rate`` among them).
+    elastic_labels : sequence of str
+        Labels of the elastic modes, in the model's elastic order.
+
+    Returns
+    -------
+    list of (str, numpy.ndarray)
+        Per sensor: ``("x_d", row)`` for a rate gyro, row of shape (len(d_names),) on the
+        elastic states (rad/s per unit rate); ``("eps_dd", row)`` for an accelerometer, row of
+        shape (n_elastic,) on the elastic accelerations (ft/s^2 per unit).
     """
     el = model.elastic_indices
     names = list(model.station_names)

@@ -153,7 +153,29 @@ class GustFeed:
         return self.airspeed_fps * (np.asarray(time_s, float) - self.t0_s) - offset_ft
 
     def input_table(self, time_s: Sequence[float]) -> np.ndarray:
-        """(n, 3 n_in): per input [s, s_dot, s_ddot] at each time (from :attr:`history`)."""
+        """The fed inputs at ``time_s``: per input [s, s_dot, s_ddot] (from ``history``).
+
+        Parameters
+        ----------
+        time_s : sequence of float, length n
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 3 n_in)
+            Columns 3 i .. 3 i + 2 are [s, s_dot, s_ddot] of ``inputs[i]`` (generalized gust
+            force per unit qbar and its first two time derivatives); 0 for an input the history
+            does not name, or with no history.
+
+        Examples
+        --------
+        >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+        >>> hist = InputHistory(["gust_force_h"], 0.0, 0.1, np.ones((3, 1, 3)))
+        >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0,
+        ...                 ["gust_force_h", "gust_force_x"], history=hist)
+        >>> feed.input_table([0.05]).tolist()
+        [[1.0, 1.0, 1.0, 0.0, 0.0, 0.0]]
+        """
         t = np.asarray(time_s, float)
         out = np.zeros((t.size, 3 * len(self.inputs)))
         hist = self.history
@@ -192,10 +214,30 @@ class GustFeed:
         return ned
 
     def frame_rows(self, time_s: Sequence[float], dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """What the frames ending at ``time_s`` need.
+        """What the frames ending at ``time_s`` need: JSBSim's wind and the fed readings.
 
-        Returns (the NED wind to set before each ``run()`` (n, 3), the fed readings after it
-        (n, 7 n_in) in the order of :func:`feed_names`).
+        Parameters
+        ----------
+        time_s : sequence of float, length n
+            Times at the end of each frame, t_k (s).
+        dt_s : float
+            Frame time step (s): the readings include the inputs at t_k + dt and t_k - dt.
+
+        Returns
+        -------
+        wind_ned : numpy.ndarray, shape (n, 3)
+            The wind to set before each ``run()`` (:meth:`reference_wind_ned`, ft/s).
+        readings : numpy.ndarray, shape (n, 7 n_in)
+            The fed readings after it, in the order of :func:`feed_names` (the slots of
+            :data:`FEED_SLOTS` per input).
+
+        Examples
+        --------
+        >>> from aeroelastic_jsbsim.gusts.fields import OneMinusCosineField
+        >>> feed = GustFeed({"w": OneMinusCosineField(100.0, 10.0)}, 500.0, 0.0, ["gust_force_h"])
+        >>> wind, rows = feed.frame_rows([0.1, 0.2], 0.01)
+        >>> wind.shape, rows.shape
+        ((2, 3), (2, 7))
         """
         t = np.asarray(time_s, float)
         now, nxt, prev = self.input_table(t), self.input_table(t + dt_s), self.input_table(t - dt_s)
@@ -219,7 +261,7 @@ def feed_names(inputs: Sequence[str]) -> list[str]:
     Returns
     -------
     list of str
-        Six names per input.
+        Seven names per input (:data:`FEED_SLOTS`).
 
     Examples
     --------
