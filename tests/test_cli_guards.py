@@ -303,3 +303,9 @@ def test_relative_aircraft_folder_resolved_on_the_client_not_the_worker(tmp_path
         [*argv[:1], "nowhere/flex737", *argv[2:6], "--scheduler", "tcp://127.0.0.1:8786"], capsys
     )
     one_line_error(rc, err, "aircraft folder nowhere/flex737 does not exist")
+
+
+@pytest.mark.parametrize("gain", ["bad", "pitch_sas=", "=1.1", "pitch_sas=nan"])
+def test_bad_loop_gain_is_one_line_before_running(capsys, gain):
+    rc, _, err = run_cli(["maneuver", str(AC), "--loop-gain", gain, "-o", "-"], capsys)
+    one_line_error(rc, err, f"loop gain {gain!r}: expected NAME=FACTOR")

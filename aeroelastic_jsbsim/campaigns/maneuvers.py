@@ -1134,7 +1134,7 @@ def parse_loop_gains(items) -> dict[str, float]:
 
     Raises
     ------
-    ValueError
+    InputError
         Naming the bad item (no ``=``, no name, or a factor that is not a finite number).
 
     Examples
@@ -1150,7 +1150,7 @@ def parse_loop_gains(items) -> dict[str, float]:
         except ValueError:
             factor = float("nan")
         if not sep or not name or not np.isfinite(factor):
-            raise ValueError(f"loop gain {it!r}: expected NAME=FACTOR (e.g. pitch_sas=1.1)")
+            raise InputError(f"loop gain {it!r}: expected NAME=FACTOR (e.g. pitch_sas=1.1)")
         out[name] = factor
     return out
 
