@@ -16,6 +16,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from aeroelastic_jsbsim.campaigns import batch as batch_mod
@@ -65,9 +66,17 @@ def test_failure_isolated_named_and_summaries_written(tmp_path):
     assert [r.status for r in rep.results] == ["ok", "failed", "ok"]
     assert [r.case for r in seen] == ["b"] and "elastic response beyond the bound" in seen[0].error
     assert "\n" not in seen[0].error
-    # the client wrote c.csv from the worker's history: the bytes of the same case run on its own
+    # the client wrote c.csv from the worker's history: the same case run on its own, here. Equal
+    # to round-off, not byte for byte: another process's BLAS may sum in another order (memory
+    # alignment), and a CSV's 9 digits show that in the values that are round-off themselves
+    # (the elastic coordinates at the trim, ~1e-19 ft)
     ref = run_maneuver(dataclasses.replace(cases[2][1], csv=str(tmp_path / "ref.csv")))
-    assert (tmp_path / "c.csv").read_bytes() == (tmp_path / "ref.csv").read_bytes()
+    got_text, ref_text = ((tmp_path / n).read_text().splitlines() for n in ("c.csv", "ref.csv"))
+    assert got_text[0] == ref_text[0] and len(got_text) == len(ref_text)
+    got, want = (np.loadtxt(tmp_path / n, delimiter=",", skiprows=1) for n in ("c.csv", "ref.csv"))
+    np.testing.assert_array_equal(got[:, 0], want[:, 0])  # the same frames
+    scale = np.abs(want).max(axis=0)
+    assert np.all(np.abs(got - want) <= 1e-9 * scale + 1e-12), "c.csv differs from the case run alone"
     assert not (tmp_path / "b.csv").exists()
     js = json.loads((tmp_path / "summary.json").read_text())
     assert [c["case"] for c in js["cases"]] == ["a", "b", "c"]
@@ -188,7 +197,7 @@ def _when_a_case_task_runs(address: str, then, timeout_s: float = 300.0) -> thre
     def watch():
         from distributed import Client
 
-        with Client(address, timeout="30s") as c:
+        with Client(address, timeout="30s", set_as_default=False) as c:
             deadline = time.time() + timeout_s
             while time.time() < deadline:
                 if any(str(k).startswith("cases-") for ks in c.processing().values() for k in ks):
@@ -204,7 +213,7 @@ def _when_a_case_task_runs(address: str, then, timeout_s: float = 300.0) -> thre
 def _joined(address: str) -> None:
     from distributed import Client
 
-    with Client(address, timeout="30s") as c:
+    with Client(address, timeout="30s", set_as_default=False) as c:
         c.wait_for_workers(1, timeout=120)
 
 

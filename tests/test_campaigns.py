@@ -246,7 +246,7 @@ def test_killed_worker_cases_rerun_elsewhere_none_lost_or_duplicated(local_run, 
         )
         from distributed import Client
 
-        with Client(address, timeout="20s") as watch:
+        with Client(address, timeout="20s", set_as_default=False) as watch:
             watch.wait_for_workers(2, timeout=60)
             pids = watch.run(os.getpid)  # worker address -> pid (no nanny: our process)
             deadline = time.time() + 300
