@@ -67,16 +67,17 @@ def test_failure_isolated_named_and_summaries_written(tmp_path):
     assert [r.case for r in seen] == ["b"] and "elastic response beyond the bound" in seen[0].error
     assert "\n" not in seen[0].error
     # the client wrote c.csv from the worker's history: the same case run on its own, here. Equal
-    # to round-off, not byte for byte: another process's BLAS may sum in another order (memory
-    # alignment), and a CSV's 9 digits show that in the values that are round-off themselves
-    # (the elastic coordinates at the trim, ~1e-19 ft)
+    # to round-off, not byte for byte: the worker's BLAS runs one thread (Dask's default) and may
+    # sum in another order, and a CSV's 9 digits show that in values that are round-off-sized
+    # themselves (the elastic coordinates at the trim, ~1e-19 ft; the increments of this steady
+    # flight, ~1e-3 lbf, differences of ~1e4 lbf terms): to 1e-7 of each column's largest value
     ref = run_maneuver(dataclasses.replace(cases[2][1], csv=str(tmp_path / "ref.csv")))
     got_text, ref_text = ((tmp_path / n).read_text().splitlines() for n in ("c.csv", "ref.csv"))
     assert got_text[0] == ref_text[0] and len(got_text) == len(ref_text)
     got, want = (np.loadtxt(tmp_path / n, delimiter=",", skiprows=1) for n in ("c.csv", "ref.csv"))
     np.testing.assert_array_equal(got[:, 0], want[:, 0])  # the same frames
     scale = np.abs(want).max(axis=0)
-    assert np.all(np.abs(got - want) <= 1e-9 * scale + 1e-12), "c.csv differs from the case run alone"
+    assert np.all(np.abs(got - want) <= 1e-7 * scale + 1e-12), "c.csv differs from the case run alone"
     assert not (tmp_path / "b.csv").exists()
     js = json.loads((tmp_path / "summary.json").read_text())
     assert [c["case"] for c in js["cases"]] == ["a", "b", "c"]
