@@ -36,7 +36,7 @@ import numpy as np
 
 from aeroelastic_jsbsim.errors import InputError
 from aeroelastic_jsbsim.gusts.loads import load_output_names
-from aeroelastic_jsbsim.gusts.response import GustCase, zone_transfer
+from aeroelastic_jsbsim.gusts.response import GustCase, spectral_record, unsteady_gaf, zone_transfer
 from aeroelastic_jsbsim.method.aero import GafTable
 from aeroelastic_jsbsim.method.flutter import ZERO_STEADY_FORCE
 from aeroelastic_jsbsim.model.modal import ModalModel
@@ -232,18 +232,13 @@ def exact_load_parts(
         raise InputError(f"{model.source}: the model has no monitor stations (monitor_names)")
     t = case.time
     nt, dt = t.size, case.dt_s
-    rec = max(8 * case.duration_s, 60.0) if record_s is None else record_s
-    n = int(2 ** np.ceil(np.log2(max(rec / dt, nt))))
-    W = np.fft.rfft(case.velocity_at(np.arange(n) * dt, velocity))
-    om = 2 * np.pi * np.fft.rfftfreq(n, dt)
-    om[0] = 1e-9 * om[1]
+    n, W, _, om = spectral_record(case, velocity, record_s)
     b, qbar = fm.ref_length, 0.5 * density * velocity**2
     N, nl = fm.n_modes, 3 * fm.n_monitors
     labels = list(fm.mode_labels)
     tab_q = GafTable(fm.k, fm.gaf, interpolation)
     tab_l = GafTable(fm.k, fm.monitor_gaf.reshape(fm.k.size, nl, N), interpolation)
     zc = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
-    r0q, r0l = tab_q.lowk.R0, tab_l.lowk.R0
     gust_f = qbar * zone_transfer(fm, velocity, om, interpolation=interpolation, chunk=chunk) * W[:, None]
     ri, el = np.asarray(fm.rigid_indices, int), np.asarray(fm.elastic_indices, int)
     if point_gust_delay_s is not None:
@@ -260,10 +255,7 @@ def exact_load_parts(
     for s0 in range(0, om.size, chunk):
         sl = slice(s0, s0 + chunk)
         w = om[sl]
-        Q, QL = tab_q(w * b / velocity), tab_l(w * b / velocity)
-        if zc:
-            Q[:, :, zc] -= r0q[None, :, zc]
-            QL[:, :, zc] -= r0l[None, :, zc]
+        Q, QL = unsteady_gaf(tab_q, w * b / velocity, zc), unsteady_gaf(tab_l, w * b / velocity, zc)
         Z = -(w**2)[:, None, None] * fm.mass + 1j * w[:, None, None] * fm.damping + fm.stiffness - qbar * Q
         if given is None:
             e = np.linalg.solve(Z, gust_f[sl, :, None])[:, :, 0]

@@ -306,19 +306,78 @@ def gust_force_histories(
     return _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only=True)
 
 
+def spectral_record(case: GustCase, velocity: float, record_s: float | None = None):
+    """The padded record of the exact solutions: its length, the gust's spectrum, the frequencies.
+
+    Parameters
+    ----------
+    case : GustCase
+        The gust (its time grid and shape).
+    velocity : float
+        True airspeed (model units).
+    record_s : float, optional
+        Padded record (s), default max(8 duration, 60 s), rounded up to 2^n samples.
+
+    Returns
+    -------
+    n : int
+        Samples of the padded record.
+    W : numpy.ndarray, shape (n // 2 + 1,)
+        ``rfft`` of the gust velocity on the padded record.
+    omegas : numpy.ndarray, shape (n // 2 + 1,)
+        Its frequencies (rad/s).
+    om : numpy.ndarray, shape (n // 2 + 1,)
+        The same with the zero frequency moved to 1e-9 of the first (the quasi-steady limit).
+
+    Examples
+    --------
+    >>> n, W, omegas, om = spectral_record(GustCase(50.0, 10.0, 1.0, 0.01, 0.2), 600.0)
+    >>> n, float(omegas[0]), bool(om[0] > 0)
+    (8192, 0.0, True)
+    """
+    nt, dt = case.time.size, case.dt_s
+    rec = max(8 * case.duration_s, 60.0) if record_s is None else record_s
+    n = int(2 ** np.ceil(np.log2(max(rec / dt, nt))))
+    W = np.fft.rfft(case.velocity_at(np.arange(n) * dt, velocity))
+    omegas = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    om = omegas.copy()
+    om[0] = 1e-9 * om[1]
+    return n, W, omegas, om
+
+
+def unsteady_gaf(table: GafTable, k: np.ndarray, zero_cols) -> np.ndarray:
+    """The table at ``k`` with its k = 0 value taken out of the columns ``zero_cols``.
+
+    The columns of :data:`~aeroelastic_jsbsim.method.flutter.ZERO_STEADY_FORCE` (rigid-body
+    coordinates whose steady displacement makes no aerodynamic force: f, g, h, phi) keep only
+    their unsteady part (docs/method.md §2).
+
+    Parameters
+    ----------
+    table : GafTable
+        The GAF table.
+    k : numpy.ndarray, shape (nk,)
+        Reduced frequencies.
+    zero_cols : sequence of int
+        Columns whose R0 is removed (may be empty).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nk, rows, cols)
+        Complex GAFs.
+    """
+    Q = table(k)
+    if zero_cols:
+        Q[:, :, zero_cols] -= table.lowk.R0[None, :, zero_cols]
+    return Q
+
+
 def _spectral(model, density, velocity, case, record_s, interpolation, chunk, forces_only):
     _check_model(model)
     fm = model.fine_model()
     t = case.time
     nt = t.size
-    dt = case.dt_s
-    rec = max(8 * case.duration_s, 60.0) if record_s is None else record_s
-    n = int(2 ** np.ceil(np.log2(max(rec / dt, nt))))
-    w_t = case.velocity_at(np.arange(n) * dt, velocity)
-    W = np.fft.rfft(w_t)
-    omegas = 2 * np.pi * np.fft.rfftfreq(n, dt)
-    om = omegas.copy()
-    om[0] = 1e-9 * om[1]
+    n, W, omegas, om = spectral_record(case, velocity, record_s)
     b, qbar = fm.ref_length, 0.5 * density * velocity**2
     N = fm.n_modes
     tabs = {"Q": GafTable(fm.k, fm.gaf, interpolation)}
@@ -330,7 +389,6 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
         gust_l = qbar * zone_transfer(fm, velocity, om, qlz, interpolation, chunk)
         M_L = fm.monitor_inertia.reshape(3 * nm, N)
     zero_cols = [i for i in (fm.index_of(lab) for lab in ZERO_STEADY_FORCE) if i is not None]
-    r0 = {key: tab.lowk.R0 for key, tab in tabs.items()}
     phi_z = fm.station_modes[:, 2, :]
     el = fm.elastic_indices
     if forces_only:
@@ -346,16 +404,12 @@ def _spectral(model, density, velocity, case, record_s, interpolation, chunk, fo
         if forces_only:
             H[s0 : s0 + chunk] = F if not nm else np.hstack([F, direct])
             continue
-        Q = tabs["Q"](kr)
-        if zero_cols:
-            Q[:, :, zero_cols] -= r0["Q"][None, :, zero_cols]
+        Q = unsteady_gaf(tabs["Q"], kr, zero_cols)
         Z = -(w**2)[:, None, None] * fm.mass + 1j * w[:, None, None] * fm.damping + fm.stiffness - qbar * Q
         e = np.linalg.solve(Z, F[:, :, None])[:, :, 0]
         parts = [-(w**2)[:, None] * (e @ phi_z.T), e[:, el]]
         if nm:
-            QL = tabs["QL"](kr)
-            if zero_cols:
-                QL[:, :, zero_cols] -= r0["QL"][None, :, zero_cols]
+            QL = unsteady_gaf(tabs["QL"], kr, zero_cols)
             parts.append(qbar * np.einsum("wln,wn->wl", QL, e) + direct + (w**2)[:, None] * (e @ M_L.T))
         H[s0 : s0 + chunk] = np.hstack(parts)
     y = np.fft.irfft(H * W[:, None], n, axis=0)[:nt]
