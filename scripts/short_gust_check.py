@@ -286,6 +286,17 @@ def critical_check(peaks_csv, cfg, alt, mach, monitors) -> None:
         )
 
 
+def _print_worst(key: str, rows: list) -> None:
+    """One summary line: the largest |ratio - 1| of rows (mach, sign, H, key, peak, rebound)."""
+    big = max(rows, key=lambda s: abs(s[4]))
+    reb = max(rows, key=lambda s: abs(s[5]))
+    print(
+        f"  {key:18s} peak in the gust's sense {big[4]:+.1%} (Mach {big[0]}, H {big[2]:g}, "
+        f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
+        f"{'up' if reb[1] > 0 else 'down'})"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--heights", type=float, nargs="+", default=None, help="gust gradients H, ft")
@@ -345,28 +356,14 @@ def main() -> None:
                         closures.append((mach, sign, h, mm, same[3] / same[1] - 1, reb[3] / reb[1] - 1))
     print("\nsummary: largest |loop/exact - 1| over the cases, per output")
     for key in ("tip", *mons):
-        rows = [s for s in summary if s[3] == key]
-        big = max(rows, key=lambda s: abs(s[4]))
-        reb = max(rows, key=lambda s: abs(s[5]))
-        print(
-            f"  {key:18s} peak in the gust's sense {big[4]:+.1%} (Mach {big[0]}, H {big[2]:g}, "
-            f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
-            f"{'up' if reb[1] > 0 else 'down'})"
-        )
+        _print_worst(key, [s for s in summary if s[3] == key])
     if closures:
         print(
             "with the rigid motion made the same: loop (JSBSim's rigid acc) / exact with the loop's "
             "motion - 1"
         )
         for mm in mons:
-            rows = [s for s in closures if s[3] == mm]
-            big = max(rows, key=lambda s: abs(s[4]))
-            reb = max(rows, key=lambda s: abs(s[5]))
-            print(
-                f"  {mm:18s} peak in the gust's sense {big[4]:+.1%} (Mach {big[0]}, H {big[2]:g}, "
-                f"{'up' if big[1] > 0 else 'down'}); rebound {reb[5]:+.1%} (Mach {reb[0]}, H {reb[2]:g}, "
-                f"{'up' if reb[1] > 0 else 'down'})"
-            )
+            _print_worst(mm, [s for s in closures if s[3] == mm])
 
 
 if __name__ == "__main__":

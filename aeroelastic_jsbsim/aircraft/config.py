@@ -271,6 +271,19 @@ def _check_tables(cfg: dict, toml: Path) -> None:
         _numbers(m["mach"], None, f"{toml}: [[models]] entry {i} mach")
 
 
+def _check_model_files(where, toml: Path, models, folder: Path, none: str) -> None:
+    """Check that every ``(mach, path)`` of a models list exists and holds that Mach.
+
+    ``where`` is the messages' subject; ``none`` the message when the list is empty.
+    """
+    if not models:
+        raise AircraftConfigError(f"{where}: {none}")
+    for mach, p in models:
+        if not p.is_file():
+            raise AircraftConfigError(f"{where}: model file {p.name} not found in {folder}")
+        _check_model_mach(toml, mach, p)
+
+
 def _check_model_mach(toml: Path, mach: float, path: Path) -> None:
     """The TOML's Mach of a model file against the file's own ``mach`` array."""
     try:
@@ -440,12 +453,7 @@ def load_aircraft_dir(folder: str | os.PathLike) -> AircraftConfig:
         acc_st = tuple(str(s) for s in outputs.get("acceleration_stations", ()))
     except (KeyError, TypeError, ValueError) as exc:
         raise AircraftConfigError(f"{tomls[0]}: missing or bad entry {exc}") from exc
-    if not models:
-        raise AircraftConfigError(f"{tomls[0]}: no [[models]]")
-    for mach, p in models:
-        if not p.is_file():
-            raise AircraftConfigError(f"{tomls[0]}: model file {p.name} not found in {d}")
-        _check_model_mach(tomls[0], mach, p)
+    _check_model_files(tomls[0], tomls[0], models, d, "no [[models]]")
     unknown = [s for s in nz_st + acc_st if s not in stations]
     if unknown:
         raise AircraftConfigError(f"{tomls[0]}: [outputs] stations {unknown} are not in [stations]")
@@ -900,12 +908,7 @@ def with_mass_case(config: AircraftConfig, name: str | None) -> AircraftConfig:
         _numbers(c["mass_slug"], None, f"{where} mass_slug")
     except (KeyError, TypeError, ValueError) as exc:
         raise AircraftConfigError(f"{where}: missing or bad entry {exc}") from exc
-    if not models:
-        raise AircraftConfigError(f"{where}: no models")
-    for mach, p in models:
-        if not p.is_file():
-            raise AircraftConfigError(f"{where}: model file {p.name} not found in {config.folder}")
-        _check_model_mach(toml, mach, p)
+    _check_model_files(where, toml, models, config.folder, "no models")
     loading = Loading(name, contents, payload, locations)
     import jsbsim
 
